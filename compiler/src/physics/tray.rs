@@ -13,10 +13,15 @@
 //! from the centre of mass), so rapier's default length scale fits. Gravity
 //! is `gravity` radii/s² along `u = (cos ψ, sin ψ)`; its true magnitude
 //! `g sin(tilt)` only sets the time scale of a quasi-static motion. A
-//! speed governor (`max_speed`, `max_spin`, applied after every step) and a
-//! little damping keep speeds low, so impacts do not throw the part about:
-//! a stand-in for the quasi-static assumption that, unlike heavy damping,
-//! does not slow a slide that barely beats friction. A tilt ends when, over `rest_steps` steps, the part has
+//! speed governor and a little damping keep speeds low, so impacts do not
+//! throw the part about: a stand-in for the quasi-static assumption that,
+//! unlike heavy damping, does not slow a slide that barely beats friction.
+//! After every step the governor scales the linear and the angular
+//! velocity by one factor, the largest that keeps both within `max_speed`
+//! and `max_spin`: the part moves the same way, only slower, and points in
+//! contact keep moving along the wall. (Capping the two separately did
+//! not: a part sliding flush along a wall crept round by tens of degrees.)
+//! A tilt ends when, over `rest_steps` steps, the part has
 //! moved and turned less than `rest_speed` (radii/s, rad/s) allows, or
 //! after `max_steps` (then `settled` is false).
 //!
@@ -199,13 +204,14 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
         // A speed governor: the part moves as slowly as quasi-statics
         // wants, without the drag that damping would add to a slow slide.
         let v = body.linvel();
+        let w = body.angvel();
         let speed = f64::from(v.length());
-        if speed > p.max_speed {
-            body.set_linvel(v * (p.max_speed / speed) as Real, true);
-        }
-        let w = f64::from(body.angvel());
-        if w.abs() > p.max_spin {
-            body.set_angvel((p.max_spin * w.signum()) as Real, true);
+        let scale = (p.max_speed / speed.max(1e-12))
+            .min(p.max_spin / f64::from(w.abs()).max(1e-12))
+            .min(1.0);
+        if scale < 1.0 {
+            body.set_linvel(v * scale as Real, true);
+            body.set_angvel(w * scale as Real, true);
         }
         let rot = body.rotation();
         let angle = f64::from(rot.sin()).atan2(f64::from(rot.cos()));
@@ -309,5 +315,58 @@ mod tests {
         let r = tilt(&bar(), start, (-80f64).to_radians());
         assert!(r.settled && (r.pose.center[0] - 100.0).abs() < 0.5, "{r:?}");
         assert_eq!(r.touching, [false, false, true, false], "{r:?}");
+    }
+
+    /// A part sliding flush along a wall keeps its orientation. A governor
+    /// that capped the speed and the spin separately made this pentagon
+    /// creep round by 32° on the way (its contact points no longer moved
+    /// along the wall); one factor for both keeps them on it.
+    #[test]
+    fn a_flush_slide_does_not_turn_the_part() {
+        let pentagon = [
+            [7.379, 4.534],
+            [0.733, 13.421],
+            [-15.733, 3.306],
+            [-6.226, -6.790],
+            [8.507, -9.320],
+        ];
+        let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for (p, q) in pentagon.iter().zip(pentagon.iter().cycle().skip(1)) {
+            let c = p[0] * q[1] - q[0] * p[1];
+            (a, cx, cy) = (a + c / 2.0, cx + (p[0] + q[0]) * c, cy + (p[1] + q[1]) * c);
+        }
+        let com = [cx / (6.0 * a), cy / (6.0 * a)];
+        let setup = TraySetup {
+            hull: pentagon
+                .iter()
+                .map(|p| [p[0] - com[0], p[1] - com[1]])
+                .collect(),
+            width: 200.0,
+            height: 150.0,
+            friction: 0.3,
+        };
+        // Edge 0-1 flush against the north wall, 25 mm short of the east
+        // wall; the tilt slides it east into the corner.
+        let e = [
+            pentagon[0][0] - pentagon[1][0],
+            pentagon[0][1] - pentagon[1][1],
+        ];
+        let theta = -e[1].atan2(e[0]);
+        let (s, c) = theta.sin_cos();
+        let rotated: Vec<[f64; 2]> = setup
+            .hull
+            .iter()
+            .map(|v| [c * v[0] - s * v[1], s * v[0] + c * v[1]])
+            .collect();
+        let top = rotated.iter().map(|v| v[1]).fold(f64::MIN, f64::max);
+        let east = rotated.iter().map(|v| v[0]).fold(f64::MIN, f64::max);
+        let start = PartPose {
+            center: [200.0 - east - 25.0, 150.0 - top - 0.01],
+            theta,
+        };
+        let r = tilt(&setup, start, 48.75f64.to_radians());
+        assert!(r.settled, "{r:?}");
+        assert_eq!(r.touching, [true, true, false, false], "{r:?}");
+        assert!((r.pose.theta - theta).abs().to_degrees() < 0.1, "{r:?}");
     }
 }

@@ -217,8 +217,13 @@ fn plans(
         match p.run(rng) {
             Ok(()) => ok += 1,
             Err(w) if failures.len() < 10 => failures.push(format!(
-                "trial {trial} ({}-gon): {w}",
-                p.task.part.hull.len()
+                "trial {trial} ({}-gon{}): {w}",
+                p.task.part.hull.len(),
+                if s.random_parts {
+                    format!(", vertices = {}", vertices(&p.task.part))
+                } else {
+                    String::new()
+                }
             )),
             Err(_) => {}
         }
@@ -227,6 +232,16 @@ fn plans(
         }
     }
     (Some(ok as f64 / runs.max(1) as f64), failures)
+}
+
+/// A part's vertices as a task file writes them, so a failure can be rerun.
+fn vertices(part: &Part) -> String {
+    let v: Vec<String> = part
+        .vertices
+        .iter()
+        .map(|v| format!("[{:.3}, {:.3}]", v.x, v.y))
+        .collect();
+    format!("[{}]", v.join(", "))
 }
 
 /// A task with its compiled plan.
@@ -264,8 +279,11 @@ impl Planned {
             tray: &model.tray,
             beams,
             pose,
+            at: Some(first),
             touching: [false; 4],
             unsettled: false,
+            tilts: 0,
+            diverged: None,
         };
         let mut exec = Execution::new(&plan);
         let outcome = loop {
@@ -295,7 +313,7 @@ impl Planned {
             .map(|g| g.iter().map(|i| describe(&model.poses[*i])).collect())
             .unwrap_or_default();
         Err(format!(
-            "from {}: ended at {:.2}° near ({:.1}, {:.1}){}, the plan promised {{{}}}",
+            "from {}: ended at {:.2}° near ({:.1}, {:.1}){}, the plan promised {{{}}}{}",
             describe(&first),
             rig.pose.theta.rem_euclid(model.tray.period).to_degrees(),
             rig.pose.center[0],
@@ -305,7 +323,10 @@ impl Planned {
             } else {
                 ""
             },
-            promised.join(", ")
+            promised.join(", "),
+            rig.diverged
+                .map(|d| format!("; first off the model at {d}"))
+                .unwrap_or_default()
         ))
     }
 }
@@ -318,8 +339,52 @@ struct PhysicsRig<'a> {
     /// Each beam's true distance from its wall in this run.
     beams: Vec<f64>,
     pose: PartPose,
+    /// The model pose the part is in, while it follows the model.
+    at: Option<Pose>,
     touching: [bool; 4],
     unsettled: bool,
+    tilts: usize,
+    /// The first tilt whose physical end the model did not predict.
+    diverged: Option<String>,
+}
+
+impl PhysicsRig<'_> {
+    /// Follows the part through the model, and notes the first tilt that
+    /// leaves it: that is where a failed run went wrong.
+    fn follow(&mut self, psi: f64) {
+        self.tilts += 1;
+        let Some(from) = self.at.take() else {
+            return;
+        };
+        let predicted = self.tray.tilt(from, gravity(psi));
+        let end = predicted.as_ref().ok().and_then(|ps| {
+            ps.iter()
+                .copied()
+                .find(|p| matches(self.tray, self.touching, &self.pose, p, PLAN_TOLERANCE_DEG))
+        });
+        if end.is_some() {
+            self.at = end;
+            return;
+        }
+        let walls: Vec<&str> = WALLS
+            .into_iter()
+            .filter(|w| self.touching[w.index()])
+            .map(|w| w.name())
+            .collect();
+        let model = match &predicted {
+            Ok(ps) => ps.iter().map(describe).collect::<Vec<_>>().join(", "),
+            Err(c) => format!("{c:?}"),
+        };
+        self.diverged = Some(format!(
+            "tilt {} ({:.2}°) from {}: physics {:.2}° touching [{}], model {{{}}}",
+            self.tilts,
+            psi.to_degrees(),
+            describe(&from),
+            self.pose.theta.rem_euclid(self.tray.period).to_degrees(),
+            walls.join(" "),
+            model
+        ));
+    }
 }
 
 impl Rig for PhysicsRig<'_> {
@@ -333,6 +398,7 @@ impl Rig for PhysicsRig<'_> {
         self.pose = r.pose;
         self.touching = r.touching;
         self.unsettled |= !r.settled;
+        self.follow(f64::from(azimuth));
         Ok(())
     }
 
