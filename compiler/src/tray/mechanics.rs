@@ -537,6 +537,9 @@ impl Tray {
         }
         if press > 0.0 {
             let s = self.roll(w, theta, u)?;
+            if s.slide.is_some() && !s.tips.is_empty() {
+                return Err(Confusion::Undecided);
+            }
             return self.after(w, &s, u, None);
         }
         // Across the tray from an unknown position: any wall ahead.
@@ -588,7 +591,9 @@ impl Tray {
             // Tipping away from `off` lifts the part off it, though perhaps
             // by less than it can tell: it may still touch.
             (None, false) => Err(Confusion::Undecided),
-            (Some(_), _) => self.after(on, &s, u, Some(off)),
+            // Tipping while it slides: it may reach the corner ahead first.
+            (Some(_), false) => Err(Confusion::Undecided),
+            (Some(_), true) => self.after(on, &s, u, Some(off)),
         }
     }
 
@@ -952,6 +957,51 @@ mod tests {
         let out = t.tilt(corner, gravity(deg(120.0))).unwrap();
         assert_eq!(out.len(), 1);
         assert_eq!(out[0].place, Place::Corner(Corner::NorthWest));
+    }
+
+    /// A part that tips while it slides races the slide to the corner
+    /// ahead; whether it is flush by then depends on speeds the model does
+    /// not have (the engine's parts often arrive mid-tip).
+    #[test]
+    fn tipping_while_sliding_is_undecided() {
+        // Standing on its 10 mm end and sliding (30° off the normal, past
+        // the 16.7° cone): the cone's line leaves the base, so it tips too.
+        let t = rectangle(60.0, 10.0, 0.3);
+        let standing = t.flush(Wall::South, 1);
+        assert_eq!(
+            t.tilt(mid(Wall::South, standing), gravity(deg(-60.0))),
+            Err(Confusion::Undecided)
+        );
+        // A triangle in the south-west corner, flush on the south wall,
+        // touching the west wall with a vertex, sent north along the west
+        // wall: it must turn to lie flush on it while it slides.
+        let pts = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(40.0, 0.0),
+            Vec2::new(10.0, 25.0),
+        ];
+        let com = crate::geometry::centroid(&pts);
+        let t = Tray::new(pts.iter().map(|p| p - com).collect(), 300.0, 200.0, 0.0, 1);
+        let corner = Pose {
+            place: Place::Corner(Corner::SouthWest),
+            theta: t.flush(Wall::South, 0),
+        };
+        assert_eq!(
+            t.tilt(corner, gravity(deg(95.0))),
+            Err(Confusion::Undecided)
+        );
+        // Flush on the west wall instead, it slides north and stays flush.
+        let flush_west = (0..3).map(|i| t.flush(Wall::West, i)).find(|theta| {
+            t.tilt(
+                Pose {
+                    place: Place::Corner(Corner::SouthWest),
+                    theta: *theta,
+                },
+                gravity(deg(95.0)),
+            )
+            .is_ok()
+        });
+        assert!(flush_west.is_some());
     }
 
     /// Within a class of azimuths every pose has the same outcome: the
