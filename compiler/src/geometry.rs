@@ -29,6 +29,18 @@ pub fn centroid(p: &[Vec2]) -> Vec2 {
 
 /// Convex hull, counter-clockwise, without collinear points (Andrew's
 /// monotone chain).
+/// Polar moment of inertia per unit mass of a uniform polygon (vertices in
+/// order) about the origin.
+pub fn polar_inertia(p: &[Vec2]) -> f64 {
+    let (mut twice_area, mut sum) = (0.0, 0.0);
+    for (a, b) in p.iter().zip(p.iter().cycle().skip(1)) {
+        let k = cross(*a, *b);
+        twice_area += k;
+        sum += k * (a.dot(a) + a.dot(b) + b.dot(b));
+    }
+    sum / (6.0 * twice_area)
+}
+
 pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
     let mut pts: Vec<Vec2> = points.to_vec();
     pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
@@ -158,6 +170,14 @@ mod tests {
 
     fn v(x: f64, y: f64) -> Vec2 {
         Vec2::new(x, y)
+    }
+
+    #[test]
+    fn polar_inertia_of_a_rectangle() {
+        // (w² + h²) / 12 for a w x h rectangle about its centre, plus the
+        // squared distance to the origin (parallel axes).
+        let r = [v(1.0, 1.0), v(5.0, 1.0), v(5.0, 3.0), v(1.0, 3.0)];
+        assert!((polar_inertia(&r) - (20.0 / 12.0 + 9.0 + 4.0)).abs() < 1e-12);
     }
 
     #[test]

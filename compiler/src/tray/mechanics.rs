@@ -30,6 +30,22 @@
 //! tray: from a corner its landing is computed; from the middle of a wall
 //! its position is unknown, so it may land on any wall ahead.
 //!
+//! # Races
+//! A part that must tip onto an edge while it slides (it lands on a
+//! vertex, or leaves a corner along the wall it touches with a vertex)
+//! races the slide: if it reaches the corner ahead before it is flush, it
+//! arrives on a vertex and may jam or turn there. Quasi-statics has no
+//! speeds, so the race is decided by rigid-body dynamics from rest
+//! (`race_limit`): each tip's angular acceleration from the press and its
+//! least lever, against the slide's acceleration over the room ahead. The
+//! tips must win by [`RACE_MARGIN`] in time, or the outcome is undecided.
+//! From an unknown place on a wall (pressed into it) the room ahead may be
+//! nil, so tipping while sliding there is undecided. A crossing from an
+//! unknown place is the exception the planner cannot do without (every
+//! first tilt sends the parts on some wall across): the model keeps its
+//! outcome though a part landing near the corner ahead may lose the race;
+//! `gwn validate --physics` measures what that costs.
+//!
 //! # Confusing outcomes (the paper's section 6)
 //! - **no contact**: a part sent across the tray from an unknown position
 //!   that does not then slide into a corner. It may come to rest anywhere on
@@ -37,8 +53,10 @@
 //! - **undecided**: the model cannot say where the part rests: it would
 //!   balance on a vertex; in a corner with friction it cannot balance (it
 //!   would turn, and may jam on two vertices); it tips while leaving a
-//!   corner (it may still touch the wall it leaves); it lands within a part
-//!   size of a corner and tips or sticks there; or a quantity is within
+//!   corner (it may still touch the wall it leaves, or, sliding, it may
+//!   lose its race); it lands within a part size of a corner and tips or
+//!   sticks there, or lands on a vertex and may lose the race; it tips while
+//!   it slides from an unknown place on a wall; or a quantity is within
 //!   [`EPS`] of a boundary.
 //!
 //! An outcome is a set of poses, or confusing; the domain prunes any action
@@ -198,6 +216,9 @@ pub struct Tray {
     pub size: f64,
     /// `flushes[w][i]`: the rotation laying hull edge `i` flush on wall `w`.
     flushes: [Vec<f64>; 4],
+    /// Polar moment of inertia per unit mass about the centre of mass, of
+    /// the hull taken as uniform: only races use it.
+    inertia: f64,
 }
 
 /// How a part settles on one wall.
@@ -205,9 +226,24 @@ struct Settled {
     theta: f64,
     /// `Some(±1)`: it slides along the wall's tangent in that direction.
     slide: Option<f64>,
-    /// Tangent directions it tipped in (±1).
-    tips: Vec<f64>,
+    tips: Vec<Tip>,
 }
+
+/// One tip onto the next hull edge.
+struct Tip {
+    /// The tangent direction it tips in (±1).
+    dir: f64,
+    /// The vertex it turns about, relative to the centre of mass.
+    pivot: Vec2,
+    /// How far it turns (radians), and the orientation it ends in.
+    angle: f64,
+    to: f64,
+}
+
+/// How much faster than the slide a tip must be to count as done first:
+/// the model's estimate of the times (from rest, each tip's least torque)
+/// is taken as good within this factor.
+pub const RACE_MARGIN: f64 = 2.0;
 
 impl Tray {
     pub fn new(hull: Vec<Vec2>, width: f64, height: f64, friction: f64, symmetry: usize) -> Tray {
@@ -223,7 +259,9 @@ impl Tray {
             period: TAU / symmetry.max(1) as f64,
             size,
             flushes: Default::default(),
+            inertia: 0.0,
         };
+        tray.inertia = crate::geometry::polar_inertia(&tray.hull).abs();
         for w in WALLS {
             tray.flushes[w.index()] = (0..tray.hull.len())
                 .map(|i| tray.flush_angle(w, i))
@@ -337,10 +375,18 @@ impl Tray {
             None => u,
             Some(s) => d + self.friction * s * t,
         };
-        let slope = line.dot(&t) / line.dot(&d);
+        let (theta, tips) = self.tip_over(w, theta, line)?;
+        Ok(Settled { theta, slide, tips })
+    }
+
+    /// Tips a part on wall `w` until the contact force's line, direction
+    /// `line` from the centre of mass, meets the contact segment.
+    fn tip_over(&self, w: Wall, theta: f64, line: Vec2) -> Result<(f64, Vec<Tip>), Confusion> {
+        let d = w.out();
+        let slope = line.dot(&w.along()) / line.dot(&d);
         let n = self.hull.len();
         let mut theta = theta;
-        let mut tips = Vec::new();
+        let mut tips: Vec<Tip> = Vec::new();
         for _ in 0..=n {
             let points = self.points(theta);
             let (lo, hi, ilo, ihi) = self.contact(&points, w);
@@ -348,7 +394,7 @@ impl Tray {
             let hit = h * slope;
             let margin = EPS * self.size;
             if hit > lo + margin && hit < hi - margin {
-                return Ok(Settled { theta, slide, tips });
+                return Ok((theta, tips));
             }
             let dir = if hit >= hi + margin {
                 1.0
@@ -357,17 +403,91 @@ impl Tray {
             } else {
                 return Err(Confusion::Undecided);
             };
-            if tips.last().is_some_and(|l: &f64| *l != dir) {
+            if tips.last().is_some_and(|l| l.dir != dir) {
                 // It would come back: a rest on a vertex.
                 return Err(Confusion::Undecided);
             }
-            tips.push(dir);
             // Counter-clockwise, the edge after the +t end goes up on the
             // +t side; the edge before the -t end on the -t side.
-            let edge = if dir > 0.0 { ihi } else { (ilo + n - 1) % n };
-            theta = self.flush(w, edge);
+            let (edge, pivot) = if dir > 0.0 {
+                (ihi, points[ihi])
+            } else {
+                ((ilo + n - 1) % n, points[ilo])
+            };
+            let to = self.flush(w, edge);
+            let turn = (to - theta).rem_euclid(self.period);
+            tips.push(Tip {
+                dir,
+                pivot,
+                angle: turn.min(self.period - turn),
+                to,
+            });
+            theta = to;
         }
         Err(Confusion::Undecided)
+    }
+
+    /// For a part that starts from `center` at rest, crosses a gap `gap`
+    /// to wall `w` (0 if it is on it) and slides on it in direction
+    /// `sigma` while tipping through `tips` from `theta`: the largest
+    /// `x = |tangential| / press` of gravity at which every tip surely ends
+    /// before the part can reach the wall ahead.
+    ///
+    /// Gravity's press `p` on the wall turns the part about a tip's pivot
+    /// `c` with angular acceleration `p |c × l| / (I + |c|²)`, `l` the
+    /// contact force's direction; the slide accelerates at
+    /// `p (x - μ)`, and the gap ahead shrinks by `gap · x` where it lands.
+    /// From rest the tips take `(Σ √(2 angle / α))²` against the slide's
+    /// `2 L / a`; both scale as `1 / p`, so the race is won below one `x`.
+    fn race_limit(
+        &self,
+        w: Wall,
+        sigma: f64,
+        theta: f64,
+        tips: &[Tip],
+        center: Vec2,
+        gap: f64,
+    ) -> f64 {
+        let (d, t) = (w.out(), w.along());
+        let line = d + self.friction * sigma * t;
+        let mut root = 0.0;
+        for tip in tips {
+            let lever = crate::geometry::cross(tip.pivot, line).abs();
+            if lever < EPS * self.size {
+                return self.friction;
+            }
+            root += (tip.angle * (self.inertia + tip.pivot.norm_squared()) / lever).sqrt();
+        }
+        let k = RACE_MARGIN * RACE_MARGIN * root * root;
+        let ahead = Wall::facing(sigma * t);
+        let reach = std::iter::once(theta)
+            .chain(tips.iter().map(|tip| tip.to))
+            .map(|th| Self::support(&self.points(th), ahead.out()))
+            .fold(f64::MIN, f64::max);
+        let room = self.offset(ahead) - reach - center.dot(&ahead.out());
+        (room + k * self.friction) / (k + gap)
+    }
+
+    /// Whether a part settled as `s` on wall `w` (from `theta`, see
+    /// [`Self::race_limit`]) is surely flush before it can reach the
+    /// corner: no tip, or tips quick enough against the slide.
+    fn tips_in_time(
+        &self,
+        w: Wall,
+        s: &Settled,
+        theta: f64,
+        u: Vec2,
+        center: Vec2,
+        gap: f64,
+    ) -> bool {
+        let Some(sigma) = s.slide else {
+            return true;
+        };
+        if s.tips.is_empty() {
+            return true;
+        }
+        let x = u.dot(&w.along()).abs() / u.dot(&w.out());
+        x < self.race_limit(w, sigma, theta, &s.tips, center, gap) - EPS
     }
 
     /// The centre of mass of a part resting on wall `w` at tangent
@@ -579,7 +699,7 @@ impl Tray {
     fn leave_corner(&self, c: Corner, on: Wall, off: Wall, theta: f64, u: Vec2) -> Outcome {
         let s = self.roll(on, theta, u)?;
         let toward_off = on.along().dot(&off.out()).signum();
-        if s.tips.contains(&toward_off) {
+        if s.tips.iter().any(|tip| tip.dir == toward_off) {
             return Err(Confusion::Undecided);
         }
         match (s.slide, s.tips.is_empty()) {
@@ -591,9 +711,13 @@ impl Tray {
             // Tipping away from `off` lifts the part off it, though perhaps
             // by less than it can tell: it may still touch.
             (None, false) => Err(Confusion::Undecided),
-            // Tipping while it slides: it may reach the corner ahead first.
-            (Some(_), false) => Err(Confusion::Undecided),
-            (Some(_), true) => self.after(on, &s, u, Some(off)),
+            (Some(_), _) => {
+                // Tipping while it slides races the slide to the corner.
+                if !self.tips_in_time(on, &s, theta, u, self.corner_center(c, theta), 0.0) {
+                    return Err(Confusion::Undecided);
+                }
+                self.after(on, &s, u, Some(off))
+            }
         }
     }
 
@@ -636,6 +760,9 @@ impl Tray {
             .iter()
             .all(|end| (end - along).abs() > self.size);
         if !clear && (settled.slide.is_none() || !settled.tips.is_empty()) {
+            return Err(Confusion::Undecided);
+        }
+        if !self.tips_in_time(w, &settled, theta, u, center, s * u.dot(&w.out())) {
             return Err(Confusion::Undecided);
         }
         self.after(w, &settled, u, None)
@@ -702,6 +829,34 @@ impl Tray {
             };
             let points = self.points(pose.theta);
             let center = self.corner_center(c, pose.theta);
+            // Where tipping stops winning its race with a slide, on each
+            // wall the part leaves along or lands on.
+            for w in WALLS {
+                let (d, t) = (w.out(), w.along());
+                let gap = if c.walls().contains(&w) {
+                    0.0
+                } else {
+                    self.offset(w) - Self::support(&points, d) - center.dot(&d)
+                };
+                for sigma in [1.0, -1.0] {
+                    // Leaving the corner, it slides away from the other wall.
+                    let [a, b] = c.walls();
+                    let other = if a == w { b } else { a };
+                    if gap == 0.0 && (sigma * t).dot(&other.out()) > 0.0 {
+                        continue;
+                    }
+                    let line = d + self.friction * sigma * t;
+                    if let Ok((_, tips)) = self.tip_over(w, pose.theta, line) {
+                        if !tips.is_empty() {
+                            let x = self.race_limit(w, sigma, pose.theta, &tips, center, gap);
+                            // Below the cone it does not slide: no race.
+                            if x > self.friction {
+                                out.push(dir(d + x * sigma * t));
+                            }
+                        }
+                    }
+                }
+            }
             // Landings must be clear of the corners.
             for x in WALLS {
                 let (_, _, lo, _) = self.contact(&points, x);
@@ -986,22 +1141,33 @@ mod tests {
             place: Place::Corner(Corner::SouthWest),
             theta: t.flush(Wall::South, 0),
         };
+        // Pressed lightly into the west wall, the slide wins the race.
         assert_eq!(
             t.tilt(corner, gravity(deg(95.0))),
             Err(Confusion::Undecided)
         );
-        // Flush on the west wall instead, it slides north and stays flush.
-        let flush_west = (0..3).map(|i| t.flush(Wall::West, i)).find(|theta| {
-            t.tilt(
-                Pose {
-                    place: Place::Corner(Corner::SouthWest),
-                    theta: *theta,
-                },
-                gravity(deg(95.0)),
-            )
-            .is_ok()
-        });
-        assert!(flush_west.is_some());
+        // Pressed hard, it is flush long before it nears the north wall.
+        let out = t.tilt(corner, gravity(deg(150.0))).unwrap();
+        assert!(
+            out.iter()
+                .all(|p| p.place == Place::Corner(Corner::NorthWest)),
+            "{out:?}"
+        );
+        // In between, the race is lost exactly where the limit says.
+        let center = t.corner_center(Corner::SouthWest, corner.theta);
+        let (_, tips) = t
+            .tip_over(Wall::West, corner.theta, Wall::West.out())
+            .unwrap();
+        assert!(!tips.is_empty());
+        // The sign of north along the west wall.
+        let sigma = Wall::West.along().y;
+        let x = t.race_limit(Wall::West, sigma, corner.theta, &tips, center, 0.0);
+        let at = |x: f64| {
+            let u = Wall::West.out() + x * sigma * Wall::West.along();
+            t.tilt(corner, u / u.norm())
+        };
+        assert!(at(x * 0.99).is_ok(), "{x}");
+        assert_eq!(at(x * 1.01), Err(Confusion::Undecided));
     }
 
     /// Within a class of azimuths every pose has the same outcome: the
