@@ -27,8 +27,6 @@ pub fn centroid(p: &[Vec2]) -> Vec2 {
     c / (6.0 * a)
 }
 
-/// Convex hull, counter-clockwise, without collinear points (Andrew's
-/// monotone chain).
 /// Polar moment of inertia per unit mass of a uniform polygon (vertices in
 /// order) about the origin.
 pub fn polar_inertia(p: &[Vec2]) -> f64 {
@@ -41,6 +39,8 @@ pub fn polar_inertia(p: &[Vec2]) -> f64 {
     sum / (6.0 * twice_area)
 }
 
+/// Convex hull, counter-clockwise, without collinear points (Andrew's
+/// monotone chain).
 pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
     let mut pts: Vec<Vec2> = points.to_vec();
     pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));

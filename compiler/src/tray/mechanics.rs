@@ -833,16 +833,17 @@ impl Tray {
             // wall the part leaves along or lands on.
             for w in WALLS {
                 let (d, t) = (w.out(), w.along());
-                let gap = if c.walls().contains(&w) {
-                    0.0
+                let [a, b] = c.walls();
+                // Leaving the corner along one of its walls, it slides away
+                // from the other; landing on another wall, either way.
+                let (gap, other) = if w == a || w == b {
+                    (0.0, Some(if w == a { b } else { a }))
                 } else {
-                    self.offset(w) - Self::support(&points, d) - center.dot(&d)
+                    let gap = self.offset(w) - Self::support(&points, d) - center.dot(&d);
+                    (gap, None)
                 };
                 for sigma in [1.0, -1.0] {
-                    // Leaving the corner, it slides away from the other wall.
-                    let [a, b] = c.walls();
-                    let other = if a == w { b } else { a };
-                    if gap == 0.0 && (sigma * t).dot(&other.out()) > 0.0 {
+                    if other.is_some_and(|o| (sigma * t).dot(&o.out()) > 0.0) {
                         continue;
                     }
                     let line = d + self.friction * sigma * t;
