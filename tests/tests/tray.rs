@@ -147,3 +147,28 @@ fn physics_agrees_on_a_small_sample() {
     assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
     assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
 }
+
+/// The same on random parts: each plan run plans a fresh orientable
+/// polygon, and the engine runs it as promised.
+#[test]
+fn random_parts_run_as_planned_in_the_engine() {
+    use gwn_compiler::physics::validate::Settings;
+    use gwn_compiler::physics::validate_tray::validate_tray;
+    let Task::Tray(t) = common::load("tray-triangle.toml") else {
+        panic!("not a tray task");
+    };
+    let settings = Settings {
+        cases: 20,
+        random_parts: true,
+        plan_trials: 10,
+        seed: 5,
+    };
+    let v = validate_tray(&t, &settings, |_, _, _| {});
+    assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
+    assert!(
+        v.plan_success.is_some_and(|s| s >= 0.9),
+        "{:?} {:?}",
+        v.plan_success,
+        v.plan_failures
+    );
+}
