@@ -6,6 +6,7 @@ mod common;
 
 use gwn_compiler::compile::compile;
 use gwn_compiler::part::Part;
+use gwn_compiler::physics::validate::{Settings, Validation};
 use gwn_compiler::search::Options;
 use gwn_compiler::simulate::{simulate, Nature};
 use gwn_compiler::task::Task;
@@ -127,22 +128,27 @@ fn only_sensing_orients_the_rectangle() {
     assert!(s.summary.worst_case_steps < b.summary.worst_case_steps);
 }
 
-/// A small run of `gwn validate --physics`: the rapier2d engine agrees with
-/// the tilt model and runs the shipped plan as promised.
-#[test]
-fn physics_agrees_on_a_small_sample() {
-    use gwn_compiler::physics::validate::Settings;
-    use gwn_compiler::physics::validate_tray::validate_tray;
-    let Task::Tray(t) = common::load("tray-rectangle.toml") else {
+/// A small run of `gwn validate --physics` on a shipped task.
+fn validate(file: &str, settings: Settings) -> Validation {
+    let Task::Tray(t) = common::load(file) else {
         panic!("not a tray task");
     };
-    let settings = Settings {
-        cases: 40,
-        random_parts: false,
-        plan_trials: 5,
-        seed: 3,
-    };
-    let v = validate_tray(&t, &settings, |_, _, _| {});
+    gwn_compiler::physics::validate_tray::validate_tray(&t, &settings, |_, _, _| {})
+}
+
+/// The rapier2d engine agrees with the tilt model and runs the shipped plan
+/// as promised.
+#[test]
+fn physics_agrees_on_a_small_sample() {
+    let v = validate(
+        "tray-rectangle.toml",
+        Settings {
+            cases: 40,
+            random_parts: false,
+            plan_trials: 5,
+            seed: 3,
+        },
+    );
     assert_eq!(v.cases, 40);
     assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
     assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
@@ -152,18 +158,15 @@ fn physics_agrees_on_a_small_sample() {
 /// polygon, and the engine runs it as promised.
 #[test]
 fn random_parts_run_as_planned_in_the_engine() {
-    use gwn_compiler::physics::validate::Settings;
-    use gwn_compiler::physics::validate_tray::validate_tray;
-    let Task::Tray(t) = common::load("tray-triangle.toml") else {
-        panic!("not a tray task");
-    };
-    let settings = Settings {
-        cases: 20,
-        random_parts: true,
-        plan_trials: 10,
-        seed: 5,
-    };
-    let v = validate_tray(&t, &settings, |_, _, _| {});
+    let v = validate(
+        "tray-triangle.toml",
+        Settings {
+            cases: 20,
+            random_parts: true,
+            plan_trials: 10,
+            seed: 5,
+        },
+    );
     assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
     assert!(
         v.plan_success.is_some_and(|s| s >= 0.9),
