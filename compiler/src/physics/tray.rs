@@ -132,12 +132,14 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
             .can_sleep(false),
     );
     colliders.insert_with_parent(
-        ColliderBuilder::new(SharedShape::new(polygon))
-            .mass_properties(MassProperties::new(Vector::ZERO, 1.0, inertia))
-            .friction(friction)
-            .friction_combine_rule(CoefficientCombineRule::Min)
-            .restitution(0.0)
-            .restitution_combine_rule(CoefficientCombineRule::Min),
+        wall_contact(
+            ColliderBuilder::new(SharedShape::new(polygon)).mass_properties(MassProperties::new(
+                Vector::ZERO,
+                1.0,
+                inertia,
+            )),
+            friction,
+        ),
         part,
         &mut bodies,
     );
@@ -150,11 +152,10 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
     ] {
         let body = bodies.insert(RigidBodyBuilder::fixed().translation(at));
         colliders.insert_with_parent(
-            ColliderBuilder::new(SharedShape::halfspace(normal))
-                .friction(friction)
-                .friction_combine_rule(CoefficientCombineRule::Min)
-                .restitution(0.0)
-                .restitution_combine_rule(CoefficientCombineRule::Min),
+            wall_contact(
+                ColliderBuilder::new(SharedShape::halfspace(normal)),
+                friction,
+            ),
             body,
             &mut bodies,
         );
@@ -265,6 +266,15 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
         touching: [h - max_y < gap, w - max_x < gap, min_y < gap, min_x < gap],
         steps,
     }
+}
+
+/// The part's and the walls' contact: Coulomb friction `friction`, no
+/// restitution (both sides carry it, combined with `Min`).
+fn wall_contact(c: ColliderBuilder, friction: Real) -> ColliderBuilder {
+    c.friction(friction)
+        .friction_combine_rule(CoefficientCombineRule::Min)
+        .restitution(0.0)
+        .restitution_combine_rule(CoefficientCombineRule::Min)
 }
 
 /// Polar moment of inertia per unit mass of a uniform convex polygon about
