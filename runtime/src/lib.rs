@@ -1,6 +1,6 @@
 //! Runtime for game-with-nature manipulation plans.
 //!
-//! A plan is a decision table compiled on the host by `gwn-compiler`: the
+//! A plan is a decision table compiled on the host by `gwn-planner`: the
 //! robot's winning strategy against nature, as a DAG of `Act`, `Sense` and
 //! `Done` nodes. This crate owns the table format ([`table`]), validates a
 //! table from untrusted bytes without allocating ([`Plan::parse`]), and runs it

@@ -1,11 +1,12 @@
 //! The planner against a naive brute-force minimax on random finite tasks.
 
-use gwn_compiler::compile::compile;
-use gwn_compiler::finite::{FiniteAction, FiniteSensor, FiniteTask};
-use gwn_compiler::search::Options;
-use gwn_compiler::simulate::{simulate, Nature};
-use gwn_compiler::task::Task;
-use gwn_compiler::verify::verify;
+mod common;
+
+use common::compile;
+use gwn_domains::finite::{FiniteAction, FiniteSensor, FiniteTask};
+use gwn_domains::simulate::Nature;
+use gwn_domains::task::Task;
+use gwn_planner::search::Options;
 use gwn_runtime::Plan;
 use proptest::prelude::*;
 
@@ -129,18 +130,18 @@ proptest! {
     #[test]
     fn planner_matches_brute_force(t in task()) {
         let expected = brute_force(&t);
-        let task = Task::Finite(t);
-        let compiled = compile(&task, &Options::default(), |_| {}).unwrap();
+        let task = t;
+        let compiled = compile(&task, &Options::default());
         prop_assert_eq!(compiled.summary.worst_case_steps, expected);
         prop_assert_eq!(compiled.summary.solvable, expected.is_some());
         prop_assert_eq!(compiled.table.is_some(), expected.is_some());
         if let Some(bytes) = &compiled.table {
             let plan = Plan::parse(bytes).unwrap();
-            let (verdict, _) = verify(&task, &plan);
+            let (verdict, _) = task.verify(&plan);
             prop_assert!(verdict.ok, "{:?}", verdict.problems);
             prop_assert_eq!(Some(verdict.worst_case_steps), expected);
             prop_assert_eq!(Some(plan.max_depth()), expected);
-            let report = simulate(&task, &plan, &Nature::Adversarial, 4, 7).unwrap();
+            let report = task.simulate(&plan, &Nature::Adversarial, 4, 7).unwrap();
             prop_assert_eq!(report.successes, 4);
             prop_assert_eq!(Some(report.max_steps), expected);
         } else {
@@ -151,16 +152,7 @@ proptest! {
 
 #[test]
 fn oracle_agrees_with_the_paper() {
-    let load = |f: &str| match gwn_compiler::task::load(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../plans")
-            .join(f),
-    )
-    .unwrap()
-    {
-        Task::Finite(t) => t,
-        other => panic!("{} is not finite", other.name()),
-    };
+    let load = common::load_as::<FiniteTask>;
     assert_eq!(brute_force(&load("short-tall.toml")), Some(2));
     assert_eq!(brute_force(&load("short-tall-noisy.toml")), None);
     assert_eq!(brute_force(&load("cam-dial.toml")), Some(5));
@@ -177,9 +169,7 @@ fn random_tasks_are_varied() {
     for _ in 0..cases {
         let t = task().new_tree(&mut runner).unwrap().current();
         let has_sensor = !t.sensors.is_empty();
-        let summary = compile(&Task::Finite(t.clone()), &Options::default(), |_| {})
-            .unwrap()
-            .summary;
+        let summary = compile(&t, &Options::default()).summary;
         subsumed += usize::from(summary.subsumed_actions > 0);
         if let Some(d) = brute_force(&t) {
             solvable += 1;

@@ -3,14 +3,16 @@
 
 mod common;
 
-use gwn_compiler::compile::compile;
-use gwn_compiler::geometry::{random_polygon, Vec2};
-use gwn_compiler::part::Part;
-use gwn_compiler::search::{solve, Options};
-use gwn_compiler::squeeze::arcs::{self, Arcs, SLACK};
-use gwn_compiler::squeeze::mechanics::{self, wrap};
-use gwn_compiler::squeeze::{SensorSpec, SqueezeDomain, SqueezeTask};
-use gwn_compiler::task::{Task, TaskError};
+use common::compile;
+use gwn_domains::part::geometry::{random_polygon, Vec2};
+use gwn_domains::part::Part;
+use gwn_domains::simulate::Nature;
+use gwn_domains::source::TaskError;
+use gwn_domains::squeeze::arcs::{self, Arcs, SLACK};
+use gwn_domains::squeeze::mechanics::{self, wrap};
+use gwn_domains::squeeze::{SensorSpec, SqueezeDomain, SqueezeTask};
+use gwn_domains::task::Task;
+use gwn_planner::search::{solve, Options};
 use gwn_runtime::Plan;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -244,9 +246,7 @@ fn sensing_never_lengthens_plans() {
 /// The shipped sensing part: a coarse 4-bin sensor shortens its plan.
 #[test]
 fn coarse_sensing_shortens_the_shipped_part() {
-    let Task::Squeeze(t) = common::load("squeeze-sensing.toml") else {
-        panic!("not squeeze")
-    };
+    let t: SqueezeTask = common::load_as("squeeze-sensing.toml");
     assert_eq!(t.sensor.as_ref().map(|s| s.bins), Some(4));
     let seeing = depth(&t).unwrap();
     let blind = solve(&SqueezeDomain::with_sensing(&t, false), &Options::default())
@@ -274,22 +274,19 @@ fn random_plans_verify_and_simulate() {
         } else {
             3 + seed as usize % 5
         };
-        let t = Task::Squeeze(task(random_part(n, 300 + seed), friction, sensor));
-        let c = compile(&t, &Options::default(), |_| {}).unwrap();
+        let t = task(random_part(n, 300 + seed), friction, sensor);
+        let c = compile(&t, &Options::default());
         let bytes = c.table.expect("solvable");
         let plan = Plan::parse(&bytes).unwrap();
-        let (v, _) = gwn_compiler::verify::verify(&t, &plan);
+        let (v, _) = t.verify(&plan);
         assert!(v.ok, "seed {seed}: {:?}", v.problems);
         assert_eq!(
             Some(v.worst_case_steps),
             c.summary.worst_case_steps,
             "seed {seed}"
         );
-        for nature in [
-            gwn_compiler::simulate::Nature::Random,
-            gwn_compiler::simulate::Nature::Adversarial,
-        ] {
-            let r = gwn_compiler::simulate::simulate(&t, &plan, &nature, 100, seed).unwrap();
+        for nature in [Nature::Random, Nature::Adversarial] {
+            let r = t.simulate(&plan, &nature, 100, seed).unwrap();
             assert_eq!(r.successes, 100, "seed {seed}: {:?}", r.first_failure);
         }
     }
@@ -299,7 +296,8 @@ fn random_plans_verify_and_simulate() {
 /// model and executes the compiled plan as promised.
 #[test]
 fn physics_agrees_on_a_small_sample() {
-    use gwn_compiler::physics::validate::{validate_squeeze, Settings};
+    use gwn_domains::report::Settings;
+    use gwn_domains::squeeze::validate::validate_squeeze;
     let t = task(rectangle(), 0.0, None);
     let s = Settings {
         cases: 40,
@@ -307,24 +305,22 @@ fn physics_agrees_on_a_small_sample() {
         plan_trials: 8,
         seed: 3,
     };
-    let v = validate_squeeze(&t, &s, |_, _, _| {});
+    let v = validate_squeeze(&t, &s, &mut |_, _, _| {});
     assert!(v.agreement >= 0.95, "{:?}", v.disagreements);
     assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
     let s = Settings {
         random_parts: true,
         ..s
     };
-    let v = validate_squeeze(&task(rectangle(), 0.3, None), &s, |_, _, _| {});
+    let v = validate_squeeze(&task(rectangle(), 0.3, None), &s, &mut |_, _, _| {});
     assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
 }
 
 #[test]
 fn plots_are_written() {
-    let Task::Squeeze(t) = common::load("squeeze-sensing.toml") else {
-        panic!("not squeeze")
-    };
+    let t = common::load("squeeze-sensing.toml");
     let dir = tempfile::tempdir().unwrap();
-    let files = gwn_compiler::plot::write_all(&t, dir.path()).unwrap();
+    let files = t.plot(dir.path()).unwrap();
     assert_eq!(files.len(), 4);
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
@@ -347,10 +343,11 @@ fn a_released_part_ends_with_open() {
         text.contains("release = true"),
         "the shipped task has a [goal] section"
     );
-    let released = gwn_compiler::task::parse(std::path::Path::new("released.toml"), &text).unwrap();
+    let released =
+        gwn_domains::registry::parse(std::path::Path::new("released.toml"), &text).unwrap();
     let grasped = common::load("squeeze-triangle.toml");
-    let a = compile(&grasped, &Options::default(), |_| {}).unwrap();
-    let b = compile(&released, &Options::default(), |_| {}).unwrap();
+    let a = compile(&*grasped, &Options::default());
+    let b = compile(&*released, &Options::default());
     let (da, db) = (
         a.summary.worst_case_steps.unwrap(),
         b.summary.worst_case_steps.unwrap(),
@@ -371,16 +368,11 @@ fn a_released_part_ends_with_open() {
         .filter(|i| matches!(plan.node(*i), Some(Node::Done { .. })))
         .count();
     assert!(opens >= 1 && opens == dones);
-    let (verdict, _) = gwn_compiler::verify::verify(&released, &plan);
+    let (verdict, _) = released.verify(&plan);
     assert!(verdict.ok, "{:?}", verdict.problems);
     assert_eq!(verdict.worst_case_steps, db);
-    let report = gwn_compiler::simulate::simulate(
-        &released,
-        &plan,
-        &gwn_compiler::simulate::Nature::Adversarial,
-        10,
-        3,
-    )
-    .unwrap();
+    let report = released
+        .simulate(&plan, &Nature::Adversarial, 10, 3)
+        .unwrap();
     assert_eq!(report.successes, 10, "{:?}", report.first_failure);
 }

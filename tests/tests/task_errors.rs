@@ -1,6 +1,8 @@
 //! Bad task files give located errors, never panics.
 
-use gwn_compiler::task::parse;
+use gwn_domains::registry::parse;
+use gwn_domains::source::TaskError;
+use gwn_domains::task::Task;
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -180,7 +182,7 @@ proptest! {
     }
 }
 
-fn squeeze(part: &str) -> Result<gwn_compiler::task::Task, gwn_compiler::task::TaskError> {
+fn squeeze(part: &str) -> Result<Box<dyn Task>, TaskError> {
     let text = format!("domain = \"squeeze\"\nname = \"p\"\n[part]\n{part}\n");
     parse(Path::new("p.toml"), &text)
 }
@@ -226,10 +228,11 @@ fn svg_parts() {
     let ok = task(
         r#"<svg xmlns="http://www.w3.org/2000/svg"><polygon points="0,0 40,0 40,20 0,20"/></svg>"#,
     );
-    match ok.unwrap() {
-        gwn_compiler::task::Task::Squeeze(t) => assert_eq!(t.part.vertices.len(), 4),
-        _ => panic!("not squeeze"),
-    }
+    let ok = ok.unwrap();
+    let t = ok
+        .as_any()
+        .downcast_ref::<gwn_domains::squeeze::SqueezeTask>();
+    assert_eq!(t.map(|t| t.part.vertices.len()), Some(4));
     let e = task(
         r#"<svg xmlns="http://www.w3.org/2000/svg">
 <circle cx="5" cy="5" r="4"/></svg>"#,
@@ -245,7 +248,7 @@ fn svg_parts() {
     assert!(e.message.contains("curve"), "{e}");
 }
 
-fn tray(body: &str) -> Result<gwn_compiler::task::Task, gwn_compiler::task::TaskError> {
+fn tray(body: &str) -> Result<Box<dyn Task>, TaskError> {
     let text = format!(
         "domain = \"tray\"\nname = \"t\"\n[part]\nvertices = [[0,0],[40,0],[10,25]]\n{body}\n"
     );

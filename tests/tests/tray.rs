@@ -4,15 +4,14 @@
 
 mod common;
 
-use gwn_compiler::compile::compile;
-use gwn_compiler::part::Part;
-use gwn_compiler::physics::validate::{Settings, Validation};
-use gwn_compiler::search::Options;
-use gwn_compiler::simulate::{simulate, Nature};
-use gwn_compiler::task::Task;
-use gwn_compiler::tray::mechanics::Wall;
-use gwn_compiler::tray::{Beam, GoalKind, TrayTask};
-use gwn_compiler::verify::verify;
+use common::compile;
+use gwn_domains::part::Part;
+use gwn_domains::report::{Settings, Validation};
+use gwn_domains::simulate::Nature;
+use gwn_domains::task::Task;
+use gwn_domains::tray::mechanics::Wall;
+use gwn_domains::tray::{Beam, GoalKind, TrayTask};
+use gwn_planner::search::Options;
 use gwn_runtime::tray::{TrayConfig, DEFAULT_SERVO};
 use gwn_runtime::Plan;
 use rand::SeedableRng;
@@ -51,12 +50,12 @@ fn sensorless() -> Options {
     }
 }
 
-fn check_table(task: &Task, bytes: &[u8], depth: u32) {
+fn check_table(task: &dyn Task, bytes: &[u8], depth: u32) {
     let plan = Plan::parse(bytes).unwrap();
-    let (verdict, _) = verify(task, &plan);
+    let (verdict, _) = task.verify(&plan);
     assert!(verdict.ok, "{}: {:?}", task.name(), verdict.problems);
     assert_eq!(verdict.worst_case_steps, depth, "{}", task.name());
-    let report = simulate(task, &plan, &Nature::Adversarial, 5, 1).unwrap();
+    let report = task.simulate(&plan, &Nature::Adversarial, 5, 1).unwrap();
     assert_eq!(
         report.successes,
         5,
@@ -75,10 +74,10 @@ fn random_polygons_plan_verify_and_run() {
         let Some(t) = random_task(n, seed, friction) else {
             continue;
         };
-        let task = Task::Tray(t);
+        let task = t;
         cases += 1;
-        let sensing = compile(&task, &Options::default(), |_| {}).unwrap();
-        let blind = compile(&task, &sensorless(), |_| {}).unwrap();
+        let sensing = compile(&task, &Options::default());
+        let blind = compile(&task, &sensorless());
         if let Some(bytes) = &sensing.table {
             orientable += 1;
             check_table(&task, bytes, sensing.summary.worst_case_steps.unwrap());
@@ -106,9 +105,9 @@ fn verify_recomputes_tilts_and_catches_a_foreign_plan() {
     let table = common::table("tray-triangle.toml");
     let plan = Plan::parse(&table).unwrap();
     let own = common::load("tray-triangle.toml");
-    assert!(verify(&own, &plan).0.ok);
+    assert!(own.verify(&plan).0.ok);
     let other = common::load("tray-trapezoid.toml");
-    let (verdict, _) = verify(&other, &plan);
+    let (verdict, _) = other.verify(&plan);
     assert!(!verdict.ok);
     assert!(!verdict.problems.is_empty());
 }
@@ -118,22 +117,20 @@ fn verify_recomputes_tilts_and_catches_a_foreign_plan() {
 #[test]
 fn only_sensing_orients_the_rectangle() {
     let task = common::load("tray-rectangle.toml");
-    let blind = compile(&task, &sensorless(), |_| {}).unwrap();
+    let blind = compile(&*task, &sensorless());
     assert!(!blind.summary.solvable);
-    let sensing = compile(&task, &Options::default(), |_| {}).unwrap();
+    let sensing = compile(&*task, &Options::default());
     assert_eq!(sensing.summary.worst_case_steps, Some(2));
     let trapezoid = common::load("tray-trapezoid.toml");
-    let s = compile(&trapezoid, &Options::default(), |_| {}).unwrap();
-    let b = compile(&trapezoid, &sensorless(), |_| {}).unwrap();
+    let s = compile(&*trapezoid, &Options::default());
+    let b = compile(&*trapezoid, &sensorless());
     assert!(s.summary.worst_case_steps < b.summary.worst_case_steps);
 }
 
 /// A small run of `gwn validate --physics` on a shipped task.
 fn validate(file: &str, settings: Settings) -> Validation {
-    let Task::Tray(t) = common::load(file) else {
-        panic!("not a tray task");
-    };
-    gwn_compiler::physics::validate_tray::validate_tray(&t, &settings, |_, _, _| {})
+    let t = common::load(file);
+    t.validate(&settings, &mut |_, _, _| {}).unwrap().0
 }
 
 /// The rapier2d engine agrees with the tilt model and runs the shipped plan

@@ -1,9 +1,10 @@
 //! Shared helpers for the end-to-end tests.
 #![allow(dead_code)]
 
-use gwn_compiler::compile::compile;
-use gwn_compiler::search::Options;
-use gwn_compiler::task::{self, Task};
+use gwn_domains::registry;
+use gwn_domains::task::Task;
+use gwn_planner::compile::Compiled;
+use gwn_planner::search::Options;
 use gwn_runtime::table::{self, Parts};
 use std::path::PathBuf;
 
@@ -11,16 +12,23 @@ pub fn plans_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../plans")
 }
 
-pub fn load(name: &str) -> Task {
-    task::load(&plans_dir().join(name)).unwrap()
+pub fn load(name: &str) -> Box<dyn Task> {
+    registry::load(&plans_dir().join(name)).unwrap()
+}
+
+/// A shipped task of domain type `T`.
+pub fn load_as<T: Clone + 'static>(name: &str) -> T {
+    load(name).as_any().downcast_ref::<T>().unwrap().clone()
+}
+
+/// Plans a task without progress output.
+pub fn compile(task: &dyn Task, options: &Options) -> Compiled {
+    task.compile(options, &mut |_| {}).unwrap()
 }
 
 /// The table `gwn plan` writes for a shipped task.
 pub fn table(name: &str) -> Vec<u8> {
-    compile(&load(name), &Options::default(), |_| {})
-        .unwrap()
-        .table
-        .unwrap()
+    compile(&*load(name), &Options::default()).table.unwrap()
 }
 
 /// Encodes hand-made table parts.

@@ -1,0 +1,35 @@
+//! `gwn dot`: a table as Graphviz, with the task graph where the domain
+//! draws one.
+
+use crate::io::{parse, read, task, write, Failure};
+use gwn_domains::render::{self, Labels};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    plan: PathBuf,
+    #[arg(long)]
+    task: Option<PathBuf>,
+    /// Write to a file (atomically) instead of stdout.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let bytes = read(&a.plan)?;
+    let p = parse(&a.plan, &bytes)?;
+    let text = match &a.task {
+        Some(t) => {
+            let t = task(t)?;
+            render::dot(&p, &t.labels(&p), t.task_graph(&p))
+        }
+        None => render::dot(&p, &Labels::of_plan(&p), None),
+    };
+    match a.output {
+        Some(o) => write(&o, text.as_bytes()),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}

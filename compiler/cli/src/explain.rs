@@ -1,0 +1,23 @@
+//! `gwn explain`: a table as text.
+
+use crate::io::{parse, read, task, Failure};
+use gwn_domains::render::{self, Labels};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    plan: PathBuf,
+    #[arg(long)]
+    task: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let bytes = read(&a.plan)?;
+    let p = parse(&a.plan, &bytes)?;
+    let labels = match &a.task {
+        Some(t) => task(t)?.labels(&p),
+        None => Labels::of_plan(&p),
+    };
+    print!("{}", render::explain(&p, &labels));
+    Ok(())
+}

@@ -1,0 +1,93 @@
+//! `gwn`: plan manipulation tasks as a game with nature, and check and run
+//! the plans. One module per command; each parses its arguments (clap) and
+//! reaches the task's domain through `gwn_domains::task::Task`.
+
+mod batch;
+mod dot;
+mod explain;
+mod io;
+mod plan;
+mod plot;
+mod simulate;
+mod validate;
+mod verify;
+
+use clap::{Parser, Subcommand};
+use io::Failure;
+use std::process::ExitCode;
+
+const EXIT_HELP: &str =
+    "Exit codes: 0 success; 1 bad input or I/O error; 2 no winning strategy exists; \
+3 the plan failed verification or a simulated run failed.";
+
+#[derive(Parser)]
+#[command(
+    name = "gwn",
+    version,
+    about = "Sensor-based manipulation planning as a game with nature",
+    long_about = "Plans manipulation tasks as a game against nature: the robot chooses actions, \
+nature chooses sensor readings and action outcomes. A winning strategy reaches a goal whatever \
+nature does, in the fewest worst-case steps. `gwn plan` compiles a task file (TOML) to a decision \
+table that the gwn runtime executes on a controller or in simulation.",
+    after_help = EXIT_HELP
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Find the optimal winning strategy for TASK and write it as a table.
+    #[command(after_help = EXIT_HELP)]
+    Plan(plan::Args),
+    /// Print a table as readable text; with --task, with names and the
+    /// states possible at each node.
+    Explain(explain::Args),
+    /// Check independently that every initial state and every reading nature
+    /// may give ends in a goal, within the table's stated depth.
+    #[command(after_help = EXIT_HELP)]
+    Verify(verify::Args),
+    /// Run the table with the runtime's executor on a simulated rig whose
+    /// nature is the task model.
+    #[command(after_help = EXIT_HELP)]
+    Simulate(simulate::Args),
+    /// Check the task's mechanics model against the rapier2d physics engine
+    /// (squeeze and tray tasks): random squeezes or tilts, then the compiled
+    /// plan executed with physics as nature.
+    #[command(after_help = EXIT_HELP)]
+    Validate(validate::Args),
+    /// Draw a task as SVG files in DIR. Squeeze: the part, its diameter
+    /// function (finger separation against orientation), its squeeze
+    /// function, and the plan graph with each node's orientations. Tray: the
+    /// tray with its beams and start poses, and the plan graphs with and
+    /// without sensing, each node a small tray holding its states.
+    Plot(plot::Args),
+    /// Plan many random polygons in a tray, with and without its beams:
+    /// the fraction orientable, the plan lengths and the planning time for
+    /// each vertex count.
+    Batch(batch::Args),
+    /// Write the strategy as Graphviz (like the paper's Figure 2).
+    Dot(dot::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Plan(a) => plan::run(a),
+        Command::Explain(a) => explain::run(a),
+        Command::Verify(a) => verify::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Validate(a) => validate::run(a),
+        Command::Plot(a) => plot::run(a),
+        Command::Batch(a) => batch::run(a),
+        Command::Dot(a) => dot::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure(code, message)) => {
+            eprintln!("gwn: {message}");
+            ExitCode::from(code)
+        }
+    }
+}

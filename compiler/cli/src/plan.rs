@@ -1,0 +1,74 @@
+//! `gwn plan`: search for the optimal strategy and write it as a table.
+
+use crate::io::{json, task, write, Failure};
+use gwn_planner::search;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Task file (TOML).
+    task: PathBuf,
+    /// Where to write the table (written atomically).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Print a machine-readable summary on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Give up beyond this many belief nodes.
+    #[arg(long, default_value_t = search::Options::default().max_nodes)]
+    max_nodes: usize,
+    /// Plan without the task's sensors (a sensorless plan, like the
+    /// paper's Figure 7, top).
+    #[arg(long)]
+    no_sensing: bool,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let t = task(&a.task)?;
+    let options = search::Options {
+        max_nodes: a.max_nodes,
+        sensing: !a.no_sensing,
+    };
+    let compiled = t.compile(&options, &mut |s| {
+        eprintln!(
+            "gwn: searching: {} belief nodes, {} expanded",
+            s.belief_nodes, s.expansions
+        );
+    })?;
+    let s = &compiled.summary;
+    if let Some(table) = &compiled.table {
+        write(&a.output, table)?;
+    }
+    if a.json {
+        json(s)?;
+    } else if s.solvable {
+        println!(
+            "{}: worst case {} steps; {} table nodes, {} bytes -> {}",
+            s.task,
+            s.worst_case_steps.unwrap_or(0),
+            s.table_nodes,
+            s.table_bytes,
+            a.output.display()
+        );
+        println!(
+            "search: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
+{} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
+            s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
+        );
+        if !s.confusing.is_empty() {
+            let kinds: Vec<String> = s
+                .confusing
+                .iter()
+                .map(|(kind, n)| format!("{n} {}", kind.replace('_', "-")))
+                .collect();
+            println!("confusing results pruned: {}", kinds.join(", "));
+        }
+    }
+    match &s.reason {
+        None => Ok(()),
+        Some(why) => Err(Failure(
+            2,
+            format!("no winning strategy for {}: {why}", s.task),
+        )),
+    }
+}

@@ -1,0 +1,22 @@
+//! `gwn plot`: the domain's pictures of a task, as SVG files.
+
+use crate::io::{task, Failure};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    task: PathBuf,
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let t = task(&a.task)?;
+    let written = t
+        .plot(&a.output)
+        .map_err(|e| Failure(1, format!("{}: {e}", a.task.display())))?;
+    for p in written {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,66 @@
+//! `gwn simulate`: the runtime's executor on a rig whose nature is the
+//! task's model.
+
+use crate::io::{json, parse, read, task, Failure};
+use gwn_domains::simulate::{Nature, Script};
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct Args {
+    plan: PathBuf,
+    task: PathBuf,
+    /// adversarial (longest run, ties at random), random, or script:FILE
+    /// (lines `state NAME`, then `outcome NAME` / `reading NAME` per step).
+    #[arg(long, default_value = "adversarial")]
+    nature: String,
+    /// Number of runs (a script runs once).
+    #[arg(long, default_value_t = 100)]
+    trials: usize,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let nature = match a.nature.as_str() {
+        "adversarial" => Nature::Adversarial,
+        "random" => Nature::Random,
+        s => match s.strip_prefix("script:") {
+            Some(f) => Nature::Script(Script::load(Path::new(f))?),
+            None => {
+                return Err(Failure(
+                    1,
+                    format!("--nature {s}: expected adversarial, random or script:FILE"),
+                ))
+            }
+        },
+    };
+    let bytes = read(&a.plan)?;
+    let p = parse(&a.plan, &bytes)?;
+    let t = task(&a.task)?;
+    let r = t.simulate(&p, &nature, a.trials, a.seed)?;
+    if a.json {
+        json(&r)?;
+    } else {
+        println!(
+            "{} nature: {}/{} runs reached their goal; steps: max {}, mean {:.2} (plan depth {}); {} faults, {} wrong goals",
+            r.nature, r.successes, r.trials, r.max_steps, r.mean_steps, r.stated_depth, r.faults, r.wrong_goal
+        );
+        if let Some(f) = &r.first_failure {
+            println!("first failure: {f}");
+        }
+    }
+    if r.successes == r.trials {
+        Ok(())
+    } else {
+        Err(Failure(
+            3,
+            format!(
+                "{} of {} simulated runs failed",
+                r.trials - r.successes,
+                r.trials
+            ),
+        ))
+    }
+}

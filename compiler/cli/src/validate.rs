@@ -1,0 +1,91 @@
+//! `gwn validate --physics`: the task's mechanics model and its compiled
+//! plan against the physics engine.
+
+use crate::io::{json, task, Failure};
+use gwn_domains::report::Settings;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    task: PathBuf,
+    /// Use the physics engine (the only check there is; required).
+    #[arg(long)]
+    physics: bool,
+    /// Random (orientation, squeeze angle) or (pose, tilt) cases.
+    #[arg(long, default_value_t = 500)]
+    cases: usize,
+    /// Draw a random polygon (3 to 10 vertices) for every case instead of
+    /// the task's part; the task's friction (and tray) is kept.
+    #[arg(long)]
+    random_parts: bool,
+    /// Runs of the compiled plan in the physics engine.
+    #[arg(long, default_value_t = 100)]
+    plan_trials: usize,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Minimum agreement; below it the command exits 3.
+    #[arg(long, default_value_t = 0.0)]
+    min_agreement: f64,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    if !a.physics {
+        return Err(Failure(
+            1,
+            "validate needs --physics (the only validation there is)".into(),
+        ));
+    }
+    let t = task(&a.task)?;
+    let settings = Settings {
+        cases: a.cases,
+        random_parts: a.random_parts,
+        plan_trials: a.plan_trials,
+        seed: a.seed,
+    };
+    let mut report = |what: &str, done: usize, total: usize| {
+        eprintln!("gwn: validate: {done}/{total} {what}");
+    };
+    let (v, what) = t
+        .validate(&settings, &mut report)
+        .map_err(|e| Failure(1, format!("{}: {e}", a.task.display())))?;
+    if a.json {
+        json(&v)?;
+    } else {
+        println!(
+            "{}: {:.1}% of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {:.1} s",
+            t.name(),
+            v.agreement * 100.0,
+            v.cases,
+            v.tolerance_deg,
+            v.friction,
+            v.unsettled,
+            v.seconds
+        );
+        for d in &v.disagreements {
+            println!("  disagrees: {d}");
+        }
+        match v.plan_success {
+            Some(p) => println!(
+                "plan: {:.1}% of {} physical runs ended as promised",
+                p * 100.0,
+                v.plan_trials
+            ),
+            None => println!("plan: none (the task has no winning strategy)"),
+        }
+        for f in &v.plan_failures {
+            println!("  failed: {f}");
+        }
+    }
+    if v.agreement < a.min_agreement {
+        return Err(Failure(
+            3,
+            format!(
+                "agreement {:.3} is below --min-agreement {}",
+                v.agreement, a.min_agreement
+            ),
+        ));
+    }
+    Ok(())
+}

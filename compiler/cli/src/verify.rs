@@ -1,0 +1,44 @@
+//! `gwn verify`: the independent check of a table against its task.
+
+use crate::io::{json, parse, read, task, Failure};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    plan: PathBuf,
+    task: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let bytes = read(&a.plan)?;
+    let p = parse(&a.plan, &bytes)?;
+    let t = task(&a.task)?;
+    let (v, _) = t.verify(&p);
+    if a.json {
+        json(&v)?;
+    } else if v.ok {
+        println!(
+            "ok: every run ends in a goal within {} steps (stated depth {}); {} (node, state) pairs checked",
+            v.worst_case_steps, v.stated_depth, v.pairs_checked
+        );
+    } else {
+        for problem in &v.problems {
+            println!("problem: {problem}");
+        }
+    }
+    if v.ok {
+        Ok(())
+    } else {
+        Err(Failure(
+            3,
+            format!(
+                "{} does not solve {}: {} problems",
+                a.plan.display(),
+                a.task.display(),
+                v.problems.len()
+            ),
+        ))
+    }
+}

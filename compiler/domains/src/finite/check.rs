@@ -1,0 +1,243 @@
+//! An independent check of a table against a finite task (`gwn verify`).
+//!
+//! It shares nothing with the planner: no bitsets, no beliefs, no search.
+//! It follows every world state through the table, node by node (children
+//! always follow parents), taking every outcome an action may have and every
+//! reading a sensor may give in that state, and checks that each path ends at
+//! a `Done` whose goal holds the state, within the table's stated depth.
+//! Tray tasks are checked the same way over their states, each tilt's
+//! outcome recomputed by the mechanics ([`crate::tray::check`]).
+
+use super::{FiniteAction, FiniteSensor, FiniteTask};
+use crate::report::{Reach, Verdict};
+use gwn_runtime::{Action, DomainKind, Node, Plan, Sensor};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Which of a finite task's actions and sensors each of a plan's action and
+/// sensor records stands for (`None`: it matches none).
+#[derive(Clone, Debug)]
+pub struct Resolution {
+    pub actions: Vec<Option<usize>>,
+    pub sensors: Vec<Option<usize>>,
+}
+
+impl Resolution {
+    /// A finite plan's records, by their indexes.
+    pub fn finite(t: &FiniteTask, plan: &Plan<'_>) -> Resolution {
+        Resolution {
+            actions: (0..plan.action_count())
+                .map(|i| match plan.action(i) {
+                    Some(Action::Finite { index }) => {
+                        (usize::from(index) < t.actions.len()).then_some(usize::from(index))
+                    }
+                    _ => None,
+                })
+                .collect(),
+            sensors: (0..plan.sensor_count())
+                .map(|i| match plan.sensor(i) {
+                    Some(Sensor::Finite { index, readings }) => t
+                        .sensors
+                        .get(usize::from(index))
+                        .filter(|s| s.readings.len() == usize::from(readings))
+                        .map(|_| usize::from(index)),
+                    _ => None,
+                })
+                .collect(),
+        }
+    }
+
+    pub fn action<'t>(&self, t: &'t FiniteTask, i: u16) -> Option<&'t FiniteAction> {
+        self.actions
+            .get(usize::from(i))
+            .copied()
+            .flatten()
+            .and_then(|k| t.actions.get(k))
+    }
+
+    pub fn sensor<'t>(&self, t: &'t FiniteTask, i: u16) -> Option<&'t FiniteSensor> {
+        self.sensors
+            .get(usize::from(i))
+            .copied()
+            .flatten()
+            .and_then(|k| t.sensors.get(k))
+    }
+}
+
+/// Checks a plan whose records `r` resolves to `t`'s actions and sensors.
+pub fn check(
+    t: &FiniteTask,
+    r: &Resolution,
+    plan: &Plan<'_>,
+    kind: DomainKind,
+) -> (Verdict, Reach) {
+    let n = usize::from(plan.node_count());
+    let mut problems = Vec::new();
+    if plan.domain() != kind {
+        problems.push(format!(
+            "the plan is for the {:?} domain, the task for the {kind:?} domain",
+            plan.domain()
+        ));
+    }
+    if usize::from(plan.goal_count()) != t.goals.len() {
+        problems.push(format!(
+            "the plan has {} goals, the task {}",
+            plan.goal_count(),
+            t.goals.len()
+        ));
+    }
+    let action = |i: u16| r.action(t, i);
+    let sensor = |i: u16| r.sensor(t, i);
+    let mut reach: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n];
+    if let Some(r) = reach.get_mut(usize::from(plan.root())) {
+        r.extend(t.initial.iter().copied());
+    }
+    let mut pairs = 0;
+    for i in 0..n {
+        let here: Vec<usize> = reach[i].iter().copied().collect();
+        pairs += here.len();
+        if here.is_empty() {
+            continue;
+        }
+        let node = plan.node(i as u16);
+        match node {
+            Some(Node::Done { goal }) => match t.goals.get(usize::from(goal)) {
+                Some(g) => {
+                    let bad: Vec<usize> = here.iter().copied().filter(|x| !g.contains(x)).collect();
+                    if !bad.is_empty() {
+                        problems.push(format!(
+                            "node {i} claims goal {} but the state may be {}",
+                            t.set_name(g.iter().copied()),
+                            t.set_name(bad)
+                        ));
+                    }
+                }
+                None => problems.push(format!("node {i}: goal {goal} is not in the task")),
+            },
+            Some(Node::Act { action: a, next }) => match action(a) {
+                Some(act) => {
+                    for x in &here {
+                        reach[usize::from(next)].extend(act.effect[*x].iter().copied());
+                    }
+                }
+                None => problems.push(format!("node {i}: action {a} does not match the task")),
+            },
+            Some(Node::Sense {
+                sensor: s,
+                first_edge,
+            }) => match sensor(s) {
+                Some(sen) => {
+                    for x in &here {
+                        for &d in &sen.consistent[*x] {
+                            match plan.child(first_edge, d as u8) {
+                                Some(c) => {
+                                    reach[usize::from(c)].insert(*x);
+                                }
+                                None => problems.push(format!(
+                                    "node {i}: {} may read {} in state {}, and the plan has no branch for it",
+                                    sen.name, sen.readings[d], t.states[*x]
+                                )),
+                            }
+                        }
+                    }
+                }
+                None => problems.push(format!("node {i}: sensor {s} does not match the task")),
+            },
+            None => problems.push(format!("node {i} cannot be read")),
+        }
+    }
+    // Worst case, backwards: per (node, state), the longest run to a Done.
+    let mut to_go: Vec<BTreeMap<usize, u32>> = vec![BTreeMap::new(); n];
+    for i in (0..n).rev() {
+        let here: Vec<usize> = reach[i].iter().copied().collect();
+        for x in here {
+            let d = match plan.node(i as u16) {
+                Some(Node::Act { action: a, next }) => action(a).map_or(0, |act| {
+                    1 + act.effect[x]
+                        .iter()
+                        .map(|y| to_go[usize::from(next)].get(y).copied().unwrap_or(0))
+                        .max()
+                        .unwrap_or(0)
+                }),
+                Some(Node::Sense {
+                    sensor: s,
+                    first_edge,
+                }) => sensor(s).map_or(0, |sen| {
+                    1 + sen.consistent[x]
+                        .iter()
+                        .filter_map(|d| plan.child(first_edge, *d as u8))
+                        .map(|c| to_go[usize::from(c)].get(&x).copied().unwrap_or(0))
+                        .max()
+                        .unwrap_or(0)
+                }),
+                _ => 0,
+            };
+            to_go[i].insert(x, d);
+        }
+    }
+    let root = usize::from(plan.root());
+    let worst = to_go
+        .get(root)
+        .and_then(|m| m.values().max().copied())
+        .unwrap_or(0);
+    if worst > plan.max_depth() {
+        problems.push(format!(
+            "runs take up to {worst} steps, more than the stated depth {}",
+            plan.max_depth()
+        ));
+    }
+    let verdict = Verdict {
+        ok: problems.is_empty(),
+        worst_case_steps: worst,
+        stated_depth: plan.max_depth(),
+        table_nodes: n,
+        pairs_checked: pairs,
+        problems,
+    };
+    let reach = Reach {
+        labels: reach
+            .iter()
+            .map(|m| t.set_name(m.iter().copied()))
+            .collect(),
+        states: reach.into_iter().map(|m| m.into_iter().collect()).collect(),
+        steps_to_go: to_go
+            .iter()
+            .map(|m| m.values().max().copied().unwrap_or(0))
+            .collect(),
+    };
+    (verdict, reach)
+}
+
+/// Names a plan's records after `t`'s actions, sensors, readings and goals,
+/// where the records refer to them by index (finite records, and the tray's
+/// beams).
+pub fn name_records(t: &FiniteTask, plan: &Plan<'_>, labels: &mut crate::render::Labels) {
+    for (i, name) in labels.actions.iter_mut().enumerate() {
+        if let Some(Action::Finite { index }) = plan.action(i as u16) {
+            *name = t
+                .actions
+                .get(usize::from(index))
+                .map_or(format!("action#{index}?"), |a| a.name.clone());
+        }
+    }
+    for (i, (name, readings)) in labels
+        .sensors
+        .iter_mut()
+        .zip(labels.readings.iter_mut())
+        .enumerate()
+    {
+        if let Some(Sensor::Finite { index, .. } | Sensor::Beam { index }) = plan.sensor(i as u16) {
+            let s = t.sensors.get(usize::from(index));
+            *name = s.map_or(format!("sensor#{index}?"), |s| s.name.clone());
+            for (b, r) in readings.iter_mut().enumerate() {
+                if let Some(text) = s.and_then(|s| s.readings.get(b)) {
+                    *r = text.clone();
+                }
+            }
+        }
+    }
+    for (g, name) in labels.goals.iter_mut().enumerate() {
+        if let Some(set) = t.goals.get(g) {
+            *name = format!("goal {g} {}", t.set_name(set.iter().copied()));
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! The finite domain: states, actions and sensors listed by name in a task
+//! file, exactly as in the paper's section 3 (`a: U × X → P(X)`,
+//! `s: X → P(D)`).
+
+pub mod check;
+pub mod domain;
+pub mod generate;
+pub mod plot;
+pub mod sim;
+mod task;
+
+pub use domain::FiniteDomain;
+pub use task::{parse, MAX_READINGS, MAX_STATES};
+
+use crate::graph::Graph;
+use crate::registry::Registration;
+use crate::render::Labels;
+use crate::report::{Reach, Report, Settings, Validation, Verdict};
+use crate::simulate::{Nature, SimError};
+use check::Resolution;
+use gwn_planner::belief::Wide;
+use gwn_planner::compile::{CompileError, Compiled};
+use gwn_planner::search::{Options, Stats};
+use gwn_runtime::{DomainKind, Plan};
+
+/// A validated finite task; all indexes are in range and lists are sorted.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FiniteTask {
+    pub name: String,
+    pub states: Vec<String>,
+    pub initial: Vec<usize>,
+    pub goals: Vec<Vec<usize>>,
+    pub actions: Vec<FiniteAction>,
+    pub sensors: Vec<FiniteSensor>,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FiniteAction {
+    pub name: String,
+    /// For each state, the states it may end in (never empty).
+    pub effect: Vec<Vec<usize>>,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FiniteSensor {
+    pub name: String,
+    pub readings: Vec<String>,
+    /// For each state, the readings nature may give in it (never empty).
+    pub consistent: Vec<Vec<usize>>,
+}
+
+impl FiniteTask {
+    /// `{A, B}` from state indexes.
+    pub fn set_name(&self, states: impl IntoIterator<Item = usize>) -> String {
+        let names: Vec<&str> = states
+            .into_iter()
+            .map(|s| self.states[s].as_str())
+            .collect();
+        format!("{{{}}}", names.join(", "))
+    }
+}
+
+pub const REGISTRATION: Registration = Registration {
+    name: "finite",
+    kind: DomainKind::Finite,
+    parse: |src| Ok(Box::new(parse(src)?)),
+};
+
+impl crate::task::Task for FiniteTask {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn domain(&self) -> &'static str {
+        "finite"
+    }
+
+    fn compile(
+        &self,
+        options: &Options,
+        progress: &mut dyn FnMut(&Stats),
+    ) -> Result<Compiled, CompileError> {
+        if !options.sensing && !self.sensors.is_empty() {
+            let blind = FiniteTask {
+                sensors: Vec::new(),
+                ..self.clone()
+            };
+            return blind.compile(options, progress);
+        }
+        let goals = self.goals.len();
+        if self.states.len() <= 64 {
+            let d = FiniteDomain::<u64>::new(self);
+            crate::task::plan(&d, DomainKind::Finite, &self.name, goals, options, progress)
+        } else {
+            let d = FiniteDomain::<Wide>::new(self);
+            crate::task::plan(&d, DomainKind::Finite, &self.name, goals, options, progress)
+        }
+    }
+
+    fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
+        check::check(
+            self,
+            &Resolution::finite(self, plan),
+            plan,
+            DomainKind::Finite,
+        )
+    }
+
+    fn simulate(
+        &self,
+        plan: &Plan<'_>,
+        nature: &Nature,
+        trials: usize,
+        seed: u64,
+    ) -> Result<Report, SimError> {
+        let r = Resolution::finite(self, plan);
+        sim::simulate(self, &r, DomainKind::Finite, plan, nature, trials, seed)
+    }
+
+    fn labels(&self, plan: &Plan<'_>) -> Labels {
+        let mut labels = Labels::of_plan(plan);
+        check::name_records(self, plan, &mut labels);
+        labels.with_reach(self.verify(plan).1)
+    }
+
+    fn task_graph(&self, plan: &Plan<'_>) -> Option<Graph> {
+        plot::task_graph(self, plan)
+    }
+
+    fn plot(&self, _dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
+        Err("plot draws squeeze and tray tasks (use gwn dot for finite ones)".into())
+    }
+
+    fn validate(
+        &self,
+        _settings: &Settings,
+        _progress: &mut dyn FnMut(&str, usize, usize),
+    ) -> Result<(Validation, &'static str), String> {
+        Err("physics validation is for squeeze and tray tasks".into())
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}

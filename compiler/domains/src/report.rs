@@ -1,0 +1,109 @@
+//! What the checks report: `gwn verify`'s verdict, `gwn simulate`'s and
+//! `gwn validate`'s reports. Their field names are a contract (`--json`).
+
+use serde::Serialize;
+
+/// The `--json` report of `gwn verify`. Field names are a contract.
+#[derive(Clone, Debug, Serialize)]
+pub struct Verdict {
+    pub ok: bool,
+    /// Longest run over all initial states and natures.
+    pub worst_case_steps: u32,
+    pub stated_depth: u32,
+    pub table_nodes: usize,
+    /// (node, state) pairs followed.
+    pub pairs_checked: usize,
+    pub problems: Vec<String>,
+}
+
+/// What verification learnt about each table node.
+pub struct Reach {
+    /// Finite domain: the states that can be present at each node (sorted).
+    pub states: Vec<Vec<usize>>,
+    /// What can be present at each node, as text.
+    pub labels: Vec<String>,
+    /// Worst-case steps to go from each node over those states.
+    pub steps_to_go: Vec<u32>,
+}
+
+/// The `--json` report of `gwn simulate`. Field names are a contract.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub nature: String,
+    pub trials: usize,
+    pub successes: usize,
+    /// Runs the executor stopped with a fault.
+    pub faults: usize,
+    /// Runs that ended at `Done` with the true state outside that goal.
+    pub wrong_goal: usize,
+    pub max_steps: u32,
+    pub mean_steps: f64,
+    pub stated_depth: u32,
+    /// The first failing run, described.
+    pub first_failure: Option<String>,
+}
+
+impl Report {
+    pub fn new(nature: String, trials: usize, stated_depth: u32) -> Report {
+        Report {
+            nature,
+            trials,
+            successes: 0,
+            faults: 0,
+            wrong_goal: 0,
+            max_steps: 0,
+            mean_steps: 0.0,
+            stated_depth,
+            first_failure: None,
+        }
+    }
+
+    /// Counts one run of `steps` steps; `failure` says why it failed, and
+    /// `start` describes where it began, for the first failure.
+    pub fn record(&mut self, trial: usize, steps: u32, start: &str, failure: Option<String>) {
+        self.max_steps = self.max_steps.max(steps);
+        self.mean_steps += f64::from(steps) / self.trials.max(1) as f64;
+        match failure {
+            None => self.successes += 1,
+            Some(why) if self.first_failure.is_none() => {
+                self.first_failure = Some(format!("trial {trial}, starting {start}: {why}"));
+            }
+            Some(_) => {}
+        }
+    }
+}
+
+/// The `--json` report of `gwn validate`. Field names are a contract.
+#[derive(Clone, Debug, Serialize)]
+pub struct Validation {
+    pub cases: usize,
+    /// Fraction of cases whose physical outcome lies in the predicted set.
+    pub agreement: f64,
+    pub tolerance_deg: f64,
+    pub friction: f64,
+    pub random_parts: bool,
+    /// Cases where the physics did not come to rest (counted as disagreeing).
+    pub unsettled: usize,
+    /// The first disagreeing cases, described.
+    pub disagreements: Vec<String>,
+    pub plan_trials: usize,
+    /// Fraction of plan runs that ended as promised, if a plan exists.
+    pub plan_success: Option<f64>,
+    pub plan_failures: Vec<String>,
+    pub seconds: f64,
+}
+
+/// What `gwn validate` runs.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    pub cases: usize,
+    /// A fresh random polygon (3 to 10 vertices) for every case.
+    pub random_parts: bool,
+    pub plan_trials: usize,
+    pub seed: u64,
+}
+
+/// The confusing-node kinds `gwn plan --json` always reports, in this
+/// order (zero where a domain prunes none): the tray's `multi_wall`,
+/// `no_contact` and `undecided`, and `empty`, which any domain may count.
+pub const CONFUSING_KINDS: [&str; 4] = ["multi_wall", "no_contact", "empty", "undecided"];

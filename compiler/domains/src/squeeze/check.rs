@@ -1,0 +1,299 @@
+//! Checking squeeze tables point by point (`gwn verify`).
+//!
+//! The check follows single orientations through the table with
+//! [`mechanics::settle`], which descends the contact geometry of the hull
+//! directly: no arcs, no ticks, no diameter-function pieces and nothing of
+//! the planner. It samples the orientation circle densely. The host rig of
+//! `gwn simulate` ([`super::sim`]) follows orientations the same way.
+
+use super::mechanics::{self, wrap};
+use super::SqueezeTask;
+use crate::report::{Reach, Verdict};
+use gwn_runtime::{Action, Node, Plan, Sensor};
+
+/// Orientations sampled by `verify`, evenly over one period.
+pub const SAMPLES: usize = 7200;
+/// Final orientations closer than this (radians) are the same.
+pub const SAME: f64 = 1e-5;
+
+/// One orientation in flight: angle, jaw angle if grasped, steps so far.
+#[derive(Clone, Copy, Debug)]
+struct Item {
+    theta: f64,
+    jaw: Option<f64>,
+    steps: u32,
+}
+
+pub(crate) fn circular_gap(a: f64, b: f64, p: f64) -> f64 {
+    let d = wrap(a - b, p);
+    d.min(p - d)
+}
+
+/// Readings the sensor may give for width `w`: the range of branches.
+fn branches(t: &SqueezeTask, plan: &Plan<'_>, s: Sensor, w: f64) -> Option<(u8, u8)> {
+    let spec = t.sensor.as_ref()?;
+    let raw = |r: f64| (r * spec.counts_per_mm).round() as i32;
+    let lo = plan.branch(s, raw(w - spec.tolerance_mm))?;
+    let hi = plan.branch(s, raw(w + spec.tolerance_mm))?;
+    Some((lo, hi))
+}
+
+/// What one node does to one orientation: its successors, or a problem.
+fn successors(
+    t: &SqueezeTask,
+    plan: &Plan<'_>,
+    node: Node,
+    it: Item,
+) -> Result<Vec<(u16, Item)>, String> {
+    let hull = &t.part.hull;
+    match node {
+        Node::Done { .. } => Ok(Vec::new()),
+        Node::Act { action, next } => match plan.action(action) {
+            Some(Action::Squeeze { angle }) => {
+                let a = f64::from(angle);
+                Ok(mechanics::settle(hull, t.friction, a - it.theta)
+                    .into_iter()
+                    .map(|phi| {
+                        let item = Item {
+                            theta: wrap(a - phi, t.period),
+                            jaw: Some(a),
+                            steps: it.steps + 1,
+                        };
+                        (next, item)
+                    })
+                    .collect())
+            }
+            Some(Action::Open) => Ok(vec![(
+                next,
+                Item {
+                    jaw: None,
+                    steps: it.steps + 1,
+                    ..it
+                },
+            )]),
+            other => Err(format!("action {other:?} is not a squeeze")),
+        },
+        Node::Sense { sensor, first_edge } => {
+            let s = plan.sensor(sensor).ok_or("unreadable sensor")?;
+            let jaw = it.jaw.ok_or("sensing with the jaws open")?;
+            let w = mechanics::width(hull, jaw - it.theta);
+            let (lo, hi) = branches(t, plan, s, w).ok_or("the task has no sensor for this plan")?;
+            (lo..=hi)
+                .map(|b| match plan.child(first_edge, b) {
+                    Some(c) => Ok((
+                        c,
+                        Item {
+                            steps: it.steps + 1,
+                            ..it
+                        },
+                    )),
+                    None => Err(format!(
+                        "at orientation {:.4}° the width is {w:.3} mm and reading branch {b} has no continuation",
+                        it.theta.to_degrees()
+                    )),
+                })
+                .collect()
+        }
+    }
+}
+
+pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
+    let n = usize::from(plan.node_count());
+    let mut problems: Vec<String> = Vec::new();
+    if plan.domain() != gwn_runtime::DomainKind::Squeeze {
+        problems.push(format!(
+            "the plan is for the {:?} domain, the task is squeeze",
+            plan.domain()
+        ));
+    }
+    let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
+    if let Some(root) = at.get_mut(usize::from(plan.root())) {
+        root.extend((0..SAMPLES).map(|i| Item {
+            theta: (i as f64 + 0.5) / SAMPLES as f64 * t.period,
+            jaw: None,
+            steps: 0,
+        }));
+    }
+    let mut pairs = 0;
+    let mut worst = 0;
+    let mut labels = vec![String::new(); n];
+    for i in 0..n {
+        let items = std::mem::take(&mut at[i]);
+        pairs += items.len();
+        labels[i] = label(t, &items);
+        let Some(node) = plan.node(i as u16) else {
+            problems.push(format!("node {i} cannot be read"));
+            continue;
+        };
+        if let Node::Done { .. } = node {
+            if let Some(first) = items.first() {
+                let spread = items
+                    .iter()
+                    .map(|x| circular_gap(x.theta, first.theta, t.period))
+                    .fold(0.0, f64::max);
+                if spread > SAME {
+                    problems.push(format!(
+                        "node {i} is a goal but the orientation may be any of {}",
+                        labels[i]
+                    ));
+                }
+            }
+            worst = items.iter().map(|x| x.steps).fold(worst, u32::max);
+            at[i] = items;
+            continue;
+        }
+        let mut seen_problem = false;
+        for it in &items {
+            match successors(t, plan, node, *it) {
+                Ok(next) => {
+                    for (c, x) in next {
+                        at[usize::from(c)].push(x);
+                    }
+                }
+                Err(p) if !seen_problem => {
+                    problems.push(format!("node {i}: {p}"));
+                    seen_problem = true;
+                }
+                Err(_) => {}
+            }
+        }
+        at[i] = items;
+    }
+    if worst > plan.max_depth() {
+        problems.push(format!(
+            "runs take up to {worst} steps, more than the stated depth {}",
+            plan.max_depth()
+        ));
+    }
+    let steps_to_go = steps_to_go(plan, &at);
+    let verdict = Verdict {
+        ok: problems.is_empty(),
+        worst_case_steps: worst,
+        stated_depth: plan.max_depth(),
+        table_nodes: n,
+        pairs_checked: pairs,
+        problems,
+    };
+    (
+        verdict,
+        Reach {
+            states: Vec::new(),
+            labels,
+            steps_to_go,
+        },
+    )
+}
+
+fn steps_to_go(plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<u32> {
+    let n = at.len();
+    let mut to_go = vec![0u32; n];
+    for i in (0..n).rev() {
+        let reached = |c: u16| !at.get(usize::from(c)).is_none_or(|v| v.is_empty());
+        to_go[i] = match plan.node(i as u16) {
+            Some(Node::Act { next, .. }) => 1 + to_go[usize::from(next)],
+            Some(Node::Sense { sensor, first_edge }) => {
+                let count = plan.sensor(sensor).map_or(0, Sensor::branches);
+                1 + (0..count)
+                    .filter_map(|b| plan.child(first_edge, b))
+                    .filter(|c| reached(*c))
+                    .map(|c| to_go[usize::from(c)])
+                    .max()
+                    .unwrap_or(0)
+            }
+            _ => 0,
+        };
+    }
+    to_go
+}
+
+/// The sampled orientations as runs: points and ranges, in degrees.
+/// Degrees to two places, without the "-0.00" a wrapped run can give.
+fn degrees(rad: f64) -> String {
+    let text = format!("{:.2}", rad.to_degrees());
+    match text.as_str() {
+        "-0.00" => "0.00".into(),
+        _ => text,
+    }
+}
+
+fn label(t: &SqueezeTask, items: &[Item]) -> String {
+    if items.is_empty() {
+        return "{} (not reached)".into();
+    }
+    let mut th: Vec<f64> = items.iter().map(|x| x.theta).collect();
+    th.sort_by(f64::total_cmp);
+    let step = 2.5 * t.period / SAMPLES as f64;
+    let mut runs: Vec<(f64, f64)> = Vec::new();
+    for x in th {
+        match runs.last_mut() {
+            Some((_, hi)) if x - *hi <= step => *hi = x,
+            _ => runs.push((x, x)),
+        }
+    }
+    if runs.len() > 1 {
+        let (first, last) = (runs[0], runs[runs.len() - 1]);
+        if first.0 + t.period - last.1 <= step {
+            runs[0].0 = last.0 - t.period;
+            runs.pop();
+        }
+    }
+    if runs.len() == 1 && runs[0].1 - runs[0].0 >= t.period - step {
+        return "{any orientation}".into();
+    }
+    let text: Vec<String> = runs
+        .iter()
+        .take(12)
+        .map(|(a, b)| {
+            if b - a <= SAME {
+                format!("{}°", degrees(*a))
+            } else {
+                format!("[{}°, {}°]", degrees(*a), degrees(*b))
+            }
+        })
+        .collect();
+    let more = if runs.len() > 12 {
+        format!(", … {} more", runs.len() - 12)
+    } else {
+        String::new()
+    };
+    let grasp = match items.first().and_then(|x| x.jaw) {
+        Some(j) if runs.len() == 1 && runs[0].1 - runs[0].0 <= SAME => {
+            let rel = wrap(j - items[0].theta, t.period);
+            format!(
+                " grasped: jaws at {:.2}°, {:.2}° in the part's frame, separation {:.2} mm",
+                j.to_degrees(),
+                rel.to_degrees(),
+                mechanics::width(&t.part.hull, rel)
+            )
+        }
+        _ => String::new(),
+    };
+    format!("{{{}{more}}}{grasp}", text.join(", "))
+}
+
+/// The orientation each goal node leaves the part in (from sampling).
+pub fn goal_orientations(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
+    let n = usize::from(plan.node_count());
+    let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
+    at[usize::from(plan.root())].extend((0..720).map(|i| Item {
+        theta: (i as f64 + 0.5) / 720.0 * t.period,
+        jaw: None,
+        steps: 0,
+    }));
+    let mut out = vec![None; n];
+    for i in 0..n {
+        let items = std::mem::take(&mut at[i]);
+        match plan.node(i as u16) {
+            Some(Node::Done { .. }) => out[i] = items.first().map(|x| x.theta),
+            Some(node) => {
+                for it in items {
+                    for (c, x) in successors(t, plan, node, it).unwrap_or_default() {
+                        at[usize::from(c)].push(x);
+                    }
+                }
+            }
+            None => {}
+        }
+    }
+    out
+}

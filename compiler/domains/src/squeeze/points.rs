@@ -1,0 +1,216 @@
+//! Fast squeezes of finite orientation sets without friction.
+//!
+//! Without friction every orientation a squeeze leaves is a minimum of the
+//! diameter function (a stop of [`SqueezeFn`]), at `α − t` for a minimum
+//! `t`. Turned into the jaws' frame (by `−α`) a result is a subset of the
+//! minima: a bitset. Expanding a node then costs, per class of jaw angles,
+//! one binary search per orientation, and duplicates and supersets among
+//! the classes are dropped on bitsets before any [`Arcs`] is built. The
+//! results are exactly those of [`SqueezeFn::apply`] turned by `−α` (a test
+//! checks this on random parts).
+
+use super::arcs::{self, Arc, Arcs};
+use super::mechanics::{Flow, SqueezeFn};
+use gwn_planner::belief::StateSet;
+
+/// The squeeze function as a table of pieces, each sending its
+/// orientations (in the squeeze frame) to one or two minima.
+#[derive(Clone, Debug)]
+pub struct PointSqueeze {
+    /// Minima ticks, ascending.
+    minima: Vec<u32>,
+    /// Piece starts, ascending; piece `k` ends where piece `k + 1` starts.
+    starts: Vec<u32>,
+    /// Piece `k` sends to `flat[ranges[k].0..ranges[k].1]` (minima indexes).
+    ranges: Vec<(u16, u16)>,
+    flat: Vec<u16>,
+}
+
+impl PointSqueeze {
+    /// `None` when the function has cocked arcs (friction), or its pieces do
+    /// not tile the circle (stops closer than two ticks).
+    pub fn new(f: &SqueezeFn) -> Option<PointSqueeze> {
+        if f.stops.is_empty() || f.stops.iter().any(|s| s.len != 0) || f.stops.len() > 1 << 15 {
+            return None;
+        }
+        let minima: Vec<u32> = f.stops.iter().map(|s| s.start).collect();
+        let index = |t: u32| minima.binary_search(&t).ok().map(|i| i as u16);
+        // (start, end, targets) of every piece.
+        let mut pieces: Vec<(u32, u32, Vec<u16>)> = Vec::new();
+        for (k, m) in minima.iter().enumerate() {
+            pieces.push((*m, *m, vec![k as u16]));
+        }
+        for g in &f.gaps {
+            let left: Vec<u16> = [Some(g.left), g.left_more]
+                .into_iter()
+                .flatten()
+                .map(index)
+                .collect::<Option<_>>()?;
+            let right: Vec<u16> = [Some(g.right), g.right_more]
+                .into_iter()
+                .flatten()
+                .map(index)
+                .collect::<Option<_>>()?;
+            let (s, e) = (g.arc.start, g.arc.end());
+            match g.flow {
+                Flow::Left => pieces.push((s, e, left)),
+                Flow::Right => pieces.push((s, e, right)),
+                Flow::Split(m) => {
+                    if m != s {
+                        pieces.push((s, arcs::sub(m, 1), left.clone()));
+                    }
+                    let both = left.iter().chain(&right).copied().collect();
+                    pieces.push((m, m, both));
+                    if m != e {
+                        pieces.push((arcs::add(m, 1), e, right));
+                    }
+                }
+            }
+        }
+        pieces.sort_by_key(|p| p.0);
+        let n = pieces.len();
+        let tiles = (0..n).all(|k| arcs::sub(pieces[(k + 1) % n].0, pieces[k].1) == 1);
+        if !tiles {
+            return None;
+        }
+        let mut out = PointSqueeze {
+            minima,
+            starts: Vec::with_capacity(n),
+            ranges: Vec::with_capacity(n),
+            flat: Vec::new(),
+        };
+        for (s, _, mut t) in pieces {
+            t.sort_unstable();
+            t.dedup();
+            let lo = out.flat.len() as u16;
+            out.flat.extend(t);
+            out.starts.push(s);
+            out.ranges.push((lo, out.flat.len() as u16));
+        }
+        Some(out)
+    }
+
+    pub fn minima(&self) -> usize {
+        self.minima.len()
+    }
+
+    /// The minima a squeeze-frame orientation `phi` settles to.
+    fn targets(&self, phi: u32) -> &[u16] {
+        // The piece with the greatest start <= phi; before the first start,
+        // the last piece (it wraps).
+        let k = match self.starts.partition_point(|s| *s <= phi) {
+            0 => self.starts.len() - 1,
+            k => k - 1,
+        };
+        let (lo, hi) = self.ranges[k];
+        &self.flat[lo as usize..hi as usize]
+    }
+
+    /// The minima a squeeze at `alpha` sends the orientations `points` to.
+    pub fn result<S: StateSet>(&self, points: &[u32], alpha: u32) -> S {
+        let mut s = S::empty(self.minima.len());
+        for p in points {
+            for t in self.targets(arcs::sub(alpha, *p)) {
+                s.insert(*t as usize);
+            }
+        }
+        s
+    }
+
+    /// The minima (mod 64) of a set in the jaws' frame; all bits for a set
+    /// that is not made of minima.
+    pub fn signature(&self, x: &Arcs) -> u64 {
+        let mut sig = 0u64;
+        for a in x.arcs() {
+            match self.minima.binary_search(&arcs::sub(0, a.start)) {
+                Ok(k) if a.len == 0 => sig |= 1 << (k % 64),
+                _ => return u64::MAX,
+            }
+        }
+        sig
+    }
+
+    /// A result as orientations in the jaws' frame.
+    pub fn arcs<S: StateSet>(&self, s: &S) -> Arcs {
+        let mut v = Vec::with_capacity(s.len());
+        s.for_each(|k| v.push(Arc::point(arcs::sub(0, self.minima[k]))));
+        Arcs::new(v)
+    }
+}
+
+/// Of `results`, the distinct ones minimal under ⊆, smallest first; ties
+/// keep the earlier one.
+pub fn minimal<S: StateSet, A>(mut results: Vec<(S, A)>) -> Vec<(S, A)> {
+    results.sort_by_key(|(s, _)| s.len());
+    let mut kept: Vec<(S, A)> = Vec::new();
+    for (s, a) in results {
+        if !kept.iter().any(|(k, _)| k.is_subset(&s)) {
+            kept.push((s, a));
+        }
+    }
+    kept
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::part::geometry::random_polygon;
+    use crate::part::Part;
+    use crate::squeeze::mechanics::{period, Diameter};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn agrees_with_apply_on_random_parts() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut checked = 0;
+        for n in [3, 5, 8, 20, 60] {
+            for _ in 0..10 {
+                let pts = random_polygon(n, 30.0, &mut rng);
+                let Ok(part) = Part::new(pts, None, |m| crate::source::TaskError {
+                    file: "test".into(),
+                    line: 0,
+                    column: 0,
+                    message: m,
+                }) else {
+                    continue;
+                };
+                let d = Diameter::new(&part.hull, period(part.symmetry));
+                let f = SqueezeFn::new(&d, 0.0);
+                let ps = PointSqueeze::new(&f).expect("frictionless pieces tile");
+                for _ in 0..50 {
+                    let k = rng.random_range(1..6);
+                    let pts: Vec<u32> = (0..k).map(|_| rng.random_range(0..arcs::TICKS)).collect();
+                    let x = Arcs::new(pts.iter().map(|p| Arc::point(*p)).collect());
+                    let points: Vec<u32> = x.arcs().iter().map(|a| a.start).collect();
+                    let alpha = rng.random_range(0..arcs::TICKS);
+                    let fast = ps.arcs(&ps.result::<gwn_planner::belief::Wide>(&points, alpha));
+                    let slow = f.apply(&x, alpha).rotate(arcs::sub(0, alpha));
+                    assert_eq!(fast, slow, "n {n} alpha {alpha} x {x:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000);
+    }
+
+    #[test]
+    fn friction_has_no_point_table() {
+        let sq = [
+            crate::part::geometry::Vec2::new(0.0, 0.0),
+            crate::part::geometry::Vec2::new(40.0, 0.0),
+            crate::part::geometry::Vec2::new(40.0, 10.0),
+            crate::part::geometry::Vec2::new(0.0, 10.0),
+        ];
+        let d = Diameter::new(&sq, std::f64::consts::PI);
+        assert!(PointSqueeze::new(&SqueezeFn::new(&d, 0.5)).is_none());
+        assert!(PointSqueeze::new(&SqueezeFn::new(&d, 0.0)).is_some());
+    }
+
+    #[test]
+    fn minimal_keeps_an_antichain() {
+        let r: Vec<(u64, u8)> = vec![(0b111, 0), (0b011, 1), (0b110, 2), (0b011, 3), (0b1000, 4)];
+        let kept: Vec<u8> = minimal(r).into_iter().map(|(_, a)| a).collect();
+        assert_eq!(kept, vec![4, 1, 2]);
+    }
+}

@@ -1,0 +1,252 @@
+//! `gwn validate --physics`: the model against rapier2d.
+//!
+//! 1. **Agreement.** Random cases (orientation θ, squeeze angle α, and the
+//!    task's part or a random polygon): the physical final orientation,
+//!    reduced modulo the part's period, must lie within [`TOLERANCE_DEG`] of
+//!    the outcome set the squeeze function predicts.
+//! 2. **Plans.** The compiled table runs on the runtime's executor with a
+//!    rig whose nature is the physics engine; the separation is read from
+//!    the simulated jaw positions, plus uniform noise within the sensor's
+//!    tolerance. A run succeeds if the part ends within
+//!    [`PLAN_TOLERANCE_DEG`] of the orientation the plan promises.
+
+use super::arcs::{self, Arc, Arcs};
+use super::mechanics::{self, wrap};
+use super::{check, SqueezeDomain, SqueezeTask};
+use crate::part::Part;
+use crate::report::{Settings, Validation};
+use crate::task::Task;
+use gwn_physics::squeeze::{squeeze, SqueezeSetup};
+use gwn_planner::search::Options;
+use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// How close (degrees) a physical outcome must be to the predicted set.
+pub const TOLERANCE_DEG: f64 = 1.0;
+/// How close (degrees) a plan's physical end must be to its promise.
+pub const PLAN_TOLERANCE_DEG: f64 = 2.0;
+
+fn setup(part: &Part, friction: f64) -> SqueezeSetup {
+    SqueezeSetup {
+        hull: part.hull.iter().map(|v| [v.x, v.y]).collect(),
+        center_of_mass: [part.center_of_mass.x, part.center_of_mass.y],
+        friction,
+    }
+}
+
+fn random_task(rng: &mut ChaCha8Rng, friction: f64) -> Option<SqueezeTask> {
+    let n = rng.random_range(3..=10);
+    let part = Part::random(n, 40.0, rng)?;
+    Some(SqueezeTask {
+        name: "random".into(),
+        period: mechanics::period(part.symmetry),
+        part,
+        friction,
+        sensor: None,
+        release: false,
+    })
+}
+
+/// Runs the check; `progress(done, total)` is called now and then.
+pub fn validate_squeeze(
+    t: &SqueezeTask,
+    s: &Settings,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Validation {
+    let start = std::time::Instant::now();
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    let (mut agree, mut unsettled, mut done) = (0, 0, 0);
+    let mut disagreements = Vec::new();
+    let own = SqueezeDomain::with_sensing(t, false);
+    while done < s.cases {
+        let random = if s.random_parts {
+            random_task(&mut rng, t.friction)
+        } else {
+            None
+        };
+        if s.random_parts && random.is_none() {
+            continue;
+        }
+        let task = random.as_ref().unwrap_or(t);
+        let fresh;
+        let domain = if s.random_parts {
+            fresh = SqueezeDomain::with_sensing(task, false);
+            &fresh
+        } else {
+            &own
+        };
+        let theta = rng.random_range(0.0..std::f64::consts::TAU);
+        let alpha = rng.random_range(0.0..std::f64::consts::PI);
+        let d = &domain.diameter;
+        let x = Arcs::new(vec![Arc::point(d.tick(wrap(theta, task.period)))]);
+        let predicted = domain.squeeze.apply(&x, d.tick(wrap(alpha, task.period)));
+        let r = squeeze(&setup(&task.part, task.friction), theta, alpha);
+        let got = d.tick(wrap(r.orientation, task.period));
+        let slack = (TOLERANCE_DEG.to_radians() / task.period * arcs::TICKS as f64) as u32;
+        let ok = r.settled && predicted.arcs().iter().any(|a| a.contains(got, slack));
+        if ok {
+            agree += 1;
+        } else {
+            unsettled += usize::from(!r.settled);
+            if disagreements.len() < 10 {
+                let names: Vec<String> = predicted
+                    .arcs()
+                    .iter()
+                    .map(|a| arc_degrees(domain, a))
+                    .collect();
+                disagreements.push(format!(
+                    "{}-gon, θ {:.3}°, α {:.3}°: physics ended at {:.3}° (mod {:.1}°){}, model predicts {{{}}}",
+                    task.part.hull.len(),
+                    theta.to_degrees(),
+                    alpha.to_degrees(),
+                    d.degrees_of(got),
+                    task.period.to_degrees(),
+                    if r.settled { "" } else { " without settling" },
+                    names.join(", ")
+                ));
+            }
+        }
+        done += 1;
+        if done % (s.cases / 10).max(1) == 0 {
+            progress("cases", done, s.cases);
+        }
+    }
+    let (plan_success, plan_failures) = plans(t, s, &mut rng, progress);
+    Validation {
+        cases: s.cases,
+        agreement: agree as f64 / s.cases.max(1) as f64,
+        tolerance_deg: TOLERANCE_DEG,
+        friction: t.friction,
+        random_parts: s.random_parts,
+        unsettled,
+        disagreements,
+        plan_trials: if plan_success.is_some() {
+            s.plan_trials
+        } else {
+            0
+        },
+        plan_success,
+        plan_failures,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+fn arc_degrees(domain: &SqueezeDomain, a: &Arc) -> String {
+    if a.len <= arcs::SLACK {
+        format!("{:.3}°", domain.degrees(a.start))
+    } else {
+        format!(
+            "[{:.3}°, {:.3}°]",
+            domain.degrees(a.start),
+            domain.degrees(a.end())
+        )
+    }
+}
+
+/// Executes the task's plan on the physics rig.
+fn plans(
+    t: &SqueezeTask,
+    s: &Settings,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> (Option<f64>, Vec<String>) {
+    let Ok(c) = t.compile(&Options::default(), &mut |_| {}) else {
+        return (None, vec!["the plan could not be compiled".into()]);
+    };
+    let Some(bytes) = c.table else {
+        return (None, Vec::new());
+    };
+    let Ok(plan) = Plan::parse(&bytes) else {
+        return (None, vec!["the compiled table does not load".into()]);
+    };
+    let goals = check::goal_orientations(t, &plan);
+    let mut ok = 0;
+    let mut failures = Vec::new();
+    for trial in 0..s.plan_trials {
+        let theta0 = rng.random_range(0.0..std::f64::consts::TAU);
+        let mut rig = PhysicsRig {
+            setup: setup(&t.part, t.friction),
+            task: t,
+            rng: &mut *rng,
+            theta: theta0,
+            separation: None,
+        };
+        let mut exec = Execution::new(&plan);
+        let outcome = loop {
+            match exec.step(&mut rig) {
+                Ok(Step::Finished(o)) => break Ok(o),
+                Ok(_) => {}
+                Err(e) => break Err(e),
+            }
+        };
+        let why = match outcome {
+            Ok(_) => match goals.get(usize::from(exec.node())).copied().flatten() {
+                Some(g) => {
+                    let off = wrap(rig.theta - g, t.period);
+                    let off = off.min(t.period - off).to_degrees();
+                    (off > PLAN_TOLERANCE_DEG).then(|| {
+                        format!("ended {off:.2}° from the promised {:.2}°", g.to_degrees())
+                    })
+                }
+                None => Some("ended at a goal the verifier cannot place".into()),
+            },
+            Err(f) => Some(format!("fault {f:?}")),
+        };
+        match why {
+            None => ok += 1,
+            Some(w) if failures.len() < 10 => failures.push(format!(
+                "trial {trial} from {:.2}°: {w}",
+                theta0.to_degrees()
+            )),
+            Some(_) => {}
+        }
+        if (trial + 1) % (s.plan_trials / 5).max(1) == 0 {
+            progress("plan runs", trial + 1, s.plan_trials);
+        }
+    }
+    (Some(ok as f64 / s.plan_trials.max(1) as f64), failures)
+}
+
+/// Nature is rapier2d: squeezes are simulated, the separation is the
+/// simulated jaw distance plus sensor noise.
+struct PhysicsRig<'a> {
+    setup: SqueezeSetup,
+    task: &'a SqueezeTask,
+    rng: &'a mut ChaCha8Rng,
+    theta: f64,
+    separation: Option<f64>,
+}
+
+impl Rig for PhysicsRig<'_> {
+    type Error = String;
+
+    fn act(&mut self, action: Action) -> Result<(), String> {
+        let angle = match action {
+            Action::Squeeze { angle } => angle,
+            Action::Open => {
+                self.separation = None;
+                return Ok(());
+            }
+            _ => return Err(format!("{action:?} is not a squeeze")),
+        };
+        let r = squeeze(&self.setup, self.theta, f64::from(angle));
+        self.theta = r.orientation;
+        self.separation = Some(r.separation_mm);
+        Ok(())
+    }
+
+    fn sense(&mut self, sensor: Sensor) -> Result<i32, String> {
+        let spec = self.task.sensor.as_ref().ok_or("the task has no sensor")?;
+        let sep = self.separation.ok_or("sensing with the jaws open")?;
+        let _ = sensor;
+        let noise = self
+            .rng
+            .random_range(-spec.tolerance_mm..=spec.tolerance_mm);
+        Ok(((sep + noise) * spec.counts_per_mm).round() as i32)
+    }
+
+    fn safe_state(&mut self) {
+        self.separation = None;
+    }
+}

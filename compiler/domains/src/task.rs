@@ -1,0 +1,92 @@
+//! The one trait through which the CLI's commands reach a task of any
+//! domain. Each domain implements it for its task type (in its folder's
+//! `mod.rs`) and registers its parser once in [`crate::registry`].
+
+use crate::graph::Graph;
+use crate::render::Labels;
+use crate::report::{Reach, Report, Settings, Validation, Verdict, CONFUSING_KINDS};
+use crate::simulate::{Nature, SimError};
+use gwn_planner::compile::{self, CompileError, Compiled};
+use gwn_planner::search::{Options, Stats};
+use gwn_planner::Domain;
+use gwn_runtime::{DomainKind, Plan};
+use std::path::{Path, PathBuf};
+
+pub trait Task: std::fmt::Debug {
+    /// The task's `name`.
+    fn name(&self) -> &str;
+
+    /// The domain, as task files name it.
+    fn domain(&self) -> &'static str;
+
+    /// `gwn plan`: the optimal strategy as a table; `progress` is called now
+    /// and then during the search.
+    fn compile(
+        &self,
+        options: &Options,
+        progress: &mut dyn FnMut(&Stats),
+    ) -> Result<Compiled, CompileError>;
+
+    /// `gwn verify`: an independent check of `plan` against the task, and
+    /// what can be present at each of its nodes.
+    fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach);
+
+    /// `gwn simulate`: the runtime's executor on a rig whose nature is the
+    /// task's model.
+    fn simulate(
+        &self,
+        plan: &Plan<'_>,
+        nature: &Nature,
+        trials: usize,
+        seed: u64,
+    ) -> Result<Report, SimError>;
+
+    /// Names for a plan's records and nodes, for `gwn explain` and `gwn dot`.
+    fn labels(&self, plan: &Plan<'_>) -> Labels {
+        Labels::of_plan(plan).with_reach(self.verify(plan).1)
+    }
+
+    /// The whole task graph with the plan in it, for `gwn dot`, where the
+    /// domain can draw one.
+    fn task_graph(&self, _plan: &Plan<'_>) -> Option<Graph> {
+        None
+    }
+
+    /// `gwn plot`: writes the domain's pictures into `dir`.
+    fn plot(&self, _dir: &Path) -> Result<Vec<PathBuf>, String> {
+        Err(format!("the {} domain has no pictures", self.domain()))
+    }
+
+    /// `gwn validate --physics`: the model against the physics engine; also
+    /// names what a case is ("squeezes", "tilts").
+    fn validate(
+        &self,
+        _settings: &Settings,
+        _progress: &mut dyn FnMut(&str, usize, usize),
+    ) -> Result<(Validation, &'static str), String> {
+        Err(format!(
+            "the {} domain has no physics validation",
+            self.domain()
+        ))
+    }
+
+    /// For commands that need one domain's task (`gwn batch`: a tray).
+    fn as_any(&self) -> &dyn std::any::Any;
+}
+
+/// Plans `domain` and encodes the strategy: what every domain's
+/// [`Task::compile`] does once it has built its game. `goals` is the number
+/// of goal sets.
+pub fn plan<D: Domain>(
+    domain: &D,
+    kind: DomainKind,
+    name: &str,
+    goals: usize,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    let kind_name = crate::registry::name_of(kind);
+    let mut c = compile::run(domain, kind, kind_name, name, goals, options, progress)?;
+    c.summary.confusing = c.summary.confusing.in_order(&CONFUSING_KINDS);
+    Ok(c)
+}

@@ -1,0 +1,183 @@
+//! The tray-tilting domain (the paper's section 4): tilts of a rectangular
+//! tray, read by optical-interrupt beams where that helps, bring a polygon
+//! to one known configuration.
+//!
+//! The continuum of tilt azimuths falls into finitely many classes whose
+//! boundaries [`mechanics::Tray::critical`] finds exactly; within a class
+//! every state has the same outcome, so each class is one action; its
+//! outcome is widened to those of every class within [`TILT_SLACK`] of its
+//! midpoint, since no tilt is executed exactly. The
+//! states are the resting poses reachable from the start under those
+//! classes, found by closure. That makes the task finite: [`TrayModel`]
+//! holds it as a [`FiniteTask`], and [`TrayDomain`] plans it with the finite
+//! domain's bitsets, pruning confusing nodes (section 6) and writing `Tilt`
+//! and `Beam` records.
+//!
+//! # Beams
+//! A beam runs parallel to a wall at a distance somewhere in
+//! `[d_min, d_max]`. It reads 1 (unbroken) where the part's extent from that
+//! wall is definitely below `d_min` or its near side definitely beyond
+//! `d_max`, 0 (broken) where the part surely spans the beam, and either in
+//! between. A part in the middle of a perpendicular wall may be anywhere
+//! along it, so there a beam may read either.
+
+pub mod batch;
+pub mod check;
+pub mod domain;
+pub mod mechanics;
+pub mod model;
+pub mod plot;
+mod task;
+pub mod validate;
+
+pub use domain::TrayDomain;
+pub use model::{beam_readings, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
+pub use task::parse;
+
+use crate::finite::{self, check::name_records};
+use crate::part::Part;
+use crate::registry::Registration;
+use crate::render::Labels;
+use crate::report::{Reach, Report, Settings, Validation, Verdict};
+use crate::simulate::{Nature, SimError};
+use gwn_planner::belief::{StateSet, Wide};
+use gwn_planner::compile::{CompileError, Compiled};
+use gwn_planner::search::{Options, Stats};
+use gwn_runtime::tray::TrayConfig;
+use gwn_runtime::{DomainKind, Plan};
+use mechanics::{Tray, Wall};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GoalKind {
+    /// One corner pose: orientation and position known.
+    Pose,
+    /// One orientation against one known wall.
+    Orientation,
+}
+
+#[derive(Clone, Debug)]
+pub struct Beam {
+    pub wall: Wall,
+    pub near: f64,
+    pub far: f64,
+}
+
+/// A validated tray task.
+#[derive(Clone, Debug)]
+pub struct TrayTask {
+    pub name: String,
+    pub part: Part,
+    pub width: f64,
+    pub height: f64,
+    pub wall_friction: f64,
+    pub tilt_deg: f64,
+    pub beams: Vec<Beam>,
+    /// Walls the part may start against (mid-wall, any stable orientation).
+    pub start: Vec<Wall>,
+    pub goal: GoalKind,
+    /// Servo calibration and settle time, written to the table.
+    pub rig: TrayConfig,
+}
+
+impl TrayTask {
+    pub fn mechanics(&self) -> Tray {
+        let hull = self
+            .part
+            .hull
+            .iter()
+            .map(|p| p - self.part.center_of_mass)
+            .collect();
+        Tray::new(
+            hull,
+            self.width,
+            self.height,
+            self.wall_friction,
+            self.part.symmetry,
+        )
+    }
+}
+
+pub const REGISTRATION: Registration = Registration {
+    name: "tray",
+    kind: DomainKind::Tray,
+    parse: |src| Ok(Box::new(parse(src)?)),
+};
+
+fn plan_model<B: StateSet>(
+    model: &TrayModel,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    let d = TrayDomain::<B>::new(model);
+    let goals = model.finite.goals.len();
+    crate::task::plan(
+        &d,
+        DomainKind::Tray,
+        &model.finite.name,
+        goals,
+        options,
+        progress,
+    )
+}
+
+impl crate::task::Task for TrayTask {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn domain(&self) -> &'static str {
+        "tray"
+    }
+
+    fn compile(
+        &self,
+        options: &Options,
+        progress: &mut dyn FnMut(&Stats),
+    ) -> Result<Compiled, CompileError> {
+        let model = TrayModel::new(self, options.sensing);
+        if model.poses.len() <= 64 {
+            plan_model::<u64>(&model, options, progress)
+        } else {
+            plan_model::<Wide>(&model, options, progress)
+        }
+    }
+
+    fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
+        let (t, r) = check::resolve(self, plan);
+        finite::check::check(&t, &r, plan, DomainKind::Tray)
+    }
+
+    fn simulate(
+        &self,
+        plan: &Plan<'_>,
+        nature: &Nature,
+        trials: usize,
+        seed: u64,
+    ) -> Result<Report, SimError> {
+        let (t, r) = check::resolve(self, plan);
+        finite::sim::simulate(&t, &r, DomainKind::Tray, plan, nature, trials, seed)
+    }
+
+    fn labels(&self, plan: &Plan<'_>) -> Labels {
+        let (t, r) = check::resolve(self, plan);
+        let mut labels = Labels::of_plan(plan);
+        name_records(&t, plan, &mut labels);
+        labels.with_reach(finite::check::check(&t, &r, plan, DomainKind::Tray).1)
+    }
+
+    fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
+        plot::write_all(self, dir)
+    }
+
+    fn validate(
+        &self,
+        settings: &Settings,
+        progress: &mut dyn FnMut(&str, usize, usize),
+    ) -> Result<(Validation, &'static str), String> {
+        Ok((validate::validate_tray(self, settings, progress), "tilts"))
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}

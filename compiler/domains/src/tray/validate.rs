@@ -1,0 +1,429 @@
+//! `gwn validate --physics` for tray tasks: the tilt model against rapier2d.
+//!
+//! 1. **Agreement.** Random cases: a reachable pose of the model, placed in
+//!    the tray (a mid-wall pose at a random place along its wall, clear of
+//!    the corners), and one of the tilts the planner may use (a class's
+//!    representative azimuth). Cases the model calls confusing are drawn
+//!    again: plans never use them. The physical end must touch the same
+//!    walls as a predicted pose and lie within [`TOLERANCE_DEG`] of its
+//!    orientation (modulo the part's symmetry).
+//! 2. **Plans.** The compiled table runs on the runtime's executor with the
+//!    physics engine as nature; each beam's distance is drawn once per run
+//!    from its interval, and a beam reads broken where the simulated part
+//!    spans it. A run succeeds if the part ends in the promised goal. With
+//!    random parts, every run plans a fresh orientable random polygon.
+
+use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
+use super::{TrayModel, TrayTask};
+use crate::part::Part;
+use crate::report::{Settings, Validation};
+use crate::task::Task;
+use gwn_physics::tray::{tilt, PartPose, TraySetup};
+use gwn_planner::search::Options;
+use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// How close (degrees) a physical end must be to a predicted orientation.
+pub const TOLERANCE_DEG: f64 = 1.0;
+/// How close (degrees) a plan's physical end must be to its goal.
+pub const PLAN_TOLERANCE_DEG: f64 = 2.0;
+
+fn setup(t: &TrayTask, tray: &Tray) -> TraySetup {
+    TraySetup {
+        hull: tray.hull.iter().map(|v| [v.x, v.y]).collect(),
+        width: t.width,
+        height: t.height,
+        friction: t.wall_friction,
+    }
+}
+
+fn random_task(rng: &mut ChaCha8Rng, t: &TrayTask) -> Option<TrayTask> {
+    let n = rng.random_range(3..=10);
+    let radius = t.width.min(t.height) / 8.0;
+    let part = Part::random(n, radius, rng)?;
+    Some(TrayTask {
+        name: "random".into(),
+        part,
+        ..t.clone()
+    })
+}
+
+/// A model pose placed in the tray; mid-wall poses at a random place
+/// along the wall, clear of the corners.
+fn place(tray: &Tray, p: &Pose, rng: &mut ChaCha8Rng) -> PartPose {
+    let center = match p.place {
+        Place::Corner(c) => tray.corner_center(c, p.theta),
+        Place::Mid(w) => {
+            let ends = tray.ends(w);
+            let (lo, hi) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+            let clear = 2.0 * tray.size;
+            let along = rng.random_range(lo + clear..=(hi - clear).max(lo + clear));
+            // 0.01 mm off the wall, so the engine starts without overlap.
+            tray.wall_center(w, p.theta, along) - 0.01 * w.out()
+        }
+    };
+    PartPose {
+        center: [center.x, center.y],
+        theta: p.theta,
+    }
+}
+
+/// Whether a physical end matches model pose `p`.
+fn matches(tray: &Tray, touching: [bool; 4], end: &PartPose, p: &Pose, tol_deg: f64) -> bool {
+    let walls: Vec<Wall> = WALLS.into_iter().filter(|w| touching[w.index()]).collect();
+    let place = match walls.as_slice() {
+        [w] => Place::Mid(*w),
+        [a, b] => match CORNERS
+            .into_iter()
+            .find(|c| c.walls().contains(a) && c.walls().contains(b))
+        {
+            Some(c) => Place::Corner(c),
+            None => return false,
+        },
+        _ => return false,
+    };
+    let d = (end.theta - p.theta).rem_euclid(tray.period);
+    place == p.place && d.min(tray.period - d).to_degrees() <= tol_deg
+}
+
+fn describe(p: &Pose) -> String {
+    let at = match p.place {
+        Place::Mid(w) => w.name(),
+        Place::Corner(c) => c.name(),
+    };
+    format!("{at}@{:.2}°", p.theta.to_degrees())
+}
+
+pub fn validate_tray(
+    t: &TrayTask,
+    s: &Settings,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Validation {
+    let start = std::time::Instant::now();
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    let own = TrayModel::new(t, false);
+    let (mut agree, mut unsettled, mut done, mut draws) = (0, 0, 0, 0);
+    let mut disagreements = Vec::new();
+    while done < s.cases && draws < 100 * s.cases.max(1) {
+        draws += 1;
+        let fresh;
+        let (task, model) = if s.random_parts {
+            let Some(r) = random_task(&mut rng, t) else {
+                continue;
+            };
+            fresh = (TrayModel::new(&r, false), r);
+            (&fresh.1, &fresh.0)
+        } else {
+            (t, &own)
+        };
+        if model.poses.is_empty() || model.azimuths.is_empty() {
+            continue;
+        }
+        let pose = model.poses[rng.random_range(0..model.poses.len())];
+        let psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
+        let Ok(predicted) = model.tray.tilt(pose, gravity(psi)) else {
+            continue;
+        };
+        let from = place(&model.tray, &pose, &mut rng);
+        let r = tilt(&setup(task, &model.tray), from, psi);
+        let ok = r.settled
+            && predicted
+                .iter()
+                .any(|p| matches(&model.tray, r.touching, &r.pose, p, TOLERANCE_DEG));
+        if ok {
+            agree += 1;
+        } else {
+            unsettled += usize::from(!r.settled);
+            if disagreements.len() < 10 {
+                let names: Vec<String> = predicted.iter().map(describe).collect();
+                let walls: Vec<&str> = WALLS
+                    .into_iter()
+                    .filter(|w| r.touching[w.index()])
+                    .map(|w| w.name())
+                    .collect();
+                disagreements.push(format!(
+                    "{}-gon from {} at ({:.1}, {:.1}), tilt {:.2}°: physics ended at {:.2}° touching [{}]{}, model predicts {{{}}}",
+                    task.part.hull.len(),
+                    describe(&pose),
+                    from.center[0],
+                    from.center[1],
+                    psi.to_degrees(),
+                    r.pose.theta.rem_euclid(model.tray.period).to_degrees(),
+                    walls.join(" "),
+                    if r.settled { "" } else { " without settling" },
+                    names.join(", ")
+                ));
+            }
+        }
+        done += 1;
+        if done % (s.cases / 10).max(1) == 0 {
+            progress("cases", done, s.cases);
+        }
+    }
+    let (plan_success, plan_failures) = plans(t, s, &mut rng, progress);
+    Validation {
+        cases: done,
+        agreement: agree as f64 / done.max(1) as f64,
+        tolerance_deg: TOLERANCE_DEG,
+        friction: t.wall_friction,
+        random_parts: s.random_parts,
+        unsettled,
+        disagreements,
+        plan_trials: if plan_success.is_some() {
+            s.plan_trials
+        } else {
+            0
+        },
+        plan_success,
+        plan_failures,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+fn plans(
+    t: &TrayTask,
+    s: &Settings,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> (Option<f64>, Vec<String>) {
+    let own = Planned::new(t);
+    if !s.random_parts && own.is_none() {
+        return (None, Vec::new());
+    }
+    let (mut ok, mut runs, mut draws, mut failures) = (0, 0, 0, Vec::new());
+    // With random parts, each run plans a fresh orientable polygon.
+    while runs < s.plan_trials && draws < 100 * s.plan_trials.max(1) {
+        draws += 1;
+        let fresh;
+        let p = if s.random_parts {
+            let Some(r) = random_task(rng, t) else {
+                continue;
+            };
+            let Some(p) = Planned::new(&r) else {
+                continue;
+            };
+            fresh = p;
+            &fresh
+        } else {
+            match &own {
+                Some(p) => p,
+                None => break,
+            }
+        };
+        let trial = runs;
+        runs += 1;
+        match p.run(rng) {
+            Ok(()) => ok += 1,
+            Err(w) if failures.len() < 10 => failures.push(format!(
+                "trial {trial} ({}-gon{}): {w}",
+                p.task.part.hull.len(),
+                if s.random_parts {
+                    format!(", vertices = {}", vertices(&p.task.part))
+                } else {
+                    String::new()
+                }
+            )),
+            Err(_) => {}
+        }
+        if runs % (s.plan_trials / 5).max(1) == 0 {
+            progress("plan runs", runs, s.plan_trials);
+        }
+    }
+    (Some(ok as f64 / runs.max(1) as f64), failures)
+}
+
+/// A part's vertices as a task file writes them, so a failure can be rerun.
+fn vertices(part: &Part) -> String {
+    let v: Vec<String> = part
+        .vertices
+        .iter()
+        .map(|v| format!("[{:.3}, {:.3}]", v.x, v.y))
+        .collect();
+    format!("[{}]", v.join(", "))
+}
+
+/// A task with its compiled plan.
+struct Planned {
+    task: TrayTask,
+    model: TrayModel,
+    bytes: Vec<u8>,
+}
+
+impl Planned {
+    fn new(t: &TrayTask) -> Option<Planned> {
+        let c = t.compile(&Options::default(), &mut |_| {}).ok()?;
+        Some(Planned {
+            task: t.clone(),
+            model: TrayModel::new(t, true),
+            bytes: c.table?,
+        })
+    }
+
+    /// One run from a random start with random beam distances.
+    fn run(&self, rng: &mut ChaCha8Rng) -> Result<(), String> {
+        let plan = Plan::parse(&self.bytes).map_err(|e| format!("the table does not load: {e}"))?;
+        let (t, model) = (&self.task, &self.model);
+        let starts: Vec<Pose> = model.starts();
+        let first = starts[rng.random_range(0..starts.len())];
+        let beams: Vec<f64> = t
+            .beams
+            .iter()
+            .map(|b| rng.random_range(b.near..=b.far))
+            .collect();
+        let pose = place(&model.tray, &first, rng);
+        let mut rig = PhysicsRig {
+            setup: setup(t, &model.tray),
+            task: t,
+            tray: &model.tray,
+            beams,
+            pose,
+            at: Some(first),
+            touching: [false; 4],
+            unsettled: false,
+            tilts: 0,
+            diverged: None,
+        };
+        let mut exec = Execution::new(&plan);
+        let outcome = loop {
+            match exec.step(&mut rig) {
+                Ok(Step::Finished(o)) => break Ok(o),
+                Ok(_) => {}
+                Err(e) => break Err(e),
+            }
+        };
+        let o = outcome.map_err(|f| format!("from {}: fault {f:?}", describe(&first)))?;
+        let goal = model.finite.goals.get(usize::from(o.goal));
+        let hit = goal.is_some_and(|g| {
+            g.iter().any(|i| {
+                matches(
+                    &model.tray,
+                    rig.touching,
+                    &rig.pose,
+                    &model.poses[*i],
+                    PLAN_TOLERANCE_DEG,
+                )
+            })
+        });
+        if hit {
+            return Ok(());
+        }
+        let promised: Vec<String> = goal
+            .map(|g| g.iter().map(|i| describe(&model.poses[*i])).collect())
+            .unwrap_or_default();
+        Err(format!(
+            "from {}: ended at {:.2}° near ({:.1}, {:.1}){}, the plan promised {{{}}}{}",
+            describe(&first),
+            rig.pose.theta.rem_euclid(model.tray.period).to_degrees(),
+            rig.pose.center[0],
+            rig.pose.center[1],
+            if rig.unsettled {
+                " (a tilt did not settle)"
+            } else {
+                ""
+            },
+            promised.join(", "),
+            rig.diverged
+                .map(|d| format!("; first off the model at {d}"))
+                .unwrap_or_default()
+        ))
+    }
+}
+
+/// Nature is rapier2d: tilts are simulated, beams read the simulated pose.
+struct PhysicsRig<'a> {
+    setup: TraySetup,
+    task: &'a TrayTask,
+    tray: &'a Tray,
+    /// Each beam's true distance from its wall in this run.
+    beams: Vec<f64>,
+    pose: PartPose,
+    /// The model pose the part is in, while it follows the model.
+    at: Option<Pose>,
+    touching: [bool; 4],
+    unsettled: bool,
+    tilts: usize,
+    /// The first tilt whose physical end the model did not predict.
+    diverged: Option<String>,
+}
+
+impl PhysicsRig<'_> {
+    /// Follows the part through the model, and notes the first tilt that
+    /// leaves it: that is where a failed run went wrong.
+    fn follow(&mut self, psi: f64) {
+        self.tilts += 1;
+        let Some(from) = self.at.take() else {
+            return;
+        };
+        let predicted = self.tray.tilt(from, gravity(psi));
+        let end = predicted.as_ref().ok().and_then(|ps| {
+            ps.iter()
+                .copied()
+                .find(|p| matches(self.tray, self.touching, &self.pose, p, PLAN_TOLERANCE_DEG))
+        });
+        if end.is_some() {
+            self.at = end;
+            return;
+        }
+        let walls: Vec<&str> = WALLS
+            .into_iter()
+            .filter(|w| self.touching[w.index()])
+            .map(|w| w.name())
+            .collect();
+        let model = match &predicted {
+            Ok(ps) => ps.iter().map(describe).collect::<Vec<_>>().join(", "),
+            Err(c) => format!("{c:?}"),
+        };
+        self.diverged = Some(format!(
+            "tilt {} ({:.2}°) from {}: physics {:.2}° touching [{}], model {{{}}}",
+            self.tilts,
+            psi.to_degrees(),
+            describe(&from),
+            self.pose.theta.rem_euclid(self.tray.period).to_degrees(),
+            walls.join(" "),
+            model
+        ));
+    }
+}
+
+impl Rig for PhysicsRig<'_> {
+    type Error = String;
+
+    fn act(&mut self, action: Action) -> Result<(), String> {
+        let Action::Tilt { azimuth } = action else {
+            return Err(format!("{action:?} is not a tilt"));
+        };
+        let r = tilt(&self.setup, self.pose, f64::from(azimuth));
+        self.pose = r.pose;
+        self.touching = r.touching;
+        self.unsettled |= !r.settled;
+        self.follow(f64::from(azimuth));
+        Ok(())
+    }
+
+    fn sense(&mut self, sensor: Sensor) -> Result<i32, String> {
+        let Sensor::Beam { index } = sensor else {
+            return Err(format!("{sensor:?} is not a beam"));
+        };
+        let k = usize::from(index);
+        let (b, d) = self
+            .task
+            .beams
+            .get(k)
+            .zip(self.beams.get(k))
+            .ok_or_else(|| format!("beam {k} is not in the task"))?;
+        let out = b.wall.out();
+        let c = crate::part::geometry::Vec2::new(self.pose.center[0], self.pose.center[1]);
+        let gaps: Vec<f64> = self
+            .tray
+            .points(self.pose.theta)
+            .iter()
+            .map(|p| self.tray.offset(b.wall) - (c + p).dot(&out))
+            .collect();
+        let near = gaps.iter().copied().fold(f64::MAX, f64::min);
+        let far = gaps.iter().copied().fold(f64::MIN, f64::max);
+        Ok(i32::from(!(near <= *d && *d <= far)))
+    }
+
+    fn safe_state(&mut self) {}
+}

@@ -1,0 +1,382 @@
+//! Independent physics check of one tray tilt, simulated with `rapier2d`.
+//!
+//! # What it models
+//! The tray bottom is the simulation plane, frictionless, so the only
+//! forces on the part are gravity's in-plane component, the walls and a
+//! little velocity damping. The part is a dynamic body with its origin at
+//! the given centre of mass, its collider the convex hull, mass 1 and the
+//! polar inertia of a uniform hull. The four walls are fixed half-planes
+//! with Coulomb friction `friction` (both colliders carry it, combined with
+//! `Min`) and no restitution.
+//!
+//! Lengths are divided by the part's radius `R` (the farthest hull vertex
+//! from the centre of mass), so rapier's default length scale fits. Gravity
+//! is `gravity` radii/s² along `u = (cos ψ, sin ψ)`; its true magnitude
+//! `g sin(tilt)` only sets the time scale of a quasi-static motion. A
+//! speed governor and a little damping keep speeds low, so impacts do not
+//! throw the part about: a stand-in for the quasi-static assumption that,
+//! unlike heavy damping, does not slow a slide that barely beats friction.
+//! After every step the governor scales the linear and the angular
+//! velocity by one factor, the largest that keeps both within `max_speed`
+//! and `max_spin`: the part moves the same way, only slower, and points in
+//! contact keep moving along the wall. (Capping the two separately did
+//! not: a part sliding flush along a wall crept round by tens of degrees.)
+//! A tilt ends when, over `rest_steps` steps, the part has
+//! moved and turned less than `rest_speed` (radii/s, rad/s) allows, or
+//! after `max_steps` (then `settled` is false).
+//!
+//! It shares no code with the planner's tray mechanics (`gwn_domains::tray::mechanics`).
+
+use rapier2d::prelude::*;
+
+/// The part and the tray, in millimetres and radians.
+#[derive(Clone, Debug)]
+pub struct TraySetup {
+    /// Convex hull, relative to the centre of mass.
+    pub hull: Vec<[f64; 2]>,
+    pub width: f64,
+    pub height: f64,
+    pub friction: f64,
+}
+
+/// A part's pose in the tray: its centre of mass (mm) and rotation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartPose {
+    pub center: [f64; 2],
+    pub theta: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct TiltResult {
+    pub pose: PartPose,
+    pub settled: bool,
+    /// Whether the part touches (within `touch_gap` radii) the north, east,
+    /// south and west walls.
+    pub touching: [bool; 4],
+    pub steps: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct TiltParams {
+    pub dt: f64,
+    pub gravity: f64,
+    pub linear_damping: f64,
+    pub angular_damping: f64,
+    /// Speed limits (radii/s, rad/s), enforced after every step.
+    pub max_speed: f64,
+    pub max_spin: f64,
+    pub rest_speed: f64,
+    pub rest_steps: usize,
+    pub max_steps: usize,
+    pub touch_gap: f64,
+}
+
+impl Default for TiltParams {
+    fn default() -> Self {
+        TiltParams {
+            dt: 1.0 / 240.0,
+            gravity: 20.0,
+            linear_damping: 0.5,
+            angular_damping: 2.0,
+            max_speed: 0.1,
+            max_spin: 0.3,
+            rest_speed: 1e-3,
+            rest_steps: 240,
+            max_steps: 200_000,
+            touch_gap: 0.02,
+        }
+    }
+}
+
+/// Tilts the tray toward azimuth `psi` with the part at rest in `start`,
+/// and lets it come to rest.
+pub fn tilt(setup: &TraySetup, start: PartPose, psi: f64) -> TiltResult {
+    tilt_with(setup, start, psi, &TiltParams::default())
+}
+
+pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -> TiltResult {
+    let radius = setup
+        .hull
+        .iter()
+        .map(|v| v[0].hypot(v[1]))
+        .fold(0.0, f64::max)
+        .max(1e-9);
+    let scaled: Vec<Vector> = setup
+        .hull
+        .iter()
+        .map(|v| Vector::new((v[0] / radius) as Real, (v[1] / radius) as Real))
+        .collect();
+    let (w, h) = (setup.width / radius, setup.height / radius);
+    let failed = TiltResult {
+        pose: start,
+        settled: false,
+        touching: [false; 4],
+        steps: 0,
+    };
+    let Some(polygon) = ConvexPolygon::from_convex_polyline_unmodified(scaled.clone()) else {
+        return failed;
+    };
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let friction = setup.friction as Real;
+    let inertia = polar_inertia(&scaled);
+    let part = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(
+                (start.center[0] / radius) as Real,
+                (start.center[1] / radius) as Real,
+            ))
+            .rotation(start.theta as Real)
+            .linear_damping(p.linear_damping as Real)
+            .angular_damping(p.angular_damping as Real)
+            .can_sleep(false),
+    );
+    colliders.insert_with_parent(
+        wall_contact(
+            ColliderBuilder::new(SharedShape::new(polygon)).mass_properties(MassProperties::new(
+                Vector::ZERO,
+                1.0,
+                inertia,
+            )),
+            friction,
+        ),
+        part,
+        &mut bodies,
+    );
+    // Walls: half-planes whose normals point into the tray.
+    for (at, normal) in [
+        (Vector::new(0.0, h as Real), Vector::new(0.0, -1.0)),
+        (Vector::new(w as Real, 0.0), Vector::new(-1.0, 0.0)),
+        (Vector::new(0.0, 0.0), Vector::new(0.0, 1.0)),
+        (Vector::new(0.0, 0.0), Vector::new(1.0, 0.0)),
+    ] {
+        let body = bodies.insert(RigidBodyBuilder::fixed().translation(at));
+        colliders.insert_with_parent(
+            wall_contact(
+                ColliderBuilder::new(SharedShape::halfspace(normal)),
+                friction,
+            ),
+            body,
+            &mut bodies,
+        );
+    }
+    let gravity = Vector::new(
+        (p.gravity * psi.cos()) as Real,
+        (p.gravity * psi.sin()) as Real,
+    );
+    let integration = IntegrationParameters {
+        dt: p.dt as Real,
+        length_unit: 1.0,
+        ..IntegrationParameters::default()
+    };
+    let mut pipeline = PhysicsPipeline::new();
+    let mut islands = IslandManager::new();
+    let mut broad = DefaultBroadPhase::default();
+    let mut narrow = NarrowPhase::new();
+    let mut joints = ImpulseJointSet::new();
+    let mut multibody = MultibodyJointSet::new();
+    let mut soft = SoftBodySet::new();
+    let mut ccd = CCDSolver::new();
+    let mut calm = 0;
+    let mut steps = 0;
+    let mut turned = 0.0;
+    let mut last_angle = start.theta;
+    let mut window = (start.center[0] / radius, start.center[1] / radius, 0.0);
+    while steps < p.max_steps {
+        pipeline.step(
+            gravity,
+            &integration,
+            &mut islands,
+            &mut broad,
+            &mut narrow,
+            &mut bodies,
+            &mut colliders,
+            &mut joints,
+            &mut multibody,
+            &mut soft,
+            &mut ccd,
+            &(),
+            &(),
+        );
+        steps += 1;
+        let Some(body) = bodies.get_mut(part) else {
+            return failed;
+        };
+        // A speed governor: the part moves as slowly as quasi-statics
+        // wants, without the drag that damping would add to a slow slide.
+        let v = body.linvel();
+        let w = body.angvel();
+        let speed = f64::from(v.length());
+        let scale = (p.max_speed / speed.max(1e-12))
+            .min(p.max_spin / f64::from(w.abs()).max(1e-12))
+            .min(1.0);
+        if scale < 1.0 {
+            body.set_linvel(v * scale as Real, true);
+            body.set_angvel(w * scale as Real, true);
+        }
+        let rot = body.rotation();
+        let angle = f64::from(rot.sin()).atan2(f64::from(rot.cos()));
+        let mut d = angle - last_angle;
+        d -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+        turned += d;
+        last_angle = angle;
+        let t = body.translation();
+        let at = (f64::from(t.x), f64::from(t.y), turned);
+        if !at.0.is_finite() || !at.1.is_finite() || !turned.is_finite() {
+            return failed;
+        }
+        // At rest: over the whole window it moved and turned less than
+        // `rest_speed` allows (a slow creep is not rest).
+        calm += 1;
+        let limit = p.rest_speed * calm as f64 * p.dt;
+        let moved = (at.0 - window.0).hypot(at.1 - window.1);
+        if moved > limit || (at.2 - window.2).abs() > limit {
+            window = at;
+            calm = 0;
+        }
+        if calm >= p.rest_steps {
+            break;
+        }
+    }
+    let Some(body) = bodies.get(part) else {
+        return failed;
+    };
+    let t = body.translation();
+    let (cx, cy) = (f64::from(t.x), f64::from(t.y));
+    let theta = start.theta + turned;
+    let (s, c) = theta.sin_cos();
+    let pts: Vec<(f64, f64)> = scaled
+        .iter()
+        .map(|v| {
+            let (x, y) = (f64::from(v.x), f64::from(v.y));
+            (cx + c * x - s * y, cy + s * x + c * y)
+        })
+        .collect();
+    let max_y = pts.iter().map(|q| q.1).fold(f64::MIN, f64::max);
+    let max_x = pts.iter().map(|q| q.0).fold(f64::MIN, f64::max);
+    let min_y = pts.iter().map(|q| q.1).fold(f64::MAX, f64::min);
+    let min_x = pts.iter().map(|q| q.0).fold(f64::MAX, f64::min);
+    let gap = p.touch_gap;
+    TiltResult {
+        pose: PartPose {
+            center: [cx * radius, cy * radius],
+            theta,
+        },
+        settled: calm >= p.rest_steps,
+        touching: [h - max_y < gap, w - max_x < gap, min_y < gap, min_x < gap],
+        steps,
+    }
+}
+
+/// The part's and the walls' contact: Coulomb friction `friction`, no
+/// restitution (both sides carry it, combined with `Min`).
+fn wall_contact(c: ColliderBuilder, friction: Real) -> ColliderBuilder {
+    c.friction(friction)
+        .friction_combine_rule(CoefficientCombineRule::Min)
+        .restitution(0.0)
+        .restitution_combine_rule(CoefficientCombineRule::Min)
+}
+
+/// Polar moment of inertia per unit mass of a uniform convex polygon about
+/// the origin.
+fn polar_inertia(v: &[Vector]) -> Real {
+    let (mut twice_area, mut twelve_polar) = (0.0, 0.0);
+    for (p, q) in v.iter().zip(v.iter().cycle().skip(1)) {
+        let (px, py, qx, qy) = (
+            f64::from(p.x),
+            f64::from(p.y),
+            f64::from(q.x),
+            f64::from(q.y),
+        );
+        let cross = px * qy - py * qx;
+        twice_area += cross;
+        twelve_polar += cross * (px * px + py * py + px * qx + py * qy + qx * qx + qy * qy);
+    }
+    let j = (twelve_polar / (6.0 * twice_area)).abs();
+    (if j.is_finite() && j > 1e-6 { j } else { 0.5 }) as Real
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bar() -> TraySetup {
+        TraySetup {
+            hull: vec![[-20.0, -10.0], [20.0, -10.0], [20.0, 10.0], [-20.0, 10.0]],
+            width: 200.0,
+            height: 150.0,
+            friction: 0.3,
+        }
+    }
+
+    #[test]
+    fn slides_into_the_corner_beyond_the_friction_cone() {
+        let start = PartPose {
+            center: [100.0, 10.0],
+            theta: 0.0,
+        };
+        // 60° off the south wall's normal: slides east into the corner.
+        let r = tilt(&bar(), start, (-30f64).to_radians());
+        assert!(r.settled, "{r:?}");
+        assert_eq!(r.touching, [false, true, true, false], "{r:?}");
+        assert!((r.pose.center[0] - 180.0).abs() < 0.5, "{r:?}");
+        assert!(r.pose.theta.abs() < 0.01, "{r:?}");
+        // 10° off: sticks where it is.
+        let r = tilt(&bar(), start, (-80f64).to_radians());
+        assert!(r.settled && (r.pose.center[0] - 100.0).abs() < 0.5, "{r:?}");
+        assert_eq!(r.touching, [false, false, true, false], "{r:?}");
+    }
+
+    /// A part sliding flush along a wall keeps its orientation. A governor
+    /// that capped the speed and the spin separately made this pentagon
+    /// creep round by 32° on the way (its contact points no longer moved
+    /// along the wall); one factor for both keeps them on it.
+    #[test]
+    fn a_flush_slide_does_not_turn_the_part() {
+        let pentagon = [
+            [7.379, 4.534],
+            [0.733, 13.421],
+            [-15.733, 3.306],
+            [-6.226, -6.790],
+            [8.507, -9.320],
+        ];
+        let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for (p, q) in pentagon.iter().zip(pentagon.iter().cycle().skip(1)) {
+            let c = p[0] * q[1] - q[0] * p[1];
+            (a, cx, cy) = (a + c / 2.0, cx + (p[0] + q[0]) * c, cy + (p[1] + q[1]) * c);
+        }
+        let com = [cx / (6.0 * a), cy / (6.0 * a)];
+        let setup = TraySetup {
+            hull: pentagon
+                .iter()
+                .map(|p| [p[0] - com[0], p[1] - com[1]])
+                .collect(),
+            width: 200.0,
+            height: 150.0,
+            friction: 0.3,
+        };
+        // Edge 0-1 flush against the north wall, 25 mm short of the east
+        // wall; the tilt slides it east into the corner.
+        let e = [
+            pentagon[0][0] - pentagon[1][0],
+            pentagon[0][1] - pentagon[1][1],
+        ];
+        let theta = -e[1].atan2(e[0]);
+        let (s, c) = theta.sin_cos();
+        let rotated: Vec<[f64; 2]> = setup
+            .hull
+            .iter()
+            .map(|v| [c * v[0] - s * v[1], s * v[0] + c * v[1]])
+            .collect();
+        let top = rotated.iter().map(|v| v[1]).fold(f64::MIN, f64::max);
+        let east = rotated.iter().map(|v| v[0]).fold(f64::MIN, f64::max);
+        let start = PartPose {
+            center: [200.0 - east - 25.0, 150.0 - top - 0.01],
+            theta,
+        };
+        let r = tilt(&setup, start, 48.75f64.to_radians());
+        assert!(r.settled, "{r:?}");
+        assert_eq!(r.touching, [true, true, false, false], "{r:?}");
+        assert!((r.pose.theta - theta).abs().to_degrees() < 0.1, "{r:?}");
+    }
+}

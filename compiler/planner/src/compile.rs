@@ -1,0 +1,98 @@
+//! From a domain to a table: search, encode, summarise.
+
+use crate::encode::{self, EncodeError};
+use crate::failure::explain_failure;
+use crate::game::{Confusing, Domain};
+use crate::search::{self, Options, SearchError, Stats};
+use gwn_runtime::DomainKind;
+use serde::Serialize;
+use std::time::Instant;
+
+/// The `--json` summary of `gwn plan`. Field names are a contract.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub task: String,
+    pub domain: &'static str,
+    pub solvable: bool,
+    pub worst_case_steps: Option<u32>,
+    pub belief_nodes: usize,
+    pub expansions: usize,
+    pub goal_nodes: usize,
+    pub action_arcs: usize,
+    pub sensing_arcs: usize,
+    pub pruned_actions: usize,
+    pub skipped_sensings: usize,
+    /// Action results dropped because a subset was already reached.
+    pub subsumed_actions: usize,
+    /// Confusing nodes pruned (section 6), by kind.
+    pub confusing: Confusing,
+    pub table_nodes: usize,
+    pub table_bytes: usize,
+    pub plan_ms: f64,
+    /// Why nature wins, when it does.
+    pub reason: Option<String>,
+}
+
+pub struct Compiled {
+    pub summary: Summary,
+    /// The encoded table, when a winning strategy exists.
+    pub table: Option<Vec<u8>>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CompileError {
+    #[error(transparent)]
+    Search(#[from] SearchError),
+    #[error(transparent)]
+    Encode(#[from] EncodeError),
+}
+
+/// Searches `domain` and encodes the result.
+pub fn run<D: Domain>(
+    domain: &D,
+    kind: DomainKind,
+    kind_name: &'static str,
+    name: &str,
+    goals: usize,
+    options: &Options,
+    progress: impl FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    let start = Instant::now();
+    let solution = search::solve_with_progress(domain, options, progress)?;
+    let strategy = solution.strategy();
+    let table = strategy
+        .as_ref()
+        .map(|s| encode::encode(domain, kind, goals, s))
+        .transpose()?;
+    let plan_ms = start.elapsed().as_secs_f64() * 1e3;
+    let reason = (!solution.solvable()).then(|| explain_failure(domain, &solution).join("; "));
+    let st = solution.stats.clone();
+    Ok(Compiled {
+        summary: Summary {
+            task: name.to_string(),
+            domain: kind_name,
+            solvable: solution.solvable(),
+            worst_case_steps: solution
+                .worst_case()
+                .map(|d| d + u32::from(domain.release().is_some())),
+            belief_nodes: st.belief_nodes,
+            expansions: st.expansions,
+            goal_nodes: st.goal_nodes,
+            action_arcs: st.action_arcs,
+            sensing_arcs: st.sensing_arcs,
+            pruned_actions: st.pruned_actions,
+            skipped_sensings: st.skipped_sensings,
+            subsumed_actions: st.subsumed,
+            confusing: st.confusing.clone(),
+            // From the table itself: a release adds nodes the strategy lacks.
+            table_nodes: table
+                .as_ref()
+                .and_then(|t| gwn_runtime::Plan::parse(t).ok())
+                .map_or(0, |p| usize::from(p.node_count())),
+            table_bytes: table.as_ref().map_or(0, Vec::len),
+            plan_ms,
+            reason,
+        },
+        table,
+    })
+}

@@ -1,0 +1,170 @@
+//! Writing a strategy as a runtime decision table (format owned by
+//! `gwn_runtime::table`).
+//!
+//! Table nodes are strategy nodes paired with their frame (see
+//! [`Encode::Frame`]); in domains without frames the two are the same.
+
+use crate::game::Encode;
+use crate::search::{Choice, Strategy};
+use gwn_runtime::table::{self, DomainKind, Node, Parts, WriteError, NO_BRANCH};
+use indexmap::IndexSet;
+
+#[derive(Debug, thiserror::Error)]
+pub enum EncodeError {
+    #[error("the plan does not fit the table format: {0}")]
+    Format(String),
+}
+
+impl From<WriteError> for EncodeError {
+    fn from(e: WriteError) -> Self {
+        EncodeError::Format(e.to_string())
+    }
+}
+
+fn index(i: usize, what: &str) -> Result<u16, EncodeError> {
+    u16::try_from(i)
+        .ok()
+        .filter(|i| *i < NO_BRANCH)
+        .ok_or_else(|| {
+            EncodeError::Format(format!(
+                "{what} index {i} exceeds the format's 16-bit indexes"
+            ))
+        })
+}
+
+/// The table's nodes: (strategy node, frame), each child after its parent.
+pub fn table_nodes<D: Encode>(domain: &D, strategy: &Strategy<D>) -> Vec<(usize, D::Frame)> {
+    let mut nodes: IndexSet<(usize, D::Frame)> = IndexSet::new();
+    nodes.insert((0, D::Frame::default()));
+    let mut head = 0;
+    while head < nodes.len() {
+        let (i, frame) = nodes[head].clone();
+        match &strategy.nodes[i].choice {
+            Choice::Done { .. } => {}
+            Choice::Act { action, next } => {
+                nodes.insert((*next, domain.frame_after(&frame, action)));
+            }
+            Choice::Sense { branches, .. } => {
+                for (_, c) in branches {
+                    nodes.insert((*c, frame.clone()));
+                }
+            }
+        }
+        head += 1;
+    }
+    // Strategy children have fewer steps to go, so this order is forward.
+    let mut order: Vec<(usize, D::Frame)> = nodes.into_iter().collect();
+    order.sort_by_key(|(i, _)| std::cmp::Reverse(strategy.nodes[*i].steps_to_go));
+    order
+}
+
+/// Encodes `strategy`; `goals` is the number of goal sets of the task.
+pub fn encode<D: Encode>(
+    domain: &D,
+    kind: DomainKind,
+    goals: usize,
+    strategy: &Strategy<D>,
+) -> Result<Vec<u8>, EncodeError> {
+    let order = table_nodes(domain, strategy);
+    let position: std::collections::HashMap<&(usize, D::Frame), usize> =
+        order.iter().enumerate().map(|(k, n)| (n, k)).collect();
+    let at = |n: (usize, D::Frame)| {
+        position
+            .get(&n)
+            .copied()
+            .ok_or_else(|| EncodeError::Format("internal: unplaced node".into()))
+    };
+    let mut actions: IndexSet<(D::Action, D::Frame)> = IndexSet::new();
+    let mut sensors: IndexSet<D::Sensor> = IndexSet::new();
+    let mut sensor_records: Vec<gwn_runtime::Sensor> = Vec::new();
+    let mut data: Vec<u8> = Vec::new();
+    let mut nodes = Vec::with_capacity(order.len() * 4);
+    let mut edges: Vec<u8> = Vec::new();
+    // With a release action every Done becomes Act(release) to a Done
+    // appended after all other nodes, so edges still point forward.
+    let release = domain.release();
+    for (i, frame) in &order {
+        if let Choice::Act { action, .. } = &strategy.nodes[*i].choice {
+            actions.insert((action.clone(), frame.clone()));
+        }
+    }
+    // The release record follows every other action.
+    let release_index = actions.len();
+    let mut dones: Vec<Node> = Vec::new();
+    for (i, frame) in &order {
+        let node = match &strategy.nodes[*i].choice {
+            Choice::Done { goal } if release.is_some() => {
+                dones.push(Node::Done {
+                    goal: index(*goal, "goal")?,
+                });
+                Node::Act {
+                    action: index(release_index, "action")?,
+                    next: index(order.len() + dones.len() - 1, "node")?,
+                }
+            }
+            Choice::Done { goal } => Node::Done {
+                goal: index(*goal, "goal")?,
+            },
+            Choice::Act { action, next } => {
+                let child = at((*next, domain.frame_after(frame, action)))?;
+                Node::Act {
+                    action: index(
+                        actions.insert_full((action.clone(), frame.clone())).0,
+                        "action",
+                    )?,
+                    next: index(child, "node")?,
+                }
+            }
+            Choice::Sense { sensor, branches } => {
+                let (s, new) = sensors.insert_full(sensor.clone());
+                if new {
+                    sensor_records.push(domain.sensor_record(sensor, &mut data));
+                }
+                let first = edges.len() / 2;
+                let count = sensor_records[s].branches() as usize;
+                let mut slots = vec![NO_BRANCH; count];
+                for (b, child) in branches {
+                    let slot = slots.get_mut(*b as usize).ok_or_else(|| {
+                        EncodeError::Format(format!(
+                            "branch {b} beyond the sensor's {count} readings"
+                        ))
+                    })?;
+                    *slot = index(at((*child, frame.clone()))?, "node")?;
+                }
+                edges.extend(slots.iter().flat_map(|e| e.to_le_bytes()));
+                Node::Sense {
+                    sensor: index(s, "sensor")?,
+                    first_edge: index(first, "edge")?,
+                }
+            }
+        };
+        nodes.extend(node.encode());
+    }
+    for d in &dones {
+        nodes.extend(d.encode());
+    }
+    let mut records: Vec<gwn_runtime::Action> = actions
+        .iter()
+        .map(|(a, f)| domain.action_record(a, f))
+        .collect();
+    records.extend(release);
+    let actions: Vec<u8> = records.iter().flat_map(|a| a.encode()).collect();
+    let sensor_bytes: Vec<u8> = sensor_records.iter().flat_map(|s| s.encode()).collect();
+    let rig = domain.rig_config();
+    let parts = Parts {
+        domain: kind,
+        goals: u32::try_from(goals).unwrap_or(u32::MAX),
+        root: 0,
+        max_depth: strategy.worst_case() + u32::from(release.is_some()),
+        actions: &actions,
+        sensors: &sensor_bytes,
+        nodes: &nodes,
+        edges: &edges,
+        data: &data,
+        rig: &rig,
+    };
+    let mut out = vec![0u8; table::encoded_len_bound(&parts)];
+    let len = table::write(&parts, &mut out)?;
+    out.truncate(len);
+    Ok(out)
+}
