@@ -1,0 +1,142 @@
+//! The critical azimuths: where a tilt's outcome may change, so that the
+//! circle of tilts falls into classes of equal outcome.
+
+use super::corner::holding_limits;
+use super::*;
+
+impl Tray {
+    /// Azimuths where some outcome from one of `poses` may change: the
+    /// wall directions, the friction cones' edges, lines from the centre of
+    /// mass through a vertex (tipping), the corner-balance limits and the
+    /// directions from a corner pose to where two walls' landings tie.
+    pub fn critical(&self, poses: &[Pose]) -> Vec<f64> {
+        let mut out = Vec::new();
+        let cone = self.friction.atan();
+        for w in WALLS {
+            let d = w.out();
+            let base = d.y.atan2(d.x);
+            out.extend([base + PI / 2.0, base - PI / 2.0, base + cone, base - cone]);
+        }
+        // Tipping changes where the stick line from the centre of mass
+        // passes a contact vertex: an end of a flush edge, or the vertex a
+        // translating part lands on.
+        let n = self.hull.len();
+        for w in WALLS {
+            for i in 0..n {
+                let points = self.points(self.flush(w, i));
+                for p in [points[i], points[(i + 1) % n]] {
+                    out.push(p.y.atan2(p.x));
+                }
+                for x in WALLS {
+                    let (_, _, lo, hi) = self.contact(&points, x);
+                    for p in [points[lo], points[hi]] {
+                        out.push(p.y.atan2(p.x));
+                    }
+                }
+            }
+        }
+        let dir = |v: Vec2| v.y.atan2(v.x);
+        // Corner balance limits, for every pose a part may turn through in
+        // a corner.
+        for c in CORNERS {
+            let [a, b] = c.walls();
+            for i in 0..n {
+                for theta in [self.flush(a, i), self.flush(b, i)] {
+                    let points = self.points(theta);
+                    let (alo, ahi, _, _) = self.contact(&points, a);
+                    let (blo, bhi, _, _) = self.contact(&points, b);
+                    for (ta, tb) in [(alo, blo), (ahi, bhi)] {
+                        let normal = ta * a.out() + tb * b.out();
+                        if normal.norm() > EPS {
+                            let base = dir(normal);
+                            out.extend([base + PI / 2.0, base - PI / 2.0]);
+                        }
+                    }
+                    if self.friction > 0.0 {
+                        for (pa, pb) in holding_limits(&self.corner_rows(c, theta)) {
+                            out.push(dir(pa * a.out() + pb * b.out()));
+                        }
+                    }
+                }
+            }
+        }
+        for pose in poses {
+            let Place::Corner(c) = pose.place else {
+                continue;
+            };
+            let points = self.points(pose.theta);
+            let center = self.corner_center(c, pose.theta);
+            // Where tipping stops winning its race with a slide, on each
+            // wall the part leaves along or lands on.
+            for w in WALLS {
+                let (d, t) = (w.out(), w.along());
+                let [a, b] = c.walls();
+                // Leaving the corner along one of its walls, it slides away
+                // from the other; landing on another wall, either way.
+                let (gap, other) = if w == a || w == b {
+                    (0.0, Some(if w == a { b } else { a }))
+                } else {
+                    let gap = self.offset(w) - Self::support(&points, d) - center.dot(&d);
+                    (gap, None)
+                };
+                for sigma in [1.0, -1.0] {
+                    if other.is_some_and(|o| (sigma * t).dot(&o.out()) > 0.0) {
+                        continue;
+                    }
+                    let line = d + self.friction * sigma * t;
+                    if let Ok((_, tips)) = self.tip_over(w, pose.theta, line) {
+                        if !tips.is_empty() {
+                            let x = self.race_limit(w, sigma, pose.theta, &tips, center, gap);
+                            // Below the cone it does not slide: no race.
+                            if x > self.friction {
+                                out.push(dir(d + x * sigma * t));
+                            }
+                        }
+                    }
+                }
+            }
+            // Landings must be clear of the corners.
+            for x in WALLS {
+                let (_, _, lo, _) = self.contact(&points, x);
+                let base = (self.offset(x) - Self::support(&points, x.out())) * x.out();
+                for end in self.ends(x) {
+                    for a in [end - self.size, end + self.size] {
+                        let v = base + (a - points[lo].dot(&x.along())) * x.along() - center;
+                        if v.norm() > EPS {
+                            out.push(dir(v));
+                        }
+                    }
+                }
+            }
+            for k in CORNERS {
+                let [x, y] = k.walls();
+                let gap = |w: Wall| {
+                    self.offset(w) - Self::support(&points, w.out()) - center.dot(&w.out())
+                };
+                let v = gap(x) * x.out() + gap(y) * y.out();
+                if v.norm() > EPS {
+                    out.push(dir(v));
+                }
+            }
+        }
+        let mut out: Vec<f64> = out.into_iter().map(|a| a.rem_euclid(TAU)).collect();
+        out.sort_by(f64::total_cmp);
+        out.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        out
+    }
+
+    /// The classes of azimuths: the middle of each gap between consecutive
+    /// critical azimuths and the gap's width, skipping gaps narrower than
+    /// `min_gap`.
+    pub fn classes(&self, poses: &[Pose], min_gap: f64) -> Vec<(f64, f64)> {
+        let c = self.critical(poses);
+        let mut out = Vec::new();
+        for (k, a) in c.iter().enumerate() {
+            let b = c.get(k + 1).copied().unwrap_or(c[0] + TAU);
+            if b - a >= min_gap {
+                out.push((((a + b) / 2.0).rem_euclid(TAU), b - a));
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,225 @@
+//! Checks of the tray mechanics on simple parts, and of the critical
+//! azimuths on random ones.
+
+use super::*;
+use crate::part::geometry::random_polygon;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A `w` x `h` rectangle centred on its centre of mass.
+fn rectangle(w: f64, h: f64, friction: f64) -> Tray {
+    let hull = vec![
+        Vec2::new(-w / 2.0, -h / 2.0),
+        Vec2::new(w / 2.0, -h / 2.0),
+        Vec2::new(w / 2.0, h / 2.0),
+        Vec2::new(-w / 2.0, h / 2.0),
+    ];
+    Tray::new(hull, 300.0, 200.0, friction, 2)
+}
+
+fn deg(a: f64) -> f64 {
+    a.to_radians()
+}
+
+fn mid(w: Wall, theta: f64) -> Pose {
+    Pose {
+        place: Place::Mid(w),
+        theta,
+    }
+}
+
+#[test]
+fn straight_down_a_stable_edge_stays() {
+    let t = rectangle(40.0, 20.0, 0.3);
+    let lying = t.flush(Wall::South, 0);
+    assert_eq!(t.stable(Wall::South).len(), 2);
+    let out = t
+        .tilt(mid(Wall::South, lying), gravity(deg(-90.0)))
+        .unwrap();
+    assert_eq!(out, vec![mid(Wall::South, lying)]);
+}
+
+#[test]
+fn friction_cone_decides_stick_or_slide() {
+    // atan(0.3) = 16.7°: 10° off the normal sticks, 30° slides east.
+    let t = rectangle(40.0, 20.0, 0.3);
+    let lying = t.flush(Wall::South, 0);
+    let stick = t
+        .tilt(mid(Wall::South, lying), gravity(deg(-80.0)))
+        .unwrap();
+    assert_eq!(stick, vec![mid(Wall::South, lying)]);
+    let slide = t
+        .tilt(mid(Wall::South, lying), gravity(deg(-60.0)))
+        .unwrap();
+    assert_eq!(slide.len(), 1);
+    assert_eq!(slide[0].place, Place::Corner(Corner::SouthEast));
+    // The corner pose's centre is half the sides from both walls.
+    let c = t.corner_center(Corner::SouthEast, slide[0].theta);
+    assert!((c - Vec2::new(300.0 - 20.0, 10.0)).norm() < 1e-9, "{c:?}");
+}
+
+#[test]
+fn a_tall_part_tips_over_onto_its_side() {
+    // Standing on its 10 mm end, 60 mm tall: the stick line leaves the
+    // base beyond atan(5 / 30) = 9.5° off the normal.
+    let t = rectangle(60.0, 10.0, 1.0);
+    let standing = t.flush(Wall::South, 1);
+    let lying = t.flush(Wall::South, 0);
+    let upright = t
+        .tilt(mid(Wall::South, standing), gravity(deg(-85.0)))
+        .unwrap();
+    assert_eq!(upright, vec![mid(Wall::South, standing)]);
+    let fallen = t
+        .tilt(mid(Wall::South, standing), gravity(deg(-70.0)))
+        .unwrap();
+    assert_eq!(fallen.len(), 1);
+    assert!(t.same(fallen[0].theta, lying), "{fallen:?}");
+    assert_eq!(fallen[0].place, Place::Mid(Wall::South));
+}
+
+#[test]
+fn crossing_from_an_unknown_place_ends_in_the_corner_ahead() {
+    let t = rectangle(40.0, 20.0, 0.3);
+    let on_north = t.flush(Wall::North, 0);
+    let out = t
+        .tilt(mid(Wall::North, on_north), gravity(deg(-45.0)))
+        .unwrap();
+    assert!(!out.is_empty());
+    assert!(out
+        .iter()
+        .all(|p| p.place == Place::Corner(Corner::SouthEast)));
+    // Nearly straight across, it may rest anywhere on the south wall.
+    assert_eq!(
+        t.tilt(mid(Wall::North, on_north), gravity(deg(-89.0))),
+        Err(Confusion::NoContact)
+    );
+}
+
+#[test]
+fn a_corner_pose_crosses_to_a_known_landing() {
+    let t = rectangle(40.0, 20.0, 0.3);
+    let theta = t.flush(Wall::South, 0);
+    let corner = Pose {
+        place: Place::Corner(Corner::SouthWest),
+        theta,
+    };
+    // Straight north from the south-west corner: it lands against the
+    // north wall, and slides back west (the tilt leans 30° west).
+    let out = t.tilt(corner, gravity(deg(120.0))).unwrap();
+    assert_eq!(out.len(), 1);
+    assert_eq!(out[0].place, Place::Corner(Corner::NorthWest));
+}
+
+/// A part that tips while it slides races the slide to the corner
+/// ahead; whether it is flush by then depends on speeds the model does
+/// not have (the engine's parts often arrive mid-tip).
+#[test]
+fn tipping_while_sliding_is_undecided() {
+    // Standing on its 10 mm end and sliding (30° off the normal, past
+    // the 16.7° cone): the cone's line leaves the base, so it tips too.
+    let t = rectangle(60.0, 10.0, 0.3);
+    let standing = t.flush(Wall::South, 1);
+    assert_eq!(
+        t.tilt(mid(Wall::South, standing), gravity(deg(-60.0))),
+        Err(Confusion::Undecided)
+    );
+    // A triangle in the south-west corner, flush on the south wall,
+    // touching the west wall with a vertex, sent north along the west
+    // wall: it must turn to lie flush on it while it slides.
+    let pts = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(40.0, 0.0),
+        Vec2::new(10.0, 25.0),
+    ];
+    let com = crate::part::geometry::centroid(&pts);
+    let t = Tray::new(pts.iter().map(|p| p - com).collect(), 300.0, 200.0, 0.0, 1);
+    let corner = Pose {
+        place: Place::Corner(Corner::SouthWest),
+        theta: t.flush(Wall::South, 0),
+    };
+    // Pressed lightly into the west wall, the slide wins the race.
+    assert_eq!(
+        t.tilt(corner, gravity(deg(95.0))),
+        Err(Confusion::Undecided)
+    );
+    // Pressed hard, it is flush long before it nears the north wall.
+    let out = t.tilt(corner, gravity(deg(150.0))).unwrap();
+    assert!(
+        out.iter()
+            .all(|p| p.place == Place::Corner(Corner::NorthWest)),
+        "{out:?}"
+    );
+    // In between, the race is lost exactly where the limit says.
+    let center = t.corner_center(Corner::SouthWest, corner.theta);
+    let (_, tips) = t
+        .tip_over(Wall::West, corner.theta, Wall::West.out())
+        .unwrap();
+    assert!(!tips.is_empty());
+    // The sign of north along the west wall.
+    let sigma = Wall::West.along().y;
+    let x = t.race_limit(Wall::West, sigma, corner.theta, &tips, center, 0.0);
+    let at = |x: f64| {
+        let u = Wall::West.out() + x * sigma * Wall::West.along();
+        t.tilt(corner, u / u.norm())
+    };
+    assert!(at(x * 0.99).is_ok(), "{x}");
+    assert_eq!(at(x * 1.01), Err(Confusion::Undecided));
+}
+
+/// Within a class of azimuths every pose has the same outcome: the
+/// critical azimuths are all the boundaries there are.
+#[test]
+fn outcomes_are_constant_between_critical_azimuths() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut checked = 0;
+    for n in [3, 4, 6, 9] {
+        let pts = random_polygon(n, 20.0, &mut rng);
+        let com = crate::part::geometry::centroid(&pts);
+        let hull: Vec<Vec2> = crate::part::geometry::convex_hull(&pts)
+            .iter()
+            .map(|p| p - com)
+            .collect();
+        for friction in [0.0, 0.3] {
+            let t = Tray::new(hull.clone(), 400.0, 300.0, friction, 1);
+            let mut poses: Vec<Pose> = Vec::new();
+            for w in WALLS {
+                for theta in t.stable(w) {
+                    poses.push(mid(w, theta));
+                    for c in CORNERS.into_iter().filter(|c| c.walls().contains(&w)) {
+                        poses.push(Pose {
+                            place: Place::Corner(c),
+                            theta,
+                        });
+                    }
+                }
+            }
+            let critical = t.critical(&poses);
+            let reps = t.classes(&poses, 0.0);
+            for _ in 0..200 {
+                let psi = rng.random_range(0.0..TAU);
+                let k = critical.partition_point(|c| *c < psi);
+                let (lo, hi) = match k {
+                    0 => (critical[critical.len() - 1] - TAU, critical[0]),
+                    k if k == critical.len() => (critical[k - 1], critical[0] + TAU),
+                    k => (critical[k - 1], critical[k]),
+                };
+                if (psi - lo).min(hi - psi) < 1e-6 {
+                    continue;
+                }
+                let mid_angle = ((lo + hi) / 2.0).rem_euclid(TAU);
+                let rep = reps
+                    .iter()
+                    .map(|c| c.0)
+                    .find(|r| (r - mid_angle).abs() < 1e-9)
+                    .expect("a representative per class");
+                for p in &poses {
+                    let a = t.tilt(*p, gravity(psi));
+                    let b = t.tilt(*p, gravity(rep));
+                    assert_eq!(a, b, "n {n} mu {friction} pose {p:?} at {psi} vs {rep}");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 5000, "{checked}");
+}

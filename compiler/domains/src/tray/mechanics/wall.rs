@@ -1,0 +1,138 @@
+//! A part on one wall: it sticks or slides, and tips over a contact
+//! vertex onto the next edge until the contact force's line meets the
+//! contact segment.
+
+use super::*;
+
+impl Tray {
+    /// Stick or slide on wall `w` pressed by `u`, and tip until the contact
+    /// force's line meets the contact segment.
+    pub(super) fn roll(&self, w: Wall, theta: f64, u: Vec2) -> Result<Settled, Confusion> {
+        let (d, t) = (w.out(), w.along());
+        let (press, tang) = (u.dot(&d), u.dot(&t));
+        if press < EPS {
+            return Err(Confusion::Undecided);
+        }
+        let excess = tang.abs() - self.friction * press;
+        if excess.abs() < EPS {
+            return Err(Confusion::Undecided);
+        }
+        let slide = (excess > 0.0).then_some(tang.signum());
+        // Direction from the centre of mass along the contact force's line
+        // to the wall.
+        let line = match slide {
+            None => u,
+            Some(s) => d + self.friction * s * t,
+        };
+        let (theta, tips) = self.tip_over(w, theta, line)?;
+        Ok(Settled { theta, slide, tips })
+    }
+
+    /// Tips a part on wall `w` until the contact force's line, direction
+    /// `line` from the centre of mass, meets the contact segment.
+    pub(super) fn tip_over(
+        &self,
+        w: Wall,
+        theta: f64,
+        line: Vec2,
+    ) -> Result<(f64, Vec<Tip>), Confusion> {
+        let d = w.out();
+        let slope = line.dot(&w.along()) / line.dot(&d);
+        let n = self.hull.len();
+        let mut theta = theta;
+        let mut tips: Vec<Tip> = Vec::new();
+        for _ in 0..=n {
+            let points = self.points(theta);
+            let (lo, hi, ilo, ihi) = self.contact(&points, w);
+            let h = Self::support(&points, d);
+            let hit = h * slope;
+            let margin = EPS * self.size;
+            if hit > lo + margin && hit < hi - margin {
+                return Ok((theta, tips));
+            }
+            let dir = if hit >= hi + margin {
+                1.0
+            } else if hit <= lo - margin {
+                -1.0
+            } else {
+                return Err(Confusion::Undecided);
+            };
+            if tips.last().is_some_and(|l| l.dir != dir) {
+                // It would come back: a rest on a vertex.
+                return Err(Confusion::Undecided);
+            }
+            // Counter-clockwise, the edge after the +t end goes up on the
+            // +t side; the edge before the -t end on the -t side.
+            let (edge, pivot) = if dir > 0.0 {
+                (ihi, points[ihi])
+            } else {
+                ((ilo + n - 1) % n, points[ilo])
+            };
+            let to = self.flush(w, edge);
+            let turn = (to - theta).rem_euclid(self.period);
+            tips.push(Tip {
+                dir,
+                pivot,
+                angle: turn.min(self.period - turn),
+                to,
+            });
+            theta = to;
+        }
+        Err(Confusion::Undecided)
+    }
+
+    /// Where a part on wall `w` ends after settling `s` under `u`.
+    pub(super) fn after(
+        &self,
+        w: Wall,
+        s: &Settled,
+        u: Vec2,
+        from_corner: Option<Wall>,
+    ) -> Outcome {
+        match s.slide {
+            None => Ok(vec![Pose {
+                place: Place::Mid(w),
+                theta: s.theta,
+            }]),
+            Some(dir) => {
+                let ahead = Wall::facing(dir * w.along());
+                if from_corner == Some(ahead) {
+                    return Err(Confusion::Undecided);
+                }
+                let corner = Corner::of(w, ahead).ok_or(Confusion::Undecided)?;
+                self.corner_rest(corner, s.theta, u)
+            }
+        }
+    }
+
+    pub(super) fn tilt_mid(&self, w: Wall, theta: f64, u: Vec2) -> Outcome {
+        let press = u.dot(&w.out());
+        if press.abs() < EPS {
+            return Err(Confusion::Undecided);
+        }
+        if press > 0.0 {
+            let s = self.roll(w, theta, u)?;
+            if s.slide.is_some() && !s.tips.is_empty() {
+                return Err(Confusion::Undecided);
+            }
+            return self.after(w, &s, u, None);
+        }
+        // Across the tray from an unknown position: any wall ahead.
+        let mut out = Vec::new();
+        for ahead in WALLS {
+            let p = u.dot(&ahead.out());
+            if p.abs() < EPS {
+                return Err(Confusion::Undecided);
+            }
+            if p < 0.0 {
+                continue;
+            }
+            let s = self.roll(ahead, theta, u)?;
+            if s.slide.is_none() {
+                return Err(Confusion::NoContact);
+            }
+            out.extend(self.after(ahead, &s, u, None)?);
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,125 @@
+//! The writer, for the compiler: sections and header values to a table.
+
+use super::*;
+use core::fmt;
+
+/// What the compiler hands to [`write`]: header values and encoded sections.
+#[derive(Clone, Copy, Debug)]
+pub struct Parts<'a> {
+    pub domain: DomainKind,
+    pub goals: u32,
+    pub root: u32,
+    pub max_depth: u32,
+    pub actions: &'a [u8],
+    pub sensors: &'a [u8],
+    pub nodes: &'a [u8],
+    pub edges: &'a [u8],
+    pub data: &'a [u8],
+    pub rig: &'a [u8],
+}
+
+/// Why a table could not be written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WriteError {
+    Oversize {
+        section: Section,
+        count: u32,
+        max: u32,
+    },
+    /// `out` is smaller than the table.
+    BufferTooSmall,
+}
+
+impl fmt::Display for WriteError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            WriteError::Oversize {
+                section,
+                count,
+                max,
+            } => write!(
+                f,
+                "{section:?}: {count} exceeds the table format's limit of {max}"
+            ),
+            WriteError::BufferTooSmall => write!(f, "output buffer too small"),
+        }
+    }
+}
+
+/// Upper bound on the size of the table for `parts`.
+pub fn encoded_len_bound(parts: &Parts<'_>) -> usize {
+    let sections = [
+        parts.actions,
+        parts.sensors,
+        parts.nodes,
+        parts.edges,
+        parts.data,
+        parts.rig,
+    ];
+    sections.iter().map(|s| s.len() + 5).sum::<usize>() + 64
+}
+
+/// Encodes a table into `out`, returning its length.
+pub fn write(parts: &Parts<'_>, out: &mut [u8]) -> Result<usize, WriteError> {
+    let count = |section, len: usize, width: usize, max: u32| {
+        let n = u32::try_from(len / width).unwrap_or(u32::MAX);
+        if n > max {
+            Err(WriteError::Oversize {
+                section,
+                count: n,
+                max,
+            })
+        } else {
+            Ok(n)
+        }
+    };
+    let mut wire = Wire {
+        header: Header {
+            magic: MAGIC,
+            version: VERSION,
+            domain: parts.domain.code(),
+            total_len: 0,
+            actions: count(
+                Section::Actions,
+                parts.actions.len(),
+                ACTION_BYTES,
+                MAX_ACTIONS,
+            )?,
+            sensors: count(
+                Section::Sensors,
+                parts.sensors.len(),
+                SENSOR_BYTES,
+                MAX_SENSORS,
+            )?,
+            nodes: count(Section::Nodes, parts.nodes.len(), NODE_BYTES, MAX_NODES)?,
+            edges: count(Section::Edges, parts.edges.len(), EDGE_BYTES, MAX_EDGES)?,
+            goals: count(Section::Goals, parts.goals as usize, 1, MAX_GOALS)?,
+            root: parts.root,
+            max_depth: parts.max_depth,
+        },
+        actions: parts.actions,
+        sensors: parts.sensors,
+        nodes: parts.nodes,
+        edges: parts.edges,
+        data: parts.data,
+        rig: parts.rig,
+    };
+    count(Section::Data, parts.data.len(), 1, MAX_DATA)?;
+    count(Section::Rig, parts.rig.len(), 1, MAX_RIG)?;
+    // total_len is a varint inside the header: iterate until it is stable.
+    for _ in 0..4 {
+        let body = postcard::to_slice(&wire, out)
+            .map_err(|_| WriteError::BufferTooSmall)?
+            .len();
+        let total = body + 4;
+        if wire.header.total_len as usize == total {
+            let crc = crc32(out.get(..body).ok_or(WriteError::BufferTooSmall)?).to_le_bytes();
+            out.get_mut(body..total)
+                .ok_or(WriteError::BufferTooSmall)?
+                .copy_from_slice(&crc);
+            return Ok(total);
+        }
+        wire.header.total_len = total as u32;
+    }
+    Err(WriteError::BufferTooSmall)
+}
