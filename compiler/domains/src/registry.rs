@@ -1,22 +1,11 @@
 //! The domains a task file may name, each registered once.
 
 use crate::source::{self, Source, TaskError};
-use crate::task::Task;
+use crate::task::{Registration, Task};
 use crate::{finite, squeeze, tray};
-use gwn_runtime::DomainKind;
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
-
-/// Reads a task file's text into a task of its domain.
-pub type Parser = fn(&Source) -> Result<Box<dyn Task>, TaskError>;
-
-/// One domain: the name task files give it, its table kind and its parser.
-pub struct Registration {
-    pub name: &'static str,
-    pub kind: DomainKind,
-    pub parse: Parser,
-}
 
 /// Every domain. A new one adds its folder and a line here.
 pub const DOMAINS: &[Registration] = &[
@@ -24,14 +13,6 @@ pub const DOMAINS: &[Registration] = &[
     squeeze::REGISTRATION,
     tray::REGISTRATION,
 ];
-
-/// The name of a table's domain kind.
-pub fn name_of(kind: DomainKind) -> &'static str {
-    DOMAINS
-        .iter()
-        .find(|d| d.kind == kind)
-        .map_or("unknown", |d| d.name)
-}
 
 #[derive(Deserialize)]
 struct Head {

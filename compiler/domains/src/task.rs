@@ -6,11 +6,20 @@ use crate::graph::Graph;
 use crate::render::Labels;
 use crate::report::{Reach, Report, Settings, Validation, Verdict, CONFUSING_KINDS};
 use crate::simulate::{Nature, SimError};
+use crate::source::{Source, TaskError};
 use gwn_planner::compile::{self, CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_planner::Domain;
 use gwn_runtime::{DomainKind, Plan};
 use std::path::{Path, PathBuf};
+
+/// One domain as [`crate::registry::DOMAINS`] lists it: the name task files
+/// give it, its table kind, and its task-file parser.
+pub struct Registration {
+    pub name: &'static str,
+    pub kind: DomainKind,
+    pub parse: fn(&Source) -> Result<Box<dyn Task>, TaskError>,
+}
 
 pub trait Task: std::fmt::Debug {
     /// The task's `name`.
@@ -78,15 +87,14 @@ pub trait Task: std::fmt::Debug {
 /// [`Task::compile`] does once it has built its game. `goals` is the number
 /// of goal sets.
 pub fn plan<D: Domain>(
+    reg: &Registration,
     domain: &D,
-    kind: DomainKind,
     name: &str,
     goals: usize,
     options: &Options,
     progress: &mut dyn FnMut(&Stats),
 ) -> Result<Compiled, CompileError> {
-    let kind_name = crate::registry::name_of(kind);
-    let mut c = compile::run(domain, kind, kind_name, name, goals, options, progress)?;
+    let mut c = compile::run(domain, reg.kind, reg.name, name, goals, options, progress)?;
     c.summary.confusing = c.summary.confusing.in_order(&CONFUSING_KINDS);
     Ok(c)
 }

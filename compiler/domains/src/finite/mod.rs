@@ -13,10 +13,10 @@ pub use domain::FiniteDomain;
 pub use task::{parse, MAX_READINGS, MAX_STATES};
 
 use crate::graph::Graph;
-use crate::registry::Registration;
 use crate::render::Labels;
 use crate::report::{Reach, Report, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError};
+use crate::task::Registration;
 use check::Resolution;
 use gwn_planner::belief::Wide;
 use gwn_planner::compile::{CompileError, Compiled};
@@ -90,10 +90,10 @@ impl crate::task::Task for FiniteTask {
         let goals = self.goals.len();
         if self.states.len() <= 64 {
             let d = FiniteDomain::<u64>::new(self);
-            crate::task::plan(&d, DomainKind::Finite, &self.name, goals, options, progress)
+            crate::task::plan(&REGISTRATION, &d, &self.name, goals, options, progress)
         } else {
             let d = FiniteDomain::<Wide>::new(self);
-            crate::task::plan(&d, DomainKind::Finite, &self.name, goals, options, progress)
+            crate::task::plan(&REGISTRATION, &d, &self.name, goals, options, progress)
         }
     }
 

@@ -53,9 +53,9 @@ pub use domain::{Belief, Level, Squeeze, SqueezeDomain, COCKED_GRID, END_MARGIN,
 pub use task::parse;
 
 use crate::part::Part;
-use crate::registry::Registration;
 use crate::report::{Reach, Report, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError};
+use crate::task::Registration;
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::{DomainKind, Plan};
@@ -107,14 +107,7 @@ impl crate::task::Task for SqueezeTask {
         progress: &mut dyn FnMut(&Stats),
     ) -> Result<Compiled, CompileError> {
         let domain = SqueezeDomain::with_sensing(self, options.sensing);
-        crate::task::plan(
-            &domain,
-            DomainKind::Squeeze,
-            &self.name,
-            1,
-            options,
-            progress,
-        )
+        crate::task::plan(&REGISTRATION, &domain, &self.name, 1, options, progress)
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {

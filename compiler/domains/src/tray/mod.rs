@@ -36,10 +36,10 @@ pub use task::parse;
 
 use crate::finite::{self, check::name_records};
 use crate::part::Part;
-use crate::registry::Registration;
 use crate::render::Labels;
 use crate::report::{Reach, Report, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError};
+use crate::task::Registration;
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
@@ -111,8 +111,8 @@ fn plan_model<B: StateSet>(
     let d = TrayDomain::<B>::new(model);
     let goals = model.finite.goals.len();
     crate::task::plan(
+        &REGISTRATION,
         &d,
-        DomainKind::Tray,
         &model.finite.name,
         goals,
         options,
