@@ -28,7 +28,7 @@
 //! are minimal under ⊆ up to rotation (jaw-aligned when sensing). Without
 //! friction or sensing, actions are monotone in the node, so the planner
 //! may also drop a result that contains a node already reached
-//! ([`Domain::subset_signature`]).
+//! ([`gwn_planner::SubsetPruning`]).
 //!
 //! # Sensing
 //! After a squeeze the separation is read, true width ± tolerance, plus the

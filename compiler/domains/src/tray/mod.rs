@@ -9,7 +9,7 @@
 //! midpoint, since no tilt is executed exactly. The
 //! states are the resting poses reachable from the start under those
 //! classes, found by closure. That makes the task finite: [`TrayModel`]
-//! holds it as a [`FiniteTask`], and [`TrayDomain`] plans it with the finite
+//! holds it as a [`crate::finite::FiniteTask`], and [`TrayDomain`] plans it with the finite
 //! domain's bitsets, pruning confusing nodes (section 6) and writing `Tilt`
 //! and `Beam` records.
 //!

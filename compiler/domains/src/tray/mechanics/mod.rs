@@ -61,7 +61,7 @@
 //!
 //! An outcome is a set of poses, or confusing; the domain prunes any action
 //! that can have a confusing outcome from its node. `gwn validate --physics`
-//! checks all this against rapier2d ([`crate::physics::tray`]).
+//! checks all this against rapier2d (`gwn_physics::tray`).
 
 mod corner;
 mod critical;
