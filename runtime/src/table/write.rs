@@ -3,7 +3,7 @@
 use super::*;
 use core::fmt;
 
-/// What the compiler hands to [`write`]: header values and encoded sections.
+/// What the compiler hands to [`write()`]: header values and encoded sections.
 #[derive(Clone, Copy, Debug)]
 pub struct Parts<'a> {
     pub domain: DomainKind,
