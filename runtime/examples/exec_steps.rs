@@ -25,7 +25,9 @@ impl Rig for Cycle {
         self.0 = self.0.wrapping_add(1);
         Ok((self.0 % u32::from(sensor.branches())) as i32)
     }
-    fn safe_state(&mut self) {}
+    fn safe_state(&mut self) -> Result<(), ()> {
+        Ok(())
+    }
 }
 
 fn main() {

@@ -3,9 +3,12 @@
 //! A plan is a decision table compiled on the host by `gwn-planner`: the
 //! robot's winning strategy against nature, as a DAG of `Act`, `Sense` and
 //! `Done` nodes. This crate owns the table format ([`table`]), validates a
-//! table from untrusted bytes without allocating ([`Plan::parse`]), and runs it
-//! against hardware through the [`Rig`] trait ([`exec`]); [`tray`] is the
-//! tilting tray's rig over `embedded-hal` servos, pins and delays.
+//! table from untrusted bytes or a flash region without allocating
+//! ([`Plan::parse`], [`Plan::from_region`]), gives every failure a stable
+//! fault code ([`code`]), and runs a plan through a sans-IO executor
+//! ([`exec`]) with blocking and (feature `async`) async wrappers. [`tray`]
+//! holds the tilting tray's calibration, and with feature `tray` its rig
+//! over `embedded-hal` servos, pins and delays.
 //!
 //! It is `#![no_std]`, has no allocator and no `unsafe`, and its panicking
 //! paths are denied by lints, so the same code runs on a Cortex-M controller
@@ -13,9 +16,13 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "async")]
+pub mod asynch;
+pub mod code;
 pub mod exec;
 pub mod table;
 pub mod tray;
 
-pub use exec::{run, Execution, Fault, Outcome, Rig, Step};
+pub use code::{Code, RigError};
+pub use exec::{run, Command, Execution, Fault, Outcome, Rig, Step};
 pub use table::{Action, DomainKind, LoadError, Node, Plan, Sensor};

@@ -3,13 +3,17 @@
 mod common;
 
 use gwn_runtime::table::{self, Node, Parts};
-use gwn_runtime::{run, Action, DomainKind, Execution, Fault, Outcome, Plan, Rig, Sensor, Step};
+use gwn_runtime::{
+    run, Action, Code, Command, DomainKind, Execution, Fault, Outcome, Plan, Rig, RigError, Sensor,
+    Step,
+};
 
 /// Replays fixed readings and records what it was asked to do.
 #[derive(Default)]
 struct Replay {
     readings: Vec<i32>,
     fail_on_act: bool,
+    fail_safe: bool,
     log: Vec<String>,
     safe: usize,
 }
@@ -28,8 +32,13 @@ impl Rig for Replay {
         self.log.push(format!("{sensor:?}"));
         Ok(self.readings.remove(0))
     }
-    fn safe_state(&mut self) {
+    fn safe_state(&mut self) -> Result<(), Self::Error> {
         self.safe += 1;
+        if self.fail_safe {
+            Err("brake stuck")
+        } else {
+            Ok(())
+        }
     }
 }
 
@@ -205,4 +214,144 @@ fn depth_is_enforced() {
         Err(Fault::DepthExceeded { node: 1, steps: 1 })
     );
     assert_eq!(rig.safe, 1);
+}
+
+/// The sans-IO core: commands out, results in; a pending command is asked
+/// again until its result comes; a result nobody asked for is refused.
+#[test]
+fn commands_and_results_drive_the_core() {
+    let bytes = common::table("short-tall.toml");
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut exec = Execution::new(&plan);
+    let first = exec.command::<()>().unwrap();
+    let Command::Sense { node: 0, sensor } = first else {
+        panic!("{first:?}")
+    };
+    assert_eq!(exec.command::<()>(), Ok(first));
+    exec.sensed::<()>(0).unwrap();
+    let Ok(Command::Act { action, .. }) = exec.command::<()>() else {
+        panic!("not an act")
+    };
+    assert_eq!(action, Action::Finite { index: 0 });
+    exec.acted::<()>().unwrap();
+    assert_eq!(
+        exec.command::<()>(),
+        Ok(Command::Finished(Outcome { goal: 0, steps: 2 }))
+    );
+    assert!(matches!(sensor, Sensor::Finite { .. }));
+    // Reporting a reading while nothing is pending is a misuse.
+    let mut exec = Execution::new(&plan);
+    assert_eq!(exec.acted::<()>(), Err(Fault::Misused { node: 0 }));
+    assert_eq!(exec.command::<()>(), Err(Fault::Halted));
+}
+
+#[test]
+fn abort_ends_the_run_in_the_safe_state() {
+    let bytes = common::table("cam-dial.toml");
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut rig = Replay::default();
+    let mut exec = Execution::new(&plan);
+    exec.step(&mut rig).unwrap();
+    let f = exec.abort_safely(&mut rig);
+    assert_eq!(f, Fault::Aborted { node: 1 });
+    assert_eq!(f.code(), Code::Aborted);
+    assert_eq!(rig.safe, 1);
+    assert_eq!(exec.step(&mut rig), Err(Fault::Halted));
+}
+
+#[test]
+fn a_failing_safe_state_is_reported_with_the_fault_before_it() {
+    let bytes = common::table("cam-dial.toml");
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut rig = Replay {
+        fail_on_act: true,
+        fail_safe: true,
+        ..Default::default()
+    };
+    let f = run(&plan, &mut rig).unwrap_err();
+    assert_eq!(
+        f,
+        Fault::Unsafe {
+            node: 0,
+            cause: Code::RigFailed,
+            error: "brake stuck"
+        }
+    );
+    assert_eq!(f.code(), Code::Unsafe);
+}
+
+/// A rig that times out says so, and the fault carries its code.
+#[derive(Debug, PartialEq)]
+struct Silent;
+
+impl RigError for Silent {
+    fn code(&self) -> Code {
+        Code::Timeout
+    }
+}
+
+struct Mute;
+
+impl Rig for Mute {
+    type Error = Silent;
+    fn act(&mut self, _: Action) -> Result<(), Silent> {
+        Err(Silent)
+    }
+    fn sense(&mut self, _: Sensor) -> Result<i32, Silent> {
+        Err(Silent)
+    }
+    fn safe_state(&mut self) -> Result<(), Silent> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_timeout_is_a_typed_fault() {
+    let bytes = common::table("short-tall.toml");
+    let plan = Plan::parse(&bytes).unwrap();
+    let f = run(&plan, &mut Mute).unwrap_err();
+    assert_eq!(f.code(), Code::Timeout);
+    assert_eq!(f.to_string(), "timeout (49) at node 0: Silent");
+}
+
+/// The async wrapper, on a rig whose every command yields once before it
+/// completes.
+struct Slow(Replay);
+
+impl gwn_runtime::asynch::AsyncRig for Slow {
+    type Error = &'static str;
+    async fn act(&mut self, action: Action) -> Result<(), Self::Error> {
+        embassy_futures::yield_now().await;
+        self.0.act(action)
+    }
+    async fn sense(&mut self, sensor: Sensor) -> Result<i32, Self::Error> {
+        embassy_futures::yield_now().await;
+        self.0.sense(sensor)
+    }
+    async fn safe_state(&mut self) -> Result<(), Self::Error> {
+        self.0.safe_state()
+    }
+}
+
+#[test]
+fn the_async_wrapper_runs_the_same_plan() {
+    let bytes = common::table("short-tall.toml");
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut rig = Slow(Replay {
+        readings: vec![0],
+        ..Default::default()
+    });
+    let o = embassy_futures::block_on(gwn_runtime::asynch::run(&plan, &mut rig));
+    assert_eq!(o, Ok(Outcome { goal: 0, steps: 2 }));
+    assert_eq!(rig.0.log.len(), 2);
+    let mut rig = Slow(Replay {
+        readings: vec![7],
+        ..Default::default()
+    });
+    let f = embassy_futures::block_on(gwn_runtime::asynch::run(&plan, &mut rig));
+    assert!(matches!(
+        f,
+        Err(Fault::UnexpectedReading { reading: 7, .. })
+    ));
+    assert_eq!(rig.0.safe, 1);
 }

@@ -329,3 +329,115 @@ fn open_record_round_trips() {
     bad[5] = 1;
     assert_eq!(Action::decode(bad), None);
 }
+
+/// A plan in a flash region larger than it: the table's own length counts
+/// and the erased rest is ignored; a blank region holds no plan.
+#[test]
+fn plans_load_from_a_region() {
+    let table = valid();
+    let id = Plan::parse(&table).unwrap().id();
+    assert_eq!(
+        id,
+        u32::from_le_bytes(table[table.len() - 4..].try_into().unwrap())
+    );
+    for erased in [0xFFu8, 0x00] {
+        let mut region = table.clone();
+        region.resize(4096, erased);
+        let plan = Plan::from_region(&region).unwrap();
+        assert_eq!(plan.id(), id);
+        assert_eq!(plan.node_count(), Plan::parse(&table).unwrap().node_count());
+        // The exact-length entry still refuses the region.
+        assert!(matches!(
+            Plan::parse(&region),
+            Err(LoadError::TrailingBytes { .. })
+        ));
+        assert_eq!(
+            Plan::from_region(&vec![erased; 4096]).unwrap_err(),
+            LoadError::NoPlan
+        );
+    }
+    assert_eq!(Plan::from_region(&[]).unwrap_err(), LoadError::NoPlan);
+    // A region shorter than the table it starts is truncated, not blank.
+    assert!(matches!(
+        Plan::from_region(&table[..table.len() - 1]),
+        Err(LoadError::Truncated { .. })
+    ));
+    let mut flipped = table.clone();
+    flipped.resize(256, 0xFF);
+    flipped[20] ^= 1;
+    assert_eq!(
+        Plan::from_region(&flipped).unwrap_err().code(),
+        gwn_runtime::Code::CrcMismatch
+    );
+}
+
+/// The fault codes are a contract: numbers and names never change and
+/// never repeat.
+#[test]
+fn fault_codes_are_stable_and_unique() {
+    use gwn_runtime::Code;
+    let expected: &[(u8, &str)] = &[
+        (2, "no-plan"),
+        (3, "truncated"),
+        (4, "bad-magic"),
+        (5, "unsupported-version"),
+        (6, "trailing-bytes"),
+        (7, "crc-mismatch"),
+        (8, "oversize"),
+        (9, "unknown-domain"),
+        (10, "malformed"),
+        (11, "section-size"),
+        (12, "bad-record"),
+        (13, "index-out-of-range"),
+        (14, "non-forward-edge"),
+        (16, "wrong-domain"),
+        (17, "bad-rig-config"),
+        (32, "unexpected-reading"),
+        (33, "depth-exceeded"),
+        (34, "corrupt"),
+        (35, "halted"),
+        (36, "aborted"),
+        (37, "unsafe"),
+        (38, "misused"),
+        (48, "rig-failed"),
+        (49, "timeout"),
+        (50, "beyond-limit"),
+        (51, "io-error"),
+        (52, "bad-frame"),
+        (53, "not-for-rig"),
+    ];
+    let got: Vec<(u8, &str)> = Code::ALL.iter().map(|c| (c.number(), c.name())).collect();
+    assert_eq!(got, expected);
+    let mut numbers: Vec<u8> = got.iter().map(|g| g.0).collect();
+    numbers.dedup();
+    assert_eq!(numbers.len(), got.len());
+    for (n, _) in expected {
+        assert_eq!(Code::from_number(*n).map(Code::number), Some(*n));
+    }
+    assert_eq!(Code::from_number(1), None);
+    // Every load error has its own code.
+    let errors = [
+        LoadError::NoPlan,
+        LoadError::Truncated {
+            expected: None,
+            got: 0,
+        },
+        LoadError::BadMagic,
+        LoadError::UnsupportedVersion(9),
+        LoadError::TrailingBytes {
+            expected: 1,
+            got: 2,
+        },
+        LoadError::CrcMismatch {
+            stored: 0,
+            computed: 1,
+        },
+        LoadError::UnknownDomain(7),
+        LoadError::Malformed,
+        LoadError::NonForwardEdge { from: 1, to: 0 },
+    ];
+    let mut codes: Vec<u8> = errors.iter().map(|e| e.code().number()).collect();
+    codes.sort_unstable();
+    codes.dedup();
+    assert_eq!(codes.len(), errors.len());
+}

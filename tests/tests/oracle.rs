@@ -144,6 +144,11 @@ proptest! {
             let report = task.simulate(&plan, &Nature::Adversarial, 4, 7).unwrap();
             prop_assert_eq!(report.successes, 4);
             prop_assert_eq!(Some(report.max_steps), expected);
+            // Every initial state and every choice of nature, once each.
+            let every = task.simulate(&plan, &Nature::Every, 100_000, 0).unwrap();
+            prop_assert!(every.exhaustive);
+            prop_assert_eq!(every.successes, every.trials);
+            prop_assert_eq!(Some(every.max_steps), expected);
         } else {
             prop_assert!(compiled.summary.reason.is_some());
         }

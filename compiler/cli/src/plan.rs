@@ -43,11 +43,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         json(s)?;
     } else if s.solvable {
         println!(
-            "{}: worst case {} steps; {} table nodes, {} bytes -> {}",
+            "{}: worst case {} steps; {} table nodes, {} bytes, plan id {} -> {}",
             s.task,
             s.worst_case_steps.unwrap_or(0),
             s.table_nodes,
             s.table_bytes,
+            s.plan_id.as_deref().unwrap_or("-"),
             a.output.display()
         );
         println!(

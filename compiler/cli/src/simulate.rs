@@ -9,8 +9,10 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     plan: PathBuf,
     task: PathBuf,
-    /// adversarial (longest run, ties at random), random, or script:FILE
-    /// (lines `state NAME`, then `outcome NAME` / `reading NAME` per step).
+    /// adversarial (longest run, ties at random), random, every (every
+    /// initial state and every choice of nature, each combination once, up
+    /// to --trials runs), or script:FILE (lines `state NAME`, then `outcome
+    /// NAME` / `reading NAME` per step).
     #[arg(long, default_value = "adversarial")]
     nature: String,
     /// Number of runs (a script runs once).
@@ -26,12 +28,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let nature = match a.nature.as_str() {
         "adversarial" => Nature::Adversarial,
         "random" => Nature::Random,
+        "every" => Nature::Every,
         s => match s.strip_prefix("script:") {
             Some(f) => Nature::Script(Script::load(Path::new(f))?),
             None => {
                 return Err(Failure(
                     1,
-                    format!("--nature {s}: expected adversarial, random or script:FILE"),
+                    format!("--nature {s}: expected adversarial, random, every or script:FILE"),
                 ))
             }
         },

@@ -47,6 +47,39 @@ fn plan_writes_a_table_and_a_summary() {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
 
+/// `gwn plan` and `gwn explain` name a plan by the same id: its CRC-32.
+#[test]
+fn plan_and_explain_print_the_same_id() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cd.gwn");
+    let a = gwn()
+        .args(["plan", &plan_path("cam-dial.toml"), "-o"])
+        .arg(&out)
+        .arg("--json")
+        .assert()
+        .success();
+    let id = json(&a.get_output().stdout)["plan_id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let bytes = std::fs::read(&out).unwrap();
+    let crc = u32::from_le_bytes(bytes[bytes.len() - 4..].try_into().unwrap());
+    assert_eq!(id, format!("{crc:08x}"));
+    let e = gwn().arg("explain").arg(&out).assert().success();
+    let text = String::from_utf8(e.get_output().stdout.clone()).unwrap();
+    assert!(
+        text.starts_with(&format!("plan {id} for the finite domain")),
+        "{text}"
+    );
+    let p = gwn()
+        .args(["plan", &plan_path("cam-dial.toml"), "-o"])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = String::from_utf8(p.get_output().stdout.clone()).unwrap();
+    assert!(text.contains(&format!("plan id {id}")), "{text}");
+}
+
 #[test]
 fn unsolvable_exits_2_and_says_why() {
     let dir = tempfile::tempdir().unwrap();

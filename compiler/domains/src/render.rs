@@ -130,7 +130,8 @@ pub fn explain(plan: &Plan<'_>, names: &Labels) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "plan for the {} domain: worst case {} steps; {} nodes, {} actions, {} sensors, {} goals; {} bytes",
+        "plan {:08x} for the {} domain: worst case {} steps; {} nodes, {} actions, {} sensors, {} goals; {} bytes",
+        plan.id(),
         format!("{:?}", plan.domain()).to_lowercase(),
         plan.max_depth(),
         h.nodes,

@@ -41,9 +41,15 @@ pub struct Report {
     pub stated_depth: u32,
     /// The first failing run, described.
     pub first_failure: Option<String>,
+    /// The runs covered every initial state and every choice nature may
+    /// make (nature `every`, within its run bound).
+    pub exhaustive: bool,
+    #[serde(skip)]
+    total_steps: u64,
 }
 
 impl Report {
+    /// A report of up to `trials` runs.
     pub fn new(nature: String, trials: usize, stated_depth: u32) -> Report {
         Report {
             nature,
@@ -55,6 +61,8 @@ impl Report {
             mean_steps: 0.0,
             stated_depth,
             first_failure: None,
+            exhaustive: false,
+            total_steps: 0,
         }
     }
 
@@ -62,7 +70,7 @@ impl Report {
     /// `start` describes where it began, for the first failure.
     pub fn record(&mut self, trial: usize, steps: u32, start: &str, failure: Option<String>) {
         self.max_steps = self.max_steps.max(steps);
-        self.mean_steps += f64::from(steps) / self.trials.max(1) as f64;
+        self.total_steps += u64::from(steps);
         match failure {
             None => self.successes += 1,
             Some(why) if self.first_failure.is_none() => {
@@ -70,6 +78,13 @@ impl Report {
             }
             Some(_) => {}
         }
+    }
+
+    /// Closes the report after `runs` runs.
+    pub fn finish(&mut self, runs: usize, exhaustive: bool) {
+        self.trials = runs;
+        self.mean_steps = self.total_steps as f64 / runs.max(1) as f64;
+        self.exhaustive = exhaustive;
     }
 }
 

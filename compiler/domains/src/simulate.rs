@@ -1,23 +1,30 @@
-//! Host simulation: the real executor (`gwn_runtime::Execution`) drives a
-//! simulated rig whose nature is the task model (each domain's `sim`
-//! module).
+//! Nature's side of a run: a [`World`] holds one true world state, moves
+//! it through each action to one of the outcomes the task's model allows,
+//! and reads it with one of the readings the model allows (each domain's
+//! `sim` module). `gwn simulate` runs the real executor
+//! (`gwn_runtime::Execution`) against it on the host ([`simulate`]); `gwn
+//! emulate` forwards a firmware's requests to it.
 //!
-//! The rig holds one true world state. Each action moves it to one of the
-//! outcomes the model allows and each sensing returns one of the readings the
-//! model allows in it; which one is nature's choice:
+//! Which outcome and reading, and which initial state, is nature's choice:
 //! - `random`: uniform over the allowed choices (and over initial states);
 //! - `adversarial`: the choice that makes the rest of the run longest, or
 //!   makes it fail if the plan has a hole, with ties broken at random;
+//! - `every`: run after run, every initial state and every choice nature
+//!   may make, each combination once ([`Choices`]), up to the run bound;
 //! - `script:FILE`: choices read from a file, in order (see [`Script`]).
 
+use crate::report::Report;
 use crate::source::TaskError;
-use gwn_runtime::{Execution, Fault, Plan, Rig, Step};
+use gwn_runtime::table::Reading;
+use gwn_runtime::{Action, Execution, Fault, Outcome, Plan, Rig, RigError, Sensor, Step};
 use std::path::Path;
 
 #[derive(Clone, Debug)]
 pub enum Nature {
     Adversarial,
     Random,
+    /// Every initial state and every choice, once each.
+    Every,
     Script(Script),
 }
 
@@ -100,33 +107,194 @@ pub enum SimError {
     Mismatch(String),
 }
 
-/// Runs the executor to its end, telling the rig (through `at`) which node
-/// each step executes, since simulated natures look ahead in the plan.
-/// Returns the result, the steps taken and the node it ended at.
-pub fn run_telling_node<R: Rig>(
-    plan: &Plan<'_>,
-    rig: &mut R,
-    at: impl Fn(&mut R, u16),
-) -> (Result<gwn_runtime::Outcome, Fault<R::Error>>, u32, u16) {
-    let mut exec = Execution::new(plan);
-    let result = loop {
-        at(rig, exec.node());
-        match exec.step(rig) {
-            Ok(Step::Finished(o)) => break Ok(o),
-            Ok(_) => {}
-            Err(e) => break Err(e),
-        }
-    };
-    (result, exec.steps(), exec.node())
-}
+impl RigError for SimError {}
 
 impl Nature {
-    /// The name reports give it: `adversarial`, `random` or `script:FILE`.
+    /// The name reports give it: `adversarial`, `random`, `every` or
+    /// `script:FILE`.
     pub fn name(&self) -> String {
         match self {
             Nature::Adversarial => "adversarial".into(),
             Nature::Random => "random".into(),
+            Nature::Every => "every".into(),
             Nature::Script(s) => format!("script:{}", s.file.display()),
         }
+    }
+}
+
+/// Nature's side of runs of one plan (see the module doc). Errors end the
+/// whole simulation: the plan and the task do not match, or a script says
+/// something the model does not allow.
+pub trait World {
+    /// Starts a run: nature picks the true initial state. Describes it
+    /// ("in TALL", "at 12.5°"). `None` when nature has no run left (a
+    /// script is used up; `every` has covered every combination).
+    fn begin(&mut self) -> Result<Option<String>, SimError>;
+    /// The executor performs `action` at table node `node`.
+    fn act(&mut self, node: u16, action: Action) -> Result<(), SimError>;
+    /// The executor reads `sensor` at table node `node`.
+    fn sense(&mut self, node: u16, sensor: Sensor) -> Result<Reading, SimError>;
+    /// The run ended at `Done` node `node`: `None` if the true state is in
+    /// the goal the plan promises there, else why not.
+    fn judge(&self, node: u16, outcome: &Outcome) -> Option<String>;
+    /// The executor faulted and asked for the safe state.
+    fn safe(&mut self) {}
+    /// Whether `every` covered every combination (false for other natures).
+    fn exhausted(&self) -> bool {
+        false
+    }
+}
+
+/// The executor's rig during a simulation: every command goes to the world,
+/// with the node it belongs to (natures look ahead in the plan).
+struct Forward<'w, W: ?Sized> {
+    world: &'w mut W,
+    node: u16,
+}
+
+impl<W: World + ?Sized> Rig for Forward<'_, W> {
+    type Error = SimError;
+    fn act(&mut self, action: Action) -> Result<(), SimError> {
+        self.world.act(self.node, action)
+    }
+    fn sense(&mut self, sensor: Sensor) -> Result<Reading, SimError> {
+        self.world.sense(self.node, sensor)
+    }
+    fn safe_state(&mut self) -> Result<(), SimError> {
+        self.world.safe();
+        Ok(())
+    }
+}
+
+/// Up to `trials` runs of the runtime's executor on `plan` against `world`.
+pub fn simulate<W: World + ?Sized>(
+    world: &mut W,
+    plan: &Plan<'_>,
+    nature: &Nature,
+    trials: usize,
+) -> Result<Report, SimError> {
+    let mut report = Report::new(nature.name(), trials, plan.max_depth());
+    let mut runs = 0;
+    while runs < trials {
+        let Some(start) = world.begin()? else { break };
+        let mut exec = Execution::new(plan);
+        let mut rig = Forward {
+            world: &mut *world,
+            node: plan.root(),
+        };
+        let result = loop {
+            rig.node = exec.node();
+            match exec.step(&mut rig) {
+                Ok(Step::Finished(o)) => break Ok(o),
+                Ok(_) => {}
+                Err(e) => break Err(e),
+            }
+        };
+        let failure = match result {
+            Ok(o) => {
+                let why = world.judge(exec.node(), &o);
+                report.wrong_goal += usize::from(why.is_some());
+                why
+            }
+            Err(Fault::Rig { error, .. }) => return Err(error),
+            Err(f) => {
+                report.faults += 1;
+                Some(format!("fault {f}; the rig went to its safe state"))
+            }
+        };
+        report.record(runs, exec.steps(), &start, failure);
+        runs += 1;
+    }
+    report.finish(runs, world.exhausted());
+    Ok(report)
+}
+
+/// The `every` nature's odometer: the choices of the current run, each with
+/// how many there were. Runs replay the recorded choices and extend them
+/// with first choices; [`Choices::advance`] then moves to the next
+/// combination, as counting does, so every combination comes exactly once.
+#[derive(Clone, Debug, Default)]
+pub struct Choices {
+    path: Vec<(usize, usize)>,
+    at: usize,
+    done: bool,
+}
+
+impl Choices {
+    /// Starts a run; `false` once every combination has been run.
+    pub fn begin(&mut self) -> bool {
+        self.at = 0;
+        !self.done
+    }
+
+    /// Picks one of `count` options (`count >= 1`).
+    pub fn pick(&mut self, count: usize) -> usize {
+        let k = match self.path.get(self.at) {
+            Some(&(k, n)) if n == count => k,
+            _ => {
+                self.path.truncate(self.at);
+                self.path.push((0, count));
+                0
+            }
+        };
+        self.at += 1;
+        k
+    }
+
+    /// After a run: the next combination, or done.
+    pub fn advance(&mut self) {
+        self.path.truncate(self.at);
+        while let Some((k, n)) = self.path.pop() {
+            if k + 1 < n {
+                self.path.push((k + 1, n));
+                return;
+            }
+        }
+        self.done = true;
+    }
+
+    /// Whether the run just made was the last combination.
+    pub fn at_last(&self) -> bool {
+        self.done || self.path.iter().take(self.at).all(|(k, n)| k + 1 == *n)
+    }
+}
+
+/// A physics or host rig's failure, as text (debug-printed as the text
+/// itself).
+pub struct RigFailure(pub String);
+
+impl std::fmt::Debug for RigFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.0)
+    }
+}
+
+impl RigError for RigFailure {}
+
+#[cfg(test)]
+mod tests {
+    use super::Choices;
+
+    /// Runs with two choices of 2 then 3 options (and a third of 1 only
+    /// after option 1 of the first): every combination once, in order.
+    #[test]
+    fn every_combination_comes_once() {
+        let mut c = Choices::default();
+        let (mut seen, mut lasts) = (Vec::new(), Vec::new());
+        while c.begin() {
+            let a = c.pick(2);
+            let b = c.pick(3);
+            let run = if a == 1 { (a, b, c.pick(1)) } else { (a, b, 0) };
+            seen.push(run);
+            lasts.push(c.at_last());
+            c.advance();
+        }
+        assert_eq!(seen.len(), 6);
+        // Only the last run knows it is the last.
+        assert_eq!(lasts, [false, false, false, false, false, true]);
+        let mut sorted = seen.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), 6);
     }
 }

@@ -5,7 +5,7 @@
 use crate::graph::Graph;
 use crate::render::Labels;
 use crate::report::{Reach, Report, Settings, Validation, Verdict, CONFUSING_KINDS};
-use crate::simulate::{Nature, SimError};
+use crate::simulate::{Nature, SimError, World};
 use crate::source::{Source, TaskError};
 use gwn_planner::compile::{self, CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
@@ -40,15 +40,29 @@ pub trait Task: std::fmt::Debug {
     /// what can be present at each of its nodes.
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach);
 
-    /// `gwn simulate`: the runtime's executor on a rig whose nature is the
-    /// task's model.
+    /// Nature for up to `trials` runs of `plan`, as the task's model
+    /// allows: what `gwn simulate` runs the executor against, and what
+    /// `gwn emulate` answers a firmware's requests from.
+    fn world<'a>(
+        &'a self,
+        plan: &'a Plan<'a>,
+        nature: &'a Nature,
+        trials: usize,
+        seed: u64,
+    ) -> Result<Box<dyn World + 'a>, SimError>;
+
+    /// `gwn simulate`: up to `trials` runs of the runtime's executor
+    /// against the task's [`World`].
     fn simulate(
         &self,
         plan: &Plan<'_>,
         nature: &Nature,
         trials: usize,
         seed: u64,
-    ) -> Result<Report, SimError>;
+    ) -> Result<Report, SimError> {
+        let mut world = self.world(plan, nature, trials, seed)?;
+        crate::simulate::simulate(&mut *world, plan, nature, trials)
+    }
 
     /// Names for a plan's records and nodes, for `gwn explain` and `gwn dot`.
     fn labels(&self, plan: &Plan<'_>) -> Labels {

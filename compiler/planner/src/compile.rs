@@ -28,6 +28,9 @@ pub struct Summary {
     pub confusing: Confusing,
     pub table_nodes: usize,
     pub table_bytes: usize,
+    /// The table's identity, its CRC-32 as 8 hex digits (as `gwn explain`
+    /// and the firmware print it).
+    pub plan_id: Option<String>,
     pub plan_ms: f64,
     /// Why nature wins, when it does.
     pub reason: Option<String>,
@@ -64,6 +67,12 @@ pub fn run<D: Domain>(
         .as_ref()
         .map(|s| encode::encode(domain, kind, goals, s))
         .transpose()?;
+    // The runtime's own loader must accept what was written.
+    let loaded = table
+        .as_deref()
+        .map(gwn_runtime::Plan::parse)
+        .transpose()
+        .map_err(|e| EncodeError::Format(format!("the encoded table does not load: {e}")))?;
     let plan_ms = start.elapsed().as_secs_f64() * 1e3;
     let reason = (!solution.solvable()).then(|| explain_failure(domain, &solution).join("; "));
     let st = solution.stats.clone();
@@ -85,11 +94,9 @@ pub fn run<D: Domain>(
             subsumed_actions: st.subsumed,
             confusing: st.confusing.clone(),
             // From the table itself: a release adds nodes the strategy lacks.
-            table_nodes: table
-                .as_ref()
-                .and_then(|t| gwn_runtime::Plan::parse(t).ok())
-                .map_or(0, |p| usize::from(p.node_count())),
+            table_nodes: loaded.map_or(0, |p| usize::from(p.node_count())),
             table_bytes: table.as_ref().map_or(0, Vec::len),
+            plan_id: loaded.map(|p| format!("{:08x}", p.id())),
             plan_ms,
             reason,
         },

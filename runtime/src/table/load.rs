@@ -2,11 +2,16 @@
 
 use super::record::{Action, Node, Reading, Sensor, THRESHOLD_BYTES};
 use super::*;
+use crate::code::Code;
 use core::fmt;
 
-/// Why a table was rejected.
+/// Why a table was rejected. [`LoadError::code`] gives each its stable
+/// fault code ([`crate::code`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LoadError {
+    /// The region holds no plan: it is blank (erased flash reads 0xFF,
+    /// an unloaded emulated region 0x00).
+    NoPlan,
     /// The bytes end before the table does.
     Truncated {
         expected: Option<u32>,
@@ -57,9 +62,32 @@ pub enum LoadError {
     },
 }
 
+impl LoadError {
+    pub fn code(&self) -> Code {
+        match self {
+            LoadError::NoPlan => Code::NoPlan,
+            LoadError::Truncated { .. } => Code::Truncated,
+            LoadError::BadMagic => Code::BadMagic,
+            LoadError::UnsupportedVersion(_) => Code::UnsupportedVersion,
+            LoadError::TrailingBytes { .. } => Code::TrailingBytes,
+            LoadError::CrcMismatch { .. } => Code::CrcMismatch,
+            LoadError::Oversize { .. } => Code::Oversize,
+            LoadError::UnknownDomain(_) => Code::UnknownDomain,
+            LoadError::Malformed => Code::Malformed,
+            LoadError::SectionSize { .. } => Code::SectionSize,
+            LoadError::BadRecord { .. } => Code::BadRecord,
+            LoadError::IndexOutOfRange { .. } => Code::IndexOutOfRange,
+            LoadError::NonForwardEdge { .. } => Code::NonForwardEdge,
+        }
+    }
+}
+
+impl core::error::Error for LoadError {}
+
 impl fmt::Display for LoadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
+            LoadError::NoPlan => write!(f, "no plan: the region is blank"),
             LoadError::Truncated {
                 expected: Some(e),
                 got,
@@ -124,6 +152,8 @@ impl fmt::Display for LoadError {
 #[derive(Clone, Copy, Debug)]
 pub struct Plan<'a> {
     header: Header,
+    /// The stored CRC-32: the plan's identity.
+    crc: u32,
     domain: DomainKind,
     actions: &'a [u8],
     sensors: &'a [u8],
@@ -133,6 +163,7 @@ pub struct Plan<'a> {
     rig: &'a [u8],
 }
 
+#[inline]
 fn record<const N: usize>(section: &[u8], index: usize) -> Option<[u8; N]> {
     let start = index.checked_mul(N)?;
     let bytes = section.get(start..start.checked_add(N)?)?;
@@ -164,29 +195,61 @@ fn sized(section: Section, bytes: &[u8], count: u32, width: usize) -> Result<(),
     }
 }
 
+/// Bytes at the start of a region that must all be erased for it to count
+/// as blank.
+pub const BLANK_PREFIX: usize = 16;
+
+/// The header at the start of `bytes`, checking magic and version first.
+fn header_of(bytes: &[u8]) -> Result<Header, LoadError> {
+    let truncated = LoadError::Truncated {
+        expected: None,
+        got: bytes.len(),
+    };
+    match bytes.get(..MAGIC.len()) {
+        None => return Err(truncated),
+        Some(m) if m != MAGIC => return Err(LoadError::BadMagic),
+        Some(_) => {}
+    }
+    let prefix = postcard::take_from_bytes::<([u8; 4], u16)>(bytes);
+    match prefix {
+        Ok(((_, VERSION), _)) => {}
+        Ok(((_, v), _)) => return Err(LoadError::UnsupportedVersion(v)),
+        Err(_) => return Err(truncated),
+    }
+    match postcard::take_from_bytes::<Header>(bytes) {
+        Ok((h, _)) => Ok(h),
+        Err(postcard::Error::DeserializeUnexpectedEnd) => Err(truncated),
+        Err(_) => Err(LoadError::Malformed),
+    }
+}
+
 impl<'a> Plan<'a> {
-    /// Validates `bytes` as a table. Never panics and never allocates.
+    /// Validates the plan at the start of a flash region: the table reads
+    /// its own length from its header and what follows is ignored. A region
+    /// whose first [`BLANK_PREFIX`] bytes are all 0xFF (erased flash) or
+    /// all 0x00 (an emulated region nothing was loaded into) holds
+    /// [`LoadError::NoPlan`]. Never panics and never allocates.
+    pub fn from_region(region: &'a [u8]) -> Result<Plan<'a>, LoadError> {
+        let start = region.get(..BLANK_PREFIX).unwrap_or(region);
+        if start.iter().all(|b| *b == 0xFF) || start.iter().all(|b| *b == 0) {
+            return Err(LoadError::NoPlan);
+        }
+        let total = header_of(region)?.total_len;
+        let bytes = region.get(..total as usize).ok_or(LoadError::Truncated {
+            expected: Some(total),
+            got: region.len(),
+        })?;
+        Plan::parse(bytes)
+    }
+
+    /// Validates `bytes`, exactly one table, as a table. Never panics and
+    /// never allocates.
     pub fn parse(bytes: &'a [u8]) -> Result<Plan<'a>, LoadError> {
         let truncated = |expected| LoadError::Truncated {
             expected,
             got: bytes.len(),
         };
-        match bytes.get(..MAGIC.len()) {
-            None => return Err(truncated(None)),
-            Some(m) if m != MAGIC => return Err(LoadError::BadMagic),
-            Some(_) => {}
-        }
-        let prefix = postcard::take_from_bytes::<([u8; 4], u16)>(bytes);
-        match prefix {
-            Ok(((_, VERSION), _)) => {}
-            Ok(((_, v), _)) => return Err(LoadError::UnsupportedVersion(v)),
-            Err(_) => return Err(truncated(None)),
-        }
-        let header = match postcard::take_from_bytes::<Header>(bytes) {
-            Ok((h, _)) => h,
-            Err(postcard::Error::DeserializeUnexpectedEnd) => return Err(truncated(None)),
-            Err(_) => return Err(LoadError::Malformed),
-        };
+        let header = header_of(bytes)?;
         let total = header.total_len as usize;
         if bytes.len() < total {
             return Err(truncated(Some(header.total_len)));
@@ -228,6 +291,7 @@ impl<'a> Plan<'a> {
         limit(Section::Rig, wire.rig.len() as u32, MAX_RIG)?;
         let plan = Plan {
             header,
+            crc: stored,
             domain,
             actions: wire.actions,
             sensors: wire.sensors,
@@ -339,6 +403,7 @@ impl<'a> Plan<'a> {
         Ok(())
     }
 
+    #[inline]
     fn edge(&self, first_edge: u16, branch: u8) -> Option<u16> {
         let i = usize::from(first_edge) + usize::from(branch);
         record::<EDGE_BYTES>(self.edges, i).map(u16::from_le_bytes)
@@ -347,12 +412,19 @@ impl<'a> Plan<'a> {
     pub fn header(&self) -> &Header {
         &self.header
     }
+    /// The plan's identity: its stored CRC-32, as `gwn plan`, `gwn explain`
+    /// and the firmware print it (`{:08x}`).
+    pub fn id(&self) -> u32 {
+        self.crc
+    }
     pub fn domain(&self) -> DomainKind {
         self.domain
     }
+    #[inline]
     pub fn root(&self) -> u16 {
         self.header.root as u16
     }
+    #[inline]
     pub fn max_depth(&self) -> u32 {
         self.header.max_depth
     }
@@ -377,16 +449,20 @@ impl<'a> Plan<'a> {
         self.rig
     }
 
+    #[inline]
     pub fn node(&self, i: u16) -> Option<Node> {
         record(self.nodes, i.into()).and_then(Node::decode)
     }
+    #[inline]
     pub fn action(&self, i: u16) -> Option<Action> {
         record(self.actions, i.into()).and_then(Action::decode)
     }
+    #[inline]
     pub fn sensor(&self, i: u16) -> Option<Sensor> {
         record(self.sensors, i.into()).and_then(Sensor::decode)
     }
     /// Threshold `k` of the data section: (encoder counts, millimetres).
+    #[inline]
     pub fn threshold(&self, k: u16) -> Option<(i32, f32)> {
         let [c0, c1, c2, c3, m0, m1, m2, m3] = record::<THRESHOLD_BYTES>(self.data, k.into())?;
         Some((
@@ -396,6 +472,7 @@ impl<'a> Plan<'a> {
     }
 
     /// The branch a raw reading selects, or `None` if no branch can match it.
+    #[inline]
     pub fn branch(&self, sensor: Sensor, raw: Reading) -> Option<u8> {
         match sensor {
             Sensor::Finite { readings, .. } => u8::try_from(raw).ok().filter(|b| *b < readings),
@@ -416,6 +493,7 @@ impl<'a> Plan<'a> {
 
     /// The node a sense node's branch leads to; `None` where the model says
     /// the reading cannot occur.
+    #[inline]
     pub fn child(&self, first_edge: u16, branch: u8) -> Option<u16> {
         self.edge(first_edge, branch).filter(|e| *e != NO_BRANCH)
     }

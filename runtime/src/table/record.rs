@@ -39,6 +39,7 @@ impl Action {
         }
     }
 
+    #[inline]
     pub fn decode(b: [u8; ACTION_BYTES]) -> Option<Self> {
         let [tag, reserved, i0, i1, p0, p1, p2, p3] = b;
         let param = [p0, p1, p2, p3];
@@ -85,6 +86,7 @@ pub enum Sensor {
 }
 
 impl Sensor {
+    #[inline]
     pub fn branches(self) -> u8 {
         match self {
             Sensor::Finite { readings, .. } => readings,
@@ -110,6 +112,7 @@ impl Sensor {
         }
     }
 
+    #[inline]
     pub fn decode(b: [u8; SENSOR_BYTES]) -> Option<Self> {
         let [tag, branches, i0, i1, d0, d1, d2, d3] = b;
         let index = u16::from_le_bytes([i0, i1]);
@@ -156,6 +159,7 @@ impl Node {
         [w[0], w[1], l[0], l[1]]
     }
 
+    #[inline]
     pub fn decode(b: [u8; NODE_BYTES]) -> Option<Self> {
         let [w0, w1, l0, l1] = b;
         let word = u16::from_le_bytes([w0, w1]);

@@ -14,14 +14,15 @@ pub use task::{parse, MAX_READINGS, MAX_STATES};
 
 use crate::graph::Graph;
 use crate::render::Labels;
-use crate::report::{Reach, Report, Settings, Validation, Verdict};
-use crate::simulate::{Nature, SimError};
+use crate::report::{Reach, Settings, Validation, Verdict};
+use crate::simulate::{Nature, SimError, World};
 use crate::task::Registration;
 use check::Resolution;
 use gwn_planner::belief::Wide;
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::{DomainKind, Plan};
+use std::borrow::Cow;
 
 /// A validated finite task; all indexes are in range and lists are sorted.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -106,15 +107,23 @@ impl crate::task::Task for FiniteTask {
         )
     }
 
-    fn simulate(
-        &self,
-        plan: &Plan<'_>,
-        nature: &Nature,
-        trials: usize,
+    fn world<'a>(
+        &'a self,
+        plan: &'a Plan<'a>,
+        nature: &'a Nature,
+        _trials: usize,
         seed: u64,
-    ) -> Result<Report, SimError> {
+    ) -> Result<Box<dyn World + 'a>, SimError> {
         let r = Resolution::finite(self, plan);
-        sim::simulate(self, &r, DomainKind::Finite, plan, nature, trials, seed)
+        let kind = DomainKind::Finite;
+        Ok(Box::new(sim::FiniteWorld::new(
+            Cow::Borrowed(self),
+            r,
+            kind,
+            plan,
+            nature,
+            seed,
+        )))
     }
 
     fn labels(&self, plan: &Plan<'_>) -> Labels {

@@ -1,15 +1,17 @@
-//! The finite domain's simulated rig, for `gwn simulate`: one true state,
-//! moved and read as nature chooses (see [`crate::simulate`]). Tray tasks
-//! are simulated the same way over the model's poses.
+//! Nature for finite plans (see [`crate::simulate`]): one true state,
+//! moved and read as nature chooses. Tray tasks are simulated the same way
+//! over the model's poses.
 
 use super::check::{self, Resolution};
 use super::FiniteTask;
-use crate::report::{Reach, Report};
-use crate::simulate::{run_telling_node, Nature, ScriptMove, SimError};
+use crate::report::Reach;
+use crate::simulate::{Choices, Nature, ScriptMove, SimError, World};
 use crate::source::TaskError;
-use gwn_runtime::{Action, DomainKind, Fault, Plan, Rig, Sensor};
+use gwn_runtime::table::Reading;
+use gwn_runtime::{Action, DomainKind, Outcome, Plan, Sensor};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::borrow::Cow;
 
 /// Worst-case steps to go per (node, state); `FAIL` where nature can make
 /// the run fail.
@@ -73,35 +75,48 @@ impl Adversary {
     }
 }
 
-struct FiniteRig<'a> {
-    task: &'a FiniteTask,
-    resolution: &'a Resolution,
+/// Nature for a finite plan: one true state of the task.
+pub struct FiniteWorld<'a> {
+    task: Cow<'a, FiniteTask>,
+    resolution: Resolution,
     plan: &'a Plan<'a>,
     nature: &'a Nature,
-    adversary: Option<&'a Adversary>,
-    rng: &'a mut ChaCha8Rng,
+    adversary: Option<Adversary>,
+    rng: ChaCha8Rng,
+    choices: Choices,
+    runs: usize,
     state: usize,
-    node: u16,
+    /// Position in a script.
     cursor: usize,
-    safe: bool,
 }
 
-impl FiniteRig<'_> {
-    /// Picks among `options`; `value` rates each for the adversary.
-    fn choose(&mut self, options: &[usize], value: impl Fn(usize) -> u32) -> usize {
-        let pick = match self.adversary {
-            Some(_) => {
-                let best = options.iter().map(|o| value(*o)).max().unwrap_or(0);
-                let top: Vec<usize> = options
-                    .iter()
-                    .copied()
-                    .filter(|o| value(*o) == best)
-                    .collect();
-                top[self.rng.random_range(0..top.len())]
-            }
-            None => options[self.rng.random_range(0..options.len())],
-        };
-        pick
+impl<'a> FiniteWorld<'a> {
+    /// Nature for `plan`, whose records `resolution` matches to `t`'s
+    /// actions and sensors; `kind` is the plan's domain (finite or tray).
+    pub fn new(
+        t: Cow<'a, FiniteTask>,
+        resolution: Resolution,
+        kind: DomainKind,
+        plan: &'a Plan<'a>,
+        nature: &'a Nature,
+        seed: u64,
+    ) -> FiniteWorld<'a> {
+        let adversary = matches!(nature, Nature::Adversarial).then(|| {
+            let (_, reach) = check::check(&t, &resolution, plan, kind);
+            Adversary::new(&t, &resolution, plan, &reach)
+        });
+        FiniteWorld {
+            task: t,
+            resolution,
+            plan,
+            nature,
+            adversary,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            choices: Choices::default(),
+            runs: 0,
+            state: 0,
+            cursor: 0,
+        }
     }
 
     /// The next scripted name of `kind`.
@@ -145,15 +160,89 @@ impl FiniteRig<'_> {
     }
 }
 
-impl Rig for FiniteRig<'_> {
-    type Error = SimError;
+/// Picks among `options` as `nature` does; `value` rates each for the
+/// adversary (`adversarial`).
+fn choose(
+    rng: &mut ChaCha8Rng,
+    choices: &mut Choices,
+    nature: &Nature,
+    adversarial: bool,
+    options: &[usize],
+    value: impl Fn(usize) -> u32,
+) -> usize {
+    if matches!(nature, Nature::Every) {
+        return options[choices.pick(options.len())];
+    }
+    if !adversarial {
+        return options[rng.random_range(0..options.len())];
+    }
+    let best = options.iter().map(|o| value(*o)).max().unwrap_or(0);
+    let top: Vec<usize> = options
+        .iter()
+        .copied()
+        .filter(|o| value(*o) == best)
+        .collect();
+    top[rng.random_range(0..top.len())]
+}
 
-    fn act(&mut self, action: Action) -> Result<(), SimError> {
-        let a = match self.plan.node(self.node) {
-            Some(gwn_runtime::Node::Act { action: i, .. }) => self.resolution.action(self.task, i),
-            _ => None,
-        }
-        .ok_or_else(|| SimError::Mismatch(format!("{action:?} is not an action of the task")))?;
+impl World for FiniteWorld<'_> {
+    fn begin(&mut self) -> Result<Option<String>, SimError> {
+        let first = self.runs == 0;
+        self.runs += 1;
+        self.state = match self.nature {
+            Nature::Script(_) if !first => return Ok(None),
+            Nature::Script(_) => {
+                let (line, name) = self.scripted(ScriptMove::State, "`state NAME`")?;
+                match self
+                    .task
+                    .states
+                    .iter()
+                    .position(|s| *s == name)
+                    .filter(|x| self.task.initial.contains(x))
+                {
+                    Some(x) => x,
+                    None => {
+                        return Err(self.script_error(
+                            line,
+                            format!("\"{name}\" is not an initial state of the task"),
+                        ))
+                    }
+                }
+            }
+            _ => {
+                if matches!(self.nature, Nature::Every) {
+                    if !first {
+                        self.choices.advance();
+                    }
+                    if !self.choices.begin() {
+                        return Ok(None);
+                    }
+                }
+                let root = self.plan.root();
+                let adv = &self.adversary;
+                choose(
+                    &mut self.rng,
+                    &mut self.choices,
+                    self.nature,
+                    adv.is_some(),
+                    &self.task.initial,
+                    |x| adv.as_ref().map_or(0, |a| a.value(Some(root), x)),
+                )
+            }
+        };
+        Ok(Some(format!("in {}", self.task.states[self.state])))
+    }
+
+    fn act(&mut self, node: u16, action: Action) -> Result<(), SimError> {
+        let (a, next) = match self.plan.node(node) {
+            Some(gwn_runtime::Node::Act { action: i, next }) => {
+                (self.resolution.action(&self.task, i).cloned(), Some(next))
+            }
+            _ => (None, None),
+        };
+        let a = a.ok_or_else(|| {
+            SimError::Mismatch(format!("{action:?} is not an action of the task"))
+        })?;
         let options = &a.effect[self.state];
         self.state = if matches!(self.nature, Nature::Script(_)) {
             let (line, name) = self.scripted(
@@ -175,24 +264,32 @@ impl Rig for FiniteRig<'_> {
                 }
             }
         } else {
-            let next = match self.plan.node(self.node) {
-                Some(gwn_runtime::Node::Act { next, .. }) => Some(next),
-                _ => None,
-            };
-            let adv = self.adversary;
-            self.choose(options, |y| adv.map_or(0, |a| a.value(next, y)))
+            let adv = &self.adversary;
+            choose(
+                &mut self.rng,
+                &mut self.choices,
+                self.nature,
+                adv.is_some(),
+                options,
+                |y| adv.as_ref().map_or(0, |a| a.value(next, y)),
+            )
         };
         Ok(())
     }
 
-    fn sense(&mut self, sensor: Sensor) -> Result<i32, SimError> {
-        let s = match self.plan.node(self.node) {
-            Some(gwn_runtime::Node::Sense { sensor: i, .. }) => {
-                self.resolution.sensor(self.task, i)
-            }
-            _ => None,
-        }
-        .ok_or_else(|| SimError::Mismatch(format!("{sensor:?} is not a sensor of the task")))?;
+    fn sense(&mut self, node: u16, sensor: Sensor) -> Result<Reading, SimError> {
+        let (s, first) = match self.plan.node(node) {
+            Some(gwn_runtime::Node::Sense {
+                sensor: i,
+                first_edge,
+            }) => (
+                self.resolution.sensor(&self.task, i).cloned(),
+                Some(first_edge),
+            ),
+            _ => (None, None),
+        };
+        let s =
+            s.ok_or_else(|| SimError::Mismatch(format!("{sensor:?} is not a sensor of the task")))?;
         let options = &s.consistent[self.state];
         let d = if matches!(self.nature, Nature::Script(_)) {
             let (line, name) =
@@ -215,106 +312,35 @@ impl Rig for FiniteRig<'_> {
                 }
             }
         } else {
-            let first = match self.plan.node(self.node) {
-                Some(gwn_runtime::Node::Sense { first_edge, .. }) => Some(first_edge),
-                _ => None,
-            };
-            let (adv, plan, x) = (self.adversary, self.plan, self.state);
-            self.choose(options, |d| match (adv, first) {
-                (Some(a), Some(f)) => plan.child(f, d as u8).map_or(FAIL, |c| a.value(Some(c), x)),
-                _ => 0,
-            })
-        };
-        Ok(d as i32)
-    }
-
-    fn safe_state(&mut self) {
-        self.safe = true;
-    }
-}
-
-/// Runs `plan` against `t`, whose actions and sensors `resolution` matches
-/// to the plan's records, with nature choosing as `nature` says.
-pub fn simulate(
-    t: &FiniteTask,
-    resolution: &Resolution,
-    kind: DomainKind,
-    plan: &Plan<'_>,
-    nature: &Nature,
-    trials: usize,
-    seed: u64,
-) -> Result<Report, SimError> {
-    let (_, reach) = check::check(t, resolution, plan, kind);
-    let adversary =
-        matches!(nature, Nature::Adversarial).then(|| Adversary::new(t, resolution, plan, &reach));
-    let trials = if matches!(nature, Nature::Script(_)) {
-        1
-    } else {
-        trials
-    };
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut report = Report::new(nature.name(), trials, plan.max_depth());
-    for trial in 0..trials {
-        let mut rig = FiniteRig {
-            task: t,
-            resolution,
-            plan,
-            nature,
-            adversary: adversary.as_ref(),
-            rng: &mut rng,
-            state: 0,
-            node: plan.root(),
-            cursor: 0,
-            safe: false,
-        };
-        rig.state = match nature {
-            Nature::Script(_) => {
-                let (line, name) = rig.scripted(ScriptMove::State, "`state NAME`")?;
-                match t
-                    .states
-                    .iter()
-                    .position(|s| *s == name)
-                    .filter(|x| t.initial.contains(x))
-                {
-                    Some(x) => x,
-                    None => {
-                        return Err(rig.script_error(
-                            line,
-                            format!("\"{name}\" is not an initial state of the task"),
-                        ))
+            let (plan, x, adv) = (self.plan, self.state, &self.adversary);
+            choose(
+                &mut self.rng,
+                &mut self.choices,
+                self.nature,
+                adv.is_some(),
+                options,
+                |d| match (adv, first) {
+                    (Some(a), Some(f)) => {
+                        plan.child(f, d as u8).map_or(FAIL, |c| a.value(Some(c), x))
                     }
-                }
-            }
-            _ => {
-                let adv = adversary.as_ref();
-                rig.choose(&t.initial, |x| {
-                    adv.map_or(0, |a| a.value(Some(plan.root()), x))
-                })
-            }
+                    _ => 0,
+                },
+            )
         };
-        let start = rig.state;
-        let (result, steps, _) = run_telling_node(plan, &mut rig, |r, n| r.node = n);
-        let failure = match result {
-            Ok(o) => match t.goals.get(usize::from(o.goal)) {
-                Some(g) if g.contains(&rig.state) => None,
-                _ => {
-                    report.wrong_goal += 1;
-                    Some(format!(
-                        "ended at goal {} in state {}",
-                        o.goal, t.states[rig.state]
-                    ))
-                }
-            },
-            Err(Fault::Rig { error, .. }) => return Err(error),
-            Err(f) => {
-                report.faults += 1;
-                Some(format!(
-                    "fault {f:?}; the rig went to its safe state: {}",
-                    rig.safe
-                ))
-            }
-        };
-        report.record(trial, steps, &format!("in {}", t.states[start]), failure);
+        Ok(d as Reading)
     }
-    Ok(report)
+
+    fn judge(&self, _node: u16, o: &Outcome) -> Option<String> {
+        match self.task.goals.get(usize::from(o.goal)) {
+            Some(g) if g.contains(&self.state) => None,
+            _ => Some(format!(
+                "ended at goal {} in state {}",
+                o.goal, self.task.states[self.state]
+            )),
+        }
+    }
+
+    fn exhausted(&self) -> bool {
+        matches!(self.nature, Nature::Every) && self.choices.at_last()
+    }
 }

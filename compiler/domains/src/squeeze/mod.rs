@@ -53,8 +53,8 @@ pub use domain::{Belief, Level, Squeeze, SqueezeDomain, COCKED_GRID, END_MARGIN,
 pub use task::parse;
 
 use crate::part::Part;
-use crate::report::{Reach, Report, Settings, Validation, Verdict};
-use crate::simulate::{Nature, SimError};
+use crate::report::{Reach, Settings, Validation, Verdict};
+use crate::simulate::{Nature, SimError, World};
 use crate::task::Registration;
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
@@ -114,24 +114,16 @@ impl crate::task::Task for SqueezeTask {
         check::verify(self, plan)
     }
 
-    fn simulate(
-        &self,
-        plan: &Plan<'_>,
-        nature: &Nature,
+    fn world<'a>(
+        &'a self,
+        plan: &'a Plan<'a>,
+        nature: &'a Nature,
         trials: usize,
         seed: u64,
-    ) -> Result<Report, SimError> {
-        let adversarial = match nature {
-            Nature::Adversarial => true,
-            Nature::Random => false,
-            Nature::Script(_) => {
-                return Err(SimError::Mismatch(
-                    "scripted nature is for finite and tray tasks; use random or adversarial"
-                        .into(),
-                ))
-            }
-        };
-        sim::simulate(self, plan, adversarial, trials, seed).map_err(SimError::Mismatch)
+    ) -> Result<Box<dyn World + 'a>, SimError> {
+        Ok(Box::new(sim::SqueezeWorld::new(
+            self, plan, nature, trials, seed,
+        )?))
     }
 
     fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {

@@ -15,6 +15,7 @@ use super::mechanics::{self, wrap};
 use super::{check, SqueezeDomain, SqueezeTask};
 use crate::part::Part;
 use crate::report::{Settings, Validation};
+use crate::simulate::RigFailure;
 use crate::task::Task;
 use gwn_physics::squeeze::{squeeze, SqueezeSetup};
 use gwn_planner::search::Options;
@@ -219,16 +220,16 @@ struct PhysicsRig<'a> {
 }
 
 impl Rig for PhysicsRig<'_> {
-    type Error = String;
+    type Error = RigFailure;
 
-    fn act(&mut self, action: Action) -> Result<(), String> {
+    fn act(&mut self, action: Action) -> Result<(), RigFailure> {
         let angle = match action {
             Action::Squeeze { angle } => angle,
             Action::Open => {
                 self.separation = None;
                 return Ok(());
             }
-            _ => return Err(format!("{action:?} is not a squeeze")),
+            _ => return Err(RigFailure(format!("{action:?} is not a squeeze"))),
         };
         let r = squeeze(&self.setup, self.theta, f64::from(angle));
         self.theta = r.orientation;
@@ -236,9 +237,15 @@ impl Rig for PhysicsRig<'_> {
         Ok(())
     }
 
-    fn sense(&mut self, sensor: Sensor) -> Result<i32, String> {
-        let spec = self.task.sensor.as_ref().ok_or("the task has no sensor")?;
-        let sep = self.separation.ok_or("sensing with the jaws open")?;
+    fn sense(&mut self, sensor: Sensor) -> Result<i32, RigFailure> {
+        let spec = self
+            .task
+            .sensor
+            .as_ref()
+            .ok_or_else(|| RigFailure("the task has no sensor".into()))?;
+        let sep = self
+            .separation
+            .ok_or_else(|| RigFailure("sensing with the jaws open".into()))?;
         let _ = sensor;
         let noise = self
             .rng
@@ -246,7 +253,8 @@ impl Rig for PhysicsRig<'_> {
         Ok(((sep + noise) * spec.counts_per_mm).round() as i32)
     }
 
-    fn safe_state(&mut self) {
+    fn safe_state(&mut self) -> Result<(), RigFailure> {
         self.separation = None;
+        Ok(())
     }
 }

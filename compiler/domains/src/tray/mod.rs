@@ -37,8 +37,8 @@ pub use task::parse;
 use crate::finite::{self, check::name_records};
 use crate::part::Part;
 use crate::render::Labels;
-use crate::report::{Reach, Report, Settings, Validation, Verdict};
-use crate::simulate::{Nature, SimError};
+use crate::report::{Reach, Settings, Validation, Verdict};
+use crate::simulate::{Nature, SimError, World};
 use crate::task::Registration;
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::compile::{CompileError, Compiled};
@@ -46,6 +46,7 @@ use gwn_planner::search::{Options, Stats};
 use gwn_runtime::tray::TrayConfig;
 use gwn_runtime::{DomainKind, Plan};
 use mechanics::{Tray, Wall};
+use std::borrow::Cow;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GoalKind {
@@ -147,15 +148,22 @@ impl crate::task::Task for TrayTask {
         finite::check::check(&t, &r, plan, DomainKind::Tray)
     }
 
-    fn simulate(
-        &self,
-        plan: &Plan<'_>,
-        nature: &Nature,
-        trials: usize,
+    fn world<'a>(
+        &'a self,
+        plan: &'a Plan<'a>,
+        nature: &'a Nature,
+        _trials: usize,
         seed: u64,
-    ) -> Result<Report, SimError> {
+    ) -> Result<Box<dyn World + 'a>, SimError> {
         let (t, r) = check::resolve(self, plan);
-        finite::sim::simulate(&t, &r, DomainKind::Tray, plan, nature, trials, seed)
+        Ok(Box::new(finite::sim::FiniteWorld::new(
+            Cow::Owned(t),
+            r,
+            DomainKind::Tray,
+            plan,
+            nature,
+            seed,
+        )))
     }
 
     fn labels(&self, plan: &Plan<'_>) -> Labels {

@@ -17,6 +17,7 @@ use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
 use crate::report::{Settings, Validation};
+use crate::simulate::RigFailure;
 use crate::task::Task;
 use gwn_physics::tray::{tilt, PartPose, TraySetup};
 use gwn_planner::search::Options;
@@ -387,11 +388,11 @@ impl PhysicsRig<'_> {
 }
 
 impl Rig for PhysicsRig<'_> {
-    type Error = String;
+    type Error = RigFailure;
 
-    fn act(&mut self, action: Action) -> Result<(), String> {
+    fn act(&mut self, action: Action) -> Result<(), RigFailure> {
         let Action::Tilt { azimuth } = action else {
-            return Err(format!("{action:?} is not a tilt"));
+            return Err(RigFailure(format!("{action:?} is not a tilt")));
         };
         let r = tilt(&self.setup, self.pose, f64::from(azimuth));
         self.pose = r.pose;
@@ -401,9 +402,9 @@ impl Rig for PhysicsRig<'_> {
         Ok(())
     }
 
-    fn sense(&mut self, sensor: Sensor) -> Result<i32, String> {
+    fn sense(&mut self, sensor: Sensor) -> Result<i32, RigFailure> {
         let Sensor::Beam { index } = sensor else {
-            return Err(format!("{sensor:?} is not a beam"));
+            return Err(RigFailure(format!("{sensor:?} is not a beam")));
         };
         let k = usize::from(index);
         let (b, d) = self
@@ -411,7 +412,7 @@ impl Rig for PhysicsRig<'_> {
             .beams
             .get(k)
             .zip(self.beams.get(k))
-            .ok_or_else(|| format!("beam {k} is not in the task"))?;
+            .ok_or_else(|| RigFailure(format!("beam {k} is not in the task")))?;
         let out = b.wall.out();
         let c = crate::part::geometry::Vec2::new(self.pose.center[0], self.pose.center[1]);
         let gaps: Vec<f64> = self
@@ -425,5 +426,7 @@ impl Rig for PhysicsRig<'_> {
         Ok(i32::from(!(near <= *d && *d <= far)))
     }
 
-    fn safe_state(&mut self) {}
+    fn safe_state(&mut self) -> Result<(), RigFailure> {
+        Ok(())
+    }
 }

@@ -1,0 +1,170 @@
+//! The tray rig itself (feature `tray`): the gimbal's inverse kinematics
+//! (checked against nalgebra rotations), servos on `embedded-hal` PWM, beam
+//! pins and the settle delay.
+
+use super::{Servo, TrayConfig};
+use crate::code::{Code, RigError};
+use crate::exec::Rig;
+use crate::table::{Action, Reading, Sensor};
+use embedded_hal::delay::DelayNs;
+use embedded_hal::digital::{self, InputPin};
+use embedded_hal::pwm::{self, SetDutyCycle};
+use nalgebra::{ComplexField, Rotation3, Vector3};
+
+/// Gimbal angles `(a, b)` (radians) that tilt the tray by `tilt` (radians)
+/// so that gravity pulls toward `azimuth`.
+pub fn gimbal(azimuth: f32, tilt: f32) -> (f32, f32) {
+    let st = ComplexField::sin(tilt);
+    let a = ComplexField::asin(-st * ComplexField::sin(azimuth));
+    let ratio = st * ComplexField::cos(azimuth) / ComplexField::cos(a);
+    let b = ComplexField::asin(ratio.clamp(-1.0, 1.0));
+    (a, b)
+}
+
+/// Unit gravity in the tray frame for gimbal angles `(a, b)`: the world's
+/// down direction seen through the tray's attitude `Rx(a)·Ry(b)`.
+pub fn gravity_in_tray(a: f32, b: f32) -> Vector3<f32> {
+    let attitude = Rotation3::from_axis_angle(&Vector3::x_axis(), a)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), b);
+    attitude.inverse() * Vector3::new(0.0, 0.0, -1.0)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrayError {
+    /// The plan asked for something this rig does not do.
+    NotATrayRecord,
+    /// A beam the rig does not have.
+    NoSuchBeam(u16),
+    /// A tilt would take servo `servo` (0 outer, 1 inner) beyond its limit.
+    BeyondLimit {
+        servo: u8,
+    },
+    Pwm(pwm::ErrorKind),
+    Pin(digital::ErrorKind),
+}
+
+impl RigError for TrayError {
+    fn code(&self) -> Code {
+        match self {
+            TrayError::NotATrayRecord | TrayError::NoSuchBeam(_) => Code::NotForRig,
+            TrayError::BeyondLimit { .. } => Code::BeyondLimit,
+            TrayError::Pwm(_) | TrayError::Pin(_) => Code::IoError,
+        }
+    }
+}
+
+/// The rig: servos `outer` and `inner`, `N` beam pins, a delay.
+pub struct TrayRig<A, B, P, D, const N: usize> {
+    pub outer: A,
+    pub inner: B,
+    pub beams: [P; N],
+    pub delay: D,
+    pub config: TrayConfig,
+}
+
+fn drive<S: SetDutyCycle>(
+    servo: &mut S,
+    cal: &Servo,
+    period_us: f32,
+    deg: f32,
+    k: u8,
+) -> Result<(), TrayError> {
+    let pulse = cal
+        .pulse_us(deg)
+        .ok_or(TrayError::BeyondLimit { servo: k })?;
+    let max = f32::from(servo.max_duty_cycle());
+    let duty = ComplexField::round(max * pulse / period_us).clamp(0.0, max) as u16;
+    servo
+        .set_duty_cycle(duty)
+        .map_err(|e| TrayError::Pwm(pwm::Error::kind(&e)))
+}
+
+impl<A, B, P, D, const N: usize> TrayRig<A, B, P, D, N>
+where
+    A: SetDutyCycle,
+    B: SetDutyCycle,
+    P: InputPin,
+    D: DelayNs,
+{
+    /// Sets both servos to gimbal angles (degrees), refusing before either
+    /// moves if one is beyond its limit.
+    pub fn set_angles(&mut self, a_deg: f32, b_deg: f32) -> Result<(), TrayError> {
+        let [ca, cb] = self.config.servos;
+        for (k, (cal, deg)) in [(ca, a_deg), (cb, b_deg)].iter().enumerate() {
+            if cal.pulse_us(*deg).is_none() {
+                return Err(TrayError::BeyondLimit { servo: k as u8 });
+            }
+        }
+        let period = self.config.period_us;
+        drive(&mut self.outer, &ca, period, a_deg, 0)?;
+        drive(&mut self.inner, &cb, period, b_deg, 1)
+    }
+}
+
+impl<A, B, P, D, const N: usize> Rig for TrayRig<A, B, P, D, N>
+where
+    A: SetDutyCycle,
+    B: SetDutyCycle,
+    P: InputPin,
+    D: DelayNs,
+{
+    type Error = TrayError;
+
+    fn act(&mut self, action: Action) -> Result<(), TrayError> {
+        let Action::Tilt { azimuth } = action else {
+            return Err(TrayError::NotATrayRecord);
+        };
+        let tilt = self.config.tilt_deg.to_radians();
+        let (a, b) = gimbal(azimuth, tilt);
+        self.set_angles(a.to_degrees(), b.to_degrees())?;
+        self.delay.delay_ms(self.config.settle_ms);
+        Ok(())
+    }
+
+    fn sense(&mut self, sensor: Sensor) -> Result<Reading, TrayError> {
+        let Sensor::Beam { index } = sensor else {
+            return Err(TrayError::NotATrayRecord);
+        };
+        let pin = self
+            .beams
+            .get_mut(usize::from(index))
+            .ok_or(TrayError::NoSuchBeam(index))?;
+        let high = pin
+            .is_high()
+            .map_err(|e| TrayError::Pin(digital::Error::kind(&e)))?;
+        Ok(Reading::from(high))
+    }
+
+    /// Levels the tray.
+    fn safe_state(&mut self) -> Result<(), TrayError> {
+        self.set_angles(0.0, 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed-form inverse against the forward kinematics (nalgebra
+    /// rotations): gravity's in-plane part points at the azimuth with
+    /// magnitude sin(tilt).
+    #[test]
+    fn gimbal_inverts_the_attitude() {
+        for tilt_deg in [2.0f32, 10.0, 25.0] {
+            let tilt = tilt_deg.to_radians();
+            for k in 0..72 {
+                let azimuth = k as f32 * 5.0f32.to_radians();
+                let (a, b) = gimbal(azimuth, tilt);
+                let g = gravity_in_tray(a, b);
+                let (gx, gy) = (g.x, g.y);
+                let along = gx * ComplexField::cos(azimuth) + gy * ComplexField::sin(azimuth);
+                let across = -gx * ComplexField::sin(azimuth) + gy * ComplexField::cos(azimuth);
+                assert!(
+                    (along - ComplexField::sin(tilt)).abs() < 1e-5,
+                    "{tilt_deg} {k}"
+                );
+                assert!(across.abs() < 1e-5, "{tilt_deg} {k}");
+            }
+        }
+    }
+}
