@@ -362,6 +362,24 @@ fn plans_load_from_a_region() {
         Plan::from_region(&table[..table.len() - 1]),
         Err(LoadError::Truncated { .. })
     ));
+    // So is a table cut short in flashing: its end is still erased.
+    for erased in [0xFFu8, 0x00] {
+        let mut region = table[..table.len() - 7].to_vec();
+        region.resize(4096, erased);
+        let cut = table.len() - 7;
+        assert_eq!(
+            Plan::from_region(&region).unwrap_err(),
+            LoadError::Truncated {
+                expected: Some(table.len() as u32),
+                got: cut
+                    - table[..cut]
+                        .iter()
+                        .rev()
+                        .take_while(|b| **b == erased)
+                        .count(),
+            }
+        );
+    }
     let mut flipped = table.clone();
     flipped.resize(256, 0xFF);
     flipped[20] ^= 1;

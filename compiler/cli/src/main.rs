@@ -4,6 +4,7 @@
 
 mod batch;
 mod dot;
+mod emulate;
 mod explain;
 mod io;
 mod plan;
@@ -69,6 +70,14 @@ enum Command {
     Batch(batch::Args),
     /// Write the strategy as Graphviz (like the paper's Figure 2).
     Dot(dot::Args),
+    /// Run the plan on the controller firmware, emulated in QEMU (board
+    /// mps2-an386) or compiled for the host (--host), with the host playing
+    /// nature from TASK's model over the firmware's serial link. The plan is
+    /// loaded into the controller's PLAN region as it is: the firmware
+    /// refuses what it cannot run. Exit 0 when every run reached its goal,
+    /// 3 on a refusal or a failed run.
+    #[command(after_help = EXIT_HELP)]
+    Emulate(emulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -82,6 +91,7 @@ fn main() -> ExitCode {
         Command::Plot(a) => plot::run(a),
         Command::Batch(a) => batch::run(a),
         Command::Dot(a) => dot::run(a),
+        Command::Emulate(a) => emulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

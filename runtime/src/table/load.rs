@@ -199,6 +199,13 @@ fn sized(section: Section, bytes: &[u8], count: u32, width: usize) -> Result<(),
 /// as blank.
 pub const BLANK_PREFIX: usize = 16;
 
+/// Whether the stored CRC of `table` reads as erased flash (all 0xFF) or
+/// an unloaded emulated region (all 0x00).
+fn ends_erased(table: &[u8]) -> bool {
+    let crc = table.get(table.len().saturating_sub(4)..).unwrap_or(&[]);
+    crc.len() == 4 && (crc.iter().all(|b| *b == 0xFF) || crc.iter().all(|b| *b == 0))
+}
+
 /// The header at the start of `bytes`, checking magic and version first.
 fn header_of(bytes: &[u8]) -> Result<Header, LoadError> {
     let truncated = LoadError::Truncated {
@@ -228,7 +235,9 @@ impl<'a> Plan<'a> {
     /// its own length from its header and what follows is ignored. A region
     /// whose first [`BLANK_PREFIX`] bytes are all 0xFF (erased flash) or
     /// all 0x00 (an emulated region nothing was loaded into) holds
-    /// [`LoadError::NoPlan`]. Never panics and never allocates.
+    /// [`LoadError::NoPlan`]; a table whose CRC is wrong and still erased
+    /// was cut short ([`LoadError::Truncated`]). Never panics and never
+    /// allocates.
     pub fn from_region(region: &'a [u8]) -> Result<Plan<'a>, LoadError> {
         let start = region.get(..BLANK_PREFIX).unwrap_or(region);
         if start.iter().all(|b| *b == 0xFF) || start.iter().all(|b| *b == 0) {
@@ -239,7 +248,21 @@ impl<'a> Plan<'a> {
             expected: Some(total),
             got: region.len(),
         })?;
-        Plan::parse(bytes)
+        match Plan::parse(bytes) {
+            // A table whose end is still erased was cut short in flashing.
+            Err(LoadError::CrcMismatch { .. }) if ends_erased(bytes) => {
+                let erased = bytes.last().copied().unwrap_or(0xFF);
+                let got = bytes
+                    .iter()
+                    .rposition(|b| *b != erased)
+                    .map_or(0, |i| i + 1);
+                Err(LoadError::Truncated {
+                    expected: Some(total),
+                    got,
+                })
+            }
+            other => other,
+        }
     }
 
     /// Validates `bytes`, exactly one table, as a table. Never panics and

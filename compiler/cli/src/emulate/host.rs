@@ -1,0 +1,99 @@
+//! `gwn emulate --host`: the controller application itself, compiled for
+//! the host, in a thread; its serial port is one end of a socket pair.
+
+use gwn_firmware::board::{built_for, check_rig_section, PLAN_REGIONS};
+use gwn_firmware::link::{Clock, Link};
+use gwn_firmware::Timeouts;
+use gwn_runtime::{Code, DomainKind};
+use std::io::{ErrorKind, Read, Write};
+use std::os::unix::net::UnixStream;
+use std::time::{Duration, Instant};
+
+/// The host as a board: it runs what this build of the application
+/// accepts and checks rig sections as the co-simulation board does.
+struct HostBoard;
+
+impl gwn_firmware::Board for HostBoard {
+    fn name(&self) -> &'static str {
+        "host"
+    }
+    fn runs(&self, kind: DomainKind) -> bool {
+        built_for(kind)
+    }
+    fn check_rig(&self, kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
+        check_rig_section(kind, rig)
+    }
+}
+
+struct Port(UnixStream);
+
+#[derive(Debug)]
+struct PortError;
+
+impl embedded_hal_nb::serial::Error for PortError {
+    fn kind(&self) -> embedded_hal_nb::serial::ErrorKind {
+        embedded_hal_nb::serial::ErrorKind::Other
+    }
+}
+
+impl embedded_hal_nb::serial::ErrorType for Port {
+    type Error = PortError;
+}
+
+fn nb<T>(r: std::io::Result<T>) -> embedded_hal_nb::nb::Result<T, PortError> {
+    r.map_err(|e| match e.kind() {
+        ErrorKind::WouldBlock => embedded_hal_nb::nb::Error::WouldBlock,
+        _ => embedded_hal_nb::nb::Error::Other(PortError),
+    })
+}
+
+impl embedded_hal_nb::serial::Read<u8> for Port {
+    fn read(&mut self) -> embedded_hal_nb::nb::Result<u8, PortError> {
+        let mut b = [0u8];
+        match nb(self.0.read(&mut b))? {
+            0 => Err(embedded_hal_nb::nb::Error::Other(PortError)),
+            _ => Ok(b[0]),
+        }
+    }
+}
+
+impl embedded_hal_nb::serial::Write<u8> for Port {
+    fn write(&mut self, byte: u8) -> embedded_hal_nb::nb::Result<(), PortError> {
+        match nb(self.0.write(&[byte]))? {
+            0 => Err(embedded_hal_nb::nb::Error::WouldBlock),
+            _ => Ok(()),
+        }
+    }
+    fn flush(&mut self) -> embedded_hal_nb::nb::Result<(), PortError> {
+        nb(self.0.flush())
+    }
+}
+
+struct HostClock(Instant);
+
+impl Clock for HostClock {
+    fn now_ms(&self) -> u32 {
+        self.0.elapsed().as_millis() as u32
+    }
+    fn idle(&mut self) {
+        std::thread::sleep(Duration::from_micros(200));
+    }
+}
+
+/// Starts the controller on `plan` (the file's bytes, in a region as large
+/// as the emulated board's, erased to 0xFF beyond them as real flash is);
+/// returns the host's end of its link and the thread, whose result is the
+/// controller's exit status.
+pub fn start(plan: &[u8]) -> std::io::Result<(UnixStream, std::thread::JoinHandle<u8>)> {
+    let (host, controller) = UnixStream::pair()?;
+    controller.set_nonblocking(true)?;
+    let len = PLAN_REGIONS[0].len as usize;
+    let mut region = vec![0xFFu8; len];
+    let n = plan.len().min(len);
+    region[..n].copy_from_slice(&plan[..n]);
+    let thread = std::thread::spawn(move || {
+        let mut link = Link::new(Port(controller), HostClock(Instant::now()));
+        gwn_firmware::serve(&region, &HostBoard, &mut link, &Timeouts::default())
+    });
+    Ok((host, thread))
+}

@@ -1,0 +1,231 @@
+//! `gwn emulate`: the plan on the controller firmware, emulated in QEMU
+//! (board mps2-an386) or compiled for the host (`--host`), with the host
+//! playing nature from the task's model over the firmware's serial link.
+//!
+//! The host never checks the plan before the controller boots it: refusing
+//! a bad plan is the firmware's job, and the report says what it refused
+//! it with.
+
+mod host;
+mod qemu;
+mod session;
+
+use crate::io::{json, read, task, Failure};
+use gwn_domains::simulate::{Nature, Script};
+use gwn_runtime::Plan;
+use session::{Inject, Report, Session};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Runs that `every` (and so `adversarial`) nature plays at most, by default.
+const EVERY_RUNS: usize = 1000;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The plan file, loaded as it is into the controller's PLAN region.
+    plan: PathBuf,
+    /// The task whose model plays nature.
+    task: PathBuf,
+    /// adversarial (every initial state and every choice nature may make,
+    /// each combination once: the same as every), every, random, or
+    /// script:FILE (one run).
+    #[arg(long, default_value = "adversarial")]
+    nature: String,
+    /// Runs at most (default: 1000 for adversarial and every, which stop
+    /// sooner once every combination is covered; 100 for random).
+    #[arg(long)]
+    runs: Option<usize>,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run the controller application compiled for the host instead of the
+    /// firmware in QEMU.
+    #[arg(long)]
+    host: bool,
+    /// The mps2-an386 firmware ELF (default: $GWN_FIRMWARE, else the
+    /// release build beside gwn).
+    #[arg(long)]
+    firmware: Option<PathBuf>,
+    /// qemu-system-arm (default: $GWN_QEMU, else the PATH, else
+    /// target/tools/bin from scripts/qemu-setup).
+    #[arg(long)]
+    qemu: Option<PathBuf>,
+    /// Test the controller's fault handling: silent-after=K (answer K acts
+    /// and senses, then nothing) or bad-reading=K (the K-th sensing reads
+    /// a value the model rules out).
+    #[arg(long, value_name = "KIND=K")]
+    fault: Vec<String>,
+    /// Show the controller's log lines on stderr.
+    #[arg(long)]
+    verbose: bool,
+    #[arg(long)]
+    json: bool,
+}
+
+fn nature(s: &str) -> Result<Nature, Failure> {
+    Ok(match s {
+        "adversarial" | "every" => Nature::Every,
+        "random" => Nature::Random,
+        s => match s.strip_prefix("script:") {
+            Some(f) => Nature::Script(Script::load(Path::new(f))?),
+            None => {
+                return Err(Failure(
+                    1,
+                    format!("--nature {s}: expected adversarial, every, random or script:FILE"),
+                ))
+            }
+        },
+    })
+}
+
+fn inject(specs: &[String]) -> Result<Inject, Failure> {
+    let mut inject = Inject::default();
+    for spec in specs {
+        let bad = || {
+            Failure(
+                1,
+                format!(
+                    "--fault {spec}: expected silent-after=K or bad-reading=K, K a count from 1"
+                ),
+            )
+        };
+        let (kind, k) = spec.split_once('=').ok_or_else(bad)?;
+        let k: usize = k.parse().ok().filter(|k| *k >= 1).ok_or_else(bad)?;
+        match kind {
+            "silent-after" => inject.silent_after = Some(k),
+            "bad-reading" => inject.bad_reading = Some(k),
+            _ => return Err(bad()),
+        }
+    }
+    Ok(inject)
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let start = Instant::now();
+    let nature = nature(&a.nature)?;
+    let inject = inject(&a.fault)?;
+    let runs = match (&nature, a.runs) {
+        (_, Some(0)) => return Err(Failure(1, "--runs 0: give at least one run".into())),
+        (_, Some(n)) => n,
+        (Nature::Every, None) => EVERY_RUNS,
+        (_, None) => 100,
+    };
+    let bytes = read(&a.plan)?;
+    let t = task(&a.task)?;
+    // For nature only: the controller decides whether the plan is valid.
+    let plan = Plan::parse(&bytes).ok();
+    let world = match &plan {
+        Some(p) => Some(t.world(p, &nature, runs, a.seed)?),
+        None => None,
+    };
+    let mut report = Report::default();
+    let outcome = if a.host {
+        let (stream, thread) = host::start(&bytes)?;
+        let mut s = Session::new(stream);
+        s.verbose = a.verbose;
+        s.inject = inject;
+        let r = s.play(plan.as_ref(), world, runs, &mut report);
+        drop(s);
+        let status = thread
+            .join()
+            .map_err(|_| Failure(1, "the host controller thread panicked".into()))?;
+        report.exit_status = Some(status);
+        r
+    } else {
+        let elf = qemu::firmware(a.firmware.as_deref()).map_err(|e| Failure(1, e))?;
+        let bin = qemu::qemu(a.qemu.as_deref()).map_err(|e| Failure(1, e))?;
+        let (q, stream) = qemu::Qemu::start(&bin, &elf, &a.plan).map_err(|e| Failure(1, e))?;
+        let mut s = Session::new(stream);
+        s.verbose = a.verbose;
+        s.inject = inject;
+        let r = s.play(plan.as_ref(), world, runs, &mut report);
+        drop(s);
+        report.qemu_exit = Some(q.wait(Duration::from_secs(15)).map_err(|e| Failure(1, e))?);
+        r
+    };
+    report.seconds = start.elapsed().as_secs_f64();
+    if let Err(e) = outcome {
+        return Err(Failure(
+            1,
+            format!(
+                "emulating {} against {}: {e}",
+                a.plan.display(),
+                a.task.display()
+            ),
+        ));
+    }
+    if a.json {
+        json(&report)?;
+    } else {
+        print(&a, &report);
+    }
+    let failed = report.refused.is_some()
+        || report.successes < report.runs
+        || report.exit_status != Some(0)
+        || report.qemu_exit.is_some_and(|q| q != 0);
+    if failed {
+        let why = match &report.refused {
+            Some(r) => format!("the controller refused the plan: {} ({})", r.name, r.code),
+            None => format!(
+                "{} of {} emulated runs failed",
+                report.runs - report.successes,
+                report.runs
+            ),
+        };
+        return Err(Failure(3, why));
+    }
+    Ok(())
+}
+
+fn print(a: &Args, r: &Report) {
+    let on = if a.host { "host" } else { "QEMU mps2-an386" };
+    match (&r.refused, &r.plan_id) {
+        (Some(f), _) => println!(
+            "{on}: the controller refused {}: {} ({})",
+            a.plan.display(),
+            f.name,
+            f.code
+        ),
+        (None, id) => {
+            println!(
+                "{on}: plan {} ran {} times: {} reached their goal; steps: max {} (plan depth {}); {} wrong goals; faults: {}",
+                id.as_deref().unwrap_or("?"),
+                r.runs,
+                r.successes,
+                r.max_steps,
+                r.stated_depth,
+                r.wrong_goal,
+                if r.faults.is_empty() {
+                    "none".to_string()
+                } else {
+                    r.faults
+                        .iter()
+                        .map(|(k, v)| format!("{v} {k}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            );
+            if r.exhaustive {
+                println!("every initial state and every choice of nature was covered");
+            }
+        }
+    }
+    if let Some(f) = &r.first_failure {
+        println!("first failure: {f}");
+    }
+    let stack = r
+        .stack_used
+        .map(|s| format!(", stack used {s} bytes"))
+        .unwrap_or_default();
+    match r.qemu_exit {
+        Some(q) => println!(
+            "controller exit status {}, QEMU exit status {q}{stack}; {:.2} s",
+            r.exit_status.map_or("-".into(), |s| s.to_string()),
+            r.seconds
+        ),
+        None => println!(
+            "controller exit status {}; {:.2} s",
+            r.exit_status.map_or("-".into(), |s| s.to_string()),
+            r.seconds
+        ),
+    }
+}

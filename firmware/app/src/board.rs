@@ -1,0 +1,74 @@
+//! What a board tells the application about itself.
+
+use gwn_runtime::{Code, DomainKind};
+
+pub trait Board {
+    /// A short name, for logs.
+    fn name(&self) -> &'static str;
+
+    /// Whether this controller runs plans of `kind`.
+    fn runs(&self, kind: DomainKind) -> bool;
+
+    /// Checks a plan's rig section (its calibration) against this
+    /// controller's hardware; [`Code::BadRigConfig`] if it does not suit.
+    fn check_rig(&self, kind: DomainKind, rig: &[u8]) -> Result<(), Code>;
+
+    /// Bytes of stack used so far, where the board measures it.
+    fn stack_used(&self) -> Option<u32> {
+        None
+    }
+}
+
+/// The domains this build of the application accepts (cargo features
+/// `finite`, `squeeze`, `tray`): a co-simulation board runs every one its
+/// build includes.
+// The arms differ by build, though not in the default one.
+#[allow(clippy::match_like_matches_macro)]
+pub fn built_for(kind: DomainKind) -> bool {
+    match kind {
+        DomainKind::Finite => cfg!(feature = "finite"),
+        DomainKind::Squeeze => cfg!(feature = "squeeze"),
+        DomainKind::Tray => cfg!(feature = "tray"),
+        _ => false,
+    }
+}
+
+/// The rig sections a plan of `kind` may carry on a board without its own
+/// calibration needs: a tray plan's servo calibration must decode, other
+/// domains carry none.
+pub fn check_rig_section(kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
+    let ok = match kind {
+        DomainKind::Tray => gwn_runtime::tray::TrayConfig::decode(rig).is_some(),
+        _ => rig.is_empty(),
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(Code::BadRigConfig)
+    }
+}
+
+/// Where a board keeps its plan, for the host's flashing and emulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PlanRegion {
+    pub board: &'static str,
+    /// Start address of the PLAN region.
+    pub start: u32,
+    /// Its length in bytes.
+    pub len: u32,
+}
+
+/// The boards of `firmware/boards/`, as their `memory.x` lay them out (a
+/// test keeps the two in step).
+pub const PLAN_REGIONS: [PlanRegion; 2] = [
+    PlanRegion {
+        board: "mps2-an386",
+        start: 0x0003_0000,
+        len: 64 * 1024,
+    },
+    PlanRegion {
+        board: "stm32f407",
+        start: 0x080E_0000,
+        len: 128 * 1024,
+    },
+];

@@ -1,0 +1,160 @@
+//! The co-simulation link between a controller and the host that plays
+//! nature (`gwn emulate`).
+//!
+//! # Frames
+//! A frame is the postcard encoding of a [`Frame`], then the CRC-32
+//! (ISO-HDLC, as the plan tables use) of those bytes, little-endian, all
+//! COBS-encoded and ended by a 0x00 byte. At most [`MAX_FRAME`] bytes go on
+//! the wire per frame. A frame that does not decode, or whose CRC is wrong,
+//! is a [`Code::BadFrame`].
+//!
+//! # Exchanges
+//! Every frame carries a sequence number from its sender's counter. A
+//! request's answer carries the request's number, so each reply is tied to
+//! its request and a stale or foreign one is recognised:
+//! - controller → host: [`Up::Act`] (answered by [`Down::Acted`]) and
+//!   [`Up::Sense`] (answered by [`Down::Reading`]);
+//! - host → controller: [`Down::Run`] (answered by [`Up::Finished`] or
+//!   [`Up::Fault`]) and [`Down::Shutdown`] (answered by [`Up::Bye`]);
+//! - the controller's [`Up::Boot`], [`Up::Refused`], [`Up::Safe`] and
+//!   [`Up::Log`] answer nothing.
+//!
+//! Actions and sensors travel as their 8-byte table records.
+
+use gwn_runtime::table::crc32;
+use gwn_runtime::Code;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+/// Bytes of one frame on the wire, delimiter included.
+pub const MAX_FRAME: usize = 160;
+/// Bytes of one log line.
+pub const LOG_LEN: usize = 96;
+
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Frame<B> {
+    pub seq: u16,
+    pub body: B,
+}
+
+/// Controller to host.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum Up {
+    /// The plan in the region was accepted.
+    Boot {
+        board: heapless::String<16>,
+        plan_id: u32,
+        domain: u8,
+        nodes: u16,
+        depth: u32,
+    },
+    /// The plan was refused, with its fault code.
+    Refused { code: u8 },
+    /// Perform this action (a table action record) at plan node `node`.
+    Act {
+        run: u16,
+        node: u16,
+        action: [u8; 8],
+    },
+    /// Read this sensor (a table sensor record) at plan node `node`.
+    Sense {
+        run: u16,
+        node: u16,
+        sensor: [u8; 8],
+    },
+    /// After a fault the rig went to its safe state.
+    Safe { run: u16 },
+    /// Run `run` reached `Done` node `node`, goal `goal`, in `steps`.
+    Finished {
+        run: u16,
+        node: u16,
+        goal: u16,
+        steps: u32,
+    },
+    /// Run `run` stopped at `node` with fault `code`; `safe` is whether the
+    /// safe state was then reached.
+    Fault {
+        run: u16,
+        node: u16,
+        steps: u32,
+        code: u8,
+        safe: bool,
+    },
+    /// One line of the controller's log.
+    Log(heapless::String<LOG_LEN>),
+    /// The controller stops with exit status `status`.
+    Bye { status: u8, stack_used: Option<u32> },
+}
+
+/// Host to controller.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum Down {
+    /// Start run `run` from the plan's root.
+    Run { run: u16 },
+    /// The action asked for is done.
+    Acted,
+    /// The sensor asked for reads `value`.
+    Reading { value: i32 },
+    /// Stop.
+    Shutdown,
+}
+
+/// Encodes `frame` into `out`, returning the bytes to send.
+pub fn encode<'o, B: Serialize>(
+    frame: &Frame<B>,
+    out: &'o mut [u8; MAX_FRAME],
+) -> Result<&'o [u8], Code> {
+    let mut raw = [0u8; MAX_FRAME];
+    let n = postcard::to_slice(frame, &mut raw)
+        .map_err(|_| Code::BadFrame)?
+        .len();
+    let crc = crc32(raw.get(..n).ok_or(Code::BadFrame)?).to_le_bytes();
+    raw.get_mut(n..n + 4)
+        .ok_or(Code::BadFrame)?
+        .copy_from_slice(&crc);
+    let body = raw.get(..n + 4).ok_or(Code::BadFrame)?;
+    // Leave room for the delimiter.
+    let room = out.get_mut(..MAX_FRAME - 1).ok_or(Code::BadFrame)?;
+    let len = cobs::try_encode(body, room).map_err(|_| Code::BadFrame)?;
+    *out.get_mut(len).ok_or(Code::BadFrame)? = 0;
+    out.get(..=len).ok_or(Code::BadFrame)
+}
+
+/// Reassembles frames from bytes as they arrive.
+#[derive(Default)]
+pub struct Reader {
+    buf: heapless::Vec<u8, MAX_FRAME>,
+    overflow: bool,
+}
+
+impl Reader {
+    /// Takes one byte; at a delimiter returns the frame it ends (or
+    /// [`Code::BadFrame`]).
+    pub fn push<B: DeserializeOwned>(&mut self, byte: u8) -> Option<Result<Frame<B>, Code>> {
+        if byte != 0 {
+            if self.buf.push(byte).is_err() {
+                self.overflow = true;
+            }
+            return None;
+        }
+        let result = if self.overflow || self.buf.is_empty() {
+            Err(Code::BadFrame)
+        } else {
+            decode(&mut self.buf)
+        };
+        self.buf.clear();
+        self.overflow = false;
+        Some(result)
+    }
+}
+
+/// Decodes one frame's bytes (without the delimiter), in place.
+pub fn decode<B: DeserializeOwned>(bytes: &mut [u8]) -> Result<Frame<B>, Code> {
+    let n = cobs::decode_in_place(bytes).map_err(|_| Code::BadFrame)?;
+    let body_len = n.checked_sub(4).ok_or(Code::BadFrame)?;
+    let body = bytes.get(..body_len).ok_or(Code::BadFrame)?;
+    let stored = bytes.get(body_len..n).ok_or(Code::BadFrame)?;
+    if crc32(body).to_le_bytes() != *stored {
+        return Err(Code::BadFrame);
+    }
+    postcard::from_bytes(body).map_err(|_| Code::BadFrame)
+}

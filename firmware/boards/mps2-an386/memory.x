@@ -1,0 +1,14 @@
+/* mps2-an386 as QEMU emulates it: 4 MiB of SSRAM at 0 stands in for flash. */
+MEMORY
+{
+  FLASH : ORIGIN = 0x00000000, LENGTH = 192K
+  /* The plan, flashed (loaded) on its own; the firmware only reads it. */
+  PLAN  : ORIGIN = 0x00030000, LENGTH = 64K
+  /* The benchmark firmware's run count (one u32), loaded on its own. */
+  BENCH : ORIGIN = 0x00040000, LENGTH = 4K
+  RAM   : ORIGIN = 0x20000000, LENGTH = 64K
+}
+
+__plan_start = ORIGIN(PLAN);
+__plan_end = ORIGIN(PLAN) + LENGTH(PLAN);
+__bench_config = ORIGIN(BENCH);
