@@ -41,8 +41,9 @@ pub struct Args {
     /// firmware in QEMU.
     #[arg(long)]
     host: bool,
-    /// The mps2-an386 firmware ELF (default: $GWN_FIRMWARE, else the
-    /// release build beside gwn).
+    /// The mps2-an386 firmware ELF (default: $GWN_FIRMWARE, else
+    /// target/firmware/gwn-mps2-an386.elf beside gwn, which scripts/firmware
+    /// mps2-an386 builds).
     #[arg(long)]
     firmware: Option<PathBuf>,
     /// qemu-system-arm (default: $GWN_QEMU, else the PATH, else

@@ -24,8 +24,8 @@ fn beside_exe(rel: &str) -> Option<PathBuf> {
     Some(exe.parent()?.join(rel))
 }
 
-/// `explicit`, else `$GWN_FIRMWARE`, else the board's release build in
-/// the same target folder as `gwn`.
+/// `explicit`, else `$GWN_FIRMWARE`, else the ELF `scripts/firmware
+/// mps2-an386` leaves in the same target folder as `gwn`.
 pub fn firmware(explicit: Option<&Path>) -> Result<PathBuf, String> {
     let found = match explicit {
         Some(p) => Some(p.to_path_buf()).filter(|p| p.is_file()),
@@ -33,9 +33,7 @@ pub fn firmware(explicit: Option<&Path>) -> Result<PathBuf, String> {
             std::env::var_os("GWN_FIRMWARE")
                 .map(PathBuf::from)
                 .into_iter()
-                .chain(beside_exe(
-                    "../thumbv7em-none-eabihf/release/gwn-mps2-an386",
-                )),
+                .chain(beside_exe("../firmware/gwn-mps2-an386.elf")),
         ),
     };
     found.ok_or_else(|| {

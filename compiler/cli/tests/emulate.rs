@@ -1,0 +1,312 @@
+//! `gwn emulate`: plans on the controller application, with the host
+//! playing nature over its serial link. Every case runs on the application
+//! compiled for the host (`--host`); the `qemu_` tests run the same cases
+//! on the mps2-an386 firmware in QEMU. Those need `scripts/firmware
+//! mps2-an386` (and its tray-only variant) and `scripts/qemu-setup`, so
+//! `cargo test` leaves them out and `scripts/test` runs them with
+//! `--ignored`; there they fail, never skip, if anything is missing.
+
+use assert_cmd::Command;
+use gwn_runtime::table::crc32;
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn plan(name: &str) -> PathBuf {
+    repo().join("plans").join(name)
+}
+
+/// The firmware ELF `scripts/firmware` leaves beside the gwn binary.
+fn elf(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_BIN_EXE_gwn"))
+        .parent()
+        .unwrap()
+        .join("../firmware")
+        .join(name)
+}
+
+#[derive(Clone, Copy)]
+enum On {
+    Host,
+    Qemu,
+}
+
+fn emulate(on: On, plan: &Path, task: &str, extra: &[&str]) -> (i32, serde_json::Value) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gwn"));
+    cmd.arg("emulate")
+        .arg(plan)
+        .arg(repo().join("plans").join(task))
+        .arg("--json")
+        .args(extra);
+    match on {
+        On::Host => {
+            cmd.arg("--host");
+        }
+        On::Qemu => {
+            cmd.arg("--qemu")
+                .arg(repo().join("target/tools/bin/qemu-system-arm"));
+            if !extra.contains(&"--firmware") {
+                cmd.arg("--firmware").arg(elf("gwn-mps2-an386.elf"));
+            }
+        }
+    }
+    let out = cmd.output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let json = serde_json::from_str(&text).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}\nstdout: {text}\nstderr: {}",
+            plan.display(),
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    (out.status.code().unwrap_or(-1), json)
+}
+
+const SHIPPED: &[&str] = &[
+    "short-tall",
+    "cam-dial",
+    "squeeze-triangle",
+    "squeeze-sensing",
+    "tray-rectangle",
+    "tray-triangle",
+    "tray-allen-wrench",
+];
+
+/// Finite, squeeze and tray plans under adversarial nature: every initial
+/// state and every choice of nature, and every run reaches its goal.
+fn shipped_plans_reach_their_goals(on: On) {
+    for name in SHIPPED {
+        let (code, r) = emulate(
+            on,
+            &plan(&format!("{name}.gwn")),
+            &format!("{name}.toml"),
+            &[],
+        );
+        assert_eq!(code, 0, "{name}: {r}");
+        assert_eq!(r["successes"], r["runs"], "{name}: {r}");
+        assert!(r["runs"].as_u64().unwrap() >= 2, "{name}: {r}");
+        assert_eq!(r["exhaustive"], true, "{name}: {r}");
+        assert_eq!(r["max_steps"], r["stated_depth"], "{name}: {r}");
+        assert_eq!(r["refused"], serde_json::Value::Null);
+        assert_eq!(r["faults"], serde_json::json!({}));
+        assert_eq!(r["exit_status"], 0);
+        if let On::Qemu = on {
+            assert_eq!(r["qemu_exit"], 0, "{name}: {r}");
+            assert!(r["stack_used"].as_u64().unwrap() > 256, "{name}: {r}");
+        }
+    }
+}
+
+/// Plans a controller must refuse, each with its fault code.
+fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
+    let good = std::fs::read(plan("cam-dial.gwn")).unwrap();
+    let mut cases = Vec::new();
+    let mut write = |name: &str, bytes: &[u8], task: &'static str, code: u8, what: &'static str| {
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        cases.push((p, task, code, what));
+    };
+    let mut flipped = good.clone();
+    flipped[20] ^= 0x08;
+    write("flipped.gwn", &flipped, "cam-dial.toml", 7, "crc-mismatch");
+    write(
+        "truncated.gwn",
+        &good[..good.len() - 9],
+        "cam-dial.toml",
+        3,
+        "truncated",
+    );
+    write("empty.gwn", &[], "cam-dial.toml", 2, "no-plan");
+    // A future table format: version 2, with a correct CRC.
+    let mut future = good.clone();
+    assert_eq!(future[4], 1, "the version byte follows the magic");
+    future[4] = 2;
+    let n = future.len() - 4;
+    let crc = crc32(&future[..n]).to_le_bytes();
+    future[n..].copy_from_slice(&crc);
+    write(
+        "future.gwn",
+        &future,
+        "cam-dial.toml",
+        5,
+        "unsupported-version",
+    );
+    // A tray plan whose rig section is no servo calibration.
+    let tray = std::fs::read(plan("tray-rectangle.gwn")).unwrap();
+    let p = gwn_runtime::Plan::parse(&tray).unwrap();
+    let mut rig = p.rig_config().to_vec();
+    rig[0..4].copy_from_slice(&f32::NAN.to_le_bytes());
+    let bad = rebuilt(&p, &rig);
+    write(
+        "bad-rig.gwn",
+        &bad,
+        "tray-rectangle.toml",
+        17,
+        "bad-rig-config",
+    );
+    cases
+}
+
+/// `plan`'s table again, with another rig section.
+fn rebuilt(p: &gwn_runtime::Plan<'_>, rig: &[u8]) -> Vec<u8> {
+    use gwn_runtime::table::{self, Parts};
+    let h = p.header();
+    let bytes_of =
+        |count: u16, f: &dyn Fn(u16) -> [u8; 8]| -> Vec<u8> { (0..count).flat_map(f).collect() };
+    let actions = bytes_of(p.action_count(), &|i| p.action(i).unwrap().encode());
+    let sensors = bytes_of(p.sensor_count(), &|i| p.sensor(i).unwrap().encode());
+    let nodes: Vec<u8> = (0..p.node_count())
+        .flat_map(|i| p.node(i).unwrap().encode())
+        .collect();
+    let mut edges = Vec::new();
+    for i in 0..p.node_count() {
+        if let Some(gwn_runtime::Node::Sense { sensor, first_edge }) = p.node(i) {
+            let n = p.sensor(sensor).unwrap().branches();
+            for b in 0..n {
+                let e = p.child(first_edge, b).unwrap_or(table::NO_BRANCH);
+                let at = (usize::from(first_edge) + usize::from(b)) * 2;
+                if edges.len() < at + 2 {
+                    edges.resize(at + 2, 0);
+                }
+                edges[at..at + 2].copy_from_slice(&e.to_le_bytes());
+            }
+        }
+    }
+    let parts = Parts {
+        domain: p.domain(),
+        goals: h.goals,
+        root: h.root,
+        max_depth: h.max_depth,
+        actions: &actions,
+        sensors: &sensors,
+        nodes: &nodes,
+        edges: &edges,
+        data: p.data(),
+        rig,
+    };
+    let mut out = vec![0; table::encoded_len_bound(&parts)];
+    let len = table::write(&parts, &mut out).unwrap();
+    out.truncate(len);
+    out
+}
+
+fn bad_plans_are_refused(on: On) {
+    let dir = tempfile::tempdir().unwrap();
+    for (p, task, code, name) in bad_plans(dir.path()) {
+        let (exit, r) = emulate(on, &p, task, &[]);
+        assert_eq!(exit, 3, "{name}: {r}");
+        assert_eq!(r["refused"]["code"], code, "{name}: {r}");
+        assert_eq!(r["refused"]["name"], name, "{name}: {r}");
+        assert_eq!(r["runs"], 0);
+        assert_eq!(r["exit_status"], code, "{name}: {r}");
+        if let On::Qemu = on {
+            assert_eq!(r["qemu_exit"], code, "{name}: {r}");
+        }
+    }
+}
+
+/// A host that stops answering mid-plan: the controller's timeout fault,
+/// its safe state, reported; nothing hangs.
+fn a_silent_host_ends_in_a_timeout(on: On) {
+    let (exit, r) = emulate(
+        on,
+        &plan("cam-dial.gwn"),
+        "cam-dial.toml",
+        &["--fault", "silent-after=2"],
+    );
+    assert_eq!(exit, 3, "{r}");
+    assert_eq!(r["faults"], serde_json::json!({"timeout": 1}), "{r}");
+    assert_eq!(r["safe_after_faults"], true, "{r}");
+    assert_eq!(r["exit_status"], 49, "{r}");
+    assert!(r["seconds"].as_f64().unwrap() < 10.0, "{r}");
+}
+
+/// A reading outside the model: unexpected-reading, then the safe state.
+fn a_reading_outside_the_model_faults(on: On) {
+    let (exit, r) = emulate(
+        on,
+        &plan("short-tall.gwn"),
+        "short-tall.toml",
+        &["--fault", "bad-reading=1"],
+    );
+    assert_eq!(exit, 3, "{r}");
+    assert_eq!(
+        r["faults"],
+        serde_json::json!({"unexpected-reading": 1}),
+        "{r}"
+    );
+    assert_eq!(r["safe_after_faults"], true, "{r}");
+    assert_eq!(r["exit_status"], 32, "{r}");
+    // The other run still reaches its goal.
+    assert_eq!(r["successes"], 1, "{r}");
+}
+
+#[test]
+fn host_shipped_plans_reach_their_goals() {
+    shipped_plans_reach_their_goals(On::Host);
+}
+
+#[test]
+fn host_bad_plans_are_refused() {
+    bad_plans_are_refused(On::Host);
+}
+
+#[test]
+fn host_silent_host_ends_in_a_timeout() {
+    a_silent_host_ends_in_a_timeout(On::Host);
+}
+
+#[test]
+fn host_reading_outside_the_model_faults() {
+    a_reading_outside_the_model_faults(On::Host);
+}
+
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_shipped_plans_reach_their_goals() {
+    shipped_plans_reach_their_goals(On::Qemu);
+}
+
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_bad_plans_are_refused() {
+    bad_plans_are_refused(On::Qemu);
+}
+
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_silent_host_ends_in_a_timeout() {
+    a_silent_host_ends_in_a_timeout(On::Qemu);
+}
+
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_reading_outside_the_model_faults() {
+    a_reading_outside_the_model_faults(On::Qemu);
+}
+
+/// A controller built for tray plans only refuses a finite plan.
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_a_domain_the_board_cannot_run_is_refused() {
+    let tray_only = elf("gwn-mps2-an386-tray-only.elf");
+    let fw = tray_only.to_str().unwrap();
+    let (exit, r) = emulate(
+        On::Qemu,
+        &plan("cam-dial.gwn"),
+        "cam-dial.toml",
+        &["--firmware", fw],
+    );
+    assert_eq!(exit, 3, "{r}");
+    assert_eq!(r["refused"]["name"], "wrong-domain", "{r}");
+    assert_eq!(r["qemu_exit"], 16, "{r}");
+    let (exit, r) = emulate(
+        On::Qemu,
+        &plan("tray-rectangle.gwn"),
+        "tray-rectangle.toml",
+        &["--firmware", fw],
+    );
+    assert_eq!(exit, 0, "{r}");
+}
