@@ -11,9 +11,9 @@
 //! - **reports**: each run's outcome or fault, and an exit status;
 //! - **the safe state** after any fault.
 //!
-//! The boards in this repository drive their rig over a serial link to a
-//! host that plays nature (co-simulation, [`link`]), or drive real
-//! actuators. The link's frames ([`protocol`]) are postcard, CRC-32 and
+//! A board drives its rig over a serial link to a host that plays nature
+//! (co-simulation: [`link`], [`serve`]), or drives real actuators
+//! ([`run_local`]). The link's frames ([`protocol`]) are postcard, CRC-32 and
 //! COBS. All buffers are `heapless`, nothing allocates, and plan data
 //! cannot reach a panic (the lints deny every panicking construct).
 //! Compiled for the host, the same code is `gwn emulate --host`.
@@ -22,10 +22,12 @@
 pub mod board;
 pub mod boot;
 pub mod link;
+pub mod local;
 pub mod protocol;
 pub mod serve;
 pub mod text;
 
 pub use board::Board;
 pub use boot::boot;
+pub use local::run_local;
 pub use serve::{serve, Timeouts};

@@ -161,43 +161,29 @@ fn run_once<S: Read<u8> + Write<u8>, C: Clock>(
         let step = exec.step(&mut rig);
         let steps = exec.steps();
         match step {
-            Ok(Step::Finished(o)) => {
+            Ok(step) => {
                 log(link, |l| {
-                    let _ = write!(l, "run {run}: goal {} in {} steps", o.goal, o.steps);
+                    let _ = text::step(l, run, steps, node, &step);
                 });
-                return Up::Finished {
-                    run,
-                    node,
-                    goal: o.goal,
-                    steps: o.steps,
-                };
+                if let Step::Finished(o) = step {
+                    return Up::Finished {
+                        run,
+                        node,
+                        goal: o.goal,
+                        steps: o.steps,
+                    };
+                }
             }
-            Ok(Step::Acted { action, .. }) => log(link, |l| {
-                let _ = write!(l, "run {run} step {steps} n{node}: ");
-                let _ = text::action(l, action);
-            }),
-            Ok(Step::Sensed {
-                sensor, reading, ..
-            }) => log(link, |l| {
-                let _ = write!(l, "run {run} step {steps} n{node}: ");
-                let _ = text::sensor(l, sensor);
-                let _ = write!(l, " read {reading}");
-            }),
             Err(f) => {
-                let code = f.code();
-                let safe = !matches!(f, Fault::Unsafe { .. });
                 log(link, |l| {
-                    let _ = write!(l, "run {run}: fault {code} at n{node}");
-                    if !safe {
-                        let _ = write!(l, ", and the safe state failed");
-                    }
+                    let _ = text::fault(l, run, node, &f);
                 });
                 return Up::Fault {
                     run,
                     node: f.node().unwrap_or(node),
                     steps,
-                    code: code.number(),
-                    safe,
+                    code: f.code().number(),
+                    safe: !matches!(f, Fault::Unsafe { .. }),
                 };
             }
         }

@@ -36,3 +36,44 @@ pub fn sensor(out: &mut impl Write, s: Sensor) -> fmt::Result {
         _ => write!(out, "sensor"),
     }
 }
+
+/// The log line of one step of run `run` that ended at `steps` steps:
+/// `run R step S nN: act …`, `… sense … read V`, `run R: goal G in S steps`.
+pub fn step(
+    out: &mut impl Write,
+    run: u16,
+    steps: u32,
+    node: u16,
+    step: &gwn_runtime::Step,
+) -> fmt::Result {
+    match *step {
+        gwn_runtime::Step::Acted { action, .. } => {
+            write!(out, "run {run} step {steps} n{node}: ")?;
+            self::action(out, action)
+        }
+        gwn_runtime::Step::Sensed {
+            sensor, reading, ..
+        } => {
+            write!(out, "run {run} step {steps} n{node}: ")?;
+            self::sensor(out, sensor)?;
+            write!(out, " read {reading}")
+        }
+        gwn_runtime::Step::Finished(o) => {
+            write!(out, "run {run}: goal {} in {} steps", o.goal, o.steps)
+        }
+    }
+}
+
+/// The log line of a run's fault.
+pub fn fault<E: gwn_runtime::RigError>(
+    out: &mut impl Write,
+    run: u16,
+    node: u16,
+    f: &gwn_runtime::Fault<E>,
+) -> fmt::Result {
+    write!(out, "run {run}: fault {} at n{node}", f.code())?;
+    if let gwn_runtime::Fault::Unsafe { .. } = f {
+        write!(out, ", and the safe state failed")?;
+    }
+    Ok(())
+}
