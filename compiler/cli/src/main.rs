@@ -6,6 +6,7 @@ mod batch;
 mod dot;
 mod emulate;
 mod explain;
+mod image;
 mod io;
 mod plan;
 mod plot;

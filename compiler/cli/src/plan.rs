@@ -1,5 +1,6 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
+use crate::image::{self, Format};
 use crate::io::{json, task, write, Failure};
 use gwn_planner::search;
 use std::path::PathBuf;
@@ -11,6 +12,15 @@ pub struct Args {
     /// Where to write the table (written atomically).
     #[arg(short, long)]
     output: PathBuf,
+    /// bin: the table as it is; hex: Intel HEX at the PLAN address (for
+    /// probe-rs download, or QEMU's loader device).
+    #[arg(long, value_enum, default_value_t = Format::Bin)]
+    format: Format,
+    /// The PLAN address: a board (mps2-an386, stm32f407) or an address
+    /// (0x080E0000). Default: mps2-an386's, 0x00030000. The plan must fit
+    /// the board's region.
+    #[arg(long, value_name = "ADDR|BOARD")]
+    base: Option<String>,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
@@ -24,6 +34,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    let base = image::base(a.base.as_deref())?;
     let t = task(&a.task)?;
     let options = search::Options {
         max_nodes: a.max_nodes,
@@ -37,13 +48,17 @@ pub fn run(a: Args) -> Result<(), Failure> {
     })?;
     let s = &compiled.summary;
     if let Some(table) = &compiled.table {
-        write(&a.output, table)?;
+        write(&a.output, &image::image(table, a.format, &base)?)?;
     }
     if a.json {
         json(s)?;
     } else if s.solvable {
+        let placed = match a.format {
+            Format::Bin => String::new(),
+            Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
+        };
         println!(
-            "{}: worst case {} steps; {} table nodes, {} bytes, plan id {} -> {}",
+            "{}: worst case {} steps; {} table nodes, {} bytes, plan id {} -> {}{placed}",
             s.task,
             s.worst_case_steps.unwrap_or(0),
             s.table_nodes,

@@ -80,6 +80,59 @@ fn plan_and_explain_print_the_same_id() {
     assert!(text.contains(&format!("plan id {id}")), "{text}");
 }
 
+/// `--format hex` places the very table at the board's PLAN address.
+#[test]
+fn plans_are_written_as_intel_hex_at_the_plan_address() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bin, hex) = (dir.path().join("t.gwn"), dir.path().join("t.hex"));
+    gwn()
+        .args(["plan", &plan_path("tray-rectangle.toml"), "-o"])
+        .arg(&bin)
+        .assert()
+        .success();
+    for (base, address) in [("stm32f407", 0x080E_0000u32), ("0x00030000", 0x0003_0000)] {
+        gwn()
+            .args(["plan", &plan_path("tray-rectangle.toml"), "--format", "hex"])
+            .args(["--base", base, "-o"])
+            .arg(&hex)
+            .assert()
+            .success();
+        let text = std::fs::read_to_string(&hex).unwrap();
+        let (mut upper, mut bytes, mut start) = (0u32, Vec::new(), None);
+        for record in ihex::Reader::new(&text) {
+            match record.unwrap() {
+                ihex::Record::ExtendedLinearAddress(h) => upper = u32::from(h) << 16,
+                ihex::Record::Data { offset, value } => {
+                    let at = upper + u32::from(offset);
+                    start.get_or_insert(at);
+                    assert_eq!(at, start.unwrap() + bytes.len() as u32);
+                    bytes.extend(value);
+                }
+                ihex::Record::EndOfFile => {}
+                other => panic!("{other:?}"),
+            }
+        }
+        assert_eq!(start, Some(address));
+        assert_eq!(bytes, std::fs::read(&bin).unwrap());
+    }
+    let a = gwn()
+        .args([
+            "plan",
+            &plan_path("short-tall.toml"),
+            "--base",
+            "somewhere",
+            "-o",
+        ])
+        .arg(&hex)
+        .assert()
+        .code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("--base somewhere") && err.contains("stm32f407"),
+        "{err}"
+    );
+}
+
 #[test]
 fn unsolvable_exits_2_and_says_why() {
     let dir = tempfile::tempdir().unwrap();

@@ -158,3 +158,87 @@ pub fn decode<B: DeserializeOwned>(bytes: &mut [u8]) -> Result<Frame<B>, Code> {
     }
     postcard::from_bytes(body).map_err(|_| Code::BadFrame)
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::vec::Vec;
+
+    fn frames(bytes: &[u8]) -> Vec<Result<Frame<Up>, Code>> {
+        let mut r = Reader::default();
+        bytes.iter().filter_map(|b| r.push(*b)).collect()
+    }
+
+    #[test]
+    fn frames_round_trip_and_corruption_is_caught() {
+        let mut line = heapless::String::new();
+        line.push_str("run 0 step 1 n0: tilt 90.000°").unwrap();
+        let sent = [
+            Frame {
+                seq: 7,
+                body: Up::Act {
+                    run: 3,
+                    node: 9,
+                    action: [2, 0, 0, 0, 1, 2, 3, 4],
+                },
+            },
+            Frame {
+                seq: 65535,
+                body: Up::Log(line),
+            },
+            Frame {
+                seq: 0,
+                body: Up::Bye {
+                    status: 49,
+                    stack_used: Some(1400),
+                },
+            },
+        ];
+        let mut wire = Vec::new();
+        for f in &sent {
+            let mut out = [0u8; MAX_FRAME];
+            wire.extend_from_slice(encode(f, &mut out).unwrap());
+        }
+        assert_eq!(
+            wire.iter().filter(|b| **b == 0).count(),
+            3,
+            "one delimiter each"
+        );
+        let got: Vec<Frame<Up>> = frames(&wire).into_iter().map(Result::unwrap).collect();
+        assert_eq!(got, sent);
+        // Any one flipped bit loses that frame (or splits it), never
+        // yields a different frame.
+        for i in 0..wire.len() {
+            for bit in 0..8 {
+                let mut bad = wire.clone();
+                bad[i] ^= 1 << bit;
+                for f in frames(&bad).into_iter().flatten() {
+                    assert!(sent.contains(&f), "byte {i} bit {bit}: {f:?}");
+                }
+            }
+        }
+    }
+
+    /// Random bytes, and a frame longer than a buffer, decode to errors.
+    #[test]
+    fn any_bytes_are_an_error_or_a_frame() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut bytes = Vec::new();
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            bytes.push((x % 7) as u8);
+        }
+        let n = frames(&bytes).len();
+        assert!(n > 100);
+        let long = [1u8; 3 * MAX_FRAME];
+        let mut r = Reader::default();
+        for b in long {
+            assert!(r.push::<Down>(b).is_none());
+        }
+        assert_eq!(r.push::<Down>(0), Some(Err(Code::BadFrame)));
+    }
+}
