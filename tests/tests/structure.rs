@@ -17,6 +17,9 @@ const CRATES: &[&str] = &[
     "compiler/domains",
     "compiler/physics",
     "compiler/cli",
+    "firmware/app",
+    "firmware/boards/mps2-an386",
+    "firmware/boards/stm32f407",
 ];
 
 /// Lines a source file may have.
