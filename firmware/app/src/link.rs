@@ -108,20 +108,25 @@ pub struct LinkRig<'l, S, C> {
     pub reply_ms: u32,
 }
 
+impl<S: Read<u8> + Write<u8>, C: Clock> LinkRig<'_, S, C> {
+    /// Sends a request and waits for its answer.
+    fn request(&mut self, body: Up) -> Result<Down, LinkError> {
+        let seq = self.link.send(body).map_err(LinkError)?;
+        self.link.answer(seq, self.reply_ms).map_err(LinkError)
+    }
+}
+
 impl<S: Read<u8> + Write<u8>, C: Clock> Rig for LinkRig<'_, S, C> {
     type Error = LinkError;
 
     fn act(&mut self, action: Action) -> Result<(), LinkError> {
         let (run, node) = (self.run, self.node);
-        let seq = self
-            .link
-            .send(Up::Act {
-                run,
-                node,
-                action: action.encode(),
-            })
-            .map_err(LinkError)?;
-        match self.link.answer(seq, self.reply_ms).map_err(LinkError)? {
+        let body = Up::Act {
+            run,
+            node,
+            action: action.encode(),
+        };
+        match self.request(body)? {
             Down::Acted => Ok(()),
             _ => Err(LinkError(Code::BadFrame)),
         }
@@ -129,15 +134,12 @@ impl<S: Read<u8> + Write<u8>, C: Clock> Rig for LinkRig<'_, S, C> {
 
     fn sense(&mut self, sensor: Sensor) -> Result<Reading, LinkError> {
         let (run, node) = (self.run, self.node);
-        let seq = self
-            .link
-            .send(Up::Sense {
-                run,
-                node,
-                sensor: sensor.encode(),
-            })
-            .map_err(LinkError)?;
-        match self.link.answer(seq, self.reply_ms).map_err(LinkError)? {
+        let body = Up::Sense {
+            run,
+            node,
+            sensor: sensor.encode(),
+        };
+        match self.request(body)? {
             Down::Reading { value } => Ok(value),
             _ => Err(LinkError(Code::BadFrame)),
         }
