@@ -19,6 +19,7 @@
 //! | 14 | `non-forward-edge` | an edge to a node not after its parent |
 //! | 16 | `wrong-domain` | a valid plan for a domain this controller cannot run |
 //! | 17 | `bad-rig-config` | the plan's rig section does not suit this controller |
+//! | 18 | `wrong-calibration` | the plan was made for another encoder calibration |
 //! | 32 | `unexpected-reading` | a reading the plan's model says cannot occur |
 //! | 33 | `depth-exceeded` | more steps than the plan's stated depth |
 //! | 34 | `corrupt` | a record could not be read (impossible after loading) |
@@ -32,6 +33,12 @@
 //! | 51 | `io-error` | a pin, PWM or bus error |
 //! | 52 | `bad-frame` | a message from the peer that does not decode |
 //! | 53 | `not-for-rig` | a record this rig cannot execute |
+//! | 54 | `wrong-sequence` | a reply to a request other than the one pending |
+//! | 55 | `wrong-reply` | a reply of another kind than the request asks for |
+//! | 56 | `out-of-range` | a reading outside what the hardware can measure |
+//! | 57 | `gripper-fault` | the gripper reported a fault, or refused a command |
+//! | 58 | `heartbeat-lost` | the peer's heartbeat stopped |
+//! | 59 | `no-contact` | a squeeze closed on nothing |
 //!
 //! Codes 0 and 1 are never used: 0 is success and 1 is what QEMU and most
 //! tools exit with on their own errors. 255 is a firmware panic, which plan
@@ -59,6 +66,7 @@ pub enum Code {
     NonForwardEdge = 14,
     WrongDomain = 16,
     BadRigConfig = 17,
+    WrongCalibration = 18,
     UnexpectedReading = 32,
     DepthExceeded = 33,
     Corrupt = 34,
@@ -72,11 +80,17 @@ pub enum Code {
     IoError = 51,
     BadFrame = 52,
     NotForRig = 53,
+    WrongSequence = 54,
+    WrongReply = 55,
+    OutOfRange = 56,
+    GripperFault = 57,
+    HeartbeatLost = 58,
+    NoContact = 59,
 }
 
 impl Code {
     /// Every code, in increasing order.
-    pub const ALL: [Code; 28] = [
+    pub const ALL: [Code; 35] = [
         Code::NoPlan,
         Code::Truncated,
         Code::BadMagic,
@@ -92,6 +106,7 @@ impl Code {
         Code::NonForwardEdge,
         Code::WrongDomain,
         Code::BadRigConfig,
+        Code::WrongCalibration,
         Code::UnexpectedReading,
         Code::DepthExceeded,
         Code::Corrupt,
@@ -105,6 +120,12 @@ impl Code {
         Code::IoError,
         Code::BadFrame,
         Code::NotForRig,
+        Code::WrongSequence,
+        Code::WrongReply,
+        Code::OutOfRange,
+        Code::GripperFault,
+        Code::HeartbeatLost,
+        Code::NoContact,
     ];
 
     pub fn number(self) -> u8 {
@@ -133,6 +154,7 @@ impl Code {
             Code::NonForwardEdge => "non-forward-edge",
             Code::WrongDomain => "wrong-domain",
             Code::BadRigConfig => "bad-rig-config",
+            Code::WrongCalibration => "wrong-calibration",
             Code::UnexpectedReading => "unexpected-reading",
             Code::DepthExceeded => "depth-exceeded",
             Code::Corrupt => "corrupt",
@@ -146,6 +168,12 @@ impl Code {
             Code::IoError => "io-error",
             Code::BadFrame => "bad-frame",
             Code::NotForRig => "not-for-rig",
+            Code::WrongSequence => "wrong-sequence",
+            Code::WrongReply => "wrong-reply",
+            Code::OutOfRange => "out-of-range",
+            Code::GripperFault => "gripper-fault",
+            Code::HeartbeatLost => "heartbeat-lost",
+            Code::NoContact => "no-contact",
         }
     }
 }

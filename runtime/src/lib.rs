@@ -8,7 +8,9 @@
 //! fault code ([`code`]), and runs a plan through a sans-IO executor
 //! ([`exec`]) with blocking and (feature `async`) async wrappers. [`tray`]
 //! holds the tilting tray's calibration, and with feature `tray` its rig
-//! over `embedded-hal` servos, pins and delays.
+//! over `embedded-hal` servos, pins and delays; [`gripper`] the gripper's
+//! CAN protocol and calibration, and with feature `gripper` its rig over
+//! `embedded-can`.
 //!
 //! It is `#![no_std]`, has no allocator and no `unsafe`, and its panicking
 //! paths are denied by lints, so the same code runs on a Cortex-M controller
@@ -18,11 +20,14 @@
 
 #[cfg(feature = "async")]
 pub mod asynch;
+pub mod clock;
 pub mod code;
 pub mod exec;
+pub mod gripper;
 pub mod table;
 pub mod tray;
 
+pub use clock::Clock;
 pub use code::{Code, RigError};
 pub use exec::{run, Command, Execution, Fault, Outcome, Rig, Step};
 pub use table::{Action, DomainKind, LoadError, Node, Plan, Sensor};

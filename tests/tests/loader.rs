@@ -410,6 +410,7 @@ fn fault_codes_are_stable_and_unique() {
         (14, "non-forward-edge"),
         (16, "wrong-domain"),
         (17, "bad-rig-config"),
+        (18, "wrong-calibration"),
         (32, "unexpected-reading"),
         (33, "depth-exceeded"),
         (34, "corrupt"),
@@ -423,6 +424,12 @@ fn fault_codes_are_stable_and_unique() {
         (51, "io-error"),
         (52, "bad-frame"),
         (53, "not-for-rig"),
+        (54, "wrong-sequence"),
+        (55, "wrong-reply"),
+        (56, "out-of-range"),
+        (57, "gripper-fault"),
+        (58, "heartbeat-lost"),
+        (59, "no-contact"),
     ];
     let got: Vec<(u8, &str)> = Code::ALL.iter().map(|c| (c.number(), c.name())).collect();
     assert_eq!(got, expected);

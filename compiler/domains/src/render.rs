@@ -6,6 +6,7 @@
 
 use crate::graph::{Edge, Graph, Look, Vertex};
 use crate::report::Reach;
+use gwn_runtime::gripper::GripperConfig;
 use gwn_runtime::{Action, Node, Plan, Sensor};
 use std::fmt::Write;
 
@@ -70,7 +71,15 @@ impl Labels {
                 .map(|i| readings(plan.sensor(i)))
                 .collect(),
             goals: (0..plan.goal_count())
-                .map(|g| format!("goal {g}"))
+                .map(
+                    |g| match GripperConfig::decode(plan.rig_config()).and_then(|c| c.grasp(g)) {
+                        Some(a) => format!(
+                            "goal {g} (held with the jaws at {:.2}° in the part's frame)",
+                            a.to_degrees()
+                        ),
+                        None => format!("goal {g}"),
+                    },
+                )
                 .collect(),
             reach: None,
         }

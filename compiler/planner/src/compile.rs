@@ -103,3 +103,17 @@ pub fn run<D: Domain>(
         table,
     })
 }
+
+impl Compiled {
+    /// Puts `table` in place of the encoded one (a domain rewrote it, see
+    /// [`encode::regoal`]), loading it back and updating the summary.
+    pub fn replace_table(&mut self, table: Vec<u8>) -> Result<(), CompileError> {
+        let plan = gwn_runtime::Plan::parse(&table)
+            .map_err(|e| EncodeError::Format(format!("the rewritten table does not load: {e}")))?;
+        self.summary.table_nodes = usize::from(plan.node_count());
+        self.summary.table_bytes = table.len();
+        self.summary.plan_id = Some(format!("{:08x}", plan.id()));
+        self.table = Some(table);
+        Ok(())
+    }
+}

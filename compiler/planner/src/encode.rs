@@ -168,3 +168,69 @@ pub fn encode<D: Encode>(
     out.truncate(len);
     Ok(out)
 }
+
+/// `table` again with each `Done` node's goal replaced by `goal_of(node,
+/// goal)`, `goals` goal sets, and `rig` as its rig section: for domains
+/// that learn what their goals and calibration are only once the table
+/// exists (the squeeze domain: how the part is held at each `Done`).
+pub fn regoal(
+    table: &[u8],
+    goal_of: impl Fn(u16, u16) -> u16,
+    goals: usize,
+    rig: &[u8],
+) -> Result<Vec<u8>, EncodeError> {
+    let plan = gwn_runtime::Plan::parse(table)
+        .map_err(|e| EncodeError::Format(format!("the table does not load: {e}")))?;
+    let h = plan.header();
+    let record = |what: &str| EncodeError::Format(format!("internal: unreadable {what}"));
+    let mut actions = Vec::new();
+    for i in 0..plan.action_count() {
+        actions.extend(plan.action(i).ok_or_else(|| record("action"))?.encode());
+    }
+    let mut sensors = Vec::new();
+    for i in 0..plan.sensor_count() {
+        sensors.extend(plan.sensor(i).ok_or_else(|| record("sensor"))?.encode());
+    }
+    let mut nodes = Vec::new();
+    let mut edges = vec![0u8; h.edges as usize * 2];
+    for i in 0..plan.node_count() {
+        let node = match plan.node(i).ok_or_else(|| record("node"))? {
+            Node::Done { goal } => Node::Done {
+                goal: index(usize::from(goal_of(i, goal)), "goal")?,
+            },
+            Node::Sense { sensor, first_edge } => {
+                let n = plan
+                    .sensor(sensor)
+                    .ok_or_else(|| record("sensor"))?
+                    .branches();
+                for b in 0..n {
+                    let e = plan.child(first_edge, b).unwrap_or(NO_BRANCH);
+                    let at = (usize::from(first_edge) + usize::from(b)) * 2;
+                    edges
+                        .get_mut(at..at + 2)
+                        .ok_or_else(|| record("edge"))?
+                        .copy_from_slice(&e.to_le_bytes());
+                }
+                Node::Sense { sensor, first_edge }
+            }
+            n => n,
+        };
+        nodes.extend(node.encode());
+    }
+    let parts = Parts {
+        domain: plan.domain(),
+        goals: u32::try_from(goals).unwrap_or(u32::MAX),
+        root: h.root,
+        max_depth: h.max_depth,
+        actions: &actions,
+        sensors: &sensors,
+        nodes: &nodes,
+        edges: &edges,
+        data: plan.data(),
+        rig,
+    };
+    let mut out = vec![0u8; table::encoded_len_bound(&parts)];
+    let len = table::write(&parts, &mut out)?;
+    out.truncate(len);
+    Ok(out)
+}

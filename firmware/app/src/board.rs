@@ -34,11 +34,12 @@ pub fn built_for(kind: DomainKind) -> bool {
 }
 
 /// The rig sections a plan of `kind` may carry on a board without its own
-/// calibration needs: a tray plan's servo calibration must decode, other
-/// domains carry none.
+/// calibration needs: a tray plan's servo calibration and a squeeze plan's
+/// gripper section must decode, finite plans carry none.
 pub fn check_rig_section(kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
     let ok = match kind {
         DomainKind::Tray => gwn_runtime::tray::TrayConfig::decode(rig).is_some(),
+        DomainKind::Squeeze => gwn_runtime::gripper::GripperConfig::decode(rig).is_some(),
         _ => rig.is_empty(),
     };
     if ok {

@@ -7,13 +7,7 @@ use embedded_hal_nb::serial::{Read, Write};
 use gwn_runtime::table::Reading;
 use gwn_runtime::{Action, Code, Rig, RigError, Sensor};
 
-/// Time since boot, and a way to wait for the next event.
-pub trait Clock {
-    fn now_ms(&self) -> u32;
-    /// Waits a little: until the next interrupt on a board, briefly on a
-    /// host.
-    fn idle(&mut self) {}
-}
+pub use gwn_runtime::Clock;
 
 /// Frames over a serial port (embedded-hal-nb's `Read` and `Write`).
 pub struct Link<S, C> {

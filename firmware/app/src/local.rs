@@ -41,6 +41,9 @@ pub fn run_local<B: Board, R: Rig, W: Write>(
         match exec.step(&mut rig) {
             Ok(step) => {
                 let _ = text::step(log, 0, exec.steps(), node, &step);
+                if let Step::Finished(o) = step {
+                    let _ = text::held(log, &plan, o.goal);
+                }
                 let _ = log.write_str("\r\n");
                 if let Step::Finished(_) = step {
                     return 0;

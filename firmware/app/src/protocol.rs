@@ -63,12 +63,15 @@ pub enum Up {
     },
     /// After a fault the rig went to its safe state.
     Safe { run: u16 },
-    /// Run `run` reached `Done` node `node`, goal `goal`, in `steps`.
+    /// Run `run` reached `Done` node `node`, goal `goal`, in `steps`; for
+    /// a squeeze plan, how the part is held there (the jaws' angle in its
+    /// frame, radians).
     Finished {
         run: u16,
         node: u16,
         goal: u16,
         steps: u32,
+        grasp: Option<f32>,
     },
     /// Run `run` stopped at `node` with fault `code`; `safe` is whether the
     /// safe state was then reached.

@@ -164,6 +164,9 @@ fn run_once<S: Read<u8> + Write<u8>, C: Clock>(
             Ok(step) => {
                 log(link, |l| {
                     let _ = text::step(l, run, steps, node, &step);
+                    if let Step::Finished(o) = step {
+                        let _ = text::held(l, plan, o.goal);
+                    }
                 });
                 if let Step::Finished(o) = step {
                     return Up::Finished {
@@ -171,6 +174,7 @@ fn run_once<S: Read<u8> + Write<u8>, C: Clock>(
                         node,
                         goal: o.goal,
                         steps: o.steps,
+                        grasp: text::grasp(plan, o.goal),
                     };
                 }
             }

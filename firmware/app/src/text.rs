@@ -64,6 +64,25 @@ pub fn step(
     }
 }
 
+/// How a squeeze plan's goal `goal` holds the part (the jaws' angle in
+/// its frame), from the plan's gripper section.
+pub fn grasp(plan: &gwn_runtime::Plan<'_>, goal: u16) -> Option<f32> {
+    gwn_runtime::gripper::GripperConfig::decode(plan.rig_config())?.grasp(goal)
+}
+
+/// The end of a finished run's log line: how the part is held, where the
+/// plan says.
+pub fn held(out: &mut impl Write, plan: &gwn_runtime::Plan<'_>, goal: u16) -> fmt::Result {
+    match grasp(plan, goal) {
+        Some(a) => write!(
+            out,
+            ", held with the jaws at {}° in the part's frame",
+            Degrees(a)
+        ),
+        None => Ok(()),
+    }
+}
+
 /// The log line of a run's fault.
 pub fn fault<E: gwn_runtime::RigError>(
     out: &mut impl Write,

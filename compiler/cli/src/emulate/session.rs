@@ -38,6 +38,9 @@ pub struct Report {
     /// Each fault's run reached the safe state.
     pub safe_after_faults: bool,
     pub first_failure: Option<String>,
+    /// For squeeze plans: how the part is held at each goal reached (the
+    /// jaws' angle in its frame, degrees), as the controller reports it.
+    pub grasps: BTreeMap<u16, f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -307,8 +310,15 @@ impl<'a, S: Stream> Session<'a, S> {
                 }
                 Up::Safe { .. } => self.world_mut()?.safe(),
                 Up::Finished {
-                    node, goal, steps, ..
+                    node,
+                    goal,
+                    steps,
+                    grasp,
+                    ..
                 } if f.seq == run_seq => {
+                    if let Some(g) = grasp {
+                        report.grasps.insert(goal, f64::from(g).to_degrees());
+                    }
                     let why = self.world_mut()?.judge(node, &Outcome { goal, steps });
                     report.wrong_goal += usize::from(why.is_some());
                     return Ok((steps, why));

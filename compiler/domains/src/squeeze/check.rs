@@ -21,6 +21,8 @@ pub const SAME: f64 = 1e-5;
 struct Item {
     theta: f64,
     jaw: Option<f64>,
+    /// The last squeeze's jaw angle, kept after the jaws open.
+    held: Option<f64>,
     steps: u32,
 }
 
@@ -57,6 +59,7 @@ fn successors(
                         let item = Item {
                             theta: wrap(a - phi, t.period),
                             jaw: Some(a),
+                            held: Some(a),
                             steps: it.steps + 1,
                         };
                         (next, item)
@@ -111,6 +114,7 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         root.extend((0..SAMPLES).map(|i| Item {
             theta: (i as f64 + 0.5) / SAMPLES as f64 * t.period,
             jaw: None,
+            held: None,
             steps: 0,
         }));
     }
@@ -271,20 +275,27 @@ fn label(t: &SqueezeTask, items: &[Item]) -> String {
     format!("{{{}{more}}}{grasp}", text.join(", "))
 }
 
-/// The orientation each goal node leaves the part in (from sampling).
-pub fn goal_orientations(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
+/// Where each `Done` node leaves the part (from sampling): its orientation,
+/// and the jaws' angle in the part's frame at the last squeeze (how the
+/// part is held, or was before a release).
+pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f64>)>> {
     let n = usize::from(plan.node_count());
     let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
     at[usize::from(plan.root())].extend((0..720).map(|i| Item {
         theta: (i as f64 + 0.5) / 720.0 * t.period,
         jaw: None,
+        held: None,
         steps: 0,
     }));
     let mut out = vec![None; n];
     for i in 0..n {
         let items = std::mem::take(&mut at[i]);
         match plan.node(i as u16) {
-            Some(Node::Done { .. }) => out[i] = items.first().map(|x| x.theta),
+            Some(Node::Done { .. }) => {
+                out[i] = items
+                    .first()
+                    .map(|x| (x.theta, x.held.map(|j| wrap(j - x.theta, t.period))))
+            }
             Some(node) => {
                 for it in items {
                     for (c, x) in successors(t, plan, node, it).unwrap_or_default() {
@@ -296,4 +307,12 @@ pub fn goal_orientations(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
         }
     }
     out
+}
+
+/// The orientation each goal node leaves the part in (from sampling).
+pub fn goal_orientations(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
+    goal_poses(t, plan)
+        .into_iter()
+        .map(|p| p.map(|(theta, _)| theta))
+        .collect()
 }

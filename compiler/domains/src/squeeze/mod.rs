@@ -42,6 +42,7 @@
 pub mod arcs;
 pub mod check;
 pub mod domain;
+mod grasps;
 pub mod mechanics;
 pub mod plot;
 pub mod points;
@@ -107,7 +108,12 @@ impl crate::task::Task for SqueezeTask {
         progress: &mut dyn FnMut(&Stats),
     ) -> Result<Compiled, CompileError> {
         let domain = SqueezeDomain::with_sensing(self, options.sensing);
-        crate::task::plan(&REGISTRATION, &domain, &self.name, 1, options, progress)
+        let mut c = crate::task::plan(&REGISTRATION, &domain, &self.name, 1, options, progress)?;
+        if let Some(table) = c.table.take() {
+            let held = grasps::gripper_section(self, &table)?;
+            c.replace_table(held)?;
+        }
+        Ok(c)
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {

@@ -1,0 +1,94 @@
+//! A squeeze plan's gripper section (`gwn_runtime::gripper::config`): the
+//! encoder calibration, the range of squeeze angles the wrist must reach,
+//! and how the part is held at each goal. The grasps come from the
+//! independent checker ([`super::check::goal_poses`]); each distinct grasp
+//! becomes a goal of its own, so that the goal a run ends in tells the
+//! controller how the part lies between the jaws.
+
+use super::check::{circular_gap, goal_poses};
+use super::{SqueezeTask, DEFAULT_COUNTS_PER_MM};
+use gwn_planner::compile::CompileError;
+use gwn_planner::encode::{regoal, EncodeError};
+use gwn_runtime::gripper::config;
+use gwn_runtime::{Action, Node, Plan};
+
+/// Grasps closer than this (radians) are the same.
+const SAME_GRASP: f64 = 1e-3;
+
+/// `table` with its `Done` nodes' goals one per distinct grasp and the
+/// gripper section in place.
+pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, CompileError> {
+    let format = |m: String| CompileError::Encode(EncodeError::Format(m));
+    let plan = Plan::parse(table).map_err(|e| format(format!("the table does not load: {e}")))?;
+    let poses = goal_poses(t, &plan);
+    let mut grasps: Vec<f64> = Vec::new();
+    let mut goal_of = vec![0u16; usize::from(plan.node_count())];
+    for i in 0..plan.node_count() {
+        if let Some(Node::Done { .. }) = plan.node(i) {
+            let grasp = match poses.get(usize::from(i)).copied().flatten() {
+                Some((_, Some(g))) => g,
+                // A plan that never squeezes holds nothing: a zero grasp.
+                Some((_, None)) => 0.0,
+                None => {
+                    return Err(format(format!(
+                        "no sampled orientation reaches goal node {i}"
+                    )))
+                }
+            };
+            let k = match grasps
+                .iter()
+                .position(|g| circular_gap(*g, grasp, t.period) < SAME_GRASP)
+            {
+                Some(k) => k,
+                None => {
+                    grasps.push(grasp);
+                    grasps.len() - 1
+                }
+            };
+            goal_of[usize::from(i)] = k as u16;
+        }
+    }
+    if grasps.is_empty() {
+        grasps.push(0.0);
+    }
+    let angles: Vec<f64> = (0..plan.action_count())
+        .filter_map(|i| match plan.action(i) {
+            Some(Action::Squeeze { angle }) => Some(f64::from(angle).to_degrees()),
+            _ => None,
+        })
+        .collect();
+    let lo = angles.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = angles.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let wrist = if angles.is_empty() {
+        (0.0, 0.0)
+    } else {
+        (lo, hi)
+    };
+    let counts = t
+        .sensor
+        .as_ref()
+        .map_or(DEFAULT_COUNTS_PER_MM, |s| s.counts_per_mm);
+    let g32: Vec<f32> = grasps
+        .iter()
+        .map(|g| (*g as f32).min(std::f32::consts::PI.next_down()))
+        .collect();
+    let mut rig = vec![0u8; config::HEAD_BYTES + 4 * g32.len()];
+    config::write(
+        counts as f32,
+        (wrist.0 as f32, wrist.1 as f32),
+        &g32,
+        &mut rig,
+    )
+    .ok_or_else(|| {
+        format(format!(
+            "{} grasps do not fit the gripper section",
+            g32.len()
+        ))
+    })?;
+    Ok(regoal(
+        table,
+        |node, _| goal_of[usize::from(node)],
+        grasps.len(),
+        &rig,
+    )?)
+}
