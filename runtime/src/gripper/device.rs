@@ -97,9 +97,19 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
         })
     }
 
-    /// Handles what has arrived and keeps the heartbeats; call it often.
-    /// Returns the commands acted on (for logs).
+    /// Handles everything that has arrived and keeps the heartbeats; call
+    /// it often. Returns the last command acted on (for logs).
     pub fn poll(&mut self) -> Result<Option<Command>, C::Error> {
+        let mut last = None;
+        while let Some(handled) = self.poll_one()? {
+            last = handled.or(last);
+        }
+        Ok(last)
+    }
+
+    /// One received frame: `None` when there was none, else the command it
+    /// was, if any.
+    fn poll_one(&mut self) -> Result<Option<Option<Command>>, C::Error> {
         let now = self.clock.now_ms();
         let due = self
             .last_heartbeat_out
@@ -127,19 +137,19 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
             Err(nb::Error::Other(e)) => return Err(e),
         };
         let Id::Standard(sid) = f.id() else {
-            return Ok(None);
+            return Ok(Some(None));
         };
         match frame::decode(self.node, sid.as_raw(), f.data()) {
             Ok(Message::Heartbeat { node, .. }) if node == self.controller.id() => {
                 self.last_heartbeat_in = Some(self.clock.now_ms());
-                Ok(None)
+                Ok(Some(None))
             }
             Ok(Message::Command(c)) => {
                 self.command(c)?;
-                Ok(Some(c))
+                Ok(Some(Some(c)))
             }
             // A broken command is the controller's to notice: no answer.
-            _ => Ok(None),
+            _ => Ok(Some(None)),
         }
     }
 

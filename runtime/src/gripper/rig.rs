@@ -6,8 +6,9 @@
 //! number of retries with the same sequence number (the gripper answers a
 //! repeated number again without acting again, so a retry is safe). A
 //! motion is accepted, then done. While it waits the rig sends its own
-//! heartbeat and watches the gripper's. Frames of other nodes are ignored;
-//! a late repeat of the last finished request's answer is passed over.
+//! heartbeat and watches the gripper's (and before its first request waits
+//! for the gripper's first heartbeat). Frames of other nodes are ignored;
+//! a late answer to one of the two requests before is passed over.
 //! Everything else that does not fit is a typed fault ([`GripperError`]).
 //!
 //! The safe state is *stop and hold*: the jaws stop where they are, so a
@@ -150,8 +151,8 @@ pub struct GripperRig<C, K> {
     calibration: Calibration,
     timing: Timing,
     seq: u8,
-    /// The last request that was answered in full.
-    finished: Option<u8>,
+    /// Whether the gripper's heartbeat was ever seen.
+    heard: bool,
     last_heartbeat_in: u32,
     last_heartbeat_out: Option<u32>,
     /// Going to the safe state: a lost heartbeat is already known.
@@ -176,7 +177,7 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
             calibration,
             timing,
             seq: 0,
-            finished: None,
+            heard: false,
             last_heartbeat_in: now,
             last_heartbeat_out: None,
             safing: false,
@@ -241,6 +242,7 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
             Ok(Message::Heartbeat { node, .. }) => {
                 if node == self.node.id() {
                     self.last_heartbeat_in = self.clock.now_ms();
+                    self.heard = true;
                 }
                 Ok(None)
             }
@@ -270,7 +272,8 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
                 Some(r) if r.seq() == seq => {
                     return Err(GripperError::WrongReply { op, got: r.op() })
                 }
-                Some(r) if Some(r.seq()) == self.finished => {}
+                // A late answer to one of the two requests before.
+                Some(r) if seq.wrapping_sub(r.seq()) <= 2 && r.seq() != seq => {}
                 Some(r) => {
                     return Err(GripperError::WrongSequence {
                         expected: seq,
@@ -287,8 +290,23 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
         }
     }
 
+    /// Waits for the gripper's first heartbeat (its boot-up), at most the
+    /// heartbeat timeout.
+    fn await_gripper(&mut self) -> Result<(), GripperError> {
+        while !self.heard {
+            self.keep_alive()?;
+            if self.poll()?.is_none() {
+                self.clock.idle();
+            }
+        }
+        Ok(())
+    }
+
     /// Sends `c` until it is answered (up to the retries); its first answer.
     fn request(&mut self, c: Command) -> Result<Reply, GripperError> {
+        if !self.safing {
+            self.await_gripper()?;
+        }
         for _ in 0..=self.timing.retries {
             self.send(&Message::Command(c))?;
             if let Some(r) = self.wait(c.op(), c.seq(), self.timing.answer_ms)? {
@@ -316,7 +334,6 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
                 .ok_or(GripperError::Timeout { op })?,
             r => r,
         };
-        self.finished = Some(seq);
         match done {
             Reply::Done { contact, .. } => Ok(contact),
             Reply::Rejected { code, .. } => Err(GripperError::Gripper { code }),
@@ -355,7 +372,6 @@ impl<C: Can, K: Clock> Rig for GripperRig<C, K> {
         };
         let seq = self.next_seq();
         let r = self.request(Command::Read { seq })?;
-        self.finished = Some(seq);
         let Reply::Separation { valid, counts, .. } = r else {
             return Err(GripperError::WrongReply {
                 op: frame::READ,

@@ -43,6 +43,7 @@ pub mod arcs;
 pub mod check;
 pub mod domain;
 mod grasps;
+pub mod gripper;
 pub mod mechanics;
 pub mod plot;
 pub mod points;
