@@ -3,6 +3,8 @@
 //! reaches the task's domain through `gwn_domains::task::Task`.
 
 mod batch;
+#[cfg(feature = "can")]
+mod can;
 mod dot;
 mod emulate;
 mod explain;
@@ -79,6 +81,18 @@ enum Command {
     /// 3 on a refusal or a failed run.
     #[command(after_help = EXIT_HELP)]
     Emulate(emulate::Args),
+    /// Run a squeeze plan on a gripper over a SocketCAN interface (--can
+    /// vcan0) with the runtime's gripper rig, the code a controller runs: a
+    /// log line per step, then the goal and grasp, or the fault. Exit 0 when
+    /// the goal is reached, 3 on a refusal or a fault.
+    #[cfg(feature = "can")]
+    #[command(after_help = EXIT_HELP)]
+    Run(can::run::Args),
+    /// Play a parallel-jaw gripper holding TASK's part on a SocketCAN
+    /// interface: the squeeze model as nature, encoder readings with noise
+    /// within the task's tolerance, and faults on request (--fault).
+    #[cfg(feature = "can")]
+    GripperSim(can::sim::Args),
 }
 
 fn main() -> ExitCode {
@@ -93,6 +107,10 @@ fn main() -> ExitCode {
         Command::Batch(a) => batch::run(a),
         Command::Dot(a) => dot::run(a),
         Command::Emulate(a) => emulate::run(a),
+        #[cfg(feature = "can")]
+        Command::Run(a) => can::run::run(a),
+        #[cfg(feature = "can")]
+        Command::GripperSim(a) => can::sim::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

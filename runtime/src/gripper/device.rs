@@ -45,6 +45,11 @@ pub struct Device<C, K, M> {
     last_heartbeat_in: Option<u32>,
     /// Heartbeats stopped (fault injection).
     pub mute_heartbeat: bool,
+    /// How long a motion takes: its `Done` follows `Accepted` this much
+    /// later, heartbeats going on meanwhile.
+    pub motion_ms: u32,
+    /// A motion's `Done`, due at the time given.
+    pending: Option<(u32, Reply)>,
 }
 
 impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
@@ -70,11 +75,18 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
             last_heartbeat_out: None,
             last_heartbeat_in: None,
             mute_heartbeat: false,
+            motion_ms: 0,
+            pending: None,
         }
     }
 
     pub fn fault(&self) -> Option<Code> {
         self.fault
+    }
+
+    /// The bus, for a simulator's own mischief.
+    pub fn can_mut(&mut self) -> &mut C {
+        &mut self.can
     }
 
     fn send(&mut self, m: &Message) -> Result<(), C::Error> {
@@ -126,6 +138,15 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
                 state,
             })?;
         }
+        if let Some((due, r)) = self.pending {
+            if now.wrapping_sub(due) < u32::MAX / 2 {
+                self.pending = None;
+                if let Some((_, _, replies)) = &mut self.last {
+                    let _ = replies.push(r);
+                }
+                self.send(&Message::Reply(r))?;
+            }
+        }
         if let (Some(w), Some(t)) = (self.watch_ms, self.last_heartbeat_in) {
             if now.wrapping_sub(t) > w && self.fault.is_none() {
                 self.raise(Code::HeartbeatLost)?;
@@ -151,6 +172,17 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
             // A broken command is the controller's to notice: no answer.
             _ => Ok(Some(None)),
         }
+    }
+
+    /// A motion's `Done`: now, or after [`Device::motion_ms`].
+    fn finish(&mut self, replies: &mut heapless::Vec<Reply, 2>, done: Reply) -> Result<(), C::Error> {
+        if self.motion_ms == 0 {
+            let _ = replies.push(done);
+            return self.send(&Message::Reply(done));
+        }
+        let due = self.clock.now_ms().wrapping_add(self.motion_ms);
+        self.pending = Some((due, done));
+        Ok(())
     }
 
     fn command(&mut self, c: Command) -> Result<(), C::Error> {
@@ -182,19 +214,17 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
                 answer(self, Reply::Accepted { op, seq })?;
                 let radians = angle_mdeg as f32 * (core::f32::consts::PI / 180_000.0);
                 let contact = self.mechanism.squeeze(radians);
-                answer(self, Reply::Done { op, seq, contact })?;
+                self.finish(&mut replies, Reply::Done { op, seq, contact })?;
             }
             (Command::Open { .. }, None) => {
                 answer(self, Reply::Accepted { op, seq })?;
                 self.mechanism.open();
-                answer(
-                    self,
-                    Reply::Done {
-                        op,
-                        seq,
-                        contact: false,
-                    },
-                )?;
+                let done = Reply::Done {
+                    op,
+                    seq,
+                    contact: false,
+                };
+                self.finish(&mut replies, done)?;
             }
             (Command::Read { .. }, _) => {
                 let s = self.mechanism.separation();
@@ -208,6 +238,8 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
                 )?;
             }
             (Command::Stop { .. }, _) => {
+                // A motion under way ends here, without its `Done`.
+                self.pending = None;
                 self.mechanism.stop();
                 answer(
                     self,

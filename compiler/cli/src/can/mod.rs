@@ -1,0 +1,44 @@
+//! The gripper over Linux SocketCAN: `gwn run --can` (the controller, with
+//! the runtime's `GripperRig`, the very code a firmware runs) and `gwn
+//! gripper-sim` (the gripper and the part, with the squeeze model as
+//! nature). Frames and timing: `docs/can-protocol.md`.
+
+pub mod run;
+pub mod sim;
+
+use crate::io::Failure;
+use gwn_runtime::gripper::frame::Node;
+use gwn_runtime::Clock;
+use socketcan::{CanSocket, Socket};
+use std::time::{Duration, Instant};
+
+/// The gripper's default node id.
+pub const GRIPPER_NODE: u8 = 0x10;
+/// The controller's default node id (its heartbeat is `0x700 + id`).
+pub const CONTROLLER_NODE: u8 = 0x01;
+
+pub fn node(id: u8, what: &str) -> Result<Node, Failure> {
+    Node::new(id).ok_or_else(|| Failure(1, format!("{what} {id}: a CAN node id is 1 to 127")))
+}
+
+/// A non-blocking socket on `iface`.
+pub fn open(iface: &str) -> Result<CanSocket, Failure> {
+    let s = CanSocket::open(iface)
+        .map_err(|e| Failure(1, format!("--can {iface}: cannot open the CAN interface: {e}")))?;
+    s.set_nonblocking(true)
+        .map_err(|e| Failure(1, format!("--can {iface}: {e}")))?;
+    Ok(s)
+}
+
+/// Milliseconds since the command started.
+#[derive(Clone, Copy)]
+pub struct Wall(pub Instant);
+
+impl Clock for Wall {
+    fn now_ms(&self) -> u32 {
+        self.0.elapsed().as_millis() as u32
+    }
+    fn idle(&mut self) {
+        std::thread::sleep(Duration::from_micros(200));
+    }
+}
