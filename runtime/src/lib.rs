@@ -22,6 +22,7 @@
 pub mod asynch;
 pub mod clock;
 pub mod code;
+pub mod either;
 pub mod exec;
 pub mod gripper;
 pub mod table;
@@ -29,5 +30,6 @@ pub mod tray;
 
 pub use clock::Clock;
 pub use code::{Code, RigError};
+pub use either::Either;
 pub use exec::{run, Command, Execution, Fault, Outcome, Rig, Step};
 pub use table::{Action, DomainKind, LoadError, Node, Plan, Sensor};

@@ -4,8 +4,8 @@ mod common;
 
 use gwn_runtime::table::{self, Node, Parts};
 use gwn_runtime::{
-    run, Action, Code, Command, DomainKind, Execution, Fault, Outcome, Plan, Rig, RigError, Sensor,
-    Step,
+    run, Action, Code, Command, DomainKind, Either, Execution, Fault, Outcome, Plan, Rig, RigError,
+    Sensor, Step,
 };
 
 /// Replays fixed readings and records what it was asked to do.
@@ -312,6 +312,32 @@ fn a_timeout_is_a_typed_fault() {
     let f = run(&plan, &mut Mute).unwrap_err();
     assert_eq!(f.code(), Code::Timeout);
     assert_eq!(f.to_string(), "timeout (49) at node 0: Silent");
+}
+
+/// A board with two rigs runs the one the plan needs; the other's faults
+/// keep their codes.
+#[test]
+fn either_rig_runs_the_side_it_holds() {
+    let bytes = common::table("short-tall.toml");
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut rig: Either<Mute, Replay> = Either::Right(Replay {
+        readings: vec![0],
+        ..Default::default()
+    });
+    assert_eq!(run(&plan, &mut rig), Ok(Outcome { goal: 0, steps: 2 }));
+    let Either::Right(replay) = &rig else {
+        unreachable!()
+    };
+    assert_eq!(replay.log.len(), 2);
+    let mut rig: Either<Mute, Replay> = Either::Left(Mute);
+    let f = run(&plan, &mut rig).unwrap_err();
+    assert_eq!(f.code(), Code::Timeout);
+    let mut rig: Either<Mute, Replay> = Either::Right(Replay {
+        fail_on_act: true,
+        readings: vec![0],
+        ..Default::default()
+    });
+    assert_eq!(run(&plan, &mut rig).unwrap_err().code(), Code::RigFailed);
 }
 
 /// The async wrapper, on a rig whose every command yields once before it

@@ -175,7 +175,11 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
     }
 
     /// A motion's `Done`: now, or after [`Device::motion_ms`].
-    fn finish(&mut self, replies: &mut heapless::Vec<Reply, 2>, done: Reply) -> Result<(), C::Error> {
+    fn finish(
+        &mut self,
+        replies: &mut heapless::Vec<Reply, 2>,
+        done: Reply,
+    ) -> Result<(), C::Error> {
         if self.motion_ms == 0 {
             let _ = replies.push(done);
             return self.send(&Message::Reply(done));

@@ -23,8 +23,12 @@ pub fn node(id: u8, what: &str) -> Result<Node, Failure> {
 
 /// A non-blocking socket on `iface`.
 pub fn open(iface: &str) -> Result<CanSocket, Failure> {
-    let s = CanSocket::open(iface)
-        .map_err(|e| Failure(1, format!("--can {iface}: cannot open the CAN interface: {e}")))?;
+    let s = CanSocket::open(iface).map_err(|e| {
+        Failure(
+            1,
+            format!("--can {iface}: cannot open the CAN interface: {e}"),
+        )
+    })?;
     s.set_nonblocking(true)
         .map_err(|e| Failure(1, format!("--can {iface}: {e}")))?;
     Ok(s)

@@ -124,7 +124,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     eprintln!("gwn run: {line}");
                     report.goal = Some(o.goal);
                     report.steps = o.steps;
-                    report.grasp_deg = text::grasp(&plan, o.goal).map(|g| f64::from(g).to_degrees());
+                    report.grasp_deg =
+                        text::grasp(&plan, o.goal).map(|g| f64::from(g).to_degrees());
                     break;
                 }
                 eprintln!("gwn run: {line}");

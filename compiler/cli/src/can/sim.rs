@@ -113,7 +113,8 @@ impl embedded_can::nb::Can for Faulty {
         if self.silent {
             return Ok(None);
         }
-        let is_reply = matches!(f.id(), embedded_can::Id::Standard(s) if s.as_raw() == self.reply_id);
+        let is_reply =
+            matches!(f.id(), embedded_can::Id::Standard(s) if s.as_raw() == self.reply_id);
         if !is_reply {
             return self.socket.transmit(f);
         }
@@ -145,6 +146,10 @@ struct Summary {
     squeezes: usize,
     start_deg: f64,
     end_deg: f64,
+    /// The jaws' angle in the part's frame at the last squeeze, to compare
+    /// with `gwn run`'s `grasp_deg`; modulo `period_deg`.
+    grasp_deg: Option<f64>,
+    period_deg: f64,
     fault: Option<&'static str>,
 }
 
@@ -189,7 +194,15 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let clock = Wall(Instant::now());
     let watch = (a.watch_ms > 0).then_some(a.watch_ms);
     let mechanism = SimGripper::new(t, start, a.seed);
-    let mut d = Device::new(socket, clock, gripper, controller, mechanism, a.heartbeat_ms, watch);
+    let mut d = Device::new(
+        socket,
+        clock,
+        gripper,
+        controller,
+        mechanism,
+        a.heartbeat_ms,
+        watch,
+    );
     d.motion_ms = a.motion_ms;
     d.mute_heartbeat = f.no_heartbeat == Some(0);
     eprintln!(
@@ -233,17 +246,22 @@ pub fn run(a: Args) -> Result<(), Failure> {
         squeezes: d.mechanism.squeezes,
         start_deg: start.to_degrees(),
         end_deg: d.mechanism.theta.to_degrees(),
+        grasp_deg: d.mechanism.grasp().map(f64::to_degrees),
+        period_deg: t.period.to_degrees(),
         fault: d.fault().map(Code::name),
     };
     if a.json {
         json(&s)?;
     } else {
         println!(
-            "gripper-sim: {} commands, {} squeezes; the part went from {:.3}° to {:.3}°{}",
+            "gripper-sim: {} commands, {} squeezes; the part went from {:.3}° to {:.3}°{}{}",
             s.commands,
             s.squeezes,
             s.start_deg,
             s.end_deg,
+            s.grasp_deg
+                .map(|g| format!(", held with the jaws at {g:.2}° in its frame"))
+                .unwrap_or_default(),
             s.fault.map(|f| format!("; fault {f}")).unwrap_or_default()
         );
     }

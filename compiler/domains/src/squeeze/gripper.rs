@@ -16,6 +16,9 @@ pub struct SimGripper<'t> {
     pub theta: f64,
     /// The jaws' angle while closed.
     pub jaw: Option<f64>,
+    /// The jaws' angle at the last squeeze, kept after they open: how the
+    /// part is (or was last) held.
+    pub held: Option<f64>,
     /// Squeezes performed (a repeated command must not add one).
     pub squeezes: usize,
     rng: ChaCha8Rng,
@@ -27,9 +30,16 @@ impl<'t> SimGripper<'t> {
             task,
             theta: wrap(theta, task.period),
             jaw: None,
+            held: None,
             squeezes: 0,
             rng: ChaCha8Rng::seed_from_u64(seed),
         }
+    }
+
+    /// The jaws' angle in the part's frame at the last squeeze (radians in
+    /// `[0, period)`), as a plan's goal records it.
+    pub fn grasp(&self) -> Option<f64> {
+        self.held.map(|j| wrap(j - self.theta, self.task.period))
     }
 
     pub fn counts_per_mm(&self) -> f64 {
@@ -49,6 +59,7 @@ impl Mechanism for SimGripper<'_> {
             self.theta = wrap(a - phi, self.task.period);
         }
         self.jaw = Some(a);
+        self.held = Some(a);
         self.squeezes += 1;
         true
     }

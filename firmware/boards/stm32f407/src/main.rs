@@ -1,21 +1,37 @@
 //! The controller firmware for an STM32F407 (STM32F4DISCOVERY, 8 MHz
-//! crystal, 168 MHz core): it runs a tray plan flashed to its own sector
-//! (PLAN, sector 11) on two hobby servos and four optical-interrupt beams,
-//! and logs each step on USART2. CAN1 is set up for the gripper rig (the
-//! next rig to come) and otherwise unused. Pins and flashing: README,
-//! section "STM32F407".
+//! crystal, 168 MHz core): it runs the plan flashed to its own sector
+//! (PLAN, sector 11), a tray plan on two hobby servos and four
+//! optical-interrupt beams, a squeeze plan on a parallel-jaw gripper over
+//! CAN1 (the runtime's `GripperRig` on bxcan, `docs/can-protocol.md`), and
+//! logs each step on USART2. Pins and flashing: `docs/firmware.md`.
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
 
+use core::cell::Cell;
 use cortex_m_rt::entry;
+use gwn_runtime::gripper::frame::Node;
+use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
 use gwn_runtime::tray::{TrayConfig, TrayRig};
-use gwn_runtime::{Code, DomainKind};
+use gwn_runtime::{Clock, Code, DomainKind, Either};
 use stm32f4xx_hal::rcc::Config;
+use stm32f4xx_hal::timer::Counter;
 use stm32f4xx_hal::{pac, prelude::*};
 
 /// The servos' PWM frequency: 50 Hz, a 20 ms period.
 const SERVO_HZ: u32 = 50;
+
+/// The gripper this board is wired to: its encoder calibration and its
+/// wrist's range. A squeeze plan made for another is refused.
+const GRIPPER: Calibration = Calibration {
+    counts_per_mm: 1000.0,
+    max_width_mm: 200.0,
+    wrist_min_deg: 0.0,
+    wrist_max_deg: 180.0,
+};
+/// CAN node ids: the gripper's and this controller's (for its heartbeat).
+const GRIPPER_NODE: u8 = 0x10;
+const CONTROLLER_NODE: u8 = 0x01;
 
 struct Stm32f407;
 
@@ -23,18 +39,42 @@ impl gwn_firmware::Board for Stm32f407 {
     fn name(&self) -> &'static str {
         "stm32f407"
     }
-    /// Tray plans; squeeze plans once the CAN gripper rig is in.
     fn runs(&self, kind: DomainKind) -> bool {
-        kind == DomainKind::Tray
+        matches!(kind, DomainKind::Tray | DomainKind::Squeeze)
     }
-    /// The calibration must decode and suit the 50 Hz servo timer.
+    /// A tray calibration must suit the 50 Hz servo timer; a gripper
+    /// section must be for this gripper.
     fn check_rig(&self, kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
-        match TrayConfig::decode(rig) {
-            Some(c) if kind == DomainKind::Tray && c.period_us == 1_000_000.0 / SERVO_HZ as f32 => {
-                Ok(())
-            }
-            _ => Err(Code::BadRigConfig),
+        match kind {
+            DomainKind::Tray => match TrayConfig::decode(rig) {
+                Some(c) if c.period_us == 1_000_000.0 / SERVO_HZ as f32 => Ok(()),
+                _ => Err(Code::BadRigConfig),
+            },
+            DomainKind::Squeeze => GRIPPER.check(rig),
+            _ => Err(Code::WrongDomain),
         }
+    }
+}
+
+/// Milliseconds from TIM2 counting at 10 kHz (its prescaler cannot reach
+/// 1 kHz from 84 MHz), extended in software so that the millisecond count
+/// wraps at 2^32 as the rig's deadlines expect. TIM2 wraps every 5 days,
+/// one tick short of 2^32 (its reload is at most 2^32 - 1): the clock must
+/// be read within that, and loses 0.1 ms at each wrap.
+struct Ticks {
+    counter: Counter<pac::TIM2, 10_000>,
+    last: Cell<u32>,
+    ms: Cell<u32>,
+    rest: Cell<u32>,
+}
+
+impl Clock for Ticks {
+    fn now_ms(&self) -> u32 {
+        let t = self.counter.now().ticks();
+        let d = t.wrapping_sub(self.last.replace(t)) + self.rest.get();
+        self.rest.set(d % 10);
+        self.ms.set(self.ms.get().wrapping_add(d / 10));
+        self.ms.get()
     }
 }
 
@@ -104,16 +144,45 @@ fn main() -> ! {
         gpioe.pe10.into_pull_up_input().erase(),
     ];
     let delay = cp.SYST.delay(&rcc.clocks);
-    let _gripper = gripper_bus(dp.CAN1, gpiod.pd1, gpiod.pd0, &mut rcc);
-    let rig = |plan: &gwn_runtime::Plan<'_>| match TrayConfig::decode(plan.rig_config()) {
-        Some(config) => Ok(TrayRig {
-            outer,
-            inner,
-            beams,
-            delay,
-            config,
-        }),
-        None => Err(Code::BadRigConfig),
+    let can = gripper_bus(dp.CAN1, gpiod.pd1, gpiod.pd0, &mut rcc);
+    let mut counter = dp.TIM2.counter::<10_000>(&mut rcc);
+    if counter
+        .start(fugit::TimerDurationU32::from_ticks(u32::MAX))
+        .is_err()
+    {
+        park()
+    }
+    let clock = Ticks {
+        counter,
+        last: Cell::new(0),
+        ms: Cell::new(0),
+        rest: Cell::new(0),
+    };
+    let (Some(gripper), Some(controller)) = (Node::new(GRIPPER_NODE), Node::new(CONTROLLER_NODE))
+    else {
+        park()
+    };
+    // The boot checks have accepted the plan's domain and rig section.
+    let rig = |plan: &gwn_runtime::Plan<'_>| match plan.domain() {
+        DomainKind::Tray => match TrayConfig::decode(plan.rig_config()) {
+            Some(config) => Ok(Either::Left(TrayRig {
+                outer,
+                inner,
+                beams,
+                delay,
+                config,
+            })),
+            None => Err(Code::BadRigConfig),
+        },
+        DomainKind::Squeeze => Ok(Either::Right(GripperRig::new(
+            can,
+            clock,
+            gripper,
+            controller,
+            GRIPPER,
+            Timing::default(),
+        ))),
+        _ => Err(Code::WrongDomain),
     };
     match dp.USART2.tx(gpioa.pa2, 115_200.bps(), &mut rcc) {
         Ok(mut log) => {

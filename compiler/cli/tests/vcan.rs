@@ -1,0 +1,249 @@
+//! The gripper protocol on a real SocketCAN interface (feature
+//! `vcan-tests`; the interface is `$GWN_VCAN`, by default `vcan0`, and must
+//! be up). Natively: `sudo modprobe vcan; sudo ip link add dev vcan0 type
+//! vcan; sudo ip link set up vcan0; cargo test -p gwn-cli --features
+//! vcan-tests --test vcan`. Elsewhere `tests/vcan/run.sh` runs them in a VM,
+//! with `$GWN` and `$GWN_PLANS` saying where gwn and the plans are.
+//!
+//! Each test has node ids of its own, so they share the bus as real nodes
+//! do, and each ignores the others' traffic.
+#![cfg(feature = "vcan-tests")]
+
+use embedded_can::nb::Can;
+use embedded_can::{Frame as _, Id, StandardId};
+use gwn_domains::squeeze::gripper::SimGripper;
+use gwn_domains::squeeze::mechanics::wrap;
+use gwn_domains::squeeze::SqueezeTask;
+use gwn_runtime::gripper::frame::{self, Command, Message, Node, Reply};
+use gwn_runtime::gripper::{Calibration, Device, GripperRig, Timing};
+use gwn_runtime::{run, Clock, Plan};
+use socketcan::{CanFrame, CanSocket, Socket};
+use std::path::PathBuf;
+use std::process::{Command as Process, Stdio};
+use std::time::{Duration, Instant};
+
+fn iface() -> String {
+    std::env::var("GWN_VCAN").unwrap_or_else(|_| "vcan0".into())
+}
+
+fn gwn() -> PathBuf {
+    std::env::var_os("GWN").map_or_else(|| env!("CARGO_BIN_EXE_gwn").into(), PathBuf::from)
+}
+
+fn plans() -> PathBuf {
+    std::env::var_os("GWN_PLANS").map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../plans"),
+        PathBuf::from,
+    )
+}
+
+fn socket() -> CanSocket {
+    let s = CanSocket::open(&iface())
+        .unwrap_or_else(|e| panic!("{}: {e} (is it up? see this file's header)", iface()));
+    s.set_nonblocking(true).unwrap();
+    s
+}
+
+#[derive(Clone, Copy)]
+struct Wall(Instant);
+
+impl Clock for Wall {
+    fn now_ms(&self) -> u32 {
+        self.0.elapsed().as_millis() as u32
+    }
+    fn idle(&mut self) {
+        std::thread::sleep(Duration::from_micros(200));
+    }
+}
+
+fn task() -> SqueezeTask {
+    let t = gwn_domains::registry::load(&plans().join("squeeze-sensing.toml")).unwrap();
+    t.as_any().downcast_ref::<SqueezeTask>().unwrap().clone()
+}
+
+fn plan_bytes() -> Vec<u8> {
+    std::fs::read(plans().join("squeeze-sensing.gwn")).unwrap()
+}
+
+fn calibration() -> Calibration {
+    Calibration {
+        counts_per_mm: 1000.0,
+        max_width_mm: 200.0,
+        wrist_min_deg: 0.0,
+        wrist_max_deg: 180.0,
+    }
+}
+
+/// Every kind of message leaves one socket and arrives at another with its
+/// identifier, length and bytes, and decodes as it was sent.
+#[test]
+fn every_message_crosses_the_kernel_unchanged() {
+    let node = Node::new(0x30).unwrap();
+    let (mut tx, mut rx) = (socket(), socket());
+    let messages = [
+        Message::Command(Command::Squeeze {
+            seq: 1,
+            angle_mdeg: 123_456,
+        }),
+        Message::Command(Command::Open { seq: 2 }),
+        Message::Command(Command::Read { seq: 3 }),
+        Message::Command(Command::Stop { seq: 4 }),
+        Message::Command(Command::Clear { seq: 5 }),
+        Message::Reply(Reply::Accepted {
+            op: frame::SQUEEZE,
+            seq: 1,
+        }),
+        Message::Reply(Reply::Done {
+            op: frame::SQUEEZE,
+            seq: 1,
+            contact: true,
+        }),
+        Message::Reply(Reply::Separation {
+            seq: 3,
+            valid: true,
+            counts: -70_001,
+        }),
+        Message::Reply(Reply::Rejected {
+            op: frame::OPEN,
+            seq: 2,
+            code: 57,
+        }),
+        Message::Fault { code: 57 },
+        Message::Heartbeat {
+            node: 0x30,
+            state: frame::OPERATIONAL,
+        },
+    ];
+    for m in messages {
+        let (id, data) = frame::encode(node, &m);
+        let sent = CanFrame::new(StandardId::new(id).unwrap(), &data).unwrap();
+        nb::block!(tx.transmit(&sent)).unwrap();
+        let deadline = Instant::now() + Duration::from_secs(2);
+        let got = loop {
+            match rx.receive() {
+                Ok(f) if f.id() == Id::Standard(StandardId::new(id).unwrap()) => break f,
+                Ok(_) | Err(nb::Error::WouldBlock) => {
+                    assert!(Instant::now() < deadline, "{m:?} never arrived");
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                Err(nb::Error::Other(e)) => panic!("{e}"),
+            }
+        };
+        assert_eq!(got.data(), &data[..], "{m:?}");
+        assert_eq!(got.dlc(), data.len());
+        assert_eq!(frame::decode(node, id, got.data()), Ok(m));
+    }
+}
+
+/// `gwn run --can` against the runtime's gripper in this process, on the
+/// squeeze model: the plan ends in the grasp the gripper really has.
+#[test]
+fn gwn_run_drives_a_gripper_to_the_promised_grasp() {
+    let t = task();
+    let (gripper, controller) = (Node::new(0x21).unwrap(), Node::new(0x22).unwrap());
+    for start in [0.1, 1.3] {
+        let mut d = Device::new(
+            socket(),
+            Wall(Instant::now()),
+            gripper,
+            controller,
+            SimGripper::new(&t, start, 7),
+            20,
+            None,
+        );
+        d.motion_ms = 10;
+        let child = Process::new(gwn())
+            .args([
+                "run",
+                "--can",
+                &iface(),
+                "--node",
+                "33",
+                "--controller",
+                "34",
+            ])
+            .arg(plans().join("squeeze-sensing.gwn"))
+            .arg("--json")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .unwrap();
+        let deadline = Instant::now() + Duration::from_secs(30);
+        let mut child = child;
+        let status = loop {
+            d.poll().unwrap();
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            assert!(Instant::now() < deadline, "gwn run hangs");
+            std::thread::sleep(Duration::from_micros(200));
+        };
+        let out = child.wait_with_output().unwrap();
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert!(status.success(), "from {start}: {report}");
+        let promised = report["grasp_deg"].as_f64().unwrap().to_radians();
+        let held = d.mechanism.grasp().unwrap();
+        let gap = wrap(promised - held, t.period);
+        assert!(
+            gap.min(t.period - gap) < 1e-3,
+            "from {start}: promised {promised}, held {held}"
+        );
+        assert_eq!(d.mechanism.squeezes, 2, "{report}");
+    }
+}
+
+/// The runtime's rig in this process against `gwn gripper-sim`: the plan
+/// finishes within its stated depth, and the gripper notices when the
+/// controller's heartbeat stops.
+#[test]
+fn the_rig_drives_gwn_gripper_sim() {
+    let bytes = plan_bytes();
+    let plan = Plan::parse(&bytes).unwrap();
+    calibration().check(plan.rig_config()).unwrap();
+    let sim = Process::new(gwn())
+        .args([
+            "gripper-sim",
+            "--can",
+            &iface(),
+            "--node",
+            "35",
+            "--controller",
+            "36",
+        ])
+        .args(["--orientation", "40", "--idle-secs", "3", "--json"])
+        .arg(plans().join("squeeze-sensing.toml"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .unwrap();
+    let gripper = Node::new(35).unwrap();
+    // The gripper is up once its heartbeat is on the bus.
+    let mut watch = socket();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    loop {
+        if let Ok(f) = watch.receive() {
+            if f.id() == Id::Standard(StandardId::new(gripper.heartbeat()).unwrap()) {
+                break;
+            }
+        }
+        assert!(Instant::now() < deadline, "gwn gripper-sim never beat");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let mut rig = GripperRig::new(
+        socket(),
+        Wall(Instant::now()),
+        gripper,
+        Node::new(36).unwrap(),
+        calibration(),
+        Timing::default(),
+    );
+    let outcome = run(&plan, &mut rig);
+    drop(rig);
+    let out = sim.wait_with_output().unwrap();
+    let o = outcome.unwrap_or_else(|f| panic!("{f:?}"));
+    assert!(o.steps <= plan.max_depth(), "{o:?}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["squeezes"], 2, "{summary}");
+    // The rig is gone, so the gripper misses its heartbeat.
+    assert_eq!(summary["fault"], "heartbeat-lost", "{summary}");
+}

@@ -1,0 +1,92 @@
+//! The documents against the code they describe: the fault-code tables of
+//! `docs/firmware.md` (all codes) and `docs/can-protocol.md` (the
+//! gripper's), and the CAN example trace, whose frames must decode. The
+//! VM suite (`tests/vcan/suite.sh`) checks the same trace against candump.
+
+use gwn_runtime::gripper::frame::{self, Message, Node};
+use gwn_runtime::Code;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+fn doc(name: &str) -> String {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../docs")
+        .join(name);
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Rows `| 49 | `timeout` | ...`: number to name.
+fn code_rows(text: &str) -> BTreeMap<u8, String> {
+    let mut rows = BTreeMap::new();
+    for line in text.lines() {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        if let [_, n, name, ..] = cells[..] {
+            if let (Ok(n), Some(name)) = (n.parse::<u8>(), name.strip_prefix('`')) {
+                let name = name.trim_end_matches('`').to_string();
+                assert!(rows.insert(n, name).is_none(), "code {n} twice: {line}");
+            }
+        }
+    }
+    rows
+}
+
+fn check_rows(doc_name: &str, rows: &BTreeMap<u8, String>) {
+    for (n, name) in rows {
+        let code = Code::from_number(*n).unwrap_or_else(|| panic!("{doc_name}: no code {n}"));
+        assert_eq!(code.name(), name, "{doc_name}: code {n}");
+    }
+}
+
+#[test]
+fn the_firmware_doc_lists_every_fault_code() {
+    let rows = code_rows(&doc("firmware.md"));
+    check_rows("firmware.md", &rows);
+    for c in Code::ALL {
+        assert!(
+            rows.contains_key(&c.number()),
+            "firmware.md lacks {}",
+            c.name()
+        );
+    }
+}
+
+#[test]
+fn the_can_protocol_doc_names_its_codes_right() {
+    let rows = code_rows(&doc("can-protocol.md"));
+    assert!(rows.len() >= 10, "{rows:?}");
+    check_rows("can-protocol.md", &rows);
+}
+
+/// The example's frames, as candump -L writes them, are the gripper
+/// protocol's (node 0x10): each decodes, commands alternate with their
+/// replies, and sequence numbers count up.
+#[test]
+fn the_can_example_trace_decodes() {
+    let text = doc("can-protocol.md");
+    let start = text.find("<!-- trace:begin -->").unwrap();
+    let end = text.find("<!-- trace:end -->").unwrap();
+    let node = Node::new(0x10).unwrap();
+    let mut seq = 0;
+    let mut frames = 0;
+    for line in text[start..end]
+        .lines()
+        .filter_map(|l| l.strip_prefix("vcan0 "))
+    {
+        let (id, data) = line.split_once('#').unwrap();
+        let id = u16::from_str_radix(id, 16).unwrap();
+        let bytes: Vec<u8> = (0..data.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&data[i..i + 2], 16).unwrap())
+            .collect();
+        match frame::decode(node, id, &bytes) {
+            Ok(Message::Command(c)) => {
+                assert_eq!(c.seq(), seq + 1, "{line}");
+                seq = c.seq();
+            }
+            Ok(Message::Reply(r)) => assert_eq!(r.seq(), seq, "{line}"),
+            other => panic!("{line}: {other:?}"),
+        }
+        frames += 1;
+    }
+    assert!(frames >= 6, "only {frames} frames in the example");
+}
