@@ -20,41 +20,7 @@ use std::time::{Duration, Instant};
 
 mod common;
 
-#[derive(Clone, Debug, PartialEq)]
-struct TestFrame {
-    id: u16,
-    data: Vec<u8>,
-}
-
-impl embedded_can::Frame for TestFrame {
-    fn new(id: impl Into<Id>, data: &[u8]) -> Option<Self> {
-        match id.into() {
-            Id::Standard(s) if data.len() <= 8 => Some(TestFrame {
-                id: s.as_raw(),
-                data: data.to_vec(),
-            }),
-            _ => None,
-        }
-    }
-    fn new_remote(_: impl Into<Id>, _: usize) -> Option<Self> {
-        None
-    }
-    fn is_extended(&self) -> bool {
-        false
-    }
-    fn is_remote_frame(&self) -> bool {
-        false
-    }
-    fn id(&self) -> Id {
-        Id::Standard(StandardId::new(self.id).unwrap())
-    }
-    fn dlc(&self) -> usize {
-        self.data.len()
-    }
-    fn data(&self) -> &[u8] {
-        &self.data
-    }
-}
+use common::can::{NoError, TestFrame};
 
 /// Every node sees every frame the others send. `drop_next` loses that
 /// many of the next frames sent (to test retries).
@@ -68,15 +34,6 @@ struct Bus {
 struct Port {
     bus: Arc<Bus>,
     me: usize,
-}
-
-#[derive(Debug)]
-struct NoError;
-
-impl embedded_can::Error for NoError {
-    fn kind(&self) -> embedded_can::ErrorKind {
-        embedded_can::ErrorKind::Other
-    }
 }
 
 impl Bus {

@@ -46,10 +46,15 @@ run() {
   timeout 60 gwn run --can $bus "$plan" --json "$@" >run.json 2>run.err || rc=$?
   return $rc
 }
-# watch_command, then later await_command: back once a command frame to
-# the gripper (node 0x10) was on the bus since watch_command.
+# watch_command (or watch_reply), then later await_command: back once a
+# command frame to the gripper (node 0x10), or a reply from it, was on the
+# bus since.
 watch_command() {
   timeout 30 candump -n 1 $bus,210:7FF >/dev/null &
+  waiter=$!
+}
+watch_reply() {
+  timeout 30 candump -n 1 $bus,190:7FF >/dev/null &
   waiter=$!
 }
 await_command() { wait $waiter; }
@@ -147,10 +152,11 @@ else
   bad "cangen flood: exit $rc"; show run.json run.err
 fi
 
-# 6. The gripper killed mid-plan, and a fault frame from it: the run stops
-#    at once with the documented fault and code 3.
+# 6. The gripper killed mid-plan (once it has accepted the first squeeze:
+#    killed before, the request times out), and a fault frame from it: the
+#    run stops at once with the documented fault and code 3.
 sim --orientation 60 --motion-ms 1500 --idle-secs 5
-watch_command
+watch_reply
 run &
 runpid=$!
 await_command

@@ -141,6 +141,16 @@ impl RigError for GripperError {
     }
 }
 
+/// What one receive gave.
+#[derive(Clone, Copy)]
+enum Polled {
+    /// The bus was empty.
+    Nothing,
+    /// A frame for someone else, or a heartbeat.
+    Other,
+    Reply(Reply),
+}
+
 /// The controller's side of one gripper.
 pub struct GripperRig<C, K> {
     can: C,
@@ -222,32 +232,32 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
 
     /// One received frame, if any: a reply of this gripper; its heartbeat
     /// and other nodes' traffic are taken in silently.
-    fn poll(&mut self) -> Result<Option<Reply>, GripperError> {
+    fn poll(&mut self) -> Result<Polled, GripperError> {
         let f = match self.can.receive() {
             Ok(f) => f,
-            Err(nb::Error::WouldBlock) => return Ok(None),
+            Err(nb::Error::WouldBlock) => return Ok(Polled::Nothing),
             Err(nb::Error::Other(e)) => {
                 return Err(GripperError::Bus(embedded_can::Error::kind(&e)))
             }
         };
         let Id::Standard(sid) = f.id() else {
-            return Ok(None);
+            return Ok(Polled::Other);
         };
         if f.is_remote_frame() {
-            return Ok(None);
+            return Ok(Polled::Other);
         }
         match frame::decode(self.node, sid.as_raw(), f.data()) {
-            Ok(Message::Reply(r)) => Ok(Some(r)),
+            Ok(Message::Reply(r)) => Ok(Polled::Reply(r)),
             Ok(Message::Fault { code }) => Err(GripperError::Gripper { code }),
             Ok(Message::Heartbeat { node, .. }) => {
                 if node == self.node.id() {
                     self.last_heartbeat_in = self.clock.now_ms();
                     self.heard = true;
                 }
-                Ok(None)
+                Ok(Polled::Other)
             }
             // Our own commands echoed, or another controller's.
-            Ok(Message::Command(_)) | Err(frame::DecodeError::Unrelated) => Ok(None),
+            Ok(Message::Command(_)) | Err(frame::DecodeError::Unrelated) => Ok(Polled::Other),
             Err(frame::DecodeError::BadDlc { id, .. } | frame::DecodeError::BadField { id }) => {
                 // Only the gripper's own frames can be wrong; a bad
                 // heartbeat of another node is someone else's business.
@@ -255,7 +265,7 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
                 {
                     Err(GripperError::BadFrame { id })
                 } else {
-                    Ok(None)
+                    Ok(Polled::Other)
                 }
             }
         }
@@ -267,25 +277,29 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
         let start = self.clock.now_ms();
         loop {
             self.keep_alive()?;
-            match self.poll()? {
-                Some(r) if r.seq() == seq && r.op() == op => return Ok(Some(r)),
-                Some(r) if r.seq() == seq => {
+            let polled = self.poll()?;
+            match polled {
+                Polled::Reply(r) if r.seq() == seq && r.op() == op => return Ok(Some(r)),
+                Polled::Reply(r) if r.seq() == seq => {
                     return Err(GripperError::WrongReply { op, got: r.op() })
                 }
                 // A late answer to one of the two requests before.
-                Some(r) if seq.wrapping_sub(r.seq()) <= 2 && r.seq() != seq => {}
-                Some(r) => {
+                Polled::Reply(r) if seq.wrapping_sub(r.seq()) <= 2 => {}
+                Polled::Reply(r) => {
                     return Err(GripperError::WrongSequence {
                         expected: seq,
                         got: r.seq(),
                     })
                 }
-                None => {
-                    if self.clock.now_ms().wrapping_sub(start) >= timeout_ms {
-                        return Ok(None);
-                    }
-                    self.clock.idle();
-                }
+                Polled::Other | Polled::Nothing => {}
+            }
+            if self.clock.now_ms().wrapping_sub(start) >= timeout_ms {
+                return Ok(None);
+            }
+            // Idle only on an empty bus: a busy one is read at full speed,
+            // so the answer is not left queued behind other traffic.
+            if let Polled::Nothing = polled {
+                self.clock.idle();
             }
         }
     }
@@ -295,7 +309,7 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
     fn await_gripper(&mut self) -> Result<(), GripperError> {
         while !self.heard {
             self.keep_alive()?;
-            if self.poll()?.is_none() {
+            if let Polled::Nothing = self.poll()? {
                 self.clock.idle();
             }
         }

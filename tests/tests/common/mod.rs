@@ -1,6 +1,8 @@
 //! Shared helpers for the end-to-end tests.
 #![allow(dead_code)]
 
+pub mod can;
+
 use gwn_domains::registry;
 use gwn_domains::task::Task;
 use gwn_planner::compile::Compiled;
