@@ -101,7 +101,8 @@ impl embedded_can::nb::Can for Busy {
             }],
         };
         for r in replies {
-            self.queue.push_back(frame(self.gripper, &Message::Reply(r)));
+            self.queue
+                .push_back(frame(self.gripper, &Message::Reply(r)));
         }
         Ok(None)
     }

@@ -46,4 +46,3 @@ impl embedded_can::Error for NoError {
         embedded_can::ErrorKind::Other
     }
 }
-

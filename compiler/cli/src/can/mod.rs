@@ -24,10 +24,15 @@ pub fn node(id: u8, what: &str) -> Result<Node, Failure> {
 /// A non-blocking socket on `iface`.
 pub fn open(iface: &str) -> Result<CanSocket, Failure> {
     let s = CanSocket::open(iface).map_err(|e| {
-        Failure(
-            1,
-            format!("--can {iface}: cannot open the CAN interface: {e}"),
-        )
+        // ENODEV, or no CAN in the kernel at all.
+        let hint = match e.raw_os_error() {
+            Some(19) => format!(
+                "; is it up? (sudo modprobe vcan; sudo ip link add dev {iface} type vcan; sudo ip link set up {iface}; a kernel without CAN: tests/vcan/run.sh)"
+            ),
+            Some(97) => "; this kernel has no SocketCAN (tests/vcan/run.sh runs one in a VM)".into(),
+            _ => String::new(),
+        };
+        Failure(1, format!("--can {iface}: cannot open the CAN interface: {e}{hint}"))
     })?;
     s.set_nonblocking(true)
         .map_err(|e| Failure(1, format!("--can {iface}: {e}")))?;

@@ -37,6 +37,7 @@ pub struct Args {
     /// Milliseconds a motion may take once accepted.
     #[arg(long, default_value_t = Timing::default().motion_ms)]
     motion_ms: u32,
+    /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
 }

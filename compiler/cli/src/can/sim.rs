@@ -58,6 +58,7 @@ pub struct Args {
     /// command; 0: from the start).
     #[arg(long, value_name = "KIND=K")]
     fault: Vec<String>,
+    /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
 }
