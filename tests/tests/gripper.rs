@@ -4,7 +4,7 @@
 //! squeeze model, and the faults the protocol defines, with impostors,
 //! babblers and a lossy bus. Property tests check that decoding is total.
 
-use embedded_can::{Frame as _, Id, StandardId};
+use embedded_can::{Frame as _, StandardId};
 use gwn_domains::squeeze::check::goal_orientations;
 use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::mechanics::wrap;
