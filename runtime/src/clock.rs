@@ -7,3 +7,26 @@ pub trait Clock {
     /// on a host.
     fn idle(&mut self) {}
 }
+
+/// A host's clock (feature `std`): milliseconds since it was started;
+/// idling sleeps 200 µs.
+#[cfg(feature = "std")]
+#[derive(Clone, Copy, Debug)]
+pub struct HostClock(std::time::Instant);
+
+#[cfg(feature = "std")]
+impl HostClock {
+    pub fn start() -> Self {
+        HostClock(std::time::Instant::now())
+    }
+}
+
+#[cfg(feature = "std")]
+impl Clock for HostClock {
+    fn now_ms(&self) -> u32 {
+        self.0.elapsed().as_millis() as u32
+    }
+    fn idle(&mut self) {
+        std::thread::sleep(core::time::Duration::from_micros(200));
+    }
+}

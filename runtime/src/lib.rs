@@ -18,6 +18,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "std")]
+extern crate std;
+
 #[cfg(feature = "async")]
 pub mod asynch;
 pub mod clock;

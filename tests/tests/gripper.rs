@@ -9,9 +9,10 @@ use gwn_domains::squeeze::check::goal_orientations;
 use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::mechanics::wrap;
 use gwn_domains::squeeze::SqueezeTask;
+use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::frame::{self, Command, DecodeError, Message, Node, Reply};
 use gwn_runtime::gripper::{Calibration, Device, GripperError, GripperRig, Timing};
-use gwn_runtime::{run, Clock, Code, Fault, Plan};
+use gwn_runtime::{run, Code, Fault, Plan};
 use proptest::prelude::*;
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -73,18 +74,6 @@ impl embedded_can::nb::Can for Port {
     }
 }
 
-#[derive(Clone, Copy)]
-struct Wall(Instant);
-
-impl Clock for Wall {
-    fn now_ms(&self) -> u32 {
-        self.0.elapsed().as_millis() as u32
-    }
-    fn idle(&mut self) {
-        std::thread::sleep(Duration::from_micros(100));
-    }
-}
-
 const GRIPPER: u8 = 0x10;
 const CONTROLLER: u8 = 0x01;
 
@@ -140,7 +129,7 @@ fn gripper(
                 self.1.or_else(|| self.0.separation())
             }
         }
-        let clock = Wall(Instant::now());
+        let clock = HostClock::start();
         let mut d = Device::new(
             port,
             clock,
@@ -172,7 +161,7 @@ fn gripper(
     })
 }
 
-fn rig(bus: &Arc<Bus>, t: &SqueezeTask) -> GripperRig<Port, Wall> {
+fn rig(bus: &Arc<Bus>, t: &SqueezeTask) -> GripperRig<Port, HostClock> {
     let timing = Timing {
         answer_ms: 60,
         retries: 2,
@@ -182,7 +171,7 @@ fn rig(bus: &Arc<Bus>, t: &SqueezeTask) -> GripperRig<Port, Wall> {
     };
     GripperRig::new(
         bus.port(),
-        Wall(Instant::now()),
+        HostClock::start(),
         node(GRIPPER),
         node(CONTROLLER),
         calibration(t),
@@ -427,7 +416,7 @@ fn the_gripper_faults_when_the_controller_goes_quiet() {
     let mut listener = bus.port();
     let mut d = Device::new(
         bus.port(),
-        Wall(Instant::now()),
+        HostClock::start(),
         node(GRIPPER),
         node(CONTROLLER),
         SimGripper::new(&t, 0.0, 1),

@@ -14,9 +14,10 @@ use embedded_can::{Frame as _, Id, StandardId};
 use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::mechanics::wrap;
 use gwn_domains::squeeze::SqueezeTask;
+use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::frame::{self, Command, Message, Node, Reply};
 use gwn_runtime::gripper::{Calibration, Device, GripperRig, Timing};
-use gwn_runtime::{run, Clock, Plan};
+use gwn_runtime::{run, Plan};
 use socketcan::{CanFrame, CanSocket, Socket};
 use std::path::PathBuf;
 use std::process::{Command as Process, Stdio};
@@ -42,18 +43,6 @@ fn socket() -> CanSocket {
         .unwrap_or_else(|e| panic!("{}: {e} (is it up? see this file's header)", iface()));
     s.set_nonblocking(true).unwrap();
     s
-}
-
-#[derive(Clone, Copy)]
-struct Wall(Instant);
-
-impl Clock for Wall {
-    fn now_ms(&self) -> u32 {
-        self.0.elapsed().as_millis() as u32
-    }
-    fn idle(&mut self) {
-        std::thread::sleep(Duration::from_micros(200));
-    }
 }
 
 fn task() -> SqueezeTask {
@@ -144,7 +133,7 @@ fn gwn_run_drives_a_gripper_to_the_promised_grasp() {
     for start in [0.1, 1.3] {
         let mut d = Device::new(
             socket(),
-            Wall(Instant::now()),
+            HostClock::start(),
             gripper,
             controller,
             SimGripper::new(&t, start, 7),
@@ -231,7 +220,7 @@ fn the_rig_drives_gwn_gripper_sim() {
     }
     let mut rig = GripperRig::new(
         socket(),
-        Wall(Instant::now()),
+        HostClock::start(),
         gripper,
         Node::new(36).unwrap(),
         calibration(),

@@ -8,9 +8,7 @@ pub mod sim;
 
 use crate::io::Failure;
 use gwn_runtime::gripper::frame::Node;
-use gwn_runtime::Clock;
 use socketcan::{CanSocket, Socket};
-use std::time::{Duration, Instant};
 
 /// The gripper's default node id.
 pub const GRIPPER_NODE: u8 = 0x10;
@@ -37,17 +35,4 @@ pub fn open(iface: &str) -> Result<CanSocket, Failure> {
     s.set_nonblocking(true)
         .map_err(|e| Failure(1, format!("--can {iface}: {e}")))?;
     Ok(s)
-}
-
-/// Milliseconds since the command started.
-#[derive(Clone, Copy)]
-pub struct Wall(pub Instant);
-
-impl Clock for Wall {
-    fn now_ms(&self) -> u32 {
-        self.0.elapsed().as_millis() as u32
-    }
-    fn idle(&mut self) {
-        std::thread::sleep(Duration::from_micros(200));
-    }
 }

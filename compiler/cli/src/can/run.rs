@@ -2,9 +2,10 @@
 //! interface, driven by the runtime's `GripperRig` over socketcan's
 //! `embedded_can` implementation, a log line per step.
 
-use super::{node, open, Wall, CONTROLLER_NODE, GRIPPER_NODE};
+use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
 use crate::io::{json, parse, read, Failure};
 use gwn_firmware::text;
+use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
 use gwn_runtime::{Code, DomainKind, Execution, Fault, Step};
 use serde::Serialize;
@@ -105,7 +106,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         motion_ms: a.motion_ms,
         ..Timing::default()
     };
-    let clock = Wall(start);
+    let clock = HostClock::start();
     let mut rig = GripperRig::new(socket, clock, gripper, controller, calibration, timing);
     eprintln!(
         "gwn run: plan {:08x} on {} to gripper node {}",

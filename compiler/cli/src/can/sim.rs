@@ -6,11 +6,12 @@
 //! gripper does (`gwn_runtime::gripper::Device`), and can misbehave on
 //! purpose (`--fault`).
 
-use super::{node, open, Wall, CONTROLLER_NODE, GRIPPER_NODE};
+use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
 use crate::io::{json, task, Failure};
 use embedded_can::Frame as _;
 use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::SqueezeTask;
+use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::frame::Command;
 use gwn_runtime::gripper::Device;
 use gwn_runtime::Code;
@@ -192,7 +193,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         faults: f,
         silent: false,
     };
-    let clock = Wall(Instant::now());
+    let clock = HostClock::start();
     let watch = (a.watch_ms > 0).then_some(a.watch_ms);
     let mechanism = SimGripper::new(t, start, a.seed);
     let mut d = Device::new(

@@ -2,12 +2,12 @@
 //! the host, in a thread; its serial port is one end of a socket pair.
 
 use gwn_firmware::board::{built_for, check_rig_section, PLAN_REGIONS};
-use gwn_firmware::link::{Clock, Link};
+use gwn_firmware::link::Link;
 use gwn_firmware::Timeouts;
+use gwn_runtime::clock::HostClock;
 use gwn_runtime::{Code, DomainKind};
 use std::io::{ErrorKind, Read, Write};
 use std::os::unix::net::UnixStream;
-use std::time::{Duration, Instant};
 
 /// The host as a board: it runs what this build of the application
 /// accepts and checks rig sections as the co-simulation board does.
@@ -69,17 +69,6 @@ impl embedded_hal_nb::serial::Write<u8> for Port {
     }
 }
 
-struct HostClock(Instant);
-
-impl Clock for HostClock {
-    fn now_ms(&self) -> u32 {
-        self.0.elapsed().as_millis() as u32
-    }
-    fn idle(&mut self) {
-        std::thread::sleep(Duration::from_micros(200));
-    }
-}
-
 /// Starts the controller on `plan` (the file's bytes, in a region as large
 /// as the emulated board's, erased to 0xFF beyond them as real flash is);
 /// returns the host's end of its link and the thread, whose result is the
@@ -92,7 +81,7 @@ pub fn start(plan: &[u8]) -> std::io::Result<(UnixStream, std::thread::JoinHandl
     let n = plan.len().min(len);
     region[..n].copy_from_slice(&plan[..n]);
     let thread = std::thread::spawn(move || {
-        let mut link = Link::new(Port(controller), HostClock(Instant::now()));
+        let mut link = Link::new(Port(controller), HostClock::start());
         gwn_firmware::serve(&region, &HostBoard, &mut link, &Timeouts::default())
     });
     Ok((host, thread))
