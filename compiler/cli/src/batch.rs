@@ -20,6 +20,7 @@ pub struct Args {
     /// at 18-22 mm.
     #[arg(long)]
     task: Option<PathBuf>,
+    /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
 }

@@ -18,8 +18,10 @@ pub struct Args {
     /// Number of runs (a script runs once).
     #[arg(long, default_value_t = 100)]
     trials: usize,
+    /// Seed of the random nature (the same seed, the same trials).
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
 }

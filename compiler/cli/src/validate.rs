@@ -26,6 +26,7 @@ pub struct Args {
     /// Minimum agreement; below it the command exits 3.
     #[arg(long, default_value_t = 0.0)]
     min_agreement: f64,
+    /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
 }

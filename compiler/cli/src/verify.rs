@@ -7,6 +7,7 @@ use std::path::PathBuf;
 pub struct Args {
     plan: PathBuf,
     task: PathBuf,
+    /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
 }

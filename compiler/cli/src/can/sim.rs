@@ -37,6 +37,8 @@ pub struct Args {
     /// --seed).
     #[arg(long, value_name = "DEG")]
     orientation: Option<f64>,
+    /// Seed of the start orientation (without --orientation), the encoder
+    /// noise and the choice between outcomes the model allows.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// How long a motion takes (ms): DONE follows ACCEPTED this much later.

@@ -35,6 +35,7 @@ pub struct Args {
     /// sooner once every combination is covered; 100 for random).
     #[arg(long)]
     runs: Option<usize>,
+    /// Seed of the random nature (the same seed, the same runs).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Run the controller application compiled for the host instead of the
@@ -58,6 +59,7 @@ pub struct Args {
     /// Show the controller's log lines on stderr.
     #[arg(long)]
     verbose: bool,
+    /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
 }

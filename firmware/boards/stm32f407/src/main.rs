@@ -71,7 +71,9 @@ struct Ticks {
 impl Clock for Ticks {
     fn now_ms(&self) -> u32 {
         let t = self.counter.now().ticks();
-        let d = t.wrapping_sub(self.last.replace(t)) + self.rest.get();
+        let d = t
+            .wrapping_sub(self.last.replace(t))
+            .wrapping_add(self.rest.get());
         self.rest.set(d % 10);
         self.ms.set(self.ms.get().wrapping_add(d / 10));
         self.ms.get()
