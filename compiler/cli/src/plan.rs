@@ -39,6 +39,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let options = search::Options {
         max_nodes: a.max_nodes,
         sensing: !a.no_sensing,
+        ..search::Options::default()
     };
     let compiled = t.compile(&options, &mut |s| {
         eprintln!(
@@ -57,8 +58,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
             Format::Bin => String::new(),
             Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
         };
+        let proof = match (s.proven_shortest, s.lower_bound) {
+            (true, _) => String::new(),
+            (false, Some(l)) => format!(" (not proven shortest: at least {l})"),
+            (false, None) => " (not proven shortest)".into(),
+        };
         println!(
-            "{}: worst case {} steps; {} table nodes, {} bytes, plan id {} -> {}{placed}",
+            "{}: worst case {} steps{proof}; {} table nodes, {} bytes, plan id {} -> {}{placed}",
             s.task,
             s.worst_case_steps.unwrap_or(0),
             s.table_nodes,
@@ -67,9 +73,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
             a.output.display()
         );
         println!(
-            "search: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
+            "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
 {} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
-            s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
+            s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
         );
         if !s.confusing.is_empty() {
             let kinds: Vec<String> = s

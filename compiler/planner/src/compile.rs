@@ -2,8 +2,8 @@
 
 use crate::encode::{self, EncodeError};
 use crate::failure::explain_failure;
-use crate::game::{Confusing, Domain};
-use crate::search::{self, Options, SearchError, Stats};
+use crate::game::{Confusing, Domain, Game};
+use crate::search::{self, Options, SearchError, Stats, Strategy};
 use gwn_runtime::DomainKind;
 use serde::Serialize;
 use std::time::Instant;
@@ -34,6 +34,27 @@ pub struct Summary {
     pub plan_ms: f64,
     /// Why nature wins, when it does.
     pub reason: Option<String>,
+    /// How the strategy was found: `search` (the AND/OR search), or the
+    /// name of a domain's own planner (`intervals`, `bounded`).
+    pub method: &'static str,
+    /// Whether no strategy has fewer worst-case steps (in the domain's
+    /// model); false for the domains' heuristic planners and searches.
+    pub proven_shortest: bool,
+    /// The fewest worst-case steps any strategy can have, as far as shown
+    /// (`worst_case_steps` when proven shortest; null when unknown).
+    pub lower_bound: Option<u32>,
+}
+
+/// A strategy found by the search or by a domain's own planner.
+pub struct Found<D: Game> {
+    pub strategy: Option<Strategy<D>>,
+    pub stats: Stats,
+    /// Why nature wins, when no strategy was found.
+    pub reason: Option<String>,
+    pub method: &'static str,
+    pub proven_shortest: bool,
+    /// Proven fewest steps (without a release), if known.
+    pub lower_bound: Option<u32>,
 }
 
 pub struct Compiled {
@@ -62,8 +83,30 @@ pub fn run<D: Domain>(
 ) -> Result<Compiled, CompileError> {
     let start = Instant::now();
     let solution = search::solve_with_progress(domain, options, progress)?;
-    let strategy = solution.strategy();
-    let table = strategy
+    let found = Found {
+        strategy: solution.strategy(),
+        stats: solution.stats.clone(),
+        reason: (!solution.solvable()).then(|| explain_failure(domain, &solution).join("; ")),
+        method: "search",
+        proven_shortest: domain.exact(),
+        lower_bound: domain.exact().then(|| solution.worst_case()).flatten(),
+    };
+    finish(domain, kind, kind_name, name, goals, found, start)
+}
+
+/// Encodes what was found (by the search or a domain's planner started at
+/// `start`) and summarises it.
+pub fn finish<D: Domain>(
+    domain: &D,
+    kind: DomainKind,
+    kind_name: &'static str,
+    name: &str,
+    goals: usize,
+    found: Found<D>,
+    start: Instant,
+) -> Result<Compiled, CompileError> {
+    let table = found
+        .strategy
         .as_ref()
         .map(|s| encode::encode(domain, kind, goals, s))
         .transpose()?;
@@ -74,16 +117,16 @@ pub fn run<D: Domain>(
         .transpose()
         .map_err(|e| EncodeError::Format(format!("the encoded table does not load: {e}")))?;
     let plan_ms = start.elapsed().as_secs_f64() * 1e3;
-    let reason = (!solution.solvable()).then(|| explain_failure(domain, &solution).join("; "));
-    let st = solution.stats.clone();
+    let st = found.stats;
     Ok(Compiled {
         summary: Summary {
             task: name.to_string(),
             domain: kind_name,
-            solvable: solution.solvable(),
-            worst_case_steps: solution
-                .worst_case()
-                .map(|d| d + u32::from(domain.release().is_some())),
+            solvable: found.strategy.is_some(),
+            worst_case_steps: found
+                .strategy
+                .as_ref()
+                .map(|s| s.worst_case() + u32::from(domain.release().is_some())),
             belief_nodes: st.belief_nodes,
             expansions: st.expansions,
             goal_nodes: st.goal_nodes,
@@ -98,7 +141,12 @@ pub fn run<D: Domain>(
             table_bytes: table.as_ref().map_or(0, Vec::len),
             plan_id: loaded.map(|p| format!("{:08x}", p.id())),
             plan_ms,
-            reason,
+            reason: found.reason,
+            method: found.method,
+            proven_shortest: found.strategy.is_some() && found.proven_shortest,
+            lower_bound: found
+                .lower_bound
+                .map(|l| l + u32::from(domain.release().is_some())),
         },
         table,
     })

@@ -46,6 +46,19 @@ pub trait Game {
     fn subset_pruning(&self) -> Option<&dyn SubsetPruning<Self>> {
         None
     }
+
+    /// Fewest steps from `b` to a goal, or less: never more than the true
+    /// value. The search uses it to look only within [`crate::search::Options::bound`].
+    fn lower_bound(&self, _b: &Self::Belief) -> u32 {
+        0
+    }
+
+    /// Whether [`Game::expand`] proposes every move that can matter, so that
+    /// the search's strategy is provably shortest; false for a domain that
+    /// keeps only some of its moves (a beam).
+    fn exact(&self) -> bool {
+        true
+    }
 }
 
 /// An opt-in speed-up: the search may drop an action result when a subset

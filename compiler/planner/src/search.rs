@@ -23,6 +23,12 @@
 //!    when the count reaches zero. Each arc is touched once.
 //! 3. **Extraction.** From the root, follow each node's settling move.
 //!
+//! With [`Options::bound`] the exploration keeps only moves whose results
+//! may lie on a strategy within the bound: a result at depth `d` whose
+//! [`Game::lower_bound`] exceeds `bound - d` is dropped. Every node of such
+//! a strategy has `d + V(X) <= bound` and the lower bound never exceeds
+//! `V(X)`, so the best strategy within the bound is still found.
+//!
 //! # Why it is optimal
 //! Let `V(X)` be the least worst-case number of steps from `X` (∞ if
 //! nature can prevent every goal). `V` is the least fixed point of
@@ -57,6 +63,9 @@ pub struct Options {
     /// Plan with the task's sensors; `false` plans without sensing
     /// (`gwn plan --no-sensing`). Read by the domains, which plan without their sensors when it is `false`.
     pub sensing: bool,
+    /// Look only for strategies of at most this many steps: a node at depth
+    /// `d` is kept only if `d` plus [`Game::lower_bound`] stays within it.
+    pub bound: Option<u32>,
 }
 
 impl Default for Options {
@@ -64,6 +73,7 @@ impl Default for Options {
         Options {
             max_nodes: 5_000_000,
             sensing: true,
+            bound: None,
         }
     }
 }
@@ -84,6 +94,9 @@ pub struct Stats {
     pub subsumed: usize,
     /// Action results the domain pruned as confusing, by kind.
     pub confusing: Confusing,
+    /// Moves dropped because no strategy within [`Options::bound`] can use
+    /// them.
+    pub beyond_bound: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -220,7 +233,8 @@ impl<D: Game> Solution<D> {
                     exp.clear();
                     domain.expand(&belief, &mut exp);
                     self.stats.confusing += &exp.confusing;
-                    self.add_moves(domain, &belief, &mut exp, &mut keep);
+                    let room = options.bound.map(|b| b.saturating_sub(depth + 1));
+                    self.add_moves(domain, &belief, &mut exp, &mut keep, room);
                 }
                 self.move_ranges.push(start..self.moves.len() as u32);
                 head += 1;
@@ -255,7 +269,10 @@ impl<D: Game> Solution<D> {
         belief: &D::Belief,
         exp: &mut Expansion<D>,
         keep: &mut Vec<bool>,
+        room: Option<u32>,
     ) {
+        // Steps left after this move, under the bound.
+        let beyond = |r: &D::Belief| room.is_some_and(|left| domain.lower_bound(r) > left);
         debug_assert!(
             domain.subset_pruning().is_none() || exp.sensings.is_empty(),
             "subset pruning is only sound without sensings"
@@ -283,7 +300,9 @@ impl<D: Game> Solution<D> {
             }
         }
         for ((action, result), k) in exp.actions.drain(..).zip(keep.iter()) {
-            if *k && self.subsumed(domain, &result) {
+            if *k && beyond(&result) {
+                self.stats.beyond_bound += 1;
+            } else if *k && self.subsumed(domain, &result) {
                 self.stats.subsumed += 1;
             } else if *k {
                 let child = self.intern(domain, result);
@@ -297,6 +316,10 @@ impl<D: Game> Solution<D> {
             let branches = &exp.branches[range.clone()];
             if branches.is_empty() || branches.iter().any(|(_, r)| r == belief) {
                 self.stats.skipped_sensings += 1;
+                continue;
+            }
+            if branches.iter().any(|(_, r)| beyond(r)) {
+                self.stats.beyond_bound += 1;
                 continue;
             }
             let start = self.branches.len() as u32;

@@ -4,12 +4,19 @@
 //! module doc of [`super`]).
 
 use super::arcs::{self, Arc, Arcs, TICKS};
+use super::interval::{self, IntervalPlan, Intervals, Relax};
 use super::mechanics::{Diameter, SqueezeFn};
 use super::points::{self, PointSqueeze};
 use super::{SensorSpec, SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use gwn_planner::belief::{StateSet, Wide};
+use gwn_planner::compile::Found;
+use gwn_planner::search::{Choice, PlanNode, Stats, Strategy};
 use gwn_planner::{Describe, Encode, Expansion, Game, SubsetPruning};
 use gwn_runtime::table::encode_threshold;
+
+/// Nodes the search may take to close the gap between an interval plan
+/// and its lower bound ([`SqueezeDomain::by_intervals`]).
+pub const GAP_NODES: usize = 20_000;
 
 /// How far inside a class's ends friction plans may squeeze (radians).
 pub const END_MARGIN: f64 = 1e-3;
@@ -58,6 +65,9 @@ pub struct SqueezeDomain<'t> {
     pub levels: Vec<Level>,
     margin: u32,
     grid: u32,
+    /// Without friction or sensing: `L_j` of the relation without
+    /// overshoot ([`Relax::Inner`]), for [`Game::lower_bound`].
+    inner: Option<Vec<i64>>,
 }
 
 impl<'t> SqueezeDomain<'t> {
@@ -75,6 +85,11 @@ impl<'t> SqueezeDomain<'t> {
             (Some(s), true) => levels(&diameter, s),
             _ => Vec::new(),
         };
+        let inner = points
+            .as_ref()
+            .filter(|_| levels.is_empty())
+            .and_then(|ps| Intervals::new(&squeeze, ps, Relax::Inner))
+            .and_then(|i| i.good_lengths().ok());
         let margin = ((END_MARGIN / task.period) * TICKS as f64).ceil() as u32;
         let grid = ((COCKED_GRID / task.period) * TICKS as f64).ceil() as u32;
         SqueezeDomain {
@@ -86,11 +101,76 @@ impl<'t> SqueezeDomain<'t> {
             levels,
             margin,
             grid,
+            inner,
         }
     }
 
     pub fn sensing(&self) -> bool {
         !self.levels.is_empty()
+    }
+
+    /// Without friction or sensing, a plan by Goldberg's interval method
+    /// ([`interval`]) instead of the search: planned on the least monotone
+    /// relation holding every outcome (sound), and proven shortest when the
+    /// relation without overshoot past shallow minima, a lower bound, needs
+    /// as many squeezes. `None` where the method does not apply (the search
+    /// then plans).
+    pub fn by_intervals(&self) -> Option<Found<Self>> {
+        let ps = self.points.as_ref().filter(|_| !self.sensing())?;
+        let outer = Intervals::new(&self.squeeze, ps, Relax::Outer)?;
+        let inner = Intervals::new(&self.squeeze, ps, Relax::Inner).map(|i| i.steps());
+        let (strategy, stats, reason, lower) = match (outer.plan(ps), inner) {
+            (Ok(plan), inner) => {
+                let (s, stats) = interval_strategy(ps, &plan);
+                let lower = inner.and_then(Result::ok).map(|l| l as u32);
+                (Some(s), stats, None, lower)
+            }
+            // Not even with fewer outcomes: no plan at all.
+            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
+            (Err(_), _) => return None,
+        };
+        let steps = strategy.as_ref().map(|s| s.worst_case());
+        let found = Found {
+            strategy,
+            stats,
+            reason,
+            method: "intervals",
+            proven_shortest: lower.is_some() && lower == steps,
+            lower_bound: lower,
+        };
+        match (steps, lower) {
+            (Some(u), Some(l)) if l < u => Some(self.close_gap(found, u)),
+            _ => Some(found),
+        }
+    }
+
+    /// Between the lower bound and the interval plan's `u` squeezes: the
+    /// search for a plan of fewer, within [`GAP_NODES`] nodes. It finds the
+    /// shortest if one is shorter, and otherwise proves `u` shortest.
+    fn close_gap(&self, found: Found<Self>, u: u32) -> Found<Self> {
+        let options = gwn_planner::search::Options {
+            max_nodes: GAP_NODES,
+            sensing: false,
+            bound: Some(u - 1),
+        };
+        match gwn_planner::search::solve(self, &options) {
+            Ok(s) => match s.strategy() {
+                Some(better) => Found {
+                    lower_bound: Some(better.worst_case()),
+                    strategy: Some(better),
+                    stats: s.stats.clone(),
+                    method: "intervals+search",
+                    proven_shortest: true,
+                    ..found
+                },
+                None => Found {
+                    lower_bound: Some(u),
+                    proven_shortest: true,
+                    ..found
+                },
+            },
+            Err(_) => found,
+        }
     }
 
     /// Jaw angles worth trying from `x`: one or three per class.
@@ -332,6 +412,25 @@ impl Game for SqueezeDomain<'_> {
     fn subset_pruning(&self) -> Option<&dyn SubsetPruning<Self>> {
         (self.points.is_some() && !self.sensing()).then_some(self as _)
     }
+
+    /// Sets of minima: the squeezes the relation without overshoot needs
+    /// (fewer outcomes need no more steps); the whole circle needs one more.
+    fn lower_bound(&self, b: &Belief) -> u32 {
+        let Some(inner) = &self.inner else { return 0 };
+        let at = |span: i64| inner.iter().position(|l| span <= *l).unwrap_or(0) as u32;
+        match b.arcs.arcs() {
+            [a] if a.is_full() => inner.len() as u32,
+            arcs if arcs.iter().all(|a| a.len == 0) => {
+                at(interval::span_of(arcs.iter().map(|a| a.start)))
+            }
+            _ => 0,
+        }
+    }
+
+    /// With friction only the [`FRICTION_BEAM`] best squeezes are kept.
+    fn exact(&self) -> bool {
+        self.task.friction == 0.0
+    }
 }
 
 impl SubsetPruning<Self> for SqueezeDomain<'_> {
@@ -411,4 +510,63 @@ impl Describe for SqueezeDomain<'_> {
             (None, None) => "any".into(),
         }
     }
+}
+
+/// The plan as a strategy of the squeeze game: the first squeeze at 0 from
+/// the whole circle, then the plan's squeezes, each result in the jaws'
+/// frame as the search would have it.
+fn interval_strategy<'t>(
+    ps: &PointSqueeze,
+    plan: &IntervalPlan,
+) -> (Strategy<SqueezeDomain<'t>>, Stats) {
+    let minima = ps.minima_ticks();
+    let belief = |set: &[usize]| Belief {
+        arcs: Arcs::new(
+            set.iter()
+                .map(|k| Arc::point(arcs::sub(0, minima[*k])))
+                .collect(),
+        ),
+        jaw: None,
+    };
+    let total = plan.squeezes.len() as u32 + 1;
+    let mut nodes = vec![PlanNode {
+        belief: Belief {
+            arcs: Arcs::full(),
+            jaw: None,
+        },
+        steps_to_go: total,
+        choice: Choice::Act {
+            action: Squeeze { angle: 0, turn: 0 },
+            next: 1,
+        },
+    }];
+    let all: Vec<usize> = (0..minima.len()).collect();
+    let mut here = all;
+    for (k, (alpha, next)) in plan.squeezes.iter().enumerate() {
+        nodes.push(PlanNode {
+            belief: belief(&here),
+            steps_to_go: total - 1 - k as u32,
+            choice: Choice::Act {
+                action: Squeeze {
+                    angle: *alpha,
+                    turn: arcs::sub(0, *alpha),
+                },
+                next: k + 2,
+            },
+        });
+        here = next.clone();
+    }
+    nodes.push(PlanNode {
+        belief: belief(&here),
+        steps_to_go: 0,
+        choice: Choice::Done { goal: 0 },
+    });
+    let stats = Stats {
+        belief_nodes: nodes.len(),
+        expansions: plan.good.len(),
+        goal_nodes: 1,
+        action_arcs: nodes.len() - 1,
+        ..Stats::default()
+    };
+    (Strategy { nodes }, stats)
 }

@@ -44,6 +44,7 @@ pub mod check;
 pub mod domain;
 mod grasps;
 pub mod gripper;
+pub mod interval;
 pub mod mechanics;
 pub mod plot;
 pub mod points;
@@ -58,7 +59,7 @@ use crate::part::Part;
 use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
 use crate::task::Registration;
-use gwn_planner::compile::{CompileError, Compiled};
+use gwn_planner::compile::{self, CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::{DomainKind, Plan};
 
@@ -109,7 +110,19 @@ impl crate::task::Task for SqueezeTask {
         progress: &mut dyn FnMut(&Stats),
     ) -> Result<Compiled, CompileError> {
         let domain = SqueezeDomain::with_sensing(self, options.sensing);
-        let mut c = crate::task::plan(&REGISTRATION, &domain, &self.name, 1, options, progress)?;
+        let start = std::time::Instant::now();
+        let mut c = match domain.by_intervals() {
+            Some(found) => compile::finish(
+                &domain,
+                REGISTRATION.kind,
+                REGISTRATION.name,
+                &self.name,
+                1,
+                found,
+                start,
+            )?,
+            None => crate::task::plan(&REGISTRATION, &domain, &self.name, 1, options, progress)?,
+        };
         if let Some(table) = c.table.take() {
             let held = grasps::gripper_section(self, &table)?;
             c.replace_table(held)?;

@@ -94,6 +94,21 @@ impl PointSqueeze {
         self.minima.len()
     }
 
+    /// The minima's ticks, ascending (in the squeeze frame).
+    pub fn minima_ticks(&self) -> &[u32] {
+        &self.minima
+    }
+
+    /// The pieces in order: each one's first tick and the minima (indexes,
+    /// ascending) it sends its orientations to. A piece ends where the next
+    /// one starts.
+    pub fn pieces(&self) -> impl Iterator<Item = (u32, &[u16])> + '_ {
+        self.starts
+            .iter()
+            .zip(&self.ranges)
+            .map(|(s, (lo, hi))| (*s, &self.flat[*lo as usize..*hi as usize]))
+    }
+
     /// The minima a squeeze-frame orientation `phi` settles to.
     fn targets(&self, phi: u32) -> &[u16] {
         // The piece with the greatest start <= phi; before the first start,

@@ -1,0 +1,365 @@
+//! Shortest sensorless plans without friction in polynomial time:
+//! Goldberg's interval method ("Orienting polygonal parts without
+//! sensors", Algorithmica 10, 1993), on this domain's squeeze function,
+//! nondeterministic outcomes included.
+//!
+//! # The argument
+//! Write an orientation as `φ`, the jaws' angle in the part's frame, in
+//! ticks. Without friction, a squeeze at angle `α` to the last one maps a
+//! set `Φ` to `s(Φ + α)`, where `s` sends each `φ` to one minimum of the
+//! diameter function, or to a run of neighbouring minima at an unstable
+//! maximum or past a shallow minimum ([`PointSqueeze`]'s pieces). `s` is
+//! monotone: the pieces come in order around the circle, and so do the runs
+//! they send to.
+//! 1. Nothing is known at first, so the first squeeze, at any angle, leaves
+//!    the part at one of the minima, `M`.
+//! 2. Call an arc *j-good* if some `j` squeezes send every orientation in
+//!    it to one and the same minimum. For given angles and a given final
+//!    minimum, the orientations that end there form an arc (the preimage of
+//!    an arc under a monotone map is an arc), and turning the first angle
+//!    turns that arc. So a set can be finished in `j` squeezes exactly when
+//!    its smallest covering arc is no longer than the longest j-good arc,
+//!    `L_j`: the set's value depends on its span alone.
+//! 3. `L_0 = 0`. An arc is (j+1)-good when one squeeze sends it into a
+//!    j-good arc. A squeeze leaves only minima, so that is a run `R` of
+//!    minima spanning at most `L_j`, and what a squeeze sends into `R` is
+//!    the run of pieces whose targets lie in `R`, an arc. `L_{j+1}` is the
+//!    longest of these preimages over the runs spanning at most `L_j`:
+//!    binary searches over the pieces, `O(m log m)` for `m` minima.
+//! 4. The shortest plan is `1 + min {j : σ(M) <= L_j}` squeezes, `σ(M)`
+//!    the length of the smallest arc covering `M`. Each squeeze puts the
+//!    current set's covering arc inside the preimage that gave `L_j`, in
+//!    the middle of the angles that do (away from the pieces' ends), and the
+//!    result spans at most `L_{j-1}`. If `L` stops growing short of `σ(M)`,
+//!    no plan exists.
+//!
+//! `L` grows at every step until then, so there are at most as many steps
+//! as distinct preimage lengths, and in practice a handful: the whole plan
+//! costs `O(k m log m)` for `k` steps. The search over sets of minima
+//! ([`super::domain`]) finds plans of the same length wherever it finishes
+//! (a test compares them on random parts).
+
+use super::arcs::{self, TICKS};
+use super::mechanics::{Flow, SqueezeFn};
+use super::points::PointSqueeze;
+use gwn_planner::belief::{StateSet, Wide};
+
+const T: i64 = TICKS as i64;
+
+/// A piece over the unwrapped circle: ticks grow by `TICKS` and minima
+/// indexes by their number at each turn.
+#[derive(Clone, Copy, Debug)]
+struct Piece {
+    start: i64,
+    end: i64,
+    lo: i64,
+    hi: i64,
+}
+
+/// The squeeze function's pieces and minima, unwrapped, relative to the
+/// first minimum.
+pub struct Intervals {
+    q: i64,
+    /// Minima ticks relative to the first one, ascending.
+    rel: Vec<i64>,
+    pieces: Vec<Piece>,
+}
+
+/// Which monotone relation to plan on ([`Intervals::new`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Relax {
+    /// The true outcomes; `None` unless they are monotone.
+    Exact,
+    /// More outcomes than the truth (sound: its plans work), monotone.
+    Outer,
+    /// Fewer (no overshoot past shallow minima): its plan lengths bound the
+    /// truth from below.
+    Inner,
+}
+
+/// The longest j-good arc: its length and first tick (relative).
+#[derive(Clone, Copy, Debug)]
+struct Good {
+    len: i64,
+    start: i64,
+}
+
+/// A sensorless plan: the squeezes after the first (angles relative to
+/// the last squeeze) and the minima each one leaves possible.
+#[derive(Clone, Debug)]
+pub struct IntervalPlan {
+    pub squeezes: Vec<(u32, Vec<usize>)>,
+    /// The lengths `L_1, L_2, …` computed (ticks).
+    pub good: Vec<i64>,
+}
+
+impl Intervals {
+    /// The pieces of `f` (frictionless: its stops are the minima of `ps`),
+    /// each with the run of minima it sends to, unwrapped: a part flowing
+    /// left ends below where it starts, flowing right above. `None` if a
+    /// piece's targets are not a run of neighbouring minima or the runs are
+    /// out of order (then the method does not apply).
+    pub fn new(f: &SqueezeFn, ps: &PointSqueeze, relax: Relax) -> Option<Intervals> {
+        let more = relax != Relax::Inner;
+        let minima = ps.minima_ticks();
+        let q = minima.len() as i64;
+        let base = *minima.first()?;
+        let rel: Vec<i64> = minima.iter().map(|m| arcs::sub(*m, base) as i64).collect();
+        // An unwrapped tick (relative) of a minimum, to its unwrapped index.
+        let index = |u: i64| -> Option<i64> {
+            let k = rel.binary_search(&u.rem_euclid(T)).ok()? as i64;
+            Some(k + u.div_euclid(T) * q)
+        };
+        let down =
+            |s: i64, t: u32| s - arcs::sub((s.rem_euclid(T)) as u32, arcs::sub(t, base)) as i64;
+        let up =
+            |s: i64, t: u32| s + arcs::sub(arcs::sub(t, base), (s.rem_euclid(T)) as u32) as i64;
+        let mut lap: Vec<(i64, i64, i64)> = Vec::new();
+        let mut push = |s: i64, targets: &[i64]| -> Option<()> {
+            let lo = *targets.iter().min()?;
+            let hi = *targets.iter().max()?;
+            let mut sorted = targets.to_vec();
+            sorted.sort_unstable();
+            sorted.dedup();
+            if hi - lo + 1 != sorted.len() as i64 {
+                return None;
+            }
+            lap.push((
+                s.rem_euclid(T),
+                lo - q * s.div_euclid(T),
+                hi - q * s.div_euclid(T),
+            ));
+            Some(())
+        };
+        for (k, r) in rel.iter().enumerate() {
+            push(*r, &[k as i64])?;
+        }
+        for g in &f.gaps {
+            let s = arcs::sub(g.arc.start, base) as i64;
+            let e = s + i64::from(g.arc.len);
+            let left = |from: i64| -> Option<Vec<i64>> {
+                [Some(g.left), g.left_more.filter(|_| more)]
+                    .into_iter()
+                    .flatten()
+                    .map(|t| index(down(from, t)))
+                    .collect()
+            };
+            let right = |from: i64| -> Option<Vec<i64>> {
+                [Some(g.right), g.right_more.filter(|_| more)]
+                    .into_iter()
+                    .flatten()
+                    .map(|t| index(up(from, t)))
+                    .collect()
+            };
+            match g.flow {
+                Flow::Left => push(s, &left(s)?)?,
+                Flow::Right => push(s, &right(s)?)?,
+                Flow::Split(m) => {
+                    let m = s + i64::from(arcs::sub(m, g.arc.start));
+                    if m != s {
+                        push(s, &left(s)?)?;
+                    }
+                    let mut both = left(m)?;
+                    both.extend(right(m)?);
+                    push(m, &both)?;
+                    if m != e {
+                        push(m + 1, &right(m + 1)?)?;
+                    }
+                }
+            }
+        }
+        lap.sort_by_key(|p| p.0);
+        let mut pieces = Vec::with_capacity(lap.len() * 4);
+        for k in -1..=2 {
+            for &(s, lo, hi) in &lap {
+                pieces.push(Piece {
+                    start: s + k * T,
+                    end: 0,
+                    lo: lo + k * q,
+                    hi: hi + k * q,
+                });
+            }
+        }
+        if relax == Relax::Outer {
+            // The least monotone relation containing the true one: every
+            // piece may also end where an earlier one may end above it, or a
+            // later one below it.
+            for i in 1..pieces.len() {
+                pieces[i].hi = pieces[i].hi.max(pieces[i - 1].hi);
+            }
+            for i in (0..pieces.len() - 1).rev() {
+                pieces[i].lo = pieces[i].lo.min(pieces[i + 1].lo);
+            }
+            // The laps at either end lack neighbours: use the middle two.
+        }
+        let n = pieces.len();
+        let last_end = pieces.first()?.start + 4 * T - 1;
+        for i in 0..n {
+            pieces[i].end = pieces.get(i + 1).map_or(last_end, |p| p.start - 1);
+        }
+        let ordered = pieces
+            .windows(2)
+            .all(|w| w[0].lo <= w[1].lo && w[0].hi <= w[1].hi && w[0].end >= w[0].start);
+        ordered.then_some(Intervals { q, rel, pieces })
+    }
+
+    /// The tick of unwrapped minimum `u`, relative to the first minimum.
+    fn pos(&self, u: i64) -> i64 {
+        self.rel[u.rem_euclid(self.q) as usize] + u.div_euclid(self.q) * T
+    }
+
+    /// For each minimum `i`, the preimage of the longest run from `i`
+    /// spanning at most `l`: the (j+1)-good arcs, given `L_j = l`.
+    fn preimages(&self, l: i64) -> impl Iterator<Item = Good> + '_ {
+        (0..self.q).filter_map(move |i| {
+            // The longest run from minimum i spanning at most l (never all
+            // of them: that case is finished before).
+            let (mut k, mut hi) = (i, i + self.q - 2);
+            while k < hi {
+                let mid = (k + hi + 1) / 2;
+                if self.pos(mid) - self.pos(i) <= l {
+                    k = mid;
+                } else {
+                    hi = mid - 1;
+                }
+            }
+            let p1 = self.pieces.partition_point(|p| p.lo < i);
+            let p2 = self.pieces.partition_point(|p| p.hi <= k);
+            (p2 > 0 && p1 < p2).then(|| Good {
+                len: self.pieces[p2 - 1].end - self.pieces[p1].start,
+                start: self.pieces[p1].start,
+            })
+        })
+    }
+
+    /// The longest (j+1)-good arc, given `L_j = l`.
+    fn grow(&self, l: i64) -> Good {
+        self.preimages(l)
+            .fold(Good { len: -1, start: 0 }, |best, g| {
+                if g.len > best.len {
+                    g
+                } else {
+                    best
+                }
+            })
+    }
+
+    /// `L_0, L_1, …` up to the first that covers all the minima.
+    fn levels(&self) -> Result<Vec<Good>, String> {
+        let all: Vec<usize> = (0..self.q as usize).collect();
+        let sigma = self.span(&all).0;
+        let mut levels = vec![Good { len: 0, start: 0 }];
+        while levels.last().map_or(0, |g| g.len) < sigma {
+            let l = levels.last().map_or(0, |g| g.len);
+            let next = self.grow(l);
+            if next.len <= l {
+                return Err(format!(
+                    "no squeeze brings the {} stable orientations closer together than an arc of {:.3}° \
+                     (they span {:.3}° of the {TICKS}-tick circle)",
+                    self.q,
+                    l as f64 * 360.0 / T as f64,
+                    sigma as f64 * 360.0 / T as f64
+                ));
+            }
+            levels.push(next);
+        }
+        Ok(levels)
+    }
+
+    /// The fewest squeezes that orient the part from any orientation, under
+    /// this relation.
+    pub fn steps(&self) -> Result<usize, String> {
+        Ok(self.levels()?.len())
+    }
+
+    /// `L_0, L_1, …` (ticks): a set of minima spanning `σ` needs the first
+    /// `j` with `σ <= L_j` squeezes, under this relation.
+    pub fn good_lengths(&self) -> Result<Vec<i64>, String> {
+        Ok(self.levels()?.iter().map(|g| g.len).collect())
+    }
+
+    /// A plan on this relation, its sets computed with the true outcomes
+    /// (`ps`): sound when the relation has every true outcome (exact or
+    /// outer).
+    pub fn plan(&self, ps: &PointSqueeze) -> Result<IntervalPlan, String> {
+        let levels = self.levels()?;
+        let needs = |span: i64| {
+            levels
+                .iter()
+                .position(|g| span <= g.len)
+                .unwrap_or(levels.len())
+        };
+        let minima = ps.minima_ticks();
+        let mut set: Vec<usize> = (0..self.q as usize).collect();
+        let mut squeezes = Vec::new();
+        while set.len() > 1 {
+            let (sigma, first) = self.span(&set);
+            let r = needs(sigma);
+            if r == 0 || r >= levels.len() {
+                return Err("internal: a set beyond the levels".into());
+            }
+            // Every arc that one squeeze sends into an (r-1)-good arc and
+            // that can hold the set, with the set in the middle of it; of
+            // the true results, the one needing fewest squeezes, then the
+            // narrowest (the relation may overstate what a squeeze leaves).
+            let points: Vec<u32> = set.iter().map(|k| arcs::sub(0, minima[*k])).collect();
+            let mut best: Option<((usize, i64), u32, Vec<usize>)> = None;
+            for g in self.preimages(levels[r - 1].len).filter(|g| g.len >= sigma) {
+                let shift = g.start - first + (g.len - sigma) / 2;
+                let alpha = shift.rem_euclid(T) as u32;
+                let result: Wide = ps.result(&points, alpha);
+                let mut next = Vec::with_capacity(result.len());
+                result.for_each(|k| next.push(k));
+                let span = self.span(&next).0;
+                let key = (needs(span), span);
+                if best.as_ref().is_none_or(|(k, ..)| key < *k) {
+                    best = Some((key, alpha, next));
+                }
+            }
+            let Some(((r_next, _), alpha, next)) = best else {
+                return Err("internal: no arc holds the set".into());
+            };
+            if r_next >= r {
+                return Err(format!(
+                    "internal: a squeeze left a set needing {r_next} more"
+                ));
+            }
+            squeezes.push((alpha, next.clone()));
+            set = next;
+        }
+        Ok(IntervalPlan {
+            squeezes,
+            good: levels.iter().skip(1).map(|g| g.len).collect(),
+        })
+    }
+
+    /// The smallest arc covering the minima `set` (indexes): its length and
+    /// first tick, relative to the first minimum.
+    fn span(&self, set: &[usize]) -> (i64, i64) {
+        covering(set.iter().map(|k| self.rel[*k]).collect())
+    }
+}
+
+/// The smallest arc covering the ticks `t` (in `[0, TICKS)`, any order):
+/// its length and first tick.
+fn covering(mut t: Vec<i64>) -> (i64, i64) {
+    t.sort_unstable();
+    let Some(&lowest) = t.first() else {
+        return (0, 0);
+    };
+    let n = t.len();
+    // The widest gap, wrapping from the last tick to the first.
+    let (gap, after) = (0..n)
+        .map(|i| {
+            let next = if i + 1 < n { t[i + 1] } else { lowest + T };
+            (next - t[i], (i + 1) % n)
+        })
+        .max_by_key(|(g, _)| *g)
+        .unwrap_or((T, 0));
+    (T - gap, t[after])
+}
+
+/// The length of the smallest arc covering the ticks `t`.
+pub fn span_of(t: impl IntoIterator<Item = u32>) -> i64 {
+    covering(t.into_iter().map(i64::from).collect()).0
+}
