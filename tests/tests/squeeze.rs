@@ -10,6 +10,7 @@ use gwn_domains::simulate::Nature;
 use gwn_domains::source::TaskError;
 use gwn_domains::squeeze::arcs::{self, Arcs, SLACK};
 use gwn_domains::squeeze::mechanics::{self, wrap};
+use gwn_domains::squeeze::settle;
 use gwn_domains::squeeze::{SensorSpec, SqueezeDomain, SqueezeTask};
 use gwn_domains::task::Task;
 use gwn_planner::search::{solve, Options};
@@ -103,9 +104,8 @@ fn squeeze_function_matches_pointwise_settling() {
             for k in 0..50 {
                 let theta = (k as f64 + 0.37) / 50.0 * t.period;
                 let phi = -theta;
-                let here = mechanics::settle(&t.part.hull, friction, phi);
-                let near =
-                    [-1e-5, 1e-5].map(|e| mechanics::settle(&t.part.hull, friction, phi + e));
+                let here = settle::settle(&t.part.hull, friction, phi);
+                let near = [-1e-5, 1e-5].map(|e| settle::settle(&t.part.hull, friction, phi + e));
                 let stable = near.iter().all(|n| {
                     n.len() == here.len() && n.iter().zip(&here).all(|(a, b)| (a - b).abs() < 1e-3)
                 });
@@ -160,7 +160,7 @@ fn naive_sensorless(t: &SqueezeTask, grid: usize, limit: u32) -> Option<u32> {
     let first: Vec<f64> = (0..4000)
         .flat_map(|i| {
             let theta = i as f64 / 4000.0 * p;
-            mechanics::settle(hull, 0.0, -theta)
+            settle::settle(hull, 0.0, -theta)
                 .into_iter()
                 .map(|phi| -phi)
         })
@@ -179,9 +179,9 @@ fn naive_sensorless(t: &SqueezeTask, grid: usize, limit: u32) -> Option<u32> {
                 let mut out = Vec::new();
                 let mut clean = true;
                 for x in s {
-                    let here = mechanics::settle(hull, 0.0, alpha - x);
+                    let here = settle::settle(hull, 0.0, alpha - x);
                     for e in [-1e-4, 1e-4] {
-                        let there = mechanics::settle(hull, 0.0, alpha - x + e);
+                        let there = settle::settle(hull, 0.0, alpha - x + e);
                         if there.len() != here.len()
                             || there.iter().zip(&here).any(|(a, b)| (a - b).abs() > 1e-3)
                         {
@@ -375,4 +375,24 @@ fn a_released_part_ends_with_open() {
         .simulate(&plan, &Nature::Adversarial, 10, 3)
         .unwrap();
     assert_eq!(report.successes, 10, "{:?}", report.first_failure);
+}
+
+/// The settling model's support lookup (a binary search over the hull's
+/// edge normals) against a scan of every vertex.
+#[test]
+fn the_support_lookup_agrees_with_a_scan() {
+    use rand::Rng;
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    for n in [3, 5, 10, 40, 200] {
+        let t = task(random_part(n, n as u64 + 7), 0.0, None);
+        let hull = &t.part.hull;
+        let s = settle::Settler::new(hull, 0.0);
+        for _ in 0..2000 {
+            let phi: f64 = rng.random_range(-10.0..10.0);
+            let u = Vec2::new(phi.cos(), phi.sin());
+            let best = hull.iter().map(|v| v.dot(&u)).fold(f64::MIN, f64::max);
+            let got = hull[s.farthest(phi)].dot(&u);
+            assert!(best - got < 1e-9, "n {n} phi {phi}: {got} < {best}");
+        }
+    }
 }

@@ -100,9 +100,83 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
         || (d4 == 0.0 && on(a, b, d))
 }
 
-/// The first pair of non-adjacent edges that intersect, as edge indexes
-/// (edge `i` runs from vertex `i` to `i + 1`).
+/// A pair of non-adjacent edges that intersect (touching counts), as edge
+/// indexes `i < j` (edge `i` runs from vertex `i` to `i + 1`): a
+/// Shamos-Hoey sweep, `O(n log n)` plus the work on the sweep line. Pairs
+/// are confirmed with [`segments_intersect`]; the sweep tests each new
+/// neighbour pair and the next ones out, so a borderline order cannot hide
+/// a crossing (a test compares it with all pairs on degenerate polygons).
 pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
+    let n = p.len();
+    if n < 4 {
+        return None;
+    }
+    let lex = |a: &Vec2, b: &Vec2| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y));
+    let ends: Vec<(Vec2, Vec2)> = (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            if lex(&a, &b).is_le() {
+                (a, b)
+            } else {
+                (b, a)
+            }
+        })
+        .collect();
+    let hit = |i: usize, j: usize| {
+        let d = i.abs_diff(j);
+        let adjacent = d == 1 || d == n - 1;
+        let (a, b) = ends[i];
+        let (c, e) = ends[j];
+        (!adjacent && segments_intersect(a, b, c, e)).then(|| (i.min(j), i.max(j)))
+    };
+    // Inserts (false) before removals (true) at the same point, so that
+    // segments meeting at a point are on the line together.
+    let mut events: Vec<(Vec2, bool, usize)> = (0..n)
+        .flat_map(|i| [(ends[i].0, false, i), (ends[i].1, true, i)])
+        .collect();
+    events.sort_by(|x, y| lex(&x.0, &y.0).then(x.1.cmp(&y.1)));
+    // Whether edge `a` runs below the point `q` (the left end of edge `e`),
+    // or through it and then below `e`.
+    let below = |a: usize, e: usize, q: Vec2| {
+        let (l, r) = ends[a];
+        let side = cross(r - l, q - l);
+        if side != 0.0 {
+            return side > 0.0;
+        }
+        let (el, er) = ends[e];
+        cross(r - l, er - el) > 0.0
+    };
+    let mut line: Vec<usize> = Vec::new();
+    for (q, remove, e) in events {
+        if remove {
+            let Some(k) = line.iter().position(|a| *a == e) else {
+                continue;
+            };
+            line.remove(k);
+            for lo in k.saturating_sub(2)..k {
+                for hi in k..(k + 2).min(line.len()) {
+                    if let Some(pair) = hit(line[lo], line[hi]) {
+                        return Some(pair);
+                    }
+                }
+            }
+        } else {
+            let k = line.partition_point(|a| below(*a, e, q));
+            line.insert(k, e);
+            let near = k.saturating_sub(2)..(k + 3).min(line.len());
+            for other in near.filter(|m| *m != k) {
+                if let Some(pair) = hit(e, line[other]) {
+                    return Some(pair);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The first pair of non-adjacent edges that intersect, trying them all
+/// (`O(n²)`): the reference for [`self_intersection`].
+pub fn self_intersection_naive(p: &[Vec2]) -> Option<(usize, usize)> {
     let n = p.len();
     for i in 0..n {
         for j in i + 1..n {
@@ -112,6 +186,24 @@ pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
             }
             if segments_intersect(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]) {
                 return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+/// Two vertices within `eps` of each other, as indexes `i < j`: sorted by
+/// `x`, each vertex is compared with those less than `eps` to its right.
+pub fn near_duplicate(p: &[Vec2], eps: f64) -> Option<(usize, usize)> {
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by(|a, b| p[*a].x.total_cmp(&p[*b].x));
+    for (k, &i) in order.iter().enumerate() {
+        for &j in &order[k + 1..] {
+            if p[j].x - p[i].x > eps {
+                break;
+            }
+            if (p[i] - p[j]).norm() <= eps {
+                return Some((i.min(j), i.max(j)));
             }
         }
     }
@@ -189,6 +281,61 @@ mod tests {
         assert!(self_intersection(&sq).is_none());
         let bow = [v(0.0, 0.0), v(2.0, 2.0), v(2.0, 0.0), v(0.0, 2.0)];
         assert_eq!(self_intersection(&bow), Some((0, 2)));
+    }
+
+    /// The sweep finds a crossing exactly when trying all pairs does, on
+    /// polygons of a small grid: collinear, vertical and touching edges
+    /// and vertices on edges galore.
+    #[test]
+    fn the_sweep_agrees_with_all_pairs() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut crossing, mut simple) = (0, 0);
+        for case in 0..20_000 {
+            let n = rng.random_range(4..12);
+            let grid = if case % 2 == 0 { 4 } else { 9 };
+            let p: Vec<Vec2> = (0..n)
+                .map(|_| {
+                    v(
+                        f64::from(rng.random_range(0..grid)),
+                        f64::from(rng.random_range(0..grid)),
+                    )
+                })
+                .collect();
+            if near_duplicate(&p, 1e-9).is_some() {
+                continue;
+            }
+            let slow = self_intersection_naive(&p);
+            let fast = self_intersection(&p);
+            assert_eq!(
+                fast.is_some(),
+                slow.is_some(),
+                "{p:?}: {fast:?} vs {slow:?}"
+            );
+            if let Some((i, j)) = fast {
+                assert!(i < j);
+            }
+            match slow {
+                Some(_) => crossing += 1,
+                None => simple += 1,
+            }
+        }
+        assert!(
+            crossing > 1000 && simple > 100,
+            "{crossing} crossing, {simple} simple"
+        );
+        for n in [10, 100, 1000] {
+            let p = random_polygon(n, 40.0, &mut rng);
+            assert_eq!(self_intersection(&p), None);
+            assert_eq!(self_intersection_naive(&p), None);
+        }
+    }
+
+    #[test]
+    fn near_duplicates_are_found() {
+        let p = [v(0.0, 0.0), v(5.0, 0.0), v(5.0, 5.0), v(1e-12, 0.0)];
+        assert_eq!(near_duplicate(&p, 1e-9), Some((0, 3)));
+        assert_eq!(near_duplicate(&p[..3], 1e-9), None);
     }
 
     #[test]

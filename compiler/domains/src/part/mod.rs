@@ -60,15 +60,11 @@ impl Part {
                 )));
             }
         }
-        for i in 0..points.len() {
-            for j in i + 1..points.len() {
-                if (points[i] - points[j]).norm() <= EPS_MM {
-                    return Err(at(format!(
-                        "vertices {i} and {j} are the same point ({}, {})",
-                        points[i].x, points[i].y
-                    )));
-                }
-            }
+        if let Some((i, j)) = geometry::near_duplicate(&points, EPS_MM) {
+            return Err(at(format!(
+                "vertices {i} and {j} are the same point ({}, {})",
+                points[i].x, points[i].y
+            )));
         }
         if let Some((i, j)) = geometry::self_intersection(&points) {
             let n = points.len();

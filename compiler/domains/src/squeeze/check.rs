@@ -1,12 +1,13 @@
 //! Checking squeeze tables point by point (`gwn verify`).
 //!
 //! The check follows single orientations through the table with
-//! [`mechanics::settle`], which descends the contact geometry of the hull
+//! [`super::settle::settle`], which descends the contact geometry of the hull
 //! directly: no arcs, no ticks, no diameter-function pieces and nothing of
 //! the planner. It samples the orientation circle densely. The host rig of
 //! `gwn simulate` ([`super::sim`]) follows orientations the same way.
 
 use super::mechanics::{self, wrap};
+use super::settle::Settler;
 use super::SqueezeTask;
 use crate::report::{Reach, Verdict};
 use gwn_runtime::{Action, Node, Plan, Sensor};
@@ -43,6 +44,7 @@ fn branches(t: &SqueezeTask, plan: &Plan<'_>, s: Sensor, w: f64) -> Option<(u8, 
 /// What one node does to one orientation: its successors, or a problem.
 fn successors(
     t: &SqueezeTask,
+    settler: &Settler<'_>,
     plan: &Plan<'_>,
     node: Node,
     it: Item,
@@ -53,7 +55,8 @@ fn successors(
         Node::Act { action, next } => match plan.action(action) {
             Some(Action::Squeeze { angle }) => {
                 let a = f64::from(angle);
-                Ok(mechanics::settle(hull, t.friction, a - it.theta)
+                Ok(settler
+                    .settle(a - it.theta)
                     .into_iter()
                     .map(|phi| {
                         let item = Item {
@@ -101,6 +104,7 @@ fn successors(
 }
 
 pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
+    let settler = Settler::new(&t.part.hull, t.friction);
     let n = usize::from(plan.node_count());
     let mut problems: Vec<String> = Vec::new();
     if plan.domain() != gwn_runtime::DomainKind::Squeeze {
@@ -148,7 +152,7 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         }
         let mut seen_problem = false;
         for it in &items {
-            match successors(t, plan, node, *it) {
+            match successors(t, &settler, plan, node, *it) {
                 Ok(next) => {
                     for (c, x) in next {
                         at[usize::from(c)].push(x);
@@ -279,6 +283,7 @@ fn label(t: &SqueezeTask, items: &[Item]) -> String {
 /// and the jaws' angle in the part's frame at the last squeeze (how the
 /// part is held, or was before a release).
 pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f64>)>> {
+    let settler = Settler::new(&t.part.hull, t.friction);
     let n = usize::from(plan.node_count());
     let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
     at[usize::from(plan.root())].extend((0..720).map(|i| Item {
@@ -298,7 +303,7 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
             }
             Some(node) => {
                 for it in items {
-                    for (c, x) in successors(t, plan, node, it).unwrap_or_default() {
+                    for (c, x) in successors(t, &settler, plan, node, it).unwrap_or_default() {
                         at[usize::from(c)].push(x);
                     }
                 }

@@ -1,6 +1,6 @@
 //! The squeeze model as a gripper with a part in it, for `gwn
 //! gripper-sim` and tests: a true orientation, turned by each squeeze as
-//! [`mechanics::settle`] says (where it allows two outcomes, one at
+//! [`super::settle::settle`] says (where it allows two outcomes, one at
 //! random), and a finger separation read with uniform noise within the
 //! sensor's tolerance, in encoder counts.
 
@@ -53,7 +53,7 @@ impl<'t> SimGripper<'t> {
 impl Mechanism for SimGripper<'_> {
     fn squeeze(&mut self, radians: f32) -> bool {
         let a = f64::from(radians);
-        let outs = mechanics::settle(&self.task.part.hull, self.task.friction, a - self.theta);
+        let outs = super::settle::settle(&self.task.part.hull, self.task.friction, a - self.theta);
         let k = self.rng.random_range(0..outs.len().max(1));
         if let Some(phi) = outs.get(k) {
             self.theta = wrap(a - phi, self.task.period);

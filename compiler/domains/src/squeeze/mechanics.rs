@@ -43,7 +43,7 @@
 //! 0.1 mm) disagreed on about 1% of random squeezes, all at such minima.
 
 use super::arcs::{self, Arc, Arcs, TICKS};
-use crate::part::geometry::{cross, Vec2};
+use crate::part::geometry::Vec2;
 use std::f64::consts::PI;
 
 /// A basin wall lower than this fraction of the largest width counts as
@@ -468,92 +468,6 @@ fn flow(d: &Diameter, gap: Arc, cone: f64) -> Flow {
     } else {
         Flow::Right
     }
-}
-
-/// Where a squeeze leaves the jaw angle `phi` (radians), computed point by
-/// point from the hull alone, by following the descent from contact to
-/// contact; independent of [`Diameter`] and [`SqueezeFn`]. Two outcomes at
-/// an unstable maximum (μ = 0).
-pub fn settle(hull: &[Vec2], friction: f64, phi: f64) -> Vec<f64> {
-    let cone = friction.max(0.0).atan();
-    let eps = 1e-9;
-    let n = hull.len();
-    // The contact chord (top minus bottom vertex) for jaws along u(φ).
-    let chord = |phi: f64| {
-        let u = Vec2::new(phi.cos(), phi.sin());
-        let top = (0..n)
-            .max_by(|a, b| hull[*a].dot(&u).total_cmp(&hull[*b].dot(&u)))
-            .unwrap_or(0);
-        let bot = (0..n)
-            .min_by(|a, b| hull[*a].dot(&u).total_cmp(&hull[*b].dot(&u)))
-            .unwrap_or(0);
-        hull[top] - hull[bot]
-    };
-    // The angle of the chord to the squeeze direction, signed: positive when
-    // D decreases as φ grows.
-    let tilt = |phi: f64, c: Vec2| {
-        let u = Vec2::new(phi.cos(), phi.sin());
-        cross(c, u).atan2(c.dot(&u))
-    };
-    let edge_normals: Vec<f64> = (0..n)
-        .flat_map(|i| {
-            let e = hull[(i + 1) % n] - hull[i];
-            let a = f64::atan2(-e.x, e.y);
-            [a, a + PI]
-        })
-        .collect();
-    // The next breakpoint strictly beyond φ in direction `dir`.
-    let next_break = |phi: f64, dir: f64| {
-        edge_normals
-            .iter()
-            .map(|a| {
-                let d = (dir * (a - phi)).rem_euclid(2.0 * PI);
-                if d < eps {
-                    d + 2.0 * PI
-                } else {
-                    d
-                }
-            })
-            .fold(f64::MAX, f64::min)
-    };
-    // The contact on either side of φ, in case φ is a breakpoint.
-    let h = 1e-9;
-    let (tl, tr) = (tilt(phi - h, chord(phi - h)), tilt(phi + h, chord(phi + h)));
-    let tol = 1e-12;
-    if cone > 0.0 && (tl.abs() <= cone + tol || tr.abs() <= cone + tol) {
-        return vec![phi];
-    }
-    match (tl > 0.0, tr > 0.0) {
-        // D falls to the left and rises to the right: a minimum.
-        (true, false) => vec![phi],
-        (true, true) => vec![descend(phi, 1.0, &chord, &tilt, &next_break, cone)],
-        (false, false) => vec![descend(phi, -1.0, &chord, &tilt, &next_break, cone)],
-        // An unstable maximum: either way.
-        (false, true) => [-1.0, 1.0]
-            .into_iter()
-            .map(|dir| descend(phi, dir, &chord, &tilt, &next_break, cone))
-            .collect(),
-    }
-}
-
-fn descend(
-    mut phi: f64,
-    dir: f64,
-    chord: &impl Fn(f64) -> Vec2,
-    tilt: &impl Fn(f64, Vec2) -> f64,
-    next_break: &impl Fn(f64, f64) -> f64,
-    cone: f64,
-) -> f64 {
-    for _ in 0..10_000 {
-        let step = next_break(phi, dir);
-        phi += dir * step;
-        // Just past the breakpoint the contact is the new piece's chord.
-        let ahead = tilt(phi + dir * 1e-9, chord(phi + dir * 1e-9));
-        if ahead * dir <= 0.0 || ahead.abs() <= cone {
-            return phi;
-        }
-    }
-    phi
 }
 
 /// Period of the state circle for a part with `k`-fold symmetry.

@@ -48,6 +48,7 @@ pub mod interval;
 pub mod mechanics;
 pub mod plot;
 pub mod points;
+pub mod settle;
 pub mod sim;
 mod task;
 pub mod validate;

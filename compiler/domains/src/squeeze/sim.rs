@@ -1,5 +1,5 @@
 //! Nature for squeeze plans (see [`crate::simulate`]): one true
-//! orientation, squeezed by [`mechanics::settle`] and read with noise
+//! orientation, squeezed by [`super::settle::settle`] and read with noise
 //! within the sensor's tolerance. `random` draws orientations and noise
 //! uniformly; `adversarial` starts from orientations evenly spaced over
 //! the runs and reads at the tolerance's ends or centre, whichever leaves
@@ -105,7 +105,7 @@ impl World for SqueezeWorld<'_> {
             _ => return Err(mismatch(format!("{action:?} is not a squeeze"))),
         };
         let a = f64::from(angle);
-        let outs = mechanics::settle(&self.task.part.hull, self.task.friction, a - self.theta);
+        let outs = super::settle::settle(&self.task.part.hull, self.task.friction, a - self.theta);
         let k = match self.nature {
             Nature::Every => self.choices.pick(outs.len()),
             _ => self.rng.random_range(0..outs.len()),

@@ -1,0 +1,131 @@
+//! The squeeze model point by point, from the hull alone: where a squeeze
+//! leaves one orientation, by following the descent from contact to
+//! contact. It shares no code with [`super::mechanics`]'s diameter and
+//! squeeze functions, so the checker ([`super::check`]), the simulators
+//! and the tests can hold those to it.
+
+use crate::part::geometry::{cross, Vec2};
+use std::f64::consts::PI;
+
+/// Where a squeeze leaves the jaw angle `phi` (radians), computed point by
+/// point from the hull alone, by following the descent from contact to
+/// contact; independent of [`Diameter`] and [`SqueezeFn`]. Two outcomes at
+/// an unstable maximum (μ = 0).
+pub fn settle(hull: &[Vec2], friction: f64, phi: f64) -> Vec<f64> {
+    Settler::new(hull, friction).settle(phi)
+}
+
+/// [`settle`] for many orientations of one hull: the edge normals, sorted,
+/// computed once.
+pub struct Settler<'h> {
+    hull: &'h [Vec2],
+    cone: f64,
+    /// Both normals of every edge, in `[0, 2π)`, ascending.
+    normals: Vec<f64>,
+    /// The outward normal of every edge (in `[0, 2π)`, ascending) and the
+    /// vertex the edge starts at: the hull's support in a direction is the
+    /// start of the first edge whose normal is at or past it.
+    support: Vec<(f64, usize)>,
+}
+
+impl<'h> Settler<'h> {
+    pub fn new(hull: &'h [Vec2], friction: f64) -> Self {
+        let n = hull.len();
+        let mut normals: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let e = hull[(i + 1) % n] - hull[i];
+                let a = f64::atan2(-e.x, e.y);
+                [a.rem_euclid(2.0 * PI), (a + PI).rem_euclid(2.0 * PI)]
+            })
+            .collect();
+        normals.sort_by(f64::total_cmp);
+        let mut support: Vec<(f64, usize)> = (0..n)
+            .map(|i| {
+                let e = hull[(i + 1) % n] - hull[i];
+                (f64::atan2(-e.x, e.y).rem_euclid(2.0 * PI), i)
+            })
+            .collect();
+        support.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Settler {
+            hull,
+            cone: friction.max(0.0).atan(),
+            normals,
+            support,
+        }
+    }
+
+    /// The hull vertex farthest along `u(φ)` (counter-clockwise hull).
+    pub fn farthest(&self, phi: f64) -> usize {
+        let p = phi.rem_euclid(2.0 * PI);
+        let k = self.support.partition_point(|(a, _)| *a < p);
+        self.support[k % self.support.len()].1
+    }
+
+    pub fn settle(&self, phi: f64) -> Vec<f64> {
+        let (hull, cone) = (self.hull, self.cone);
+        let eps = 1e-9;
+        // The contact chord (top minus bottom vertex) for jaws along u(φ).
+        let chord = |phi: f64| hull[self.farthest(phi)] - hull[self.farthest(phi + PI)];
+        // The angle of the chord to the squeeze direction, signed: positive
+        // when D decreases as φ grows.
+        let tilt = |phi: f64, c: Vec2| {
+            let u = Vec2::new(phi.cos(), phi.sin());
+            cross(c, u).atan2(c.dot(&u))
+        };
+        // The next breakpoint at least `eps` beyond φ in direction `dir`:
+        // around where φ falls among the sorted normals.
+        let next_break = |phi: f64, dir: f64| {
+            let m = self.normals.len();
+            let p = phi.rem_euclid(2.0 * PI);
+            let at = self.normals.partition_point(|a| *a < p) + m;
+            (at - 2..=at + 2)
+                .map(|k| {
+                    let d = (dir * (self.normals[k % m] - p)).rem_euclid(2.0 * PI);
+                    if d < eps {
+                        d + 2.0 * PI
+                    } else {
+                        d
+                    }
+                })
+                .fold(f64::MAX, f64::min)
+        };
+        // The contact on either side of φ, in case φ is a breakpoint.
+        let h = 1e-9;
+        let (tl, tr) = (tilt(phi - h, chord(phi - h)), tilt(phi + h, chord(phi + h)));
+        let tol = 1e-12;
+        if cone > 0.0 && (tl.abs() <= cone + tol || tr.abs() <= cone + tol) {
+            return vec![phi];
+        }
+        match (tl > 0.0, tr > 0.0) {
+            // D falls to the left and rises to the right: a minimum.
+            (true, false) => vec![phi],
+            (true, true) => vec![descend(phi, 1.0, &chord, &tilt, &next_break, cone)],
+            (false, false) => vec![descend(phi, -1.0, &chord, &tilt, &next_break, cone)],
+            // An unstable maximum: either way.
+            (false, true) => [-1.0, 1.0]
+                .into_iter()
+                .map(|dir| descend(phi, dir, &chord, &tilt, &next_break, cone))
+                .collect(),
+        }
+    }
+}
+
+fn descend(
+    mut phi: f64,
+    dir: f64,
+    chord: &impl Fn(f64) -> Vec2,
+    tilt: &impl Fn(f64, Vec2) -> f64,
+    next_break: &impl Fn(f64, f64) -> f64,
+    cone: f64,
+) -> f64 {
+    for _ in 0..10_000 {
+        let step = next_break(phi, dir);
+        phi += dir * step;
+        // Just past the breakpoint the contact is the new piece's chord.
+        let ahead = tilt(phi + dir * 1e-9, chord(phi + dir * 1e-9));
+        if ahead * dir <= 0.0 || ahead.abs() <= cone {
+            return phi;
+        }
+    }
+    phi
+}
