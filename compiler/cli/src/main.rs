@@ -3,6 +3,7 @@
 //! reaches the task's domain through `gwn_domains::task::Task`.
 
 mod batch;
+mod bench;
 #[cfg(feature = "can")]
 mod can;
 mod dot;
@@ -71,6 +72,12 @@ enum Command {
     /// the fraction orientable, the plan lengths and the planning time for
     /// each vertex count.
     Batch(batch::Args),
+    /// Squeeze planning timed over many random parts (seeded star-shaped
+    /// polygons of each size, sensorless and with a sensor): each part is
+    /// written as a task, planned by its own gwn plan process and verified;
+    /// prints the median and worst wall time per size and writes
+    /// bench.json beside the tasks.
+    Bench(bench::Args),
     /// Write the strategy as Graphviz (like the paper's Figure 2).
     Dot(dot::Args),
     /// Run the plan on the controller firmware, emulated in QEMU (board
@@ -105,6 +112,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => validate::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Batch(a) => batch::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Dot(a) => dot::run(a),
         Command::Emulate(a) => emulate::run(a),
         #[cfg(feature = "can")]

@@ -22,7 +22,17 @@ struct Head {
 /// Parses task text; `file` is only used in error messages.
 pub fn parse(file: &Path, text: &str) -> Result<Box<dyn Task>, TaskError> {
     let src = Source { file, text };
-    let head: Head = src.parse()?;
+    // Top-level keys come before the first table, so `domain` is in the
+    // text before it: parse that alone when it parses (a large part is
+    // then parsed once, not twice), else the whole file for its errors.
+    let before = text
+        .match_indices('\n')
+        .find(|(at, _)| text[at + 1..].trim_start().starts_with('['))
+        .map_or(text, |(at, _)| &text[..at + 1]);
+    let head: Head = match (Source { file, text: before }).parse() {
+        Ok(h) => h,
+        Err(_) => src.parse()?,
+    };
     let name = head.domain.get_ref().as_str();
     match DOMAINS.iter().find(|d| d.name == name) {
         Some(d) => (d.parse)(&src),

@@ -1,6 +1,9 @@
 //! Planar polygon geometry: validation, area, centroid, convex hull.
 
 use nalgebra::Vector2;
+use std::cmp::Ordering;
+use std::collections::BTreeSet;
+use std::ops::Bound;
 
 pub type Vec2 = Vector2<f64>;
 
@@ -108,7 +111,7 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 /// a crossing (a test compares it with all pairs on degenerate polygons).
 pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
     let n = p.len();
-    if n < 4 {
+    if n < 4 || radially_monotone(p, centroid(p)) {
         return None;
     }
     let lex = |a: &Vec2, b: &Vec2| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y));
@@ -135,43 +138,125 @@ pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
         .flat_map(|i| [(ends[i].0, false, i), (ends[i].1, true, i)])
         .collect();
     events.sort_by(|x, y| lex(&x.0, &y.0).then(x.1.cmp(&y.1)));
-    // Whether edge `a` runs below the point `q` (the left end of edge `e`),
-    // or through it and then below `e`.
-    let below = |a: usize, e: usize, q: Vec2| {
-        let (l, r) = ends[a];
-        let side = cross(r - l, q - l);
-        if side != 0.0 {
-            return side > 0.0;
-        }
-        let (el, er) = ends[e];
-        cross(r - l, er - el) > 0.0
+    let mut line: BTreeSet<Seg> = BTreeSet::new();
+    let seg = |i: usize| Seg {
+        l: ends[i].0,
+        r: ends[i].1,
+        i,
     };
-    let mut line: Vec<usize> = Vec::new();
-    for (q, remove, e) in events {
-        if remove {
-            let Some(k) = line.iter().position(|a| *a == e) else {
-                continue;
-            };
-            line.remove(k);
-            for lo in k.saturating_sub(2)..k {
-                for hi in k..(k + 2).min(line.len()) {
-                    if let Some(pair) = hit(line[lo], line[hi]) {
-                        return Some(pair);
-                    }
-                }
-            }
+    for (_, remove, e) in events {
+        let s = seg(e);
+        let mut below = [usize::MAX; 2];
+        let mut above = [usize::MAX; 2];
+        for (slot, x) in below.iter_mut().zip(line.range(..s).rev()) {
+            *slot = x.i;
+        }
+        let after = line.range((Bound::Excluded(s), Bound::Unbounded));
+        for (slot, x) in above.iter_mut().zip(after) {
+            *slot = x.i;
+        }
+        let real = |x: &usize| *x != usize::MAX;
+        let found = if remove {
+            line.remove(&s);
+            below
+                .iter()
+                .filter(|b| real(b))
+                .find_map(|b| above.iter().filter(|a| real(a)).find_map(|a| hit(*b, *a)))
         } else {
-            let k = line.partition_point(|a| below(*a, e, q));
-            line.insert(k, e);
-            let near = k.saturating_sub(2)..(k + 3).min(line.len());
-            for other in near.filter(|m| *m != k) {
-                if let Some(pair) = hit(e, line[other]) {
-                    return Some(pair);
-                }
-            }
+            line.insert(s);
+            below
+                .iter()
+                .chain(&above)
+                .filter(|o| real(o))
+                .find_map(|o| hit(e, *o))
+        };
+        if found.is_some() {
+            return found;
         }
     }
     None
+}
+
+/// An edge on the sweep line, ordered by height: of two edges, the one
+/// that starts later is placed against the other's line (its direction
+/// breaks a tie, then its index). Edges that do not cross keep this order
+/// while both are on the line.
+#[derive(Clone, Copy, Debug)]
+struct Seg {
+    l: Vec2,
+    r: Vec2,
+    i: usize,
+}
+
+impl Ord for Seg {
+    fn cmp(&self, o: &Self) -> Ordering {
+        if self.i == o.i {
+            return Ordering::Equal;
+        }
+        let later = (o.l.x, o.l.y) >= (self.l.x, self.l.y);
+        let (first, second) = if later { (self, o) } else { (o, self) };
+        let d = first.r - first.l;
+        let side = cross(d, second.l - first.l);
+        let turn = cross(d, second.r - second.l);
+        let first_below = if side != 0.0 {
+            side > 0.0
+        } else if turn != 0.0 {
+            turn > 0.0
+        } else {
+            first.i < second.i
+        };
+        let ord = if first_below {
+            Ordering::Less
+        } else {
+            Ordering::Greater
+        };
+        if later {
+            ord
+        } else {
+            ord.reverse()
+        }
+    }
+}
+
+impl PartialOrd for Seg {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl PartialEq for Seg {
+    fn eq(&self, o: &Self) -> bool {
+        self.i == o.i
+    }
+}
+
+impl Eq for Seg {}
+
+/// Whether the vertices go round `c` one way, each edge turning less than
+/// π about it: then every edge lies in a wedge of its own and the polygon
+/// is simple (an `O(n)` certificate that convex and most star-shaped parts
+/// pass; the sweep decides the rest).
+pub fn radially_monotone(p: &[Vec2], c: Vec2) -> bool {
+    use std::f64::consts::{PI, TAU};
+    let n = p.len();
+    let margin = 1e-9;
+    let mut total = 0.0;
+    for i in 0..n {
+        let (a, b) = (p[i] - c, p[(i + 1) % n] - c);
+        if a.norm() <= margin || b.norm() <= margin {
+            return false;
+        }
+        // The signed turn about c, in (-π, π].
+        let turn = cross(a, b).atan2(a.dot(&b));
+        if turn.abs() <= margin || turn.abs() >= PI - margin {
+            return false;
+        }
+        if i > 0 && (turn > 0.0) != (total > 0.0) {
+            return false;
+        }
+        total += turn;
+    }
+    (total.abs() - TAU).abs() < 1e-6
 }
 
 /// The first pair of non-adjacent edges that intersect, trying them all
@@ -329,6 +414,38 @@ mod tests {
             assert_eq!(self_intersection(&p), None);
             assert_eq!(self_intersection_naive(&p), None);
         }
+    }
+
+    /// What the radial certificate accepts is simple.
+    #[test]
+    fn radially_monotone_polygons_are_simple() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let mut accepted = 0;
+        for case in 0..20_000 {
+            let n = rng.random_range(4..10);
+            let p: Vec<Vec2> = if case % 2 == 0 {
+                (0..n)
+                    .map(|_| {
+                        v(
+                            f64::from(rng.random_range(0..6)),
+                            f64::from(rng.random_range(0..6)),
+                        )
+                    })
+                    .collect()
+            } else {
+                let mut q = random_polygon(n, 10.0, &mut rng);
+                if case % 4 == 1 {
+                    q.reverse();
+                }
+                q
+            };
+            if radially_monotone(&p, centroid(&p)) {
+                accepted += 1;
+                assert_eq!(self_intersection_naive(&p), None, "{p:?}");
+            }
+        }
+        assert!(accepted > 5000, "{accepted}");
     }
 
     #[test]

@@ -294,7 +294,15 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
     }));
     let mut out = vec![None; n];
     for i in 0..n {
-        let items = std::mem::take(&mut at[i]);
+        let mut items = std::mem::take(&mut at[i]);
+        // Orientations a squeeze brought together (to within 1e-9 rad)
+        // have one future: follow one of them.
+        let key = |x: &Item| {
+            let r = |v: f64| (v * 1e9).round() as i64;
+            (r(x.theta), x.jaw.map(r), x.held.map(r), x.steps)
+        };
+        let mut seen = std::collections::HashSet::new();
+        items.retain(|x| seen.insert(key(x)));
         match plan.node(i as u16) {
             Some(Node::Done { .. }) => {
                 out[i] = items
