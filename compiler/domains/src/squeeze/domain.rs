@@ -4,19 +4,13 @@
 //! module doc of [`super`]).
 
 use super::arcs::{self, Arc, Arcs, TICKS};
-use super::interval::{self, IntervalPlan, Intervals, Relax};
+use super::interval::{self, Intervals, Relax};
 use super::mechanics::{Diameter, SqueezeFn};
 use super::points::{self, PointSqueeze};
 use super::{SensorSpec, SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use gwn_planner::belief::{StateSet, Wide};
-use gwn_planner::compile::Found;
-use gwn_planner::search::{Choice, PlanNode, Stats, Strategy};
 use gwn_planner::{Describe, Encode, Expansion, Game, SubsetPruning};
 use gwn_runtime::table::encode_threshold;
-
-/// Nodes the search may take to close the gap between an interval plan
-/// and its lower bound ([`SqueezeDomain::by_intervals`]).
-pub const GAP_NODES: usize = 20_000;
 
 /// How far inside a class's ends friction plans may squeeze (radians).
 pub const END_MARGIN: f64 = 1e-3;
@@ -60,14 +54,17 @@ pub struct SqueezeDomain<'t> {
     pub diameter: Diameter,
     pub squeeze: SqueezeFn,
     /// The squeeze function's piece table, without friction.
-    points: Option<PointSqueeze>,
+    pub(super) points: Option<PointSqueeze>,
     boundaries: Vec<u32>,
     pub levels: Vec<Level>,
     margin: u32,
     grid: u32,
     /// Without friction or sensing: `L_j` of the relation without
     /// overshoot ([`Relax::Inner`]), for [`Game::lower_bound`].
-    inner: Option<Vec<i64>>,
+    pub(super) inner: Option<Vec<i64>>,
+    /// Without friction: the sound monotone relation, its `L_j`, for
+    /// sensorless plans from any set of minima.
+    pub(super) outer: Option<(Intervals, Vec<i64>)>,
 }
 
 impl<'t> SqueezeDomain<'t> {
@@ -90,6 +87,10 @@ impl<'t> SqueezeDomain<'t> {
             .filter(|_| levels.is_empty())
             .and_then(|ps| Intervals::new(&squeeze, ps, Relax::Inner))
             .and_then(|i| i.good_lengths().ok());
+        let outer = points
+            .as_ref()
+            .and_then(|ps| Intervals::new(&squeeze, ps, Relax::Outer))
+            .and_then(|i| i.good_lengths().ok().map(|l| (i, l)));
         let margin = ((END_MARGIN / task.period) * TICKS as f64).ceil() as u32;
         let grid = ((COCKED_GRID / task.period) * TICKS as f64).ceil() as u32;
         SqueezeDomain {
@@ -102,6 +103,7 @@ impl<'t> SqueezeDomain<'t> {
             margin,
             grid,
             inner,
+            outer,
         }
     }
 
@@ -109,68 +111,9 @@ impl<'t> SqueezeDomain<'t> {
         !self.levels.is_empty()
     }
 
-    /// Without friction or sensing, a plan by Goldberg's interval method
-    /// ([`interval`]) instead of the search: planned on the least monotone
-    /// relation holding every outcome (sound), and proven shortest when the
-    /// relation without overshoot past shallow minima, a lower bound, needs
-    /// as many squeezes. `None` where the method does not apply (the search
-    /// then plans).
-    pub fn by_intervals(&self) -> Option<Found<Self>> {
-        let ps = self.points.as_ref().filter(|_| !self.sensing())?;
-        let outer = Intervals::new(&self.squeeze, ps, Relax::Outer)?;
-        let inner = Intervals::new(&self.squeeze, ps, Relax::Inner).map(|i| i.steps());
-        let (strategy, stats, reason, lower) = match (outer.plan(ps), inner) {
-            (Ok(plan), inner) => {
-                let (s, stats) = interval_strategy(ps, &plan);
-                let lower = inner.and_then(Result::ok).map(|l| l as u32);
-                (Some(s), stats, None, lower)
-            }
-            // Not even with fewer outcomes: no plan at all.
-            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
-            (Err(_), _) => return None,
-        };
-        let steps = strategy.as_ref().map(|s| s.worst_case());
-        let found = Found {
-            strategy,
-            stats,
-            reason,
-            method: "intervals",
-            proven_shortest: lower.is_some() && lower == steps,
-            lower_bound: lower,
-        };
-        match (steps, lower) {
-            (Some(u), Some(l)) if l < u => Some(self.close_gap(found, u)),
-            _ => Some(found),
-        }
-    }
-
-    /// Between the lower bound and the interval plan's `u` squeezes: the
-    /// search for a plan of fewer, within [`GAP_NODES`] nodes. It finds the
-    /// shortest if one is shorter, and otherwise proves `u` shortest.
-    fn close_gap(&self, found: Found<Self>, u: u32) -> Found<Self> {
-        let options = gwn_planner::search::Options {
-            max_nodes: GAP_NODES,
-            sensing: false,
-            bound: Some(u - 1),
-        };
-        match gwn_planner::search::solve(self, &options) {
-            Ok(s) => match s.strategy() {
-                Some(better) => Found {
-                    lower_bound: Some(better.worst_case()),
-                    strategy: Some(better),
-                    stats: s.stats.clone(),
-                    method: "intervals+search",
-                    proven_shortest: true,
-                    ..found
-                },
-                None => Found {
-                    lower_bound: Some(u),
-                    proven_shortest: true,
-                    ..found
-                },
-            },
-            Err(_) => found,
-        }
+    /// The sensings of `b` alone (no squeezes).
+    pub fn sensings_of(&self, b: &Belief, out: &mut Expansion<Self>) {
+        self.sensings(b, out);
     }
 
     /// Jaw angles worth trying from `x`: one or three per class.
@@ -510,63 +453,4 @@ impl Describe for SqueezeDomain<'_> {
             (None, None) => "any".into(),
         }
     }
-}
-
-/// The plan as a strategy of the squeeze game: the first squeeze at 0 from
-/// the whole circle, then the plan's squeezes, each result in the jaws'
-/// frame as the search would have it.
-fn interval_strategy<'t>(
-    ps: &PointSqueeze,
-    plan: &IntervalPlan,
-) -> (Strategy<SqueezeDomain<'t>>, Stats) {
-    let minima = ps.minima_ticks();
-    let belief = |set: &[usize]| Belief {
-        arcs: Arcs::new(
-            set.iter()
-                .map(|k| Arc::point(arcs::sub(0, minima[*k])))
-                .collect(),
-        ),
-        jaw: None,
-    };
-    let total = plan.squeezes.len() as u32 + 1;
-    let mut nodes = vec![PlanNode {
-        belief: Belief {
-            arcs: Arcs::full(),
-            jaw: None,
-        },
-        steps_to_go: total,
-        choice: Choice::Act {
-            action: Squeeze { angle: 0, turn: 0 },
-            next: 1,
-        },
-    }];
-    let all: Vec<usize> = (0..minima.len()).collect();
-    let mut here = all;
-    for (k, (alpha, next)) in plan.squeezes.iter().enumerate() {
-        nodes.push(PlanNode {
-            belief: belief(&here),
-            steps_to_go: total - 1 - k as u32,
-            choice: Choice::Act {
-                action: Squeeze {
-                    angle: *alpha,
-                    turn: arcs::sub(0, *alpha),
-                },
-                next: k + 2,
-            },
-        });
-        here = next.clone();
-    }
-    nodes.push(PlanNode {
-        belief: belief(&here),
-        steps_to_go: 0,
-        choice: Choice::Done { goal: 0 },
-    });
-    let stats = Stats {
-        belief_nodes: nodes.len(),
-        expansions: plan.good.len(),
-        goal_nodes: 1,
-        action_arcs: nodes.len() - 1,
-        ..Stats::default()
-    };
-    (Strategy { nodes }, stats)
 }

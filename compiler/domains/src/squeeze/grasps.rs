@@ -5,12 +5,14 @@
 //! becomes a goal of its own, so that the goal a run ends in tells the
 //! controller how the part lies between the jaws.
 
+use super::arcs::{self, Arcs};
 use super::check::{circular_gap, goal_poses};
+use super::domain::SqueezeDomain;
 use super::{SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use gwn_planner::compile::CompileError;
 use gwn_planner::encode::{regoal, EncodeError};
 use gwn_runtime::gripper::config;
-use gwn_runtime::{Action, Node, Plan};
+use gwn_runtime::{Action, Node, Plan, Sensor};
 
 /// Grasps closer than this (radians) are the same.
 const SAME_GRASP: f64 = 1e-3;
@@ -21,6 +23,9 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
     let format = |m: String| CompileError::Encode(EncodeError::Format(m));
     let plan = Plan::parse(table).map_err(|e| format(format!("the table does not load: {e}")))?;
     let poses = goal_poses(t, &plan);
+    // Goals the rigid sampler never reaches (only an overshoot past a
+    // shallow minimum leads there): their grasp from the planner's model.
+    let modelled = model_grasps(t, &plan);
     let mut grasps: Vec<f64> = Vec::new();
     let mut goal_of = vec![0u16; usize::from(plan.node_count())];
     for i in 0..plan.node_count() {
@@ -29,11 +34,14 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
                 Some((_, Some(g))) => g,
                 // A plan that never squeezes holds nothing: a zero grasp.
                 Some((_, None)) => 0.0,
-                None => {
-                    return Err(format(format!(
-                        "no sampled orientation reaches goal node {i}"
-                    )))
-                }
+                None => match modelled.get(usize::from(i)).copied().flatten() {
+                    Some(g) => g,
+                    None => {
+                        return Err(format(format!(
+                            "no sampled orientation reaches goal node {i}"
+                        )))
+                    }
+                },
             };
             let k = match grasps
                 .iter()
@@ -91,4 +99,67 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
         grasps.len(),
         &rig,
     )?)
+}
+
+/// The grasp at each goal node by the planner's own model: the squeeze
+/// function (with its overshoots) and the sensor's bins, followed through
+/// the table in the world frame. `None` where the model leaves more than
+/// one orientation, or the jaws open.
+fn model_grasps(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
+    let d = SqueezeDomain::new(t);
+    let n = usize::from(plan.node_count());
+    let mut at: Vec<Option<(Arcs, Option<u32>)>> = vec![None; n];
+    let mut out = vec![None; n];
+    if let Some(root) = at.get_mut(usize::from(plan.root())) {
+        *root = Some((Arcs::full(), None));
+    }
+    let merge = |slot: &mut Option<(Arcs, Option<u32>)>, x: Arcs, jaw: Option<u32>| {
+        *slot = Some(match slot.take() {
+            Some((y, j)) if j == jaw => (Arcs::new([y.arcs(), x.arcs()].concat()), jaw),
+            // Different jaws: the model cannot say; keep what came first.
+            Some(other) => other,
+            None => (x, jaw),
+        });
+    };
+    for i in 0..n {
+        let Some((x, jaw)) = at[i].take() else {
+            continue;
+        };
+        match plan.node(i as u16) {
+            Some(Node::Done { .. }) => {
+                out[i] = match (x.as_point(), jaw) {
+                    (Some(theta), Some(j)) => Some(d.diameter.radians(arcs::sub(j, theta))),
+                    _ => None,
+                }
+            }
+            Some(Node::Act { action, next }) => {
+                let child = &mut at[usize::from(next)];
+                match plan.action(action) {
+                    Some(Action::Squeeze { angle }) => {
+                        let a = d.diameter.tick(f64::from(angle));
+                        merge(child, d.squeeze.apply(&x, a), Some(a));
+                    }
+                    Some(Action::Open) => merge(child, x, None),
+                    _ => {}
+                }
+            }
+            Some(Node::Sense { sensor, first_edge }) => {
+                let (Some(Sensor::Separation { bins, .. }), Some(j)) = (plan.sensor(sensor), jaw)
+                else {
+                    continue;
+                };
+                let Some(level) = d.levels.iter().find(|l| l.bins == bins) else {
+                    continue;
+                };
+                for (b, phis) in level.consistent.iter().enumerate() {
+                    let y = x.intersect(&phis.reflect(j));
+                    if let (false, Some(c)) = (y.is_empty(), plan.child(first_edge, b as u8)) {
+                        merge(&mut at[usize::from(c)], y, Some(j));
+                    }
+                }
+            }
+            None => {}
+        }
+    }
+    out
 }

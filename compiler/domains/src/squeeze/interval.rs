@@ -282,6 +282,16 @@ impl Intervals {
     /// (`ps`): sound when the relation has every true outcome (exact or
     /// outer).
     pub fn plan(&self, ps: &PointSqueeze) -> Result<IntervalPlan, String> {
+        self.plan_from(ps, (0..self.q as usize).collect())
+    }
+
+    /// As [`Intervals::plan`], from the minima `set` (indexes) instead of
+    /// all of them.
+    pub fn plan_from(
+        &self,
+        ps: &PointSqueeze,
+        mut set: Vec<usize>,
+    ) -> Result<IntervalPlan, String> {
         let levels = self.levels()?;
         let needs = |span: i64| {
             levels
@@ -290,7 +300,7 @@ impl Intervals {
                 .unwrap_or(levels.len())
         };
         let minima = ps.minima_ticks();
-        let mut set: Vec<usize> = (0..self.q as usize).collect();
+
         let mut squeezes = Vec::new();
         while set.len() > 1 {
             let (sigma, first) = self.span(&set);

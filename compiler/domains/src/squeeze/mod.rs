@@ -48,6 +48,8 @@ pub mod interval;
 pub mod mechanics;
 pub mod plot;
 pub mod points;
+pub mod sensing;
+pub mod sensorless;
 pub mod settle;
 pub mod sim;
 mod task;
@@ -87,6 +89,10 @@ pub struct SensorSpec {
     pub counts_per_mm: f64,
 }
 
+/// With sensing, the exact search runs to this many nodes before the
+/// bounded construction ([`sensing`]) takes over.
+pub const EXACT_NODES: usize = 2_000;
+
 /// Encoder counts per millimetre when the task does not say.
 pub const DEFAULT_COUNTS_PER_MM: f64 = 1000.0;
 
@@ -112,7 +118,30 @@ impl crate::task::Task for SqueezeTask {
     ) -> Result<Compiled, CompileError> {
         let domain = SqueezeDomain::with_sensing(self, options.sensing);
         let start = std::time::Instant::now();
-        let mut c = match domain.by_intervals() {
+        let bounded = || {
+            sensing::plan(&domain).map(|(strategy, stats)| compile::Found {
+                strategy: Some(strategy),
+                stats,
+                reason: None,
+                method: "bounded",
+                proven_shortest: false,
+                lower_bound: None,
+            })
+        };
+        let found = domain.by_intervals().or_else(|| {
+            // With sensing: the exact search when it is small, else the
+            // bounded construction.
+            let small = gwn_planner::search::Options {
+                max_nodes: EXACT_NODES,
+                ..*options
+            };
+            match gwn_planner::search::solve(&domain, &small) {
+                Ok(_) => None,
+                Err(_) if domain.sensing() => bounded(),
+                Err(_) => None,
+            }
+        });
+        let mut c = match found {
             Some(found) => compile::finish(
                 &domain,
                 REGISTRATION.kind,

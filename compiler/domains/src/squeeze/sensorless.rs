@@ -1,0 +1,189 @@
+//! Sensorless plans without friction by the interval method
+//! ([`super::interval`]) for the squeeze game: the whole plan, proven
+//! shortest against a lower bound or by a bounded search, and sensorless
+//! finishes from any set of minima for the plans with sensing
+//! ([`super::sensing`]).
+
+use super::arcs::{self, Arc, Arcs};
+use super::domain::{Belief, Squeeze, SqueezeDomain};
+use super::interval::{self, IntervalPlan, Intervals, Relax};
+use super::points::PointSqueeze;
+use gwn_planner::compile::Found;
+use gwn_planner::search::{Choice, PlanNode, Stats, Strategy};
+
+/// Nodes the search may take to close the gap between an interval plan
+/// and its lower bound ([`SqueezeDomain::by_intervals`]).
+pub const GAP_NODES: usize = 1_000;
+
+impl<'t> SqueezeDomain<'t> {
+    /// The minima (indexes) of a set of minima in the jaws' frame; `None`
+    /// for any other set.
+    fn minima_of(&self, b: &Belief) -> Option<Vec<usize>> {
+        let ps = self.points.as_ref()?;
+        b.arcs
+            .arcs()
+            .iter()
+            .map(|a| {
+                let at = arcs::sub(0, a.start);
+                (a.len == 0)
+                    .then(|| ps.minima_ticks().binary_search(&at).ok())
+                    .flatten()
+            })
+            .collect()
+    }
+
+    /// Squeezes a sensorless plan from `b` (a set of minima) takes, by the
+    /// interval method; `None` if it does not apply.
+    pub fn sensorless_steps(&self, b: &Belief) -> Option<u32> {
+        let (_, levels) = self.outer.as_ref()?;
+        self.minima_of(b)?;
+        let span = interval::span_of(b.arcs.arcs().iter().map(|a| a.start));
+        levels.iter().position(|l| span <= *l).map(|j| j as u32)
+    }
+
+    /// That sensorless plan: each squeeze and the set it leaves (the jaws'
+    /// angle kept as the domain keeps it).
+    pub fn sensorless_chain(&self, b: &Belief) -> Option<Vec<(Squeeze, Belief)>> {
+        let ps = self.points.as_ref()?;
+        let (outer, _) = self.outer.as_ref()?;
+        let plan = outer.plan_from(ps, self.minima_of(b)?).ok()?;
+        let minima = ps.minima_ticks();
+        let jaw = self.sensing().then_some(0);
+        let step = |(alpha, set): &(u32, Vec<usize>)| {
+            let arcs = Arcs::new(
+                set.iter()
+                    .map(|k| Arc::point(arcs::sub(0, minima[*k])))
+                    .collect(),
+            );
+            let squeeze = Squeeze {
+                angle: *alpha,
+                turn: arcs::sub(0, *alpha),
+            };
+            (squeeze, Belief { arcs, jaw })
+        };
+        Some(plan.squeezes.iter().map(step).collect())
+    }
+
+    /// Without friction or sensing, a plan by Goldberg's interval method
+    /// ([`interval`]) instead of the search: planned on the least monotone
+    /// relation holding every outcome (sound), and proven shortest when the
+    /// relation without overshoot past shallow minima, a lower bound, needs
+    /// as many squeezes. `None` where the method does not apply (the search
+    /// then plans).
+    pub fn by_intervals(&self) -> Option<Found<Self>> {
+        let ps = self.points.as_ref().filter(|_| !self.sensing())?;
+        let outer = Intervals::new(&self.squeeze, ps, Relax::Outer)?;
+        let inner = Intervals::new(&self.squeeze, ps, Relax::Inner).map(|i| i.steps());
+        let (strategy, stats, reason, lower) = match (outer.plan(ps), inner) {
+            (Ok(plan), inner) => {
+                let (s, stats) = interval_strategy(ps, &plan);
+                let lower = inner.and_then(Result::ok).map(|l| l as u32);
+                (Some(s), stats, None, lower)
+            }
+            // Not even with fewer outcomes: no plan at all.
+            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
+            (Err(_), _) => return None,
+        };
+        let steps = strategy.as_ref().map(|s| s.worst_case());
+        let found = Found {
+            strategy,
+            stats,
+            reason,
+            method: "intervals",
+            proven_shortest: lower.is_some() && lower == steps,
+            lower_bound: lower,
+        };
+        match (steps, lower) {
+            (Some(u), Some(l)) if l < u => Some(self.close_gap(found, u)),
+            _ => Some(found),
+        }
+    }
+
+    /// Between the lower bound and the interval plan's `u` squeezes: the
+    /// search for a plan of fewer, within [`GAP_NODES`] nodes. It finds the
+    /// shortest if one is shorter, and otherwise proves `u` shortest.
+    fn close_gap(&self, found: Found<Self>, u: u32) -> Found<Self> {
+        let options = gwn_planner::search::Options {
+            max_nodes: GAP_NODES,
+            sensing: false,
+            bound: Some(u - 1),
+        };
+        match gwn_planner::search::solve(self, &options) {
+            Ok(s) => match s.strategy() {
+                Some(better) => Found {
+                    lower_bound: Some(better.worst_case()),
+                    strategy: Some(better),
+                    stats: s.stats.clone(),
+                    method: "intervals+search",
+                    proven_shortest: true,
+                    ..found
+                },
+                None => Found {
+                    lower_bound: Some(u),
+                    proven_shortest: true,
+                    ..found
+                },
+            },
+            Err(_) => found,
+        }
+    }
+}
+
+/// The plan as a strategy of the squeeze game: the first squeeze at 0 from
+/// the whole circle, then the plan's squeezes, each result in the jaws'
+/// frame as the search would have it.
+fn interval_strategy<'t>(
+    ps: &PointSqueeze,
+    plan: &IntervalPlan,
+) -> (Strategy<SqueezeDomain<'t>>, Stats) {
+    let minima = ps.minima_ticks();
+    let belief = |set: &[usize]| Belief {
+        arcs: Arcs::new(
+            set.iter()
+                .map(|k| Arc::point(arcs::sub(0, minima[*k])))
+                .collect(),
+        ),
+        jaw: None,
+    };
+    let total = plan.squeezes.len() as u32 + 1;
+    let mut nodes = vec![PlanNode {
+        belief: Belief {
+            arcs: Arcs::full(),
+            jaw: None,
+        },
+        steps_to_go: total,
+        choice: Choice::Act {
+            action: Squeeze { angle: 0, turn: 0 },
+            next: 1,
+        },
+    }];
+    let all: Vec<usize> = (0..minima.len()).collect();
+    let mut here = all;
+    for (k, (alpha, next)) in plan.squeezes.iter().enumerate() {
+        nodes.push(PlanNode {
+            belief: belief(&here),
+            steps_to_go: total - 1 - k as u32,
+            choice: Choice::Act {
+                action: Squeeze {
+                    angle: *alpha,
+                    turn: arcs::sub(0, *alpha),
+                },
+                next: k + 2,
+            },
+        });
+        here = next.clone();
+    }
+    nodes.push(PlanNode {
+        belief: belief(&here),
+        steps_to_go: 0,
+        choice: Choice::Done { goal: 0 },
+    });
+    let stats = Stats {
+        belief_nodes: nodes.len(),
+        expansions: plan.good.len(),
+        goal_nodes: 1,
+        action_arcs: nodes.len() - 1,
+        ..Stats::default()
+    };
+    (Strategy { nodes }, stats)
+}
