@@ -2,7 +2,9 @@
 //! random parts: Goldberg's interval method (sensorless) gives the same
 //! worst case wherever the search finishes, the bounded construction with
 //! sensing is never worse than sensorless and rarely worse than the search,
-//! and every plan passes `verify`.
+//! with friction the interval method on arcs is never longer than the
+//! friction search and meets its lower bound on most parts, and every plan
+//! passes `verify`.
 
 use gwn_domains::part::geometry::random_polygon;
 use gwn_domains::part::Part;
@@ -19,6 +21,15 @@ fn random_task(n: usize, seed: u64) -> Option<SqueezeTask> {
 }
 
 fn random_sensing_task(n: usize, seed: u64, sensor: Option<SensorSpec>) -> Option<SqueezeTask> {
+    random_friction_task(n, seed, 0.0, sensor)
+}
+
+fn random_friction_task(
+    n: usize,
+    seed: u64,
+    friction: f64,
+    sensor: Option<SensorSpec>,
+) -> Option<SqueezeTask> {
     let points = random_polygon(n, 40.0, &mut ChaCha8Rng::seed_from_u64(seed));
     let part = Part::new(points, None, |m| TaskError {
         file: "random".into(),
@@ -31,7 +42,7 @@ fn random_sensing_task(n: usize, seed: u64, sensor: Option<SensorSpec>) -> Optio
         name: format!("random-{n}-{seed}"),
         period: mechanics::period(part.symmetry),
         part,
-        friction: 0.0,
+        friction,
         sensor,
         release: false,
     })
@@ -140,4 +151,64 @@ fn bounded_sensing_plans_are_sound_and_near_the_exact_ones() {
     assert!(compared >= 40, "only {compared} compared");
     // A heuristic, but a close one: most plans are shortest.
     assert!(equal * 10 >= compared * 7, "{equal} of {compared} shortest");
+}
+
+#[test]
+fn friction_intervals_are_sound_and_never_longer_than_the_search() {
+    let (mut planned, mut proven, mut compared, mut shorter) = (0, 0, 0, 0);
+    for n in [3, 4, 5, 6, 8, 10, 14, 20, 40, 100] {
+        for seed in 0..12 {
+            let friction = [0.05, 0.1, 0.2, 0.3][seed as usize % 4];
+            let Some(t) = random_friction_task(n, 3000 * n as u64 + seed, friction, None) else {
+                continue;
+            };
+            let d = SqueezeDomain::new(&t);
+            let Some(found) = d.by_intervals() else {
+                continue;
+            };
+            let Some(strategy) = found.strategy else {
+                // No plan: every orientation is cocked somewhere. Then the
+                // search must not find one either.
+                let options = Options {
+                    max_nodes: 2_000,
+                    ..Options::default()
+                };
+                if let Ok(s) = solve(&d, &options) {
+                    assert_eq!(s.worst_case(), None, "{}: the search orients it", t.name);
+                }
+                continue;
+            };
+            let steps = strategy.worst_case();
+            let lower = found.lower_bound.expect("a lower bound");
+            assert!(lower <= steps, "{}: {lower} > {steps}", t.name);
+            assert_eq!(found.proven_shortest, lower == steps);
+            let table =
+                gwn_planner::encode::encode(&d, gwn_runtime::DomainKind::Squeeze, 1, &strategy)
+                    .unwrap();
+            let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
+            assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
+            planned += 1;
+            proven += usize::from(found.proven_shortest);
+            let options = Options {
+                max_nodes: 2_000,
+                ..Options::default()
+            };
+            if let Ok(Some(best)) = solve(&d, &options).map(|s| s.worst_case()) {
+                assert!(
+                    steps <= best || !found.proven_shortest,
+                    "{}: proven {steps}, the search found {best}",
+                    t.name
+                );
+                compared += 1;
+                shorter += usize::from(steps < best);
+            }
+        }
+    }
+    eprintln!(
+        "friction: {planned} planned, {proven} proven shortest, {compared} compared with the \
+         search, {shorter} shorter than it"
+    );
+    assert!(planned >= 60, "only {planned} planned");
+    assert!(proven * 10 >= planned * 8, "{proven} of {planned} proven");
+    assert!(compared >= 30, "only {compared} compared");
 }

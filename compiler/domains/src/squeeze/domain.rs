@@ -57,7 +57,7 @@ pub struct SqueezeDomain<'t> {
     pub(super) points: Option<PointSqueeze>,
     boundaries: Vec<u32>,
     pub levels: Vec<Level>,
-    margin: u32,
+    pub(super) margin: u32,
     grid: u32,
     /// Without friction or sensing: `L_j` of the relation without
     /// overshoot ([`Relax::Inner`]), for [`Game::lower_bound`].

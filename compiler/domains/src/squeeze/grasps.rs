@@ -25,7 +25,7 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
     let poses = goal_poses(t, &plan);
     // Goals the rigid sampler never reaches (only an overshoot past a
     // shallow minimum leads there): their grasp from the planner's model.
-    let modelled = model_grasps(t, &plan);
+    let (modelled, reached) = model_grasps(t, &plan);
     let mut grasps: Vec<f64> = Vec::new();
     let mut goal_of = vec![0u16; usize::from(plan.node_count())];
     for i in 0..plan.node_count() {
@@ -34,11 +34,17 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
                 Some((_, Some(g))) => g,
                 // A plan that never squeezes holds nothing: a zero grasp.
                 Some((_, None)) => 0.0,
-                None => match modelled.get(usize::from(i)).copied().flatten() {
-                    Some(g) => g,
-                    None => {
+                None => match (
+                    modelled.get(usize::from(i)).copied().flatten(),
+                    reached[usize::from(i)],
+                ) {
+                    (Some(g), _) => g,
+                    // Reached by neither (only the search's widened cocked
+                    // arcs lead there): never used, so any grasp will do.
+                    (None, false) => grasps.first().copied().unwrap_or(0.0),
+                    (None, true) => {
                         return Err(format(format!(
-                            "no sampled orientation reaches goal node {i}"
+                            "the model leaves more than one orientation at goal node {i}"
                         )))
                     }
                 },
@@ -104,12 +110,14 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
 /// The grasp at each goal node by the planner's own model: the squeeze
 /// function (with its overshoots) and the sensor's bins, followed through
 /// the table in the world frame. `None` where the model leaves more than
-/// one orientation, or the jaws open.
-fn model_grasps(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
+/// one orientation, or the jaws open; and whether the model reaches each
+/// node at all.
+fn model_grasps(t: &SqueezeTask, plan: &Plan<'_>) -> (Vec<Option<f64>>, Vec<bool>) {
     let d = SqueezeDomain::new(t);
     let n = usize::from(plan.node_count());
     let mut at: Vec<Option<(Arcs, Option<u32>)>> = vec![None; n];
     let mut out = vec![None; n];
+    let mut reached = vec![false; n];
     if let Some(root) = at.get_mut(usize::from(plan.root())) {
         *root = Some((Arcs::full(), None));
     }
@@ -125,6 +133,7 @@ fn model_grasps(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
         let Some((x, jaw)) = at[i].take() else {
             continue;
         };
+        reached[i] = true;
         match plan.node(i as u16) {
             Some(Node::Done { .. }) => {
                 out[i] = match (x.as_point(), jaw) {
@@ -161,5 +170,5 @@ fn model_grasps(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
             None => {}
         }
     }
-    out
+    (out, reached)
 }

@@ -41,6 +41,7 @@
 
 pub mod arcs;
 pub mod check;
+pub mod cocked;
 pub mod domain;
 mod grasps;
 pub mod gripper;

@@ -5,6 +5,7 @@
 //! ([`super::sensing`]).
 
 use super::arcs::{self, Arc, Arcs};
+use super::cocked::{self, Cocked};
 use super::domain::{Belief, Squeeze, SqueezeDomain};
 use super::interval::{self, IntervalPlan, Intervals, Relax};
 use super::points::PointSqueeze;
@@ -14,6 +15,15 @@ use gwn_planner::search::{Choice, PlanNode, Stats, Strategy};
 /// Nodes the search may take to close the gap between an interval plan
 /// and its lower bound ([`SqueezeDomain::by_intervals`]).
 pub const GAP_NODES: usize = 1_000;
+
+/// With friction, ticks kept between a set and the ends of the arc that
+/// takes it (about 6 µrad on a circle of π): the true outcomes are not on
+/// ticks, and [`gwn verify`](super::check) finds the plans fail without.
+pub const COCKED_MARGIN: u32 = 32;
+
+/// With friction, the arcs tried for each squeeze of a plan (longest
+/// first): each try is one squeeze of the current set.
+pub const COCKED_TRIES: usize = 32;
 
 impl<'t> SqueezeDomain<'t> {
     /// The minima (indexes) of a set of minima in the jaws' frame; `None`
@@ -71,12 +81,22 @@ impl<'t> SqueezeDomain<'t> {
     /// as many squeezes. `None` where the method does not apply (the search
     /// then plans).
     pub fn by_intervals(&self) -> Option<Found<Self>> {
-        let ps = self.points.as_ref().filter(|_| !self.sensing())?;
+        if self.sensing() {
+            None
+        } else if self.points.is_some() {
+            self.by_minima()
+        } else {
+            self.by_cocked()
+        }
+    }
+
+    fn by_minima(&self) -> Option<Found<Self>> {
+        let ps = self.points.as_ref()?;
         let outer = Intervals::new(&self.squeeze, ps, Relax::Outer)?;
         let inner = Intervals::new(&self.squeeze, ps, Relax::Inner).map(|i| i.steps());
         let (strategy, stats, reason, lower) = match (outer.plan(ps), inner) {
             (Ok(plan), inner) => {
-                let (s, stats) = interval_strategy(ps, &plan);
+                let (s, stats) = minima_strategy(ps, &plan);
                 let lower = inner.and_then(Result::ok).map(|l| l as u32);
                 (Some(s), stats, None, lower)
             }
@@ -97,6 +117,47 @@ impl<'t> SqueezeDomain<'t> {
             (Some(u), Some(l)) if l < u => Some(self.close_gap(found, u)),
             _ => Some(found),
         }
+    }
+
+    /// With friction, sensorless: the interval method on arcs
+    /// ([`cocked`]), planned on the least monotone relation holding every
+    /// outcome and proven shortest when the relation without overshoot
+    /// needs as many squeezes (the search cannot close a gap here: with
+    /// friction it is not exact).
+    fn by_cocked(&self) -> Option<Found<Self>> {
+        let f = &self.squeeze;
+        let outer = Cocked::new(f, Relax::Outer, COCKED_MARGIN)?;
+        let first = f.apply(&Arcs::full(), 0);
+        let sigma = cocked::covering(&first).1;
+        let inner = Cocked::new(f, Relax::Inner, 0).map(|i| i.levels(sigma));
+        let (strategy, stats, reason, lower) = match (outer.plan(f, COCKED_TRIES), inner) {
+            (Ok(plan), inner) => {
+                let mut chain = vec![(Squeeze { angle: 0, turn: 0 }, world(plan.first))];
+                for (alpha, set) in plan.squeezes {
+                    chain.push((
+                        Squeeze {
+                            angle: alpha,
+                            turn: 0,
+                        },
+                        world(set),
+                    ));
+                }
+                let (s, stats) = chain_strategy(chain, plan.good.len());
+                let lower = inner.and_then(Result::ok).map(|l| l.len() as u32);
+                (Some(s), stats, None, lower)
+            }
+            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
+            (Err(_), _) => return None,
+        };
+        let steps = strategy.as_ref().map(|s| s.worst_case());
+        Some(Found {
+            strategy,
+            stats,
+            reason,
+            method: "intervals",
+            proven_shortest: lower.is_some() && lower == steps,
+            lower_bound: lower,
+        })
     }
 
     /// Between the lower bound and the interval plan's `u` squeezes: the
@@ -129,58 +190,66 @@ impl<'t> SqueezeDomain<'t> {
     }
 }
 
-/// The plan as a strategy of the squeeze game: the first squeeze at 0 from
-/// the whole circle, then the plan's squeezes, each result in the jaws'
-/// frame as the search would have it.
-fn interval_strategy<'t>(
+/// A set in the world frame, without the jaws.
+fn world(arcs: Arcs) -> Belief {
+    Belief { arcs, jaw: None }
+}
+
+/// The frictionless plan as a chain of squeezes: the first at 0 from the
+/// whole circle, then the plan's, each result in the jaws' frame as the
+/// search would have it.
+fn minima_strategy<'t>(
     ps: &PointSqueeze,
     plan: &IntervalPlan,
 ) -> (Strategy<SqueezeDomain<'t>>, Stats) {
     let minima = ps.minima_ticks();
-    let belief = |set: &[usize]| Belief {
-        arcs: Arcs::new(
+    let belief = |set: &[usize]| {
+        world(Arcs::new(
             set.iter()
                 .map(|k| Arc::point(arcs::sub(0, minima[*k])))
                 .collect(),
-        ),
-        jaw: None,
+        ))
     };
-    let total = plan.squeezes.len() as u32 + 1;
-    let mut nodes = vec![PlanNode {
-        belief: Belief {
-            arcs: Arcs::full(),
-            jaw: None,
-        },
-        steps_to_go: total,
-        choice: Choice::Act {
-            action: Squeeze { angle: 0, turn: 0 },
-            next: 1,
-        },
-    }];
     let all: Vec<usize> = (0..minima.len()).collect();
-    let mut here = all;
-    for (k, (alpha, next)) in plan.squeezes.iter().enumerate() {
+    let mut chain = vec![(Squeeze { angle: 0, turn: 0 }, belief(&all))];
+    for (alpha, next) in &plan.squeezes {
+        let squeeze = Squeeze {
+            angle: *alpha,
+            turn: arcs::sub(0, *alpha),
+        };
+        chain.push((squeeze, belief(next)));
+    }
+    chain_strategy(chain, plan.good.len())
+}
+
+/// A sensorless plan as a strategy: from the whole circle, each squeeze
+/// of `chain` and the set it leaves, the last one a goal.
+fn chain_strategy<'t>(
+    chain: Vec<(Squeeze, Belief)>,
+    expansions: usize,
+) -> (Strategy<SqueezeDomain<'t>>, Stats) {
+    let total = chain.len() as u32;
+    let mut nodes = Vec::with_capacity(chain.len() + 1);
+    let mut here = world(Arcs::full());
+    for (k, (action, next)) in chain.into_iter().enumerate() {
         nodes.push(PlanNode {
-            belief: belief(&here),
-            steps_to_go: total - 1 - k as u32,
+            belief: here,
+            steps_to_go: total - k as u32,
             choice: Choice::Act {
-                action: Squeeze {
-                    angle: *alpha,
-                    turn: arcs::sub(0, *alpha),
-                },
-                next: k + 2,
+                action,
+                next: k + 1,
             },
         });
-        here = next.clone();
+        here = next;
     }
     nodes.push(PlanNode {
-        belief: belief(&here),
+        belief: here,
         steps_to_go: 0,
         choice: Choice::Done { goal: 0 },
     });
     let stats = Stats {
         belief_nodes: nodes.len(),
-        expansions: plan.good.len(),
+        expansions,
         goal_nodes: 1,
         action_arcs: nodes.len() - 1,
         ..Stats::default()
