@@ -111,7 +111,13 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 /// a crossing (a test compares it with all pairs on degenerate polygons).
 pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
     let n = p.len();
-    if n < 4 || radially_monotone(p, centroid(p)) {
+    // Centres worth trying for the certificate: a part's own centroid, and
+    // the origin of its drawing, which parts are often drawn around.
+    if n < 4
+        || [centroid(p), Vec2::zeros()]
+            .into_iter()
+            .any(|c| radially_monotone(p, c))
+    {
         return None;
     }
     let lex = |a: &Vec2, b: &Vec2| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y));

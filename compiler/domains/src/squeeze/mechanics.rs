@@ -100,6 +100,8 @@ pub fn width(hull: &[Vec2], phi: f64) -> f64 {
 }
 
 impl Diameter {
+    /// `hull`: convex, counter-clockwise, no collinear vertices (as
+    /// [`crate::part::geometry::convex_hull`] gives it).
     pub fn new(hull: &[Vec2], period: f64) -> Diameter {
         let n = hull.len();
         let mut breaks: Vec<f64> = (0..n)
@@ -114,6 +116,27 @@ impl Diameter {
             breaks.pop();
         }
         let m = breaks.len();
+        // Rotating calipers: as the direction turns counter-clockwise, the
+        // vertices farthest along it and against it move forward round the
+        // (counter-clockwise) hull, so each piece costs amortised O(1).
+        let farthest = |u: Vec2, from: usize| {
+            let mut k = from;
+            for _ in 0..n {
+                let next = (k + 1) % n;
+                if hull[next].dot(&u) > hull[k].dot(&u) {
+                    k = next;
+                } else {
+                    break;
+                }
+            }
+            k
+        };
+        let scan = |u: Vec2| {
+            (0..n)
+                .max_by(|a, b| hull[*a].dot(&u).total_cmp(&hull[*b].dot(&u)))
+                .unwrap_or(0)
+        };
+        let (mut hi, mut lo) = (None, None);
         let pieces = (0..m)
             .map(|i| {
                 let start = breaks[i];
@@ -124,15 +147,11 @@ impl Diameter {
                 };
                 let mid = (start + end) / 2.0;
                 let u = Vec2::new(mid.cos(), mid.sin());
-                let hi = hull
-                    .iter()
-                    .copied()
-                    .max_by(|a, b| a.dot(&u).total_cmp(&b.dot(&u)));
-                let lo = hull
-                    .iter()
-                    .copied()
-                    .min_by(|a, b| a.dot(&u).total_cmp(&b.dot(&u)));
-                let c = hi.unwrap_or_default() - lo.unwrap_or_default();
+                let h = farthest(u, hi.unwrap_or_else(|| scan(u)));
+                let l = farthest(-u, lo.unwrap_or_else(|| scan(-u)));
+                (hi, lo) = (Some(h), Some(l));
+                let c = hull.get(h).copied().unwrap_or_default()
+                    - hull.get(l).copied().unwrap_or_default();
                 let raw = c.y.atan2(c.x);
                 let chord = mid + (raw - mid + PI).rem_euclid(2.0 * PI) - PI;
                 Piece {
@@ -310,6 +329,13 @@ impl SqueezeFn {
         }
         let stops = Arcs::new(stops).arcs().to_vec();
         let n = stops.len();
+        let mut maxima: Vec<u32> = d
+            .pieces
+            .iter()
+            .filter(|p| p.chord > p.start && p.chord < p.end)
+            .map(|p| d.tick(p.chord))
+            .collect();
+        maxima.sort_unstable();
         let gaps = (0..n)
             .filter_map(|k| {
                 let (here, next) = (stops[k], stops[(k + 1) % n]);
@@ -327,7 +353,7 @@ impl SqueezeFn {
                 };
                 Some(Gap {
                     arc,
-                    flow: flow(d, arc, cone),
+                    flow: flow(d, arc, cone, &maxima),
                     left: here.end(),
                     right: next.start,
                     left_more: None,
@@ -448,15 +474,15 @@ impl SqueezeFn {
     }
 }
 
-fn flow(d: &Diameter, gap: Arc, cone: f64) -> Flow {
+/// Which way a part in `gap` turns; `maxima`: the ticks of the chord
+/// directions inside their pieces, sorted.
+fn flow(d: &Diameter, gap: Arc, cone: f64, maxima: &[u32]) -> Flow {
     if cone == 0.0 {
-        // The maximum inside the gap: a chord direction inside its piece.
-        for p in &d.pieces {
-            if p.chord > p.start && p.chord < p.end {
-                let t = d.tick(p.chord);
-                if arcs::sub(t, gap.start) <= gap.len {
-                    return Flow::Split(t);
-                }
+        // The maximum inside the gap: the first chord tick from its start.
+        let i = maxima.partition_point(|t| *t < gap.start);
+        if let Some(&t) = maxima.get(i).or(maxima.first()) {
+            if arcs::sub(t, gap.start) <= gap.len {
+                return Flow::Split(t);
             }
         }
     }
@@ -477,5 +503,44 @@ pub fn period(symmetry: usize) -> f64 {
         2.0 * PI / k
     } else {
         PI / k
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::part::geometry::{convex_hull, random_polygon};
+    use rand::{Rng, SeedableRng};
+
+    /// The calipers' pieces against the hull's width straight from its
+    /// vertices, on random hulls of 3 to 300 vertices and on regular
+    /// polygons (whose period is shorter).
+    #[test]
+    fn the_diameter_function_agrees_with_the_vertices() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for case in 0..320 {
+            let (hull, period) = if case < 300 {
+                (convex_hull(&random_polygon(3 + case, 40.0, &mut rng)), PI)
+            } else {
+                let k = case - 297;
+                let turn = rng.random_range(0.0..1.0);
+                let regular: Vec<Vec2> = (0..k)
+                    .map(|i| {
+                        let a = turn + std::f64::consts::TAU * i as f64 / k as f64;
+                        Vec2::new(30.0 * a.cos(), 30.0 * a.sin())
+                    })
+                    .collect();
+                (convex_hull(&regular), period(k))
+            };
+            let d = Diameter::new(&hull, period);
+            for _ in 0..200 {
+                let phi = rng.random_range(0.0..period);
+                let (fast, slow) = (d.at(phi), width(&hull, phi));
+                assert!(
+                    (fast - slow).abs() < 1e-9,
+                    "case {case} φ {phi}: {fast} vs {slow}"
+                );
+            }
+        }
     }
 }
