@@ -14,7 +14,7 @@ use gwn_planner::search::{Choice, PlanNode, Stats, Strategy};
 
 /// Nodes the search may take to close the gap between an interval plan
 /// and its lower bound ([`SqueezeDomain::by_intervals`]).
-pub const GAP_NODES: usize = 1_000;
+pub const GAP_NODES: usize = 250;
 
 /// With friction, ticks kept between a set and the ends of the arc that
 /// takes it (about 6 µrad on a circle of π): the true outcomes are not on
@@ -126,6 +126,21 @@ impl<'t> SqueezeDomain<'t> {
     /// friction it is not exact).
     fn by_cocked(&self) -> Option<Found<Self>> {
         let f = &self.squeeze;
+        if f.gaps.is_empty() {
+            return Some(Found {
+                strategy: None,
+                stats: Stats::default(),
+                reason: Some(format!(
+                    "with friction {} the friction cones about the chords of the part's {}-vertex \
+                     hull cover every orientation: no squeeze turns the part",
+                    self.task.friction,
+                    self.task.part.hull.len()
+                )),
+                method: "intervals",
+                proven_shortest: false,
+                lower_bound: None,
+            });
+        }
         let outer = Cocked::new(f, Relax::Outer, COCKED_MARGIN)?;
         let first = f.apply(&Arcs::full(), 0);
         let sigma = cocked::covering(&first).1;
