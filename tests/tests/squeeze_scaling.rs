@@ -3,8 +3,9 @@
 //! worst case wherever the search finishes, the bounded construction with
 //! sensing is never worse than sensorless and rarely worse than the search,
 //! with friction the interval method on arcs is never longer than the
-//! friction search and meets its lower bound on most parts, and every plan
-//! passes `verify`.
+//! friction search and meets its lower bound on most parts, the bounded
+//! construction with friction and sensing is never worse than sensorless,
+//! and every plan passes `verify`.
 
 use gwn_domains::part::geometry::random_polygon;
 use gwn_domains::part::Part;
@@ -211,4 +212,50 @@ fn friction_intervals_are_sound_and_never_longer_than_the_search() {
     assert!(planned >= 60, "only {planned} planned");
     assert!(proven * 10 >= planned * 8, "{proven} of {planned} proven");
     assert!(compared >= 30, "only {compared} compared");
+}
+
+#[test]
+fn bounded_friction_sensing_plans_are_sound_and_never_longer_than_sensorless() {
+    let sensor = SensorSpec {
+        tolerance_mm: 0.5,
+        bins: 16,
+        variable: false,
+        counts_per_mm: 1000.0,
+    };
+    let (mut planned, mut shorter) = (0, 0);
+    for n in [6, 10, 20, 40, 100, 300] {
+        for seed in 0..6 {
+            let friction = [0.03, 0.1][seed as usize % 2];
+            let Some(t) =
+                random_friction_task(n, 5000 * n as u64 + seed, friction, Some(sensor.clone()))
+            else {
+                continue;
+            };
+            let Some(blind) = SqueezeDomain::with_sensing(&t, false)
+                .by_intervals()
+                .and_then(|f| f.strategy)
+                .map(|s| s.worst_case())
+            else {
+                continue;
+            };
+            let d = SqueezeDomain::new(&t);
+            let (strategy, _) = sensing::plan(&d).expect("a bounded plan");
+            let bounded = strategy.worst_case();
+            assert!(
+                bounded <= blind,
+                "{}: {bounded} > sensorless {blind}",
+                t.name
+            );
+            let table =
+                gwn_planner::encode::encode(&d, gwn_runtime::DomainKind::Squeeze, 1, &strategy)
+                    .unwrap();
+            let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
+            assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
+            planned += 1;
+            shorter += usize::from(bounded < blind);
+        }
+    }
+    eprintln!("friction with sensing: {planned} planned, {shorter} shorter than sensorless");
+    assert!(planned >= 25, "only {planned} planned");
+    assert!(shorter >= 5, "sensing shortened only {shorter}");
 }

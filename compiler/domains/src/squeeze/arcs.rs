@@ -100,6 +100,29 @@ impl Arc {
     }
 }
 
+/// Positions in `starts` (the sorted starts of disjoint arcs round the
+/// circle) of the arcs that may meet `phi`: the one holding `phi.start`
+/// (the last to start at or before it, round the circle) and those
+/// starting inside `phi`. Appended to `out`, in no particular order.
+pub fn meeting(starts: &[u32], phi: Arc, out: &mut Vec<usize>) {
+    let n = starts.len();
+    if phi.is_full() || n <= 4 {
+        out.extend(0..n);
+        return;
+    }
+    let i = starts.partition_point(|s| *s <= phi.start);
+    out.push(if i == 0 { n - 1 } else { i - 1 });
+    let end = u64::from(phi.start) + u64::from(phi.len);
+    if end < u64::from(TICKS) {
+        let j = starts.partition_point(|s| u64::from(*s) <= end);
+        out.extend(i..j.max(i));
+    } else {
+        let j = starts.partition_point(|s| u64::from(*s) <= end - u64::from(TICKS));
+        out.extend(i..n);
+        out.extend(0..j);
+    }
+}
+
 /// A canonical union of arcs: sorted by start, disjoint, gaps above
 /// [`MERGE`]; the full circle is the single arc [`Arc::FULL`].
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -40,6 +40,11 @@ use super::mechanics::{Flow, SqueezeFn};
 
 const T: i64 = TICKS as i64;
 
+/// Ticks kept between a set and the ends of the arc that takes it (about
+/// 6 µrad on a circle of π): the true outcomes are not on ticks, and
+/// `gwn verify` finds plans failing without.
+pub const MARGIN: u32 = 32;
+
 /// A piece of the unwrapped relation. On a stop (`ident`) the outcome is
 /// `φ` itself, clamped: `lo(φ) = min(φ, lo)`, `hi(φ) = max(φ, hi)`; in a
 /// gap the outcomes lie in `[lo, hi]`, both ends included.
@@ -273,17 +278,41 @@ impl Cocked {
     pub fn plan(&self, f: &SqueezeFn, tries: usize) -> Result<CockedPlan, String> {
         let first = f.apply(&Arcs::full(), 0);
         let levels = self.levels(covering(&first).1)?;
+        let squeezes = self.plan_from(f, &levels, first.clone(), tries)?;
+        Ok(CockedPlan {
+            first,
+            squeezes,
+            good: levels.into_iter().skip(1).collect(),
+        })
+    }
+
+    /// The squeeze angles that put a set whose covering arc starts at `c`
+    /// and spans `sigma` in the middle of each arc that takes it to level
+    /// `l` (at most `tries`, from the longest arc).
+    pub fn angles(&self, c: u32, sigma: i64, l: i64, tries: usize) -> Vec<u32> {
+        self.preimages(l)
+            .iter()
+            .filter(|g| g.len >= sigma)
+            .take(tries)
+            // Jaw-frame φ = α − θ: the set's arc [c, c + σ] lands on
+            // [α − c − σ, α − c], centred in the arc g.
+            .map(|g| (i64::from(c) + g.start + sigma + (g.len - sigma) / 2).rem_euclid(T) as u32)
+            .collect()
+    }
+
+    /// From `here` (any set, in any frame) to a point: each squeeze's angle
+    /// in that frame and the set it leaves. `levels`: from [`Cocked::levels`].
+    pub fn plan_from(
+        &self,
+        f: &SqueezeFn,
+        levels: &[i64],
+        mut here: Arcs,
+        tries: usize,
+    ) -> Result<Vec<(u32, Arcs)>, String> {
         let needs = |x: &Arcs| {
             let span = covering(x).1;
-            (
-                levels
-                    .iter()
-                    .position(|l| span <= *l)
-                    .unwrap_or(levels.len()),
-                span,
-            )
+            (steps(levels, span).unwrap_or(levels.len()), span)
         };
-        let mut here = first.clone();
         let mut squeezes = Vec::new();
         while here.as_point().is_none() {
             let (r, sigma) = needs(&here);
@@ -292,12 +321,7 @@ impl Cocked {
             }
             let (c, _) = covering(&here);
             let mut best: Option<((usize, i64), u32, Arcs)> = None;
-            let arcs = self.preimages(levels[r - 1]);
-            for g in arcs.iter().filter(|g| g.len >= sigma).take(tries) {
-                // Jaw-frame φ = α − θ: the set's arc [c, c + σ] lands on
-                // [α − c − σ, α − c], centred in the arc g.
-                let alpha = (i64::from(c) + g.start + sigma + (g.len - sigma) / 2).rem_euclid(T);
-                let alpha = alpha as u32;
+            for alpha in self.angles(c, sigma, levels[r - 1], tries) {
                 let next = f.apply(&here, alpha);
                 let key = needs(&next);
                 if best.as_ref().is_none_or(|(k, ..)| key < *k) {
@@ -315,12 +339,14 @@ impl Cocked {
             squeezes.push((alpha, next.clone()));
             here = next;
         }
-        Ok(CockedPlan {
-            first,
-            squeezes,
-            good: levels.into_iter().skip(1).collect(),
-        })
+        Ok(squeezes)
     }
+}
+
+/// Squeezes a set spanning `span` needs by `levels` (from
+/// [`Cocked::levels`]); `None` beyond them.
+pub fn steps(levels: &[i64], span: i64) -> Option<usize> {
+    levels.iter().position(|l| span <= *l)
 }
 
 /// The smallest arc covering a set: its first tick and its length.

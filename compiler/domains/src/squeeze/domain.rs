@@ -4,6 +4,7 @@
 //! module doc of [`super`]).
 
 use super::arcs::{self, Arc, Arcs, TICKS};
+use super::cocked::{self, Cocked};
 use super::interval::{self, Intervals, Relax};
 use super::mechanics::{Diameter, SqueezeFn};
 use super::points::{self, PointSqueeze};
@@ -18,6 +19,10 @@ pub const END_MARGIN: f64 = 1e-3;
 /// the fewest cocked orientations (a heuristic: friction plans are the
 /// shortest among these; frictionless plans are exactly shortest).
 pub const FRICTION_BEAM: usize = 6;
+/// With friction, squeeze functions with more boundaries than this are
+/// planned with sensing by the bounded construction without trying the
+/// search first ([`SqueezeDomain::classes_are_few`]).
+pub const FEW_BOUNDARIES: usize = 64;
 /// Cocked arcs of a squeeze's result are widened outwards to multiples of
 /// this (radians, 0.5°) in the result's canonical frame. The widening is
 /// sound (a node only grows) and makes the friction search finite:
@@ -65,6 +70,8 @@ pub struct SqueezeDomain<'t> {
     /// Without friction: the sound monotone relation, its `L_j`, for
     /// sensorless plans from any set of minima.
     pub(super) outer: Option<(Intervals, Vec<i64>)>,
+    /// With friction: the sound monotone relation on arcs and its `L_j`.
+    pub(super) cocked: Option<(Cocked, Vec<i64>)>,
 }
 
 impl<'t> SqueezeDomain<'t> {
@@ -91,6 +98,13 @@ impl<'t> SqueezeDomain<'t> {
             .as_ref()
             .and_then(|ps| Intervals::new(&squeeze, ps, Relax::Outer))
             .and_then(|i| i.good_lengths().ok().map(|l| (i, l)));
+        let cocked = (points.is_none() && task.friction > 0.0)
+            .then(|| Cocked::new(&squeeze, Relax::Outer, cocked::MARGIN))
+            .flatten()
+            .and_then(|c| {
+                let first = squeeze.apply(&Arcs::full(), 0);
+                c.levels(cocked::covering(&first).1).ok().map(|l| (c, l))
+            });
         let margin = ((END_MARGIN / task.period) * TICKS as f64).ceil() as u32;
         let grid = ((COCKED_GRID / task.period) * TICKS as f64).ceil() as u32;
         SqueezeDomain {
@@ -104,7 +118,15 @@ impl<'t> SqueezeDomain<'t> {
             grid,
             inner,
             outer,
+            cocked,
         }
+    }
+
+    /// Whether a node's squeezes are cheap to enumerate: always without
+    /// friction (bitsets of minima), with friction when the squeeze
+    /// function has at most [`FEW_BOUNDARIES`] boundaries.
+    pub fn classes_are_few(&self) -> bool {
+        self.points.is_some() || self.boundaries.len() <= FEW_BOUNDARIES
     }
 
     pub fn sensing(&self) -> bool {

@@ -42,6 +42,7 @@
 pub mod arcs;
 pub mod check;
 pub mod cocked;
+pub mod diameter;
 pub mod domain;
 mod grasps;
 pub mod gripper;
@@ -131,7 +132,12 @@ impl crate::task::Task for SqueezeTask {
         };
         let found = domain.by_intervals().or_else(|| {
             // With sensing: the exact search when it is small, else the
-            // bounded construction.
+            // bounded construction. With friction each node of the search
+            // squeezes at three angles per class of critical angles, too
+            // many on a large hull to try the search first.
+            if domain.sensing() && !domain.classes_are_few() {
+                return bounded();
+            }
             let small = gwn_planner::search::Options {
                 max_nodes: EXACT_NODES,
                 ..*options

@@ -1,8 +1,10 @@
 //! Squeeze plans with sensing where the exact search is out of reach: a
-//! bounded AND/OR construction on the game's own moves (frictionless parts).
+//! bounded AND/OR construction on the game's moves.
 //!
-//! From a set of minima, with the jaws closed at a known angle, it weighs
-//! - the sensorless finish by the interval method ([`super::sensorless`]);
+//! From a set of orientations, with the jaws closed at a known angle, it
+//! weighs
+//! - the sensorless finish by the interval method ([`super::sensorless`],
+//!   on arcs with friction);
 //! - each sensing, every branch of which it then solves the same way;
 //! - the [`BEAM`] squeezes whose results promise most, scored by their own
 //!   sensorless finish and by a sensing right after them with sensorless
@@ -10,10 +12,13 @@
 //!
 //! A move is followed further only when its estimate beats the best value
 //! found so far, a memo shares equal sets, and at most [`EXPANSIONS`] sets
-//! are expanded (then only sensorless finishes are weighed). Every move comes from
-//! [`Game::expand`], so the plan is a strategy of the game, held to the
-//! model by `gwn verify`; but it is not proven shortest: squeezes outside
-//! the beam are never tried.
+//! are expanded (then only sensorless finishes are weighed). Without
+//! friction the moves are [`Game::expand`]'s; with friction, whose classes
+//! are too many on large parts, they are the squeezes the interval method
+//! would make and those that keep a set on its level
+//! ([`SqueezeDomain::bounded_moves`]), each result the squeeze function's
+//! own. The plan is held to the model by `gwn verify`; it is not proven
+//! shortest: squeezes outside the beam are never tried.
 
 use super::domain::{Belief, Squeeze, SqueezeDomain};
 use gwn_planner::search::{Choice, PlanNode, Stats, Strategy};
@@ -74,7 +79,7 @@ impl Solver<'_, '_> {
         if self.expansions < EXPANSIONS && self.open.insert(b.clone()) {
             self.expansions += 1;
             let mut exp = Expansion::default();
-            self.d.expand(b, &mut exp);
+            self.d.bounded_moves(b, BEAM, &mut exp);
             for (sensor, range) in &exp.sensings {
                 let branches = &exp.branches[range.clone()];
                 if branches.is_empty() || branches.iter().any(|(_, x)| x == b) {
@@ -124,8 +129,8 @@ impl Solver<'_, '_> {
     }
 }
 
-/// A plan for `d` (with sensing, without friction), never longer than the
-/// sensorless one; `None` where the interval method does not apply.
+/// A plan for `d` (with sensing), never longer than the sensorless one;
+/// `None` where the interval method does not apply.
 pub fn plan<'t>(d: &SqueezeDomain<'t>) -> Option<(Strategy<SqueezeDomain<'t>>, Stats)> {
     let mut s = Solver {
         d,
@@ -135,9 +140,7 @@ pub fn plan<'t>(d: &SqueezeDomain<'t>) -> Option<(Strategy<SqueezeDomain<'t>>, S
     };
     // The whole circle: one squeeze to the minima, then the sets.
     let root = d.initial();
-    let mut exp = Expansion::default();
-    d.expand(&root, &mut exp);
-    let (first, minima) = exp.actions.first()?.clone();
+    let (first, minima) = d.first_squeeze()?;
     let v = s.solve(&minima)?;
     // The strategy's nodes, then sorted by steps to go.
     let mut nodes: Vec<PlanNode<SqueezeDomain<'t>>> = vec![PlanNode {

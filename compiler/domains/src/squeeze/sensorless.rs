@@ -11,15 +11,11 @@ use super::interval::{self, IntervalPlan, Intervals, Relax};
 use super::points::PointSqueeze;
 use gwn_planner::compile::Found;
 use gwn_planner::search::{Choice, PlanNode, Stats, Strategy};
+use gwn_planner::{Expansion, Game};
 
 /// Nodes the search may take to close the gap between an interval plan
 /// and its lower bound ([`SqueezeDomain::by_intervals`]).
 pub const GAP_NODES: usize = 250;
-
-/// With friction, ticks kept between a set and the ends of the arc that
-/// takes it (about 6 µrad on a circle of π): the true outcomes are not on
-/// ticks, and [`gwn verify`](super::check) finds the plans fail without.
-pub const COCKED_MARGIN: u32 = 32;
 
 /// With friction, the arcs tried for each squeeze of a plan (longest
 /// first): each try is one squeeze of the current set.
@@ -45,6 +41,9 @@ impl<'t> SqueezeDomain<'t> {
     /// Squeezes a sensorless plan from `b` (a set of minima) takes, by the
     /// interval method; `None` if it does not apply.
     pub fn sensorless_steps(&self, b: &Belief) -> Option<u32> {
+        if let Some((_, levels)) = &self.cocked {
+            return cocked::steps(levels, cocked::covering(&b.arcs).1).map(|j| j as u32);
+        }
         let (_, levels) = self.outer.as_ref()?;
         self.minima_of(b)?;
         let span = interval::span_of(b.arcs.arcs().iter().map(|a| a.start));
@@ -54,6 +53,18 @@ impl<'t> SqueezeDomain<'t> {
     /// That sensorless plan: each squeeze and the set it leaves (the jaws'
     /// angle kept as the domain keeps it).
     pub fn sensorless_chain(&self, b: &Belief) -> Option<Vec<(Squeeze, Belief)>> {
+        if let Some((c, levels)) = &self.cocked {
+            // With friction, in the set's own frame (no turn).
+            let plan = c
+                .plan_from(&self.squeeze, levels, b.arcs.clone(), COCKED_TRIES)
+                .ok()?;
+            let sensing = self.sensing();
+            let step = |(angle, arcs): (u32, Arcs)| {
+                let jaw = sensing.then_some(angle);
+                (Squeeze { angle, turn: 0 }, Belief { arcs, jaw })
+            };
+            return Some(plan.into_iter().map(step).collect());
+        }
         let ps = self.points.as_ref()?;
         let (outer, _) = self.outer.as_ref()?;
         let plan = outer.plan_from(ps, self.minima_of(b)?).ok()?;
@@ -72,6 +83,42 @@ impl<'t> SqueezeDomain<'t> {
             (squeeze, Belief { arcs, jaw })
         };
         Some(plan.squeezes.iter().map(step).collect())
+    }
+
+    /// The first squeeze, from the whole circle, and its result: the
+    /// game's own without friction; with friction the raw result (the
+    /// search's is widened to a grid, which the levels do not cover).
+    pub fn first_squeeze(&self) -> Option<(Squeeze, Belief)> {
+        if self.cocked.is_some() {
+            let arcs = self.squeeze.apply(&Arcs::full(), 0);
+            let jaw = self.sensing().then_some(0);
+            return Some((Squeeze { angle: 0, turn: 0 }, Belief { arcs, jaw }));
+        }
+        let mut exp = Expansion::default();
+        self.expand(&self.initial(), &mut exp);
+        exp.actions.first().cloned()
+    }
+
+    /// The moves the bounded construction ([`super::sensing`]) weighs from
+    /// `b`: the game's own without friction; with friction (where the
+    /// game's classes are too many on large parts) every sensing, and the
+    /// squeezes that put `b` in the middle of the `tries` longest arcs
+    /// taking it one level down, or keeping it on its level.
+    pub fn bounded_moves(&self, b: &Belief, tries: usize, out: &mut Expansion<Self>) {
+        let Some((c, levels)) = &self.cocked else {
+            return self.expand(b, out);
+        };
+        let (start, span) = cocked::covering(&b.arcs);
+        if let Some(r) = cocked::steps(levels, span).filter(|r| *r > 0) {
+            for l in [levels[r - 1], levels[r]] {
+                for angle in c.angles(start, span, l, tries) {
+                    let arcs = self.squeeze.apply(&b.arcs, angle);
+                    let jaw = self.sensing().then_some(angle);
+                    out.push_action(Squeeze { angle, turn: 0 }, Belief { arcs, jaw });
+                }
+            }
+        }
+        self.sensings_of(b, out);
     }
 
     /// Without friction or sensing, a plan by Goldberg's interval method
@@ -141,7 +188,7 @@ impl<'t> SqueezeDomain<'t> {
                 lower_bound: None,
             });
         }
-        let outer = Cocked::new(f, Relax::Outer, COCKED_MARGIN)?;
+        let outer = Cocked::new(f, Relax::Outer, cocked::MARGIN)?;
         let first = f.apply(&Arcs::full(), 0);
         let sigma = cocked::covering(&first).1;
         let inner = Cocked::new(f, Relax::Inner, 0).map(|i| i.levels(sigma));

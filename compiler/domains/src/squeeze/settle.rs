@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 
 /// Where a squeeze leaves the jaw angle `phi` (radians), computed point by
 /// point from the hull alone, by following the descent from contact to
-/// contact; independent of [`Diameter`] and [`SqueezeFn`]. Two outcomes at
+/// contact; independent of [`super::mechanics::Diameter`] and [`super::mechanics::SqueezeFn`]. Two outcomes at
 /// an unstable maximum (μ = 0).
 pub fn settle(hull: &[Vec2], friction: f64, phi: f64) -> Vec<f64> {
     Settler::new(hull, friction).settle(phi)
