@@ -251,6 +251,15 @@ fn bounded_friction_sensing_plans_are_sound_and_never_longer_than_sensorless() {
                     .unwrap();
             let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
             assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
+            // The whole planner finds a plan too (the friction search's "no
+            // plan" once hid this one), never longer than sensorless.
+            let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
+            let steps = c.summary.worst_case_steps.expect("a plan");
+            assert!(
+                steps <= blind,
+                "{}: gwn plan {steps} > sensorless {blind}",
+                t.name
+            );
             planned += 1;
             shorter += usize::from(bounded < blind);
         }

@@ -143,6 +143,17 @@ impl crate::task::Task for SqueezeTask {
                 ..*options
             };
             match gwn_planner::search::solve(&domain, &small) {
+                // With friction the search is not exact either: the
+                // construction on arcs may be shorter.
+                Ok(s) if s.worst_case().is_some() && self.friction > 0.0 && domain.sensing() => {
+                    let searched = s.worst_case();
+                    bounded().filter(|b| b.strategy.as_ref().map(|x| x.worst_case()) < searched)
+                }
+                Ok(s) if s.worst_case().is_some() => None,
+                // The friction search widens cocked arcs to a grid, so its
+                // "no plan" proves nothing: the construction on arcs may
+                // still find one.
+                Ok(_) if domain.sensing() && self.friction > 0.0 => bounded(),
                 Ok(_) => None,
                 Err(_) if domain.sensing() => bounded(),
                 Err(_) => None,
