@@ -12,7 +12,7 @@ use gwn_domains::part::Part;
 use gwn_domains::source::TaskError;
 use gwn_domains::squeeze::{mechanics, sensing, SensorSpec, SqueezeDomain, SqueezeTask};
 use gwn_domains::task::Task;
-use gwn_planner::search::{solve, Options, SearchError};
+use gwn_planner::search::{solve, Options, SearchError, Strategy};
 use gwn_runtime::Plan;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -47,6 +47,18 @@ fn random_friction_task(
         sensor,
         release: false,
     })
+}
+
+/// The strategy, encoded as `gwn plan` would, passes `verify`.
+fn assert_verified<'a>(
+    t: &SqueezeTask,
+    d: &SqueezeDomain<'a>,
+    strategy: &Strategy<SqueezeDomain<'a>>,
+) {
+    let table =
+        gwn_planner::encode::encode(d, gwn_runtime::DomainKind::Squeeze, 1, strategy).unwrap();
+    let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
+    assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
 }
 
 #[test]
@@ -126,11 +138,7 @@ fn bounded_sensing_plans_are_sound_and_near_the_exact_ones() {
                 "{}: {bounded} > sensorless {blind}",
                 t.name
             );
-            let table =
-                gwn_planner::encode::encode(&d, gwn_runtime::DomainKind::Squeeze, 1, &strategy)
-                    .unwrap();
-            let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
-            assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
+            assert_verified(&t, &d, &strategy);
             let options = Options {
                 max_nodes: 100_000,
                 ..Options::default()
@@ -183,11 +191,7 @@ fn friction_intervals_are_sound_and_never_longer_than_the_search() {
             let lower = found.lower_bound.expect("a lower bound");
             assert!(lower <= steps, "{}: {lower} > {steps}", t.name);
             assert_eq!(found.proven_shortest, lower == steps);
-            let table =
-                gwn_planner::encode::encode(&d, gwn_runtime::DomainKind::Squeeze, 1, &strategy)
-                    .unwrap();
-            let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
-            assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
+            assert_verified(&t, &d, &strategy);
             planned += 1;
             proven += usize::from(found.proven_shortest);
             let options = Options {
@@ -246,11 +250,7 @@ fn bounded_friction_sensing_plans_are_sound_and_never_longer_than_sensorless() {
                 "{}: {bounded} > sensorless {blind}",
                 t.name
             );
-            let table =
-                gwn_planner::encode::encode(&d, gwn_runtime::DomainKind::Squeeze, 1, &strategy)
-                    .unwrap();
-            let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
-            assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
+            assert_verified(&t, &d, &strategy);
             // The whole planner finds a plan too (the friction search's "no
             // plan" once hid this one), never longer than sensorless.
             let c = t.compile(&Options::default(), &mut |_| {}).unwrap();

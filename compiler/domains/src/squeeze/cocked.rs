@@ -35,7 +35,7 @@
 //!    next level down.
 
 use super::arcs::{self, Arcs, TICKS};
-use super::interval::Relax;
+use super::interval::{best_step, Relax};
 use super::mechanics::{Flow, SqueezeFn};
 
 const T: i64 = TICKS as i64;
@@ -320,22 +320,14 @@ impl Cocked {
                 return Err("internal: a set beyond the levels".into());
             }
             let (c, _) = covering(&here);
-            let mut best: Option<((usize, i64), u32, Arcs)> = None;
-            for alpha in self.angles(c, sigma, levels[r - 1], tries) {
-                let next = f.apply(&here, alpha);
-                let key = needs(&next);
-                if best.as_ref().is_none_or(|(k, ..)| key < *k) {
-                    best = Some((key, alpha, next));
-                }
-            }
-            let Some(((r_next, _), alpha, next)) = best else {
-                return Err("internal: no arc holds the set".into());
-            };
-            if r_next >= r {
-                return Err(format!(
-                    "internal: a squeeze left a set needing {r_next} more"
-                ));
-            }
+            let tried = self
+                .angles(c, sigma, levels[r - 1], tries)
+                .into_iter()
+                .map(|alpha| {
+                    let next = f.apply(&here, alpha);
+                    (needs(&next), alpha, next)
+                });
+            let (alpha, next) = best_step(tried, r)?;
             squeezes.push((alpha, next.clone()));
             here = next;
         }

@@ -313,27 +313,19 @@ impl Intervals {
             // the true results, the one needing fewest squeezes, then the
             // narrowest (the relation may overstate what a squeeze leaves).
             let points: Vec<u32> = set.iter().map(|k| arcs::sub(0, minima[*k])).collect();
-            let mut best: Option<((usize, i64), u32, Vec<usize>)> = None;
-            for g in self.preimages(levels[r - 1].len).filter(|g| g.len >= sigma) {
-                let shift = g.start - first + (g.len - sigma) / 2;
-                let alpha = shift.rem_euclid(T) as u32;
-                let result: Wide = ps.result(&points, alpha);
-                let mut next = Vec::with_capacity(result.len());
-                result.for_each(|k| next.push(k));
-                let span = self.span(&next).0;
-                let key = (needs(span), span);
-                if best.as_ref().is_none_or(|(k, ..)| key < *k) {
-                    best = Some((key, alpha, next));
-                }
-            }
-            let Some(((r_next, _), alpha, next)) = best else {
-                return Err("internal: no arc holds the set".into());
-            };
-            if r_next >= r {
-                return Err(format!(
-                    "internal: a squeeze left a set needing {r_next} more"
-                ));
-            }
+            let tries = self
+                .preimages(levels[r - 1].len)
+                .filter(|g| g.len >= sigma)
+                .map(|g| {
+                    let shift = g.start - first + (g.len - sigma) / 2;
+                    let alpha = shift.rem_euclid(T) as u32;
+                    let result: Wide = ps.result(&points, alpha);
+                    let mut next = Vec::with_capacity(result.len());
+                    result.for_each(|k| next.push(k));
+                    let span = self.span(&next).0;
+                    ((needs(span), span), alpha, next)
+                });
+            let (alpha, next) = best_step(tries, r)?;
             squeezes.push((alpha, next.clone()));
             set = next;
         }
@@ -348,6 +340,25 @@ impl Intervals {
     fn span(&self, set: &[usize]) -> (i64, i64) {
         covering(set.iter().map(|k| self.rel[*k]).collect())
     }
+}
+
+/// Of the squeezes tried from a set needing `r` more, the one whose result
+/// needs fewest (then spans least): its angle and result. An error if none
+/// was tried or the best does not need fewer, which a sound relation rules
+/// out.
+pub fn best_step<S>(
+    tries: impl Iterator<Item = ((usize, i64), u32, S)>,
+    r: usize,
+) -> Result<(u32, S), String> {
+    let Some(((r_next, _), alpha, next)) = tries.min_by_key(|(key, ..)| *key) else {
+        return Err("internal: no arc holds the set".into());
+    };
+    if r_next >= r {
+        return Err(format!(
+            "internal: a squeeze left a set needing {r_next} more"
+        ));
+    }
+    Ok((alpha, next))
 }
 
 /// The smallest arc covering the ticks `t` (in `[0, TICKS)`, any order):

@@ -151,15 +151,8 @@ impl<'t> SqueezeDomain<'t> {
             (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
             (Err(_), _) => return None,
         };
-        let steps = strategy.as_ref().map(|s| s.worst_case());
-        let found = Found {
-            strategy,
-            stats,
-            reason,
-            method: "intervals",
-            proven_shortest: lower.is_some() && lower == steps,
-            lower_bound: lower,
-        };
+        let found = by_intervals(strategy, stats, reason, lower);
+        let steps = found.strategy.as_ref().map(|s| s.worst_case());
         match (steps, lower) {
             (Some(u), Some(l)) if l < u => Some(self.close_gap(found, u)),
             _ => Some(found),
@@ -211,15 +204,7 @@ impl<'t> SqueezeDomain<'t> {
             (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
             (Err(_), _) => return None,
         };
-        let steps = strategy.as_ref().map(|s| s.worst_case());
-        Some(Found {
-            strategy,
-            stats,
-            reason,
-            method: "intervals",
-            proven_shortest: lower.is_some() && lower == steps,
-            lower_bound: lower,
-        })
+        Some(by_intervals(strategy, stats, reason, lower))
     }
 
     /// Between the lower bound and the interval plan's `u` squeezes: the
@@ -249,6 +234,25 @@ impl<'t> SqueezeDomain<'t> {
             },
             Err(_) => found,
         }
+    }
+}
+
+/// What the interval method found: proven shortest when the lower bound
+/// is met.
+fn by_intervals<'t>(
+    strategy: Option<Strategy<SqueezeDomain<'t>>>,
+    stats: Stats,
+    reason: Option<String>,
+    lower: Option<u32>,
+) -> Found<SqueezeDomain<'t>> {
+    let steps = strategy.as_ref().map(|s| s.worst_case());
+    Found {
+        strategy,
+        stats,
+        reason,
+        method: "intervals",
+        proven_shortest: lower.is_some() && lower == steps,
+        lower_bound: lower,
     }
 }
 
