@@ -21,7 +21,7 @@ pub const EPS_MM: f64 = 1e-9;
 #[derive(Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct PartSection {
-    vertices: Option<Spanned<Vec<Spanned<[f64; 2]>>>>,
+    vertices: Option<Spanned<Vec<[f64; 2]>>>,
     svg: Option<Spanned<String>>,
     center_of_mass: Option<Spanned<[f64; 2]>>,
 }
@@ -143,7 +143,7 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
             let points = v
                 .get_ref()
                 .iter()
-                .map(|p| Vec2::new(p.get_ref()[0], p.get_ref()[1]))
+                .map(|p| Vec2::new(p[0], p[1]))
                 .collect();
             Part::new(points, com, |m| src.error(v.span(), m)).map_err(com_err)
         }
