@@ -140,11 +140,7 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
     };
     match (&s.vertices, &s.svg) {
         (Some(v), None) => {
-            let points = v
-                .get_ref()
-                .iter()
-                .map(|p| Vec2::new(p[0], p[1]))
-                .collect();
+            let points = v.get_ref().iter().map(|p| Vec2::new(p[0], p[1])).collect();
             Part::new(points, com, |m| src.error(v.span(), m)).map_err(com_err)
         }
         (None, Some(svg)) => {

@@ -1,8 +1,8 @@
-//! Sensorless plans without friction by the interval method
-//! ([`super::interval`]) for the squeeze game: the whole plan, proven
-//! shortest against a lower bound or by a bounded search, and sensorless
-//! finishes from any set of minima for the plans with sensing
-//! ([`super::sensing`]).
+//! Sensorless plans by the interval method for the squeeze game, on sets
+//! of minima without friction ([`super::interval`]) and on arcs with it
+//! ([`super::cocked`]): the whole plan, proven shortest against a lower
+//! bound (or, without friction, by a bounded search), and sensorless
+//! finishes and moves for the plans with sensing ([`super::sensing`]).
 
 use super::arcs::{self, Arc, Arcs};
 use super::cocked::{self, Cocked};
@@ -121,8 +121,8 @@ impl<'t> SqueezeDomain<'t> {
         self.sensings_of(b, out);
     }
 
-    /// Without friction or sensing, a plan by Goldberg's interval method
-    /// ([`interval`]) instead of the search: planned on the least monotone
+    /// Without sensing, a plan by Goldberg's interval method ([`interval`],
+    /// [`cocked`] with friction) instead of the search: planned on the least monotone
     /// relation holding every outcome (sound), and proven shortest when the
     /// relation without overshoot past shallow minima, a lower bound, needs
     /// as many squeezes. `None` where the method does not apply (the search
