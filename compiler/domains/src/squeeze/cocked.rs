@@ -33,6 +33,10 @@
 //!    is `1 + min {j : σ <= L_j}` squeezes. Each later squeeze puts the
 //!    current set's covering arc in the middle of an arc that gave the
 //!    next level down.
+//!
+//! The planning relation keeps [`MARGIN`] ticks at both ends of each arc
+//! (so its `L_j` are a little shorter than the truth's); the lower bound's
+//! relation keeps none, so a plan that meets it is shortest all the same.
 
 use super::arcs::{self, Arcs, TICKS};
 use super::interval::{best_step, Relax};
