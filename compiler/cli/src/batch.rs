@@ -1,6 +1,7 @@
 //! `gwn batch`: many random polygons planned in one tray, with and without
 //! its beams.
 
+use crate::io::{outln};
 use crate::io::{json, task, Failure};
 use gwn_domains::tray::{batch, TrayTask};
 use std::path::PathBuf;
@@ -57,7 +58,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         return json(&report);
     }
-    println!(
+    outln!(
         "{} random polygons per vertex count in a {} x {} mm tray (friction {}, {} beams), seed {}; {:.1} s",
         a.random,
         base.width,
@@ -66,7 +67,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         base.beams.len(),
         a.seed,
         report.seconds
-    );
+    )?;
     let hist = |h: &std::collections::BTreeMap<u32, usize>| {
         h.iter()
             .map(|(d, c)| format!("{d}:{c}"))
@@ -74,7 +75,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             .join(" ")
     };
     for s in &report.settings {
-        println!(
+        outln!(
             "  {:>3} vertices: orientable {:.0}% with beams, {:.0}% without; {} shortened by beams; plan {:.1} ms mean, {:.1} ms max",
             s.vertices,
             s.orientable_with_sensing * 100.0,
@@ -82,12 +83,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
             s.shortened_by_sensing,
             s.mean_plan_ms,
             s.max_plan_ms
-        );
-        println!(
+        )?;
+        outln!(
             "       steps (steps:parts) with beams {}; without {}",
             hist(&s.steps_with_sensing),
             hist(&s.steps_without)
-        );
+        )?;
     }
     Ok(())
 }

@@ -5,6 +5,7 @@
 //! checked with `gwn verify`. The README's squeeze figures come from this
 //! command.
 
+use crate::io::{note, outln};
 use crate::io::{json, Failure};
 use gwn_domains::part::geometry::random_polygon;
 use gwn_domains::part::Part;
@@ -195,7 +196,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 std::fs::write(&task, task_text(&name, &p, a.friction, *bins))
                     .map_err(|e| Failure(1, format!("{}: {e}", task.display())))?;
                 let _ = std::fs::remove_file(&plan);
-                eprintln!("gwn bench: [{}/{total}] planning {name}", runs.len() + 1);
+                note!("gwn bench: [{}/{total}] planning {name}", runs.len() + 1);
                 let args = [
                     Path::new("plan"),
                     &task,
@@ -267,9 +268,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         return json(&report);
     }
-    println!("vertices  sensing  parts  median ms  worst ms  steps (median/worst)  proven  verified  timed out");
+    outln!("vertices  sensing  parts  median ms  worst ms  steps (median/worst)  proven  verified  timed out")?;
     for r in &report.rows {
-        println!(
+        outln!(
             "{:>8}  {:>7}  {:>5}  {:>9.1}  {:>8.1}  {:>20}  {:>6}  {:>8}  {:>9}",
             r.vertices,
             if r.sensing {
@@ -288,11 +289,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
             r.proven_shortest,
             r.verified,
             r.timed_out
-        );
+        )?;
     }
-    println!(
+    outln!(
         "(each figure the whole gwn plan process; tasks, plans and bench.json in {})",
         a.out.display()
-    );
+    )?;
     Ok(())
 }

@@ -3,14 +3,14 @@
 
 use crate::io::{parse, read, task, write, Failure};
 use gwn_domains::render::{self, Labels};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
     plan: PathBuf,
     #[arg(long)]
     task: Option<PathBuf>,
-    /// Write to a file (atomically) instead of stdout.
+    /// Write to a file (atomically) instead of stdout; `-` is stdout.
     #[arg(short, long)]
     output: Option<PathBuf>,
 }
@@ -25,10 +25,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
         }
         None => render::dot(&p, &Labels::of_plan(&p), None),
     };
-    match a.output {
-        Some(o) => write(&o, text.as_bytes()),
+    let inputs: Vec<&Path> = [Some(a.plan.as_path()), a.task.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    match &a.output {
+        Some(o) => write(&o, text.as_bytes(), &inputs),
         None => {
-            print!("{text}");
+            crate::io::stdout(text.as_bytes())?;
             Ok(())
         }
     }

@@ -18,6 +18,6 @@ pub fn run(a: Args) -> Result<(), Failure> {
         Some(t) => task(t)?.labels(&p),
         None => Labels::of_plan(&p),
     };
-    print!("{}", render::explain(&p, &labels));
+    crate::io::stdout(render::explain(&p, &labels).as_bytes())?;
     Ok(())
 }

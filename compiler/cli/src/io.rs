@@ -1,11 +1,13 @@
 //! What every command shares: failures with their exit codes, reading
-//! plans and tasks, writing outputs.
+//! plans and tasks, writing outputs and printing.
 
 use gwn_domains::{files, registry, task::Task};
 use gwn_runtime::Plan;
+use std::io::Write;
 use std::path::Path;
 
-/// A failure with its exit code.
+/// A failure with its exit code; an empty message prints nothing (stdout
+/// closed by its reader).
 pub struct Failure(pub u8, pub String);
 
 impl<E: std::fmt::Display> From<E> for Failure {
@@ -26,12 +28,97 @@ pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
     Ok(registry::load(path)?)
 }
 
-pub fn write(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    files::write_atomic(path, bytes)
-        .map_err(|e| Failure(1, format!("{}: cannot write: {e}", path.display())))
+/// Writes an output: `-` is stdout; a device, pipe or socket (or a link to
+/// one) is written as it is; a regular file (through its links) is
+/// replaced atomically. Refuses to write over any of `inputs`.
+pub fn write(path: &Path, bytes: &[u8], inputs: &[&Path]) -> Result<(), Failure> {
+    if path.as_os_str() == "-" {
+        return stdout(bytes);
+    }
+    let cannot = |e: std::io::Error| Failure(1, format!("{}: cannot write: {e}", path.display()));
+    if let Ok(meta) = std::fs::metadata(path) {
+        for input in inputs {
+            if same_file(&meta, input) {
+                return Err(Failure(
+                    1,
+                    format!(
+                        "{}: is also the input {}; refusing to overwrite it",
+                        path.display(),
+                        input.display()
+                    ),
+                ));
+            }
+        }
+        if meta.is_dir() {
+            return Err(Failure(1, format!("{}: is a directory", path.display())));
+        }
+        if !meta.is_file() {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(cannot)?;
+            return f.write_all(bytes).and_then(|()| f.flush()).map_err(cannot);
+        }
+        // A link to a file: replace the file, keep the link.
+        let target = std::fs::canonicalize(path).map_err(cannot)?;
+        return files::write_atomic(&target, bytes).map_err(cannot);
+    }
+    files::write_atomic(&dangling_target(path), bytes).map_err(cannot)
 }
 
+/// Where a link that points nowhere (yet) points; else `path` itself.
+fn dangling_target(path: &Path) -> std::path::PathBuf {
+    let mut p = path.to_path_buf();
+    // Bounded, as the kernel bounds link chains.
+    for _ in 0..40 {
+        match std::fs::read_link(&p) {
+            Ok(to) => p = p.parent().map_or(to.clone(), |d| d.join(&to)),
+            Err(_) => break,
+        }
+    }
+    p
+}
+
+#[cfg(unix)]
+fn same_file(meta: &std::fs::Metadata, other: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(other).is_ok_and(|m| m.dev() == meta.dev() && m.ino() == meta.ino())
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &std::fs::Metadata, _: &Path) -> bool {
+    false
+}
+
+/// Writes to stdout. A closed pipe ends the command quietly; another
+/// failure (a full disk) is an I/O error.
+pub fn stdout(bytes: &[u8]) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure(1, String::new())),
+        Err(e) => Err(Failure(1, format!("cannot write to stdout: {e}"))),
+    }
+}
+
+/// `println!` that returns a failure instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::io::stdout(format!("{}\n", format_args!($($arg)*)).as_bytes())
+    };
+}
+pub(crate) use outln;
+
+/// `eprintln!` that never panics: progress and notes are dropped when
+/// stderr cannot be written.
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+pub(crate) use note;
+
 pub fn json(value: &impl serde::Serialize) -> Result<(), Failure> {
-    println!("{}", serde_json::to_string_pretty(value)?);
-    Ok(())
+    outln!("{}", serde_json::to_string_pretty(value)?)
 }

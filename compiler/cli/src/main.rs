@@ -18,12 +18,12 @@ mod validate;
 mod verify;
 
 use clap::{Parser, Subcommand};
-use io::Failure;
+use io::{note, Failure};
 use std::process::ExitCode;
 
 const EXIT_HELP: &str =
     "Exit codes: 0 success; 1 bad input or I/O error; 2 no winning strategy exists; \
-3 the plan failed verification or a simulated run failed.";
+3 the plan failed verification or a simulated run failed; 130 interrupted.";
 
 #[derive(Parser)]
 #[command(
@@ -103,7 +103,24 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version go to stdout with 0; a usage error is bad input.
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    // An interrupt leaves no temporary file behind.
+    let _ = ctrlc::set_handler(|| {
+        gwn_domains::files::remove_unfinished();
+        note!("gwn: interrupted");
+        std::process::exit(130);
+    });
     let result = match cli.command {
         Command::Plan(a) => plan::run(a),
         Command::Explain(a) => explain::run(a),
@@ -123,7 +140,9 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure(code, message)) => {
-            eprintln!("gwn: {message}");
+            if !message.is_empty() {
+                note!("gwn: {message}");
+            }
             ExitCode::from(code)
         }
     }

@@ -1,5 +1,6 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
+use crate::io::{note, outln};
 use crate::image::{self, Format};
 use crate::io::{json, task, write, Failure};
 use gwn_planner::search;
@@ -9,7 +10,8 @@ use std::path::PathBuf;
 pub struct Args {
     /// Task file (TOML).
     task: PathBuf,
-    /// Where to write the table (written atomically).
+    /// Where to write the table: a file (replaced atomically, never the
+    /// task file), a device, or `-` for stdout.
     #[arg(short, long)]
     output: PathBuf,
     /// bin: the table as it is; hex: Intel HEX at the PLAN address (for
@@ -34,6 +36,13 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    let to_stdout = a.output.as_os_str() == "-";
+    if to_stdout && a.json {
+        return Err(Failure(
+            1,
+            "--json and -o - both write to stdout: give -o a file".into(),
+        ));
+    }
     let base = image::base(a.base.as_deref())?;
     let t = task(&a.task)?;
     let options = search::Options {
@@ -42,18 +51,23 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ..search::Options::default()
     };
     let compiled = t.compile(&options, &mut |s| {
-        eprintln!(
+        note!(
             "gwn: searching: {} belief nodes, {} expanded",
             s.belief_nodes, s.expansions
         );
     })?;
     let s = &compiled.summary;
     if let Some(table) = &compiled.table {
-        write(&a.output, &image::image(table, a.format, &base)?)?;
+        write(
+            &a.output,
+            &image::image(table, a.format, &base)?,
+            &[&a.task],
+        )?;
     }
     if a.json {
         json(s)?;
     } else if s.solvable {
+        let mut lines = Vec::new();
         let placed = match a.format {
             Format::Bin => String::new(),
             Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
@@ -63,27 +77,34 @@ pub fn run(a: Args) -> Result<(), Failure> {
             (false, Some(l)) => format!(" (not proven shortest: at least {l})"),
             (false, None) => " (not proven shortest)".into(),
         };
-        println!(
+        lines.push(format!(
             "{}: worst case {} steps{proof}; {} table nodes, {} bytes, plan id {} -> {}{placed}",
             s.task,
             s.worst_case_steps.unwrap_or(0),
             s.table_nodes,
             s.table_bytes,
             s.plan_id.as_deref().unwrap_or("-"),
-            a.output.display()
-        );
-        println!(
+            if to_stdout { "stdout".into() } else { a.output.display().to_string() }
+        ));
+        lines.push(format!(
             "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
 {} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
             s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
-        );
+        ));
         if !s.confusing.is_empty() {
             let kinds: Vec<String> = s
                 .confusing
                 .iter()
                 .map(|(kind, n)| format!("{n} {}", kind.replace('_', "-")))
                 .collect();
-            println!("confusing results pruned: {}", kinds.join(", "));
+            lines.push(format!("confusing results pruned: {}", kinds.join(", ")));
+        }
+        let text = lines.join("\n");
+        // With the table on stdout, the summary goes to stderr.
+        if to_stdout {
+            note!("{text}");
+        } else {
+            outln!("{text}")?;
         }
     }
     match &s.reason {

@@ -1,5 +1,6 @@
 //! `gwn plot`: the domain's pictures of a task, as SVG files.
 
+use crate::io::{outln};
 use crate::io::{task, Failure};
 use std::path::PathBuf;
 
@@ -16,7 +17,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         .plot(&a.output)
         .map_err(|e| Failure(1, format!("{}: {e}", a.task.display())))?;
     for p in written {
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display())?;
     }
     Ok(())
 }

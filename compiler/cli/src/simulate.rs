@@ -1,6 +1,7 @@
 //! `gwn simulate`: the runtime's executor on a rig whose nature is the
 //! task's model.
 
+use crate::io::{outln};
 use crate::io::{json, parse, read, task, Failure};
 use gwn_domains::simulate::{Nature, Script};
 use std::path::{Path, PathBuf};
@@ -48,12 +49,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         json(&r)?;
     } else {
-        println!(
+        outln!(
             "{} nature: {}/{} runs reached their goal; steps: max {}, mean {:.2} (plan depth {}); {} faults, {} wrong goals",
             r.nature, r.successes, r.trials, r.max_steps, r.mean_steps, r.stated_depth, r.faults, r.wrong_goal
-        );
+        )?;
         if let Some(f) = &r.first_failure {
-            println!("first failure: {f}");
+            outln!("first failure: {f}")?;
         }
     }
     if r.successes == r.trials {

@@ -1,6 +1,7 @@
 //! `gwn validate --physics`: the task's mechanics model and its compiled
 //! plan against the physics engine.
 
+use crate::io::{note, outln};
 use crate::io::{json, task, Failure};
 use gwn_domains::report::Settings;
 use std::path::PathBuf;
@@ -46,7 +47,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         seed: a.seed,
     };
     let mut report = |what: &str, done: usize, total: usize| {
-        eprintln!("gwn: validate: {done}/{total} {what}");
+        note!("gwn: validate: {done}/{total} {what}");
     };
     let (v, what) = t
         .validate(&settings, &mut report)
@@ -54,7 +55,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         json(&v)?;
     } else {
-        println!(
+        outln!(
             "{}: {:.1}% of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {:.1} s",
             t.name(),
             v.agreement * 100.0,
@@ -63,20 +64,20 @@ pub fn run(a: Args) -> Result<(), Failure> {
             v.friction,
             v.unsettled,
             v.seconds
-        );
+        )?;
         for d in &v.disagreements {
-            println!("  disagrees: {d}");
+            outln!("  disagrees: {d}")?;
         }
         match v.plan_success {
-            Some(p) => println!(
+            Some(p) => outln!(
                 "plan: {:.1}% of {} physical runs ended as promised",
                 p * 100.0,
                 v.plan_trials
-            ),
-            None => println!("plan: none (the task has no winning strategy)"),
+            )?,
+            None => outln!("plan: none (the task has no winning strategy)")?,
         }
         for f in &v.plan_failures {
-            println!("  failed: {f}");
+            outln!("  failed: {f}")?;
         }
     }
     if v.agreement < a.min_agreement {

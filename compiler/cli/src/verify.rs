@@ -1,5 +1,6 @@
 //! `gwn verify`: the independent check of a table against its task.
 
+use crate::io::{outln};
 use crate::io::{json, parse, read, task, Failure};
 use std::path::PathBuf;
 
@@ -20,13 +21,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         json(&v)?;
     } else if v.ok {
-        println!(
+        outln!(
             "ok: every run ends in a goal within {} steps (stated depth {}); {} (node, state) pairs checked",
             v.worst_case_steps, v.stated_depth, v.pairs_checked
-        );
+        )?;
     } else {
         for problem in &v.problems {
-            println!("problem: {problem}");
+            outln!("problem: {problem}")?;
         }
     }
     if v.ok {

@@ -2,6 +2,7 @@
 //! interface, driven by the runtime's `GripperRig` over socketcan's
 //! `embedded_can` implementation, a log line per step.
 
+use crate::io::{note, outln};
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
 use crate::io::{json, parse, read, Failure};
 use gwn_firmware::text;
@@ -108,7 +109,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     };
     let clock = HostClock::start();
     let mut rig = GripperRig::new(socket, clock, gripper, controller, calibration, timing);
-    eprintln!(
+    note!(
         "gwn run: plan {:08x} on {} to gripper node {}",
         plan.id(),
         a.can,
@@ -123,18 +124,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 let _ = text::step(&mut line, 0, exec.steps(), at, &step);
                 if let Step::Finished(o) = step {
                     let _ = text::held(&mut line, &plan, o.goal);
-                    eprintln!("gwn run: {line}");
+                    note!("gwn run: {line}");
                     report.goal = Some(o.goal);
                     report.steps = o.steps;
                     report.grasp_deg =
                         text::grasp(&plan, o.goal).map(|g| f64::from(g).to_degrees());
                     break;
                 }
-                eprintln!("gwn run: {line}");
+                note!("gwn run: {line}");
             }
             Err(f) => {
                 let _ = text::fault(&mut line, 0, at, &f);
-                eprintln!("gwn run: {line}; {f:?}");
+                note!("gwn run: {line}; {f:?}");
                 let (code, safe) = match f {
                     Fault::Unsafe { cause, .. } => (cause, false),
                     f => (f.code(), true),
@@ -155,9 +156,9 @@ fn finish(a: &Args, mut report: Report, start: Instant) -> Result<(), Failure> {
     if a.json {
         json(&report)?;
     } else if let Some(r) = &report.refused {
-        println!("refused {}: {} ({})", a.plan.display(), r.name, r.code);
+        outln!("refused {}: {} ({})", a.plan.display(), r.name, r.code)?;
     } else if let Some(f) = &report.fault {
-        println!(
+        outln!(
             "fault {} ({}) at node {} after {} steps; safe state {}",
             f.name,
             f.code,
@@ -168,9 +169,9 @@ fn finish(a: &Args, mut report: Report, start: Instant) -> Result<(), Failure> {
             } else {
                 "not confirmed"
             }
-        );
+        )?;
     } else {
-        println!(
+        outln!(
             "goal {} in {} steps{}",
             report.goal.unwrap_or(0),
             report.steps,
@@ -178,7 +179,7 @@ fn finish(a: &Args, mut report: Report, start: Instant) -> Result<(), Failure> {
                 .grasp_deg
                 .map(|g| format!(", held with the jaws at {g:.2}° in the part's frame"))
                 .unwrap_or_default()
-        );
+        )?;
     }
     match (&report.refused, &report.fault) {
         (None, None) => Ok(()),

@@ -6,6 +6,7 @@
 //! gripper does (`gwn_runtime::gripper::Device`), and can misbehave on
 //! purpose (`--fault`).
 
+use crate::io::{note, outln};
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
 use crate::io::{json, task, Failure};
 use embedded_can::Frame as _;
@@ -209,7 +210,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     );
     d.motion_ms = a.motion_ms;
     d.mute_heartbeat = f.no_heartbeat == Some(0);
-    eprintln!(
+    note!(
         "gripper-sim: node {} on {}, part at {:.3}°",
         gripper.id(),
         a.can,
@@ -226,22 +227,22 @@ pub fn run(a: Args) -> Result<(), Failure> {
         };
         commands += 1;
         last = Instant::now();
-        eprintln!(
+        note!(
             "gripper-sim: {} -> part at {:.3}°",
             describe(&c),
             d.mechanism.theta.to_degrees()
         );
         if f.fault == Some(commands) {
-            eprintln!("gripper-sim: raising a fault");
+            note!("gripper-sim: raising a fault");
             d.raise(Code::RigFailed)
                 .map_err(|e| Failure(1, format!("--can {}: {e}", a.can)))?;
         }
         if f.no_heartbeat == Some(commands) {
-            eprintln!("gripper-sim: heartbeats stop");
+            note!("gripper-sim: heartbeats stop");
             d.mute_heartbeat = true;
         }
         if f.silent_after == Some(commands) {
-            eprintln!("gripper-sim: silent from now on");
+            note!("gripper-sim: silent from now on");
             set_silent(&mut d);
         }
     }
@@ -257,7 +258,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         json(&s)?;
     } else {
-        println!(
+        outln!(
             "gripper-sim: {} commands, {} squeezes; the part went from {:.3}° to {:.3}°{}{}",
             s.commands,
             s.squeezes,
@@ -267,7 +268,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .map(|g| format!(", held with the jaws at {g:.2}° in its frame"))
                 .unwrap_or_default(),
             s.fault.map(|f| format!("; fault {f}")).unwrap_or_default()
-        );
+        )?;
     }
     Ok(())
 }

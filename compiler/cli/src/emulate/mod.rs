@@ -10,6 +10,7 @@ mod host;
 mod qemu;
 mod session;
 
+use crate::io::{outln};
 use crate::io::{json, read, task, Failure};
 use gwn_domains::simulate::{Nature, Script};
 use gwn_runtime::Plan;
@@ -159,7 +160,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         json(&report)?;
     } else {
-        print(&a, &report);
+        print(&a, &report)?;
     }
     let failed = report.refused.is_some()
         || report.successes < report.runs
@@ -179,17 +180,17 @@ pub fn run(a: Args) -> Result<(), Failure> {
     Ok(())
 }
 
-fn print(a: &Args, r: &Report) {
+fn print(a: &Args, r: &Report) -> Result<(), Failure> {
     let on = if a.host { "host" } else { "QEMU mps2-an386" };
     match (&r.refused, &r.plan_id) {
-        (Some(f), _) => println!(
+        (Some(f), _) => outln!(
             "{on}: the controller refused {}: {} ({})",
             a.plan.display(),
             f.name,
             f.code
-        ),
+        )?,
         (None, id) => {
-            println!(
+            outln!(
                 "{on}: plan {} ran {} times: {} reached their goal; steps: max {} (plan depth {}); {} wrong goals; faults: {}",
                 id.as_deref().unwrap_or("?"),
                 r.runs,
@@ -206,29 +207,30 @@ fn print(a: &Args, r: &Report) {
                         .collect::<Vec<_>>()
                         .join(", ")
                 }
-            );
+            )?;
             if r.exhaustive {
-                println!("every initial state and every choice of nature was covered");
+                outln!("every initial state and every choice of nature was covered")?;
             }
         }
     }
     if let Some(f) = &r.first_failure {
-        println!("first failure: {f}");
+        outln!("first failure: {f}")?;
     }
     let stack = r
         .stack_used
         .map(|s| format!(", stack used {s} bytes"))
         .unwrap_or_default();
     match r.qemu_exit {
-        Some(q) => println!(
+        Some(q) => outln!(
             "controller exit status {}, QEMU exit status {q}{stack}; {:.2} s",
             r.exit_status.map_or("-".into(), |s| s.to_string()),
             r.seconds
-        ),
-        None => println!(
+        )?,
+        None => outln!(
             "controller exit status {}; {:.2} s",
             r.exit_status.map_or("-".into(), |s| s.to_string()),
             r.seconds
-        ),
+        )?,
     }
+    Ok(())
 }
