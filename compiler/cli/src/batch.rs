@@ -1,15 +1,14 @@
 //! `gwn batch`: many random polygons planned in one tray, with and without
 //! its beams.
 
-use crate::io::{outln};
-use crate::io::{json, task, Failure};
+use crate::io::{json, outln, task, Failure};
 use gwn_domains::tray::{batch, TrayTask};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
     /// Random polygons per vertex count.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::io::count(1_000_000))]
     random: usize,
     #[arg(long, default_value_t = 0)]
     seed: u64,

@@ -5,8 +5,7 @@
 //! checked with `gwn verify`. The README's squeeze figures come from this
 //! command.
 
-use crate::io::{note, outln};
-use crate::io::{json, Failure};
+use crate::io::{json, note, outln, Failure};
 use gwn_domains::part::geometry::random_polygon;
 use gwn_domains::part::Part;
 use gwn_domains::source::TaskError;
@@ -24,7 +23,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_values_t = [10, 100, 1000, 3000, 10000])]
     sizes: Vec<usize>,
     /// Random parts per size.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = crate::io::count(10_000))]
     parts: usize,
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -173,6 +172,21 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ));
     }
     std::fs::create_dir_all(&a.out).map_err(|e| Failure(1, format!("{}: {e}", a.out.display())))?;
+    if !(a.timeout_secs > 0.0 && a.timeout_secs <= 86_400.0) {
+        return Err(Failure(
+            1,
+            format!(
+                "--timeout-secs {}: use more than 0, at most 86400",
+                a.timeout_secs
+            ),
+        ));
+    }
+    if !(0.0..=10.0).contains(&a.friction) {
+        return Err(Failure(
+            1,
+            format!("--friction {}: use 0 to 10", a.friction),
+        ));
+    }
     let limit = Duration::from_secs_f64(a.timeout_secs.max(0.001));
     let modes: Vec<Option<u8>> = if a.bins > 0 {
         vec![None, Some(a.bins)]

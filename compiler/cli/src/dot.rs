@@ -1,7 +1,7 @@
 //! `gwn dot`: a table as Graphviz, with the task graph where the domain
 //! draws one.
 
-use crate::io::{parse, read, task, write, Failure};
+use crate::io::{parse, read, task_verified, write, Failure};
 use gwn_domains::render::{self, Labels};
 use std::path::{Path, PathBuf};
 
@@ -20,7 +20,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let p = parse(&a.plan, &bytes)?;
     let text = match &a.task {
         Some(t) => {
-            let t = task(t)?;
+            let t = task_verified(&a.plan, &p, t)?;
             render::dot(&p, &t.labels(&p), t.task_graph(&p))
         }
         None => render::dot(&p, &Labels::of_plan(&p), None),

@@ -1,6 +1,6 @@
 //! `gwn explain`: a table as text.
 
-use crate::io::{parse, read, task, Failure};
+use crate::io::{parse, read, task_verified, Failure};
 use gwn_domains::render::{self, Labels};
 use std::path::PathBuf;
 
@@ -15,7 +15,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let bytes = read(&a.plan)?;
     let p = parse(&a.plan, &bytes)?;
     let labels = match &a.task {
-        Some(t) => task(t)?.labels(&p),
+        Some(t) => task_verified(&a.plan, &p, t)?.labels(&p),
         None => Labels::of_plan(&p),
     };
     crate::io::stdout(render::explain(&p, &labels).as_bytes())?;

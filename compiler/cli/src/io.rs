@@ -16,6 +16,12 @@ impl<E: std::fmt::Display> From<E> for Failure {
     }
 }
 
+/// A count from the command line: at least 1, at most `max` (so that
+/// totals derived from it cannot overflow, and a typo cannot ask for years).
+pub fn count(max: u64) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(1..=max)
+}
+
 pub fn read(path: &Path) -> Result<Vec<u8>, Failure> {
     std::fs::read(path).map_err(|e| Failure(1, format!("{}: cannot read: {e}", path.display())))
 }
@@ -26,6 +32,53 @@ pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
 
 pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
     Ok(registry::load(path)?)
+}
+
+/// The task at `task_path`, refused unless `plan` is for its domain.
+pub fn task_of(plan_path: &Path, plan: &Plan, task_path: &Path) -> Result<Box<dyn Task>, Failure> {
+    let t = task(task_path)?;
+    let kind = registry::DOMAINS
+        .iter()
+        .find(|d| d.name == t.domain())
+        .map(|d| d.kind);
+    if kind != Some(plan.domain()) {
+        return Err(Failure(
+            1,
+            format!(
+                "{}: a plan for the {} domain, but {} is a {} task",
+                plan_path.display(),
+                registry::DOMAINS
+                    .iter()
+                    .find(|d| d.kind == plan.domain())
+                    .map_or("unknown", |d| d.name),
+                task_path.display(),
+                t.domain()
+            ),
+        ));
+    }
+    Ok(t)
+}
+
+/// As [`task_of`], and refused unless `plan` passes `verify` against it:
+/// names and states from another task would be nonsense.
+pub fn task_verified(
+    plan_path: &Path,
+    plan: &Plan,
+    task_path: &Path,
+) -> Result<Box<dyn Task>, Failure> {
+    let t = task_of(plan_path, plan, task_path)?;
+    let (verdict, _) = t.verify(plan);
+    if let Some(problem) = verdict.problems.first() {
+        return Err(Failure(
+            1,
+            format!(
+                "{} is not a plan for {} ({problem}); without --task the table is shown alone",
+                plan_path.display(),
+                task_path.display()
+            ),
+        ));
+    }
+    Ok(t)
 }
 
 /// Writes an output: `-` is stdout; a device, pipe or socket (or a link to

@@ -1,8 +1,7 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
-use crate::io::{note, outln};
 use crate::image::{self, Format};
-use crate::io::{json, task, write, Failure};
+use crate::io::{json, note, outln, task, write, Failure};
 use gwn_planner::search;
 use std::path::PathBuf;
 
@@ -53,7 +52,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let compiled = t.compile(&options, &mut |s| {
         note!(
             "gwn: searching: {} belief nodes, {} expanded",
-            s.belief_nodes, s.expansions
+            s.belief_nodes,
+            s.expansions
         );
     })?;
     let s = &compiled.summary;
@@ -84,7 +84,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
             s.table_nodes,
             s.table_bytes,
             s.plan_id.as_deref().unwrap_or("-"),
-            if to_stdout { "stdout".into() } else { a.output.display().to_string() }
+            if to_stdout {
+                "stdout".into()
+            } else {
+                a.output.display().to_string()
+            }
         ));
         lines.push(format!(
             "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \

@@ -1,7 +1,6 @@
 //! `gwn plot`: the domain's pictures of a task, as SVG files.
 
-use crate::io::{outln};
-use crate::io::{task, Failure};
+use crate::io::{outln, task, Failure};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]

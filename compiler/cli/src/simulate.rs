@@ -1,9 +1,8 @@
 //! `gwn simulate`: the runtime's executor on a rig whose nature is the
 //! task's model.
 
-use crate::io::{outln};
-use crate::io::{json, parse, read, task, Failure};
-use gwn_domains::simulate::{Nature, Script};
+use crate::io::{json, outln, parse, read, task_of, Failure};
+use gwn_domains::simulate::{Nature, Script, SimError};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -17,7 +16,7 @@ pub struct Args {
     #[arg(long, default_value = "adversarial")]
     nature: String,
     /// Number of runs (a script runs once).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = crate::io::count(100_000_000))]
     trials: usize,
     /// Seed of the random nature (the same seed, the same trials).
     #[arg(long, default_value_t = 0)]
@@ -33,6 +32,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         "random" => Nature::Random,
         "every" => Nature::Every,
         s => match s.strip_prefix("script:") {
+            Some("") => {
+                return Err(Failure(
+                    1,
+                    "--nature script: names no file; give script:FILE".into(),
+                ))
+            }
             Some(f) => Nature::Script(Script::load(Path::new(f))?),
             None => {
                 return Err(Failure(
@@ -44,8 +49,20 @@ pub fn run(a: Args) -> Result<(), Failure> {
     };
     let bytes = read(&a.plan)?;
     let p = parse(&a.plan, &bytes)?;
-    let t = task(&a.task)?;
-    let r = t.simulate(&p, &nature, a.trials, a.seed)?;
+    let t = task_of(&a.plan, &p, &a.task)?;
+    let r = t
+        .simulate(&p, &nature, a.trials, a.seed)
+        .map_err(|e| match e {
+            SimError::Mismatch(m) => Failure(
+                1,
+                format!(
+                    "{} does not match {}: {m}",
+                    a.plan.display(),
+                    a.task.display()
+                ),
+            ),
+            e => e.into(),
+        })?;
     if a.json {
         json(&r)?;
     } else {

@@ -1,8 +1,7 @@
 //! `gwn validate --physics`: the task's mechanics model and its compiled
 //! plan against the physics engine.
 
-use crate::io::{note, outln};
-use crate::io::{json, task, Failure};
+use crate::io::{json, note, outln, task, Failure};
 use gwn_domains::report::Settings;
 use std::path::PathBuf;
 
@@ -13,14 +12,14 @@ pub struct Args {
     #[arg(long)]
     physics: bool,
     /// Random (orientation, squeeze angle) or (pose, tilt) cases.
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, default_value_t = 500, value_parser = crate::io::count(10_000_000))]
     cases: usize,
     /// Draw a random polygon (3 to 10 vertices) for every case instead of
     /// the task's part; the task's friction (and tray) is kept.
     #[arg(long)]
     random_parts: bool,
     /// Runs of the compiled plan in the physics engine.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = crate::io::count(1_000_000))]
     plan_trials: usize,
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -37,6 +36,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         return Err(Failure(
             1,
             "validate needs --physics (the only validation there is)".into(),
+        ));
+    }
+    if !(0.0..=1.0).contains(&a.min_agreement) {
+        return Err(Failure(
+            1,
+            format!("--min-agreement {}: use 0 to 1", a.min_agreement),
         ));
     }
     let t = task(&a.task)?;

@@ -1,7 +1,6 @@
 //! `gwn verify`: the independent check of a table against its task.
 
-use crate::io::{outln};
-use crate::io::{json, parse, read, task, Failure};
+use crate::io::{json, outln, parse, read, task, Failure};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]

@@ -49,7 +49,11 @@ fn an_input_is_never_overwritten() {
     let before = std::fs::read(&task).unwrap();
     let t = task.to_str().unwrap();
     let a = gwn().args(["plan", t, "-o", t]).assert().code(1);
-    assert!(stderr(&a).contains("refusing to overwrite"), "{}", stderr(&a));
+    assert!(
+        stderr(&a).contains("refusing to overwrite"),
+        "{}",
+        stderr(&a)
+    );
     // Through a link to it, too.
     let link = dir.path().join("link.toml");
     std::os::unix::fs::symlink(&task, &link).unwrap();
@@ -151,7 +155,11 @@ fn closed_or_full_outputs_end_without_a_panic() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // A full disk: exit 1 with the reason.
     let full = std::fs::OpenOptions::new()
         .write(true)

@@ -44,6 +44,16 @@ pub(crate) enum ScriptMove {
     Reading,
 }
 
+impl ScriptMove {
+    pub(crate) fn word(self) -> &'static str {
+        match self {
+            ScriptMove::State => "state",
+            ScriptMove::Outcome => "outcome",
+            ScriptMove::Reading => "reading",
+        }
+    }
+}
+
 impl Script {
     pub fn load(path: &Path) -> Result<Script, TaskError> {
         Script::parse(path, &crate::source::read_text(path)?)

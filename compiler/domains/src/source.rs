@@ -74,3 +74,60 @@ pub fn read_text(path: &Path) -> Result<String, TaskError> {
         message: format!("cannot read: {e}"),
     })
 }
+
+/// `[a, b]` in a task file: exactly two numbers. (serde's `[f64; 2]` lets
+/// TOML drop extra elements silently.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pair(pub [f64; 2]);
+
+impl<'de> serde::Deserialize<'de> for Pair {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Two;
+        impl<'de> serde::de::Visitor<'de> for Two {
+            type Value = Pair;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("two numbers, [x, y]")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Pair, A::Error> {
+                use serde::de::Error;
+                let mut two = [0.0; 2];
+                for (i, v) in two.iter_mut().enumerate() {
+                    *v = seq
+                        .next_element()?
+                        .ok_or_else(|| A::Error::invalid_length(i, &self))?;
+                }
+                let mut n = 2;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n > 2 {
+                    return Err(A::Error::invalid_length(n, &self));
+                }
+                Ok(Pair(two))
+            }
+        }
+        d.deserialize_seq(Two)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Pair;
+
+    #[derive(serde::Deserialize)]
+    struct P {
+        p: Pair,
+    }
+
+    #[test]
+    fn a_pair_is_exactly_two_numbers() {
+        let ok: P = toml::from_str("p = [1, 2.5]").unwrap();
+        assert_eq!(ok.p, Pair([1.0, 2.5]));
+        for bad in ["p = [0, 0, 99]", "p = [1]", "p = []", "p = [1, \"x\"]"] {
+            let e = toml::from_str::<P>(bad).err().expect(bad);
+            assert!(e.span().is_some(), "{bad}: {e}");
+        }
+        let e = toml::from_str::<P>("p = [0, 0, 99]").err().unwrap();
+        assert!(e.message().contains("length 3"), "{}", e.message());
+    }
+}

@@ -15,11 +15,11 @@ pub fn explain_failure<D: Describe>(domain: &D, solution: &Solution<D>) -> Vec<S
     for (a, r) in &exp.actions {
         let name = domain.action_label(a);
         if r == root {
-            lines.push(format!("{name} leaves {} unchanged", domain.describe(root)));
+            lines.push(format!("{name} leaves {} unchanged", short(domain, root)));
         } else if lost(r) {
             lines.push(format!(
                 "{name} leads to {}, from which nature can still win",
-                domain.describe(r)
+                short(domain, r)
             ));
         }
     }
@@ -28,6 +28,7 @@ pub fn explain_failure<D: Describe>(domain: &D, solution: &Solution<D>) -> Vec<S
         let branches = &exp.branches[range.clone()];
         if let Some((b, _)) = branches.iter().find(|(_, r)| r == root) {
             let states = join_separated(&domain.member_names(root));
+            let states = clip(states, domain.member_names(root).len());
             lines.push(format!(
                 "{name} can always answer {}, which never separates {states}",
                 domain.reading_label(s, *b)
@@ -36,17 +37,50 @@ pub fn explain_failure<D: Describe>(domain: &D, solution: &Solution<D>) -> Vec<S
             lines.push(format!(
                 "{name} may answer {}, leaving {}, from which nature can still win",
                 domain.reading_label(s, *b),
-                domain.describe(r)
+                short(domain, r)
             ));
         }
+    }
+    if lines.len() > MAX_LINES {
+        let more = lines.len() - MAX_LINES;
+        lines.truncate(MAX_LINES);
+        lines.push(format!("and {more} more moves, each lost the same way"));
     }
     if lines.is_empty() {
         lines.push(format!(
             "no action or sensor changes {}",
-            domain.describe(root)
+            short(domain, root)
         ));
     }
     lines
+}
+
+/// Moves named in a reason at most; a large task's reason stays readable.
+const MAX_LINES: usize = 12;
+
+/// Characters of one set's description at most.
+const MAX_SET_CHARS: usize = 200;
+
+/// A belief's description, cut short when long.
+fn short<D: Describe>(domain: &D, b: &D::Belief) -> String {
+    let text = domain.describe(b);
+    if text.len() <= MAX_SET_CHARS {
+        return text;
+    }
+    clip(text, domain.member_names(b).len())
+}
+
+/// `text` cut to about [`MAX_SET_CHARS`], saying how many members there
+/// are in all.
+fn clip(text: String, members: usize) -> String {
+    if text.len() <= MAX_SET_CHARS {
+        return text;
+    }
+    let mut end = MAX_SET_CHARS;
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}... ({members} in all)", &text[..end])
 }
 
 /// "A from B", "A, B and C".

@@ -2,9 +2,8 @@
 //! interface, driven by the runtime's `GripperRig` over socketcan's
 //! `embedded_can` implementation, a log line per step.
 
-use crate::io::{note, outln};
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
-use crate::io::{json, parse, read, Failure};
+use crate::io::{json, note, outln, parse, read, Failure};
 use gwn_firmware::text;
 use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};

@@ -6,9 +6,8 @@
 //! gripper does (`gwn_runtime::gripper::Device`), and can misbehave on
 //! purpose (`--fault`).
 
-use crate::io::{note, outln};
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
-use crate::io::{json, task, Failure};
+use crate::io::{json, note, outln, task, Failure};
 use embedded_can::Frame as _;
 use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::SqueezeTask;

@@ -10,8 +10,7 @@ mod host;
 mod qemu;
 mod session;
 
-use crate::io::{outln};
-use crate::io::{json, read, task, Failure};
+use crate::io::{json, outln, read, task, Failure};
 use gwn_domains::simulate::{Nature, Script};
 use gwn_runtime::Plan;
 use session::{Inject, Report, Session};
@@ -34,7 +33,7 @@ pub struct Args {
     nature: String,
     /// Runs at most (default: 1000 for adversarial and every, which stop
     /// sooner once every combination is covered; 100 for random).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::io::count(10_000_000))]
     runs: Option<usize>,
     /// Seed of the random nature (the same seed, the same runs).
     #[arg(long, default_value_t = 0)]

@@ -2,7 +2,7 @@
 //! answers each act and sense from the task's nature (a `World`, as `gwn
 //! simulate` uses), starts the runs, and gathers the report.
 
-use crate::io::{note};
+use crate::io::note;
 use gwn_domains::simulate::World;
 use gwn_firmware::protocol::{encode, Down, Frame, Reader, Up, MAX_FRAME};
 use gwn_runtime::{Action, Code, Outcome, Plan, Sensor};

@@ -190,7 +190,20 @@ impl World for FiniteWorld<'_> {
         let first = self.runs == 0;
         self.runs += 1;
         self.state = match self.nature {
-            Nature::Script(_) if !first => return Ok(None),
+            Nature::Script(s) if !first => {
+                // Moves left over: the script and the plan disagree.
+                if let Some((line, kind, name)) = s.moves.get(self.cursor) {
+                    return Err(self.script_error(
+                        *line,
+                        format!(
+                            "the run ended after {} moves, but the script goes on with `{} {name}`, which the plan never asks for",
+                            self.cursor,
+                            kind.word()
+                        ),
+                    ));
+                }
+                return Ok(None);
+            }
             Nature::Script(_) => {
                 let (line, name) = self.scripted(ScriptMove::State, "`state NAME`")?;
                 match self

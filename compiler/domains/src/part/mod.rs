@@ -9,7 +9,7 @@
 
 pub mod geometry;
 
-use crate::source::{Source, TaskError};
+use crate::source::{Pair, Source, TaskError};
 use geometry::Vec2;
 use serde::Deserialize;
 use std::path::Path;
@@ -18,12 +18,20 @@ use toml::Spanned;
 /// Lengths below this (mm) count as zero in validation.
 pub const EPS_MM: f64 = 1e-9;
 
+/// The largest part (mm across): beyond it, products of coordinates lose
+/// the precision the checks and models rely on, or overflow.
+pub const MAX_SIZE_MM: f64 = 1e6;
+
+/// A part may lie at most this many of its sizes from the origin: its
+/// coordinates then still hold the shape to about 1e-7 of its size.
+pub const MAX_OFFSET_SIZES: f64 = 1e8;
+
 #[derive(Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct PartSection {
-    vertices: Option<Spanned<Vec<[f64; 2]>>>,
+    vertices: Option<Spanned<Vec<Pair>>>,
     svg: Option<Spanned<String>>,
-    center_of_mass: Option<Spanned<[f64; 2]>>,
+    center_of_mass: Option<Spanned<Pair>>,
 }
 
 /// A validated part.
@@ -40,10 +48,12 @@ pub struct Part {
 
 impl Part {
     /// Validates a polygon; `at` locates errors (vertex indexes are named in
-    /// the message).
+    /// the message). The part is kept relative to its first vertex, so that
+    /// a part drawn far from the origin is computed as accurately as one
+    /// drawn at it.
     pub fn new(
-        points: Vec<Vec2>,
-        com: Option<Vec2>,
+        mut points: Vec<Vec2>,
+        mut com: Option<Vec2>,
         at: impl Fn(String) -> TaskError,
     ) -> Result<Part, TaskError> {
         if points.len() < 3 {
@@ -60,10 +70,37 @@ impl Part {
                 )));
             }
         }
+        if let Some(c) = com.filter(|c| !c.x.is_finite() || !c.y.is_finite()) {
+            return Err(at(format!(
+                "center_of_mass ({}, {}) must be finite",
+                c.x, c.y
+            )));
+        }
+        let origin = points[0];
+        let (lo, hi) = points
+            .iter()
+            .fold((origin, origin), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        let size = (hi - lo).max();
+        if size > MAX_SIZE_MM {
+            return Err(at(format!(
+                "the part is {size:e} mm across; parts may be at most {MAX_SIZE_MM:e} mm across (are the coordinates in mm?)"
+            )));
+        }
+        let far = lo.abs().max().max(hi.abs().max());
+        if far > MAX_OFFSET_SIZES * size {
+            return Err(at(format!(
+                "the part is {size:e} mm across but {far:e} mm from the origin: its coordinates cannot hold its shape accurately; draw it nearer the origin"
+            )));
+        }
+        for p in points.iter_mut() {
+            *p -= origin;
+        }
+        com = com.map(|c| c - origin);
         if let Some((i, j)) = geometry::near_duplicate(&points, EPS_MM) {
             return Err(at(format!(
                 "vertices {i} and {j} are the same point ({}, {})",
-                points[i].x, points[i].y
+                points[i].x + origin.x,
+                points[i].y + origin.y
             )));
         }
         if let Some((i, j)) = geometry::self_intersection(&points) {
@@ -92,7 +129,8 @@ impl Part {
         if !geometry::in_convex(&hull, center_of_mass, 1e-9 * scale) {
             return Err(at(format!(
                 "the centre of mass ({}, {}) lies outside the part's convex hull",
-                center_of_mass.x, center_of_mass.y
+                center_of_mass.x + origin.x,
+                center_of_mass.y + origin.y
             )));
         }
         let simple = geometry::without_collinear(&vertices, 1e-9 * scale);
@@ -133,14 +171,18 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
     let com = s
         .center_of_mass
         .as_ref()
-        .map(|c| Vec2::new(c.get_ref()[0], c.get_ref()[1]));
+        .map(|c| Vec2::new(c.get_ref().0[0], c.get_ref().0[1]));
     let com_err = |e: TaskError| match &s.center_of_mass {
         Some(c) if e.message.contains("centre of mass") => src.error(c.span(), e.message),
         _ => e,
     };
     match (&s.vertices, &s.svg) {
         (Some(v), None) => {
-            let points = v.get_ref().iter().map(|p| Vec2::new(p[0], p[1])).collect();
+            let points = v
+                .get_ref()
+                .iter()
+                .map(|p| Vec2::new(p.0[0], p.0[1]))
+                .collect();
             Part::new(points, com, |m| src.error(v.span(), m)).map_err(com_err)
         }
         (None, Some(svg)) => {
@@ -186,7 +228,7 @@ fn svg_polygon(src: &Source) -> Result<(Vec<Vec2>, std::ops::Range<usize>), Task
             ));
         }
         let points = match name {
-            "polygon" | "polyline" => points_attr(src, &node, span.clone())?,
+            "polygon" | "polyline" => points_attr(src, &node, span.clone(), name == "polyline")?,
             "rect" => {
                 let num = |a: &str| {
                     node.attribute(a)
@@ -235,6 +277,7 @@ fn points_attr(
     src: &Source,
     node: &roxmltree::Node,
     span: std::ops::Range<usize>,
+    polyline: bool,
 ) -> Result<Vec<Vec2>, TaskError> {
     let Some(text) = node.attribute("points") else {
         return Err(src.error(span, "the polygon has no points attribute"));
@@ -259,6 +302,8 @@ fn points_attr(
     let mut pts: Vec<Vec2> = nums.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect();
     if pts.len() > 1 && pts.first() == pts.last() {
         pts.pop();
+    } else if polyline {
+        return Err(open_outline(src, span, "<polyline>", &pts));
     }
     Ok(pts)
 }
@@ -313,6 +358,22 @@ fn path_attr(
     }
     if pts.len() > 1 && pts.first() == pts.last() {
         pts.pop();
+    } else if !closed {
+        return Err(open_outline(src, span, "<path> (no Z)", &pts));
     }
     Ok(pts)
+}
+
+/// An outline whose end is not its start: closing it silently could hide a
+/// missing point.
+fn open_outline(src: &Source, span: std::ops::Range<usize>, what: &str, pts: &[Vec2]) -> TaskError {
+    let at = |p: Option<&Vec2>| p.map_or("none".into(), |p| format!("({}, {})", p.x, p.y));
+    src.error(
+        span,
+        format!(
+            "the {what} is open: it ends at {}, not at its start {}; end it on its first point, or use <polygon>",
+            at(pts.last()),
+            at(pts.first())
+        ),
+    )
 }

@@ -57,10 +57,15 @@ pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
             return Err(src.error(g.kind.span(), format!("goal.kind \"{}\" is not known here; the squeeze domain's goal is \"orientation\"", g.kind.get_ref())));
         }
     }
-    let sensor = file.sensor.map(|s| sensor_spec(src, s)).transpose()?;
+    let period = mechanics::period(part.symmetry);
+    let widths = mechanics::Diameter::new(&part.hull, period).range();
+    let sensor = file
+        .sensor
+        .map(|s| sensor_spec(src, s, widths))
+        .transpose()?;
     Ok(SqueezeTask {
         name: file.name.into_inner(),
-        period: mechanics::period(part.symmetry),
+        period,
         part,
         friction,
         sensor,
@@ -68,7 +73,13 @@ pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
     })
 }
 
-fn sensor_spec(src: &Source, s: Spanned<SensorSection>) -> Result<SensorSpec, TaskError> {
+/// `widths`: the part's least and greatest width, which the encoder's
+/// counts must hold and the bins divide.
+fn sensor_spec(
+    src: &Source,
+    s: Spanned<SensorSection>,
+    widths: (f64, f64),
+) -> Result<SensorSpec, TaskError> {
     let s = s.into_inner();
     let tol = *s.tolerance_mm.get_ref();
     if !tol.is_finite() || tol < 0.0 {
@@ -105,6 +116,30 @@ fn sensor_spec(src: &Source, s: Spanned<SensorSection>) -> Result<SensorSpec, Ta
         Some(c) => *c.get_ref(),
         None => DEFAULT_COUNTS_PER_MM,
     };
+    let (lo, hi) = widths;
+    let top = (hi + tol) * counts_per_mm;
+    if top >= f64::from(i32::MAX) {
+        let span = s.counts_per_mm.as_ref().map_or(0..0, |c| c.span());
+        return Err(src.error(
+            span,
+            format!(
+                "sensor.counts_per_mm = {counts_per_mm} puts the part's greatest width ({hi:.3} mm) at {top:.3e} counts, beyond the encoder's 32-bit range ({})",
+                i32::MAX
+            ),
+        ));
+    }
+    let bin_counts = (hi - lo) / f64::from(bins) * counts_per_mm;
+    if bin_counts < 1.0 {
+        let span = s.bins.as_ref().map_or(0..0, |b| b.span());
+        return Err(src.error(
+            span,
+            format!(
+                "sensor.bins = {bins} splits the part's widths ({lo:.3} to {hi:.3} mm) into bins of {:.4} mm, narrower than one encoder count ({:.4} mm at counts_per_mm = {counts_per_mm}): neighbouring thresholds would be the same count; use fewer bins",
+                (hi - lo) / f64::from(bins),
+                1.0 / counts_per_mm
+            ),
+        ));
+    }
     Ok(SensorSpec {
         tolerance_mm: tol,
         bins,

@@ -3,7 +3,7 @@
 use super::mechanics::{Wall, WALLS};
 use super::{Beam, GoalKind, TrayTask};
 use crate::part::{self, PartSection};
-use crate::source::{Source, TaskError};
+use crate::source::{Pair, Source, TaskError};
 use gwn_runtime::tray::{Servo, TrayConfig, DEFAULT_SERVO};
 use serde::Deserialize;
 use toml::Spanned;
@@ -48,7 +48,7 @@ struct TraySection {
 #[serde(deny_unknown_fields)]
 struct BeamSection {
     wall: Spanned<String>,
-    distance_mm: Spanned<[f64; 2]>,
+    distance_mm: Spanned<Pair>,
 }
 
 #[derive(Deserialize)]
@@ -93,6 +93,15 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
         if !x.is_finite() || x <= 0.0 {
             return Err(src.error(v.span(), format!("tray.{what} must be a positive number")));
         }
+        if x > part::MAX_SIZE_MM {
+            return Err(src.error(
+                v.span(),
+                format!(
+                    "tray.{what} = {x:e} mm is larger than any tray ({:e} mm at most; are the sizes in mm?)",
+                    part::MAX_SIZE_MM
+                ),
+            ));
+        }
         if x < 3.0 * size {
             return Err(src.error(
                 v.span(),
@@ -124,7 +133,7 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
     let mut beams = Vec::new();
     for b in &t.beam {
         let w = wall(src, &b.wall)?;
-        let [near, far] = *b.distance_mm.get_ref();
+        let Pair([near, far]) = *b.distance_mm.get_ref();
         let across = match w {
             Wall::North | Wall::South => dims[1],
             Wall::East | Wall::West => dims[0],
