@@ -1,5 +1,5 @@
 //! SVG output shared by the domains' pictures: the page header, text
-//! escaping, and writing the files.
+//! escaping, estimating and wrapping, and writing the files.
 
 use std::path::{Path, PathBuf};
 
@@ -10,6 +10,44 @@ pub fn header(w: f64, h: f64, title: &str) -> String {
         w / 2.0,
         escape(title)
     )
+}
+
+/// A generous estimate of how wide `s` is in a sans-serif font of `size`
+/// px: at least as wide as DejaVu Sans (the widest of the usual ones, and
+/// what tests/plot_text.rs lays text out with) sets it.
+pub fn text_width(s: &str, size: f64) -> f64 {
+    let em: f64 = s
+        .chars()
+        .map(|c| match c {
+            ' ' | '.' | ',' | ':' | ';' | '\'' | '|' | '!' | 'i' | 'j' | 'l' | 'I' | 'f' | 't'
+            | 'r' | '(' | ')' | '[' | ']' | '/' | '-' => 0.42,
+            'm' | 'w' | 'M' | 'W' | '=' | '<' | '>' | '+' | '%' | '@' | '~' => 1.0,
+            c if c.is_uppercase() => 0.8,
+            _ => 0.66,
+        })
+        .sum();
+    em * size
+}
+
+/// The distance between the baselines of two lines of text of `size` px.
+pub fn line_height(size: f64) -> f64 {
+    size * 1.25
+}
+
+/// `s` broken at spaces into lines each at most `width` px wide at `size`
+/// px (a single word wider than that stands alone on its line).
+pub fn wrap(s: &str, width: f64, size: f64) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in s.split(' ') {
+        match lines.last_mut() {
+            Some(line) if text_width(&format!("{line} {word}"), size) <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
 }
 
 pub fn escape(s: &str) -> String {

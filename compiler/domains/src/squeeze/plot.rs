@@ -10,7 +10,7 @@ use super::arcs::{self, Arcs};
 use super::mechanics::{Flow, SHALLOW};
 use super::{SqueezeDomain, SqueezeTask};
 use crate::graph::{self, Layout};
-use crate::svg::{escape, header, write_files};
+use crate::svg::{escape, header, line_height, wrap, write_files};
 use gwn_planner::search::{self, Choice, Options};
 use gwn_planner::Describe;
 use std::fmt::Write;
@@ -19,6 +19,11 @@ use std::path::{Path, PathBuf};
 const W: f64 = 640.0;
 const H: f64 = 400.0;
 const M: f64 = 50.0;
+/// A plot frame's left margin (room for the tick labels and, left of
+/// them, the rotated axis label) and its top margin (room for the title
+/// and, under it, two lines of notes).
+const LEFT: f64 = 64.0;
+const TOP: f64 = 64.0;
 
 /// A plot frame mapping data (x in [x0, x1], y in [y0, y1]) to the page.
 struct Frame {
@@ -30,17 +35,17 @@ struct Frame {
 
 impl Frame {
     fn x(&self, x: f64) -> f64 {
-        M + (x - self.x0) / (self.x1 - self.x0) * (W - 2.0 * M)
+        LEFT + (x - self.x0) / (self.x1 - self.x0) * (W - LEFT - M)
     }
     fn y(&self, y: f64) -> f64 {
-        H - M - (y - self.y0) / (self.y1 - self.y0) * (H - 2.0 * M)
+        H - M - (y - self.y0) / (self.y1 - self.y0) * (H - TOP - M)
     }
     fn axes(&self, out: &mut String, xlabel: &str, ylabel: &str, xticks: &[f64], yticks: &[f64]) {
         let _ = writeln!(
             out,
-            "<rect x=\"{M}\" y=\"{M}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>",
-            W - 2.0 * M,
-            H - 2.0 * M
+            "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>",
+            W - LEFT - M,
+            H - TOP - M
         );
         for &t in xticks {
             let _ = writeln!(
@@ -54,23 +59,38 @@ impl Frame {
             let _ = writeln!(
                 out,
                 "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{t:.1}</text>",
-                M - 4.0,
+                LEFT - 4.0,
                 self.y(t) + 4.0
             );
         }
         let _ = writeln!(
             out,
             "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
-            W / 2.0,
+            (LEFT + W - M) / 2.0,
             H - 12.0,
             escape(xlabel)
         );
+        let mid = (TOP + H - M) / 2.0;
         let _ = writeln!(
             out,
-            "<text x=\"14\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 14 {})\">{}</text>",
-            H / 2.0,
-            H / 2.0,
+            "<text x=\"14\" y=\"{mid}\" text-anchor=\"middle\" transform=\"rotate(-90 14 {mid})\">{}</text>",
             escape(ylabel)
+        );
+    }
+}
+
+/// A note over a plot frame, wrapped to the frame's width, its last line
+/// just above the frame.
+fn note(out: &mut String, text: &str) {
+    let lines = wrap(text, W - LEFT - M, 12.0);
+    let step = line_height(12.0);
+    let first = TOP - 8.0 - step * (lines.len() - 1) as f64;
+    for (k, line) in lines.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "<text x=\"{LEFT}\" y=\"{:.1}\">{}</text>",
+            first + step * k as f64,
+            escape(line)
         );
     }
 }
@@ -166,7 +186,7 @@ pub fn diameter_svg(d: &SqueezeDomain) -> String {
         for e in &level.edges {
             let _ = writeln!(
                 out,
-                "<line x1=\"{M}\" x2=\"{}\" y1=\"{y:.1}\" y2=\"{y:.1}\" stroke=\"#999\" stroke-dasharray=\"3 3\"/>",
+                "<line x1=\"{LEFT}\" x2=\"{}\" y1=\"{y:.1}\" y2=\"{y:.1}\" stroke=\"#999\" stroke-dasharray=\"3 3\"/>",
                 W - M,
                 y = f.y(*e)
             );
@@ -199,7 +219,7 @@ pub fn diameter_svg(d: &SqueezeDomain) -> String {
         &ticks(f.x0, f.x1, 6),
         &ticks(f.y0, f.y1, 5),
     );
-    let note = match d.levels.last() {
+    let note_text = match d.levels.last() {
         Some(l) => format!(
             "red: stable orientations (minima); dashed: the {}-bin sensor's bin edges",
             l.bins
@@ -209,12 +229,7 @@ pub fn diameter_svg(d: &SqueezeDomain) -> String {
             SHALLOW * 100.0
         ),
     };
-    let _ = writeln!(
-        out,
-        "<text x=\"{M}\" y=\"{}\">{}</text>",
-        M - 8.0,
-        escape(&note)
-    );
+    note(&mut out, &note_text);
     out.push_str("</svg>\n");
     out
 }
@@ -284,10 +299,9 @@ pub fn squeeze_svg(d: &SqueezeDomain) -> String {
         &ticks(0.0, p, 6),
         &ticks(0.0, p, 6),
     );
-    let _ = writeln!(
-        out,
-        "<text x=\"{M}\" y=\"{}\">blue: the part turns to a stable angle; red: it stays (minima, and cocked where the chord is in the friction cone)</text>",
-        M - 8.0
+    note(
+        &mut out,
+        "blue: the part turns to a stable angle; red: it stays (minima, and cocked where the chord is in the friction cone)",
     );
     out.push_str("</svg>\n");
     out
@@ -359,14 +373,9 @@ pub fn plan_svg(d: &SqueezeDomain) -> Result<String, String> {
         if let Choice::Done { .. } = n.choice {
             let _ = writeln!(out, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"33\" fill=\"none\" stroke=\"#1f4e79\" stroke-width=\"2\"/>");
         }
-        if let Choice::Sense { sensor, .. } = &n.choice {
-            let _ = writeln!(
-                out,
-                "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{}</text>",
-                x + 34.0,
-                y,
-                escape(&d.sensor_label(sensor))
-            );
+        match &n.choice {
+            Choice::Sense { sensor, .. } => Some(d.sensor_label(sensor)),
+            _ => None,
         }
     }))
 }

@@ -138,6 +138,7 @@ pub fn plan_svg(t: &TrayTask, sensing: bool) -> Result<String, String> {
         if let Choice::Done { .. } = n.choice {
             let _ = writeln!(out, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#1f4e79\" stroke-width=\"2.5\" rx=\"6\"/>", x - cell / 2.0 - 4.0, y - 4.0, cell + 8.0, cell_h + 8.0);
         }
+        None
     }))
 }
 
