@@ -192,3 +192,60 @@ fn random_tasks_are_varied() {
     // Sensorless tasks drop results that contain a node already reached.
     assert!(subsumed > cases / 20);
 }
+
+/// `t` with `pad` states no action reaches put before its own, so that its
+/// states' bits live past the first 64 and the planner takes its wide path.
+fn padded(t: &FiniteTask, pad: usize) -> FiniteTask {
+    let n = t.states.len();
+    let at = |xs: &[usize]| xs.iter().map(|x| x + pad).collect::<Vec<_>>();
+    FiniteTask {
+        name: "padded".into(),
+        states: (0..pad + n).map(|i| format!("s{i}")).collect(),
+        initial: at(&t.initial),
+        goals: t.goals.iter().map(|g| at(g)).collect(),
+        actions: t
+            .actions
+            .iter()
+            .map(|a| FiniteAction {
+                name: a.name.clone(),
+                effect: (0..pad)
+                    .map(|p| vec![p])
+                    .chain(a.effect.iter().map(|e| at(e)))
+                    .collect(),
+            })
+            .collect(),
+        sensors: t
+            .sensors
+            .iter()
+            .map(|s| FiniteSensor {
+                name: s.name.clone(),
+                readings: s.readings.clone(),
+                consistent: (0..pad)
+                    .map(|_| (0..s.readings.len()).collect())
+                    .chain(s.consistent.iter().cloned())
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(150))]
+
+    /// More than 64 states: the multi-word belief sets against the oracle
+    /// run on the unpadded task.
+    #[test]
+    fn wide_beliefs_match_brute_force(t in task(), pad in 60usize..=140) {
+        let expected = brute_force(&t);
+        let wide = padded(&t, pad);
+        prop_assert!(wide.states.len() > 64);
+        let compiled = compile(&wide, &Options::default());
+        prop_assert_eq!(compiled.summary.worst_case_steps, expected);
+        if let Some(bytes) = &compiled.table {
+            let plan = Plan::parse(bytes).unwrap();
+            let (verdict, _) = wide.verify(&plan);
+            prop_assert!(verdict.ok, "{:?}", verdict.problems);
+            prop_assert_eq!(Some(verdict.worst_case_steps), expected);
+        }
+    }
+}

@@ -16,6 +16,49 @@ pub struct Verdict {
     pub problems: Vec<String>,
 }
 
+impl Verdict {
+    /// Adds a problem found beside the runs (the rig section, say).
+    pub fn add(&mut self, problem: Option<String>) {
+        if let Some(p) = problem {
+            self.problems.push(p);
+            self.ok = false;
+        }
+    }
+}
+
+/// The stated depth must be the runs' worst case: a controller stops a run
+/// that goes on longer, so a larger one (up to 2^32 - 1) would disable that
+/// guard, and a smaller one stops runs that the plan still needs.
+pub fn depth_problem(worst: u32, stated: u32) -> Option<String> {
+    match worst.cmp(&stated) {
+        std::cmp::Ordering::Equal => None,
+        std::cmp::Ordering::Greater => Some(format!(
+            "runs take up to {worst} steps, more than the stated depth {stated}"
+        )),
+        std::cmp::Ordering::Less => Some(format!(
+            "the stated depth is {stated}, but runs take at most {worst} steps: a controller would let a run go on {} steps too long",
+            stated - worst
+        )),
+    }
+}
+
+/// Whether a table's rig section is the one the task's model writes.
+pub fn rig_problem(plan: &gwn_runtime::Plan<'_>, expected: &[u8]) -> Option<String> {
+    let got = plan.rig_config();
+    (got != expected).then(|| {
+        format!(
+            "the rig section ({} bytes) is not the task's ({} bytes){}",
+            got.len(),
+            expected.len(),
+            if got.len() == expected.len() {
+                ": its settings differ"
+            } else {
+                ""
+            }
+        )
+    })
+}
+
 /// What verification learnt about each table node.
 pub struct Reach {
     /// Finite domain: the states that can be present at each node (sorted).

@@ -179,12 +179,7 @@ pub fn check(
         .get(root)
         .and_then(|m| m.values().max().copied())
         .unwrap_or(0);
-    if worst > plan.max_depth() {
-        problems.push(format!(
-            "runs take up to {worst} steps, more than the stated depth {}",
-            plan.max_depth()
-        ));
-    }
+    problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
     let verdict = Verdict {
         ok: problems.is_empty(),
         worst_case_steps: worst,

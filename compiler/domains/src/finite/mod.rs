@@ -99,12 +99,15 @@ impl crate::task::Task for FiniteTask {
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
-        check::check(
+        let (mut v, reach) = check::check(
             self,
             &Resolution::finite(self, plan),
             plan,
             DomainKind::Finite,
-        )
+        );
+        // Finite plans have no rig.
+        v.add(crate::report::rig_problem(plan, &[]));
+        (v, reach)
     }
 
     fn world<'a>(

@@ -8,8 +8,9 @@
 
 use super::mechanics::{self, wrap};
 use super::settle::Settler;
-use super::SqueezeTask;
+use super::{SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use crate::report::{Reach, Verdict};
+use gwn_runtime::gripper::config;
 use gwn_runtime::{Action, Node, Plan, Sensor};
 
 /// Orientations sampled by `verify`, evenly over one period.
@@ -167,12 +168,8 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         }
         at[i] = items;
     }
-    if worst > plan.max_depth() {
-        problems.push(format!(
-            "runs take up to {worst} steps, more than the stated depth {}",
-            plan.max_depth()
-        ));
-    }
+    problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
+    problems.extend(gripper_problems(t, plan, &at));
     let steps_to_go = steps_to_go(plan, &at);
     let verdict = Verdict {
         ok: problems.is_empty(),
@@ -191,6 +188,68 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         },
     )
 }
+
+/// The gripper section against the task and the runs: it decodes, has the
+/// task's calibration and a grasp per goal, its wrist range reaches every
+/// squeeze, and each goal's grasp is how the runs that end there hold the
+/// part.
+fn gripper_problems(t: &SqueezeTask, plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<String> {
+    let Some(c) = config::GripperConfig::decode(plan.rig_config()) else {
+        return vec!["the gripper section does not decode".into()];
+    };
+    let mut out = Vec::new();
+    let counts = t
+        .sensor
+        .as_ref()
+        .map_or(DEFAULT_COUNTS_PER_MM, |s| s.counts_per_mm) as f32;
+    if c.counts_per_mm != counts {
+        out.push(format!(
+            "the gripper section's calibration is {} counts/mm, the task's {counts}",
+            c.counts_per_mm
+        ));
+    }
+    if c.goals() != plan.goal_count() {
+        out.push(format!(
+            "the gripper section has {} grasps for the table's {} goals",
+            c.goals(),
+            plan.goal_count()
+        ));
+    }
+    for i in 0..plan.action_count() {
+        if let Some(Action::Squeeze { angle }) = plan.action(i) {
+            if !c.reaches(angle) {
+                out.push(format!(
+                    "squeeze {i} at {:.3}° is outside the gripper section's wrist range [{}°, {}°]",
+                    f64::from(angle).to_degrees(),
+                    c.wrist_min_deg,
+                    c.wrist_max_deg
+                ));
+            }
+        }
+    }
+    for (i, items) in at.iter().enumerate() {
+        let Some(Node::Done { goal }) = plan.node(i as u16) else {
+            continue;
+        };
+        let Some(grasp) = c.grasp(goal) else { continue };
+        let held = items
+            .iter()
+            .filter_map(|x| x.held.map(|j| wrap(j - x.theta, t.period)))
+            .find(|g| circular_gap(*g, f64::from(grasp), t.period) > GRASP_SLACK);
+        if let Some(g) = held {
+            out.push(format!(
+                "node {i}: the runs hold the part at {:.3}°, the gripper section says {:.3}° for goal {goal}",
+                g.to_degrees(),
+                f64::from(grasp).to_degrees()
+            ));
+        }
+    }
+    out
+}
+
+/// How far (radians) a goal's grasp may be from the runs': the section
+/// holds it as an `f32` from the sampled pose.
+const GRASP_SLACK: f64 = 1e-3;
 
 fn steps_to_go(plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<u32> {
     let n = at.len();

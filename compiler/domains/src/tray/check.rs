@@ -1,9 +1,15 @@
 //! Checking tray tables (`gwn verify`, `simulate`, `explain`): a plan's
 //! records read back as a finite task over the model's poses, each tilt
 //! recomputed by the mechanics, then checked as a finite plan.
+//!
+//! The planner assumes a tilt may be off by up to [`TILT_SLACK`]; so does
+//! the check: a tilt's outcomes are those of every azimuth within the slack
+//! of the table's (an `f32`), found by recomputing the tilt once in each
+//! piece the critical azimuths cut that window into (the outcome is the
+//! same across a piece: that is what makes azimuths critical).
 
 use super::mechanics::{gravity, Pose};
-use super::{TrayModel, TrayTask};
+use super::{TrayModel, TrayTask, TILT_SLACK};
 use crate::finite::check::Resolution;
 use crate::finite::{FiniteAction, FiniteTask};
 use gwn_runtime::{Action, Plan, Sensor};
@@ -24,19 +30,30 @@ pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
             .position(|q| q.place == p.place && model.tray.same(q.theta, p.theta))
     };
     task.actions.clear();
+    let critical = model.tray.critical(&model.poses);
     let mut actions = Vec::new();
     for i in 0..plan.action_count() {
         let Some(Action::Tilt { azimuth }) = plan.action(i) else {
             actions.push(None);
             continue;
         };
-        let u = gravity(f64::from(azimuth));
+        let window = window(&critical, f64::from(azimuth));
         let mut effect: Vec<Vec<usize>> = model
             .poses
             .iter()
-            .map(|p| match model.tray.tilt(*p, u) {
-                Ok(to) if !to.is_empty() => to.iter().map(|q| find(q).unwrap_or(sink)).collect(),
-                _ => vec![sink],
+            .map(|p| {
+                let mut to: Vec<usize> = Vec::new();
+                for psi in &window {
+                    match model.tray.tilt(*p, gravity(*psi)) {
+                        Ok(qs) if !qs.is_empty() => {
+                            to.extend(qs.iter().map(|q| find(q).unwrap_or(sink)))
+                        }
+                        _ => to.push(sink),
+                    }
+                }
+                to.sort_unstable();
+                to.dedup();
+                to
             })
             .collect();
         effect.push(vec![sink]);
@@ -58,6 +75,25 @@ pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
         })
         .collect();
     (task, Resolution { actions, sensors })
+}
+
+/// Azimuths that stand for every one within [`TILT_SLACK`] of `psi`:
+/// `psi` itself and the middle of each piece that the `critical` azimuths
+/// (sorted, in `[0, 2π)`) cut the window into.
+fn window(critical: &[f64], psi: f64) -> Vec<f64> {
+    use std::f64::consts::{PI, TAU};
+    let mut cuts: Vec<f64> = critical
+        .iter()
+        .map(|c| (c - psi + PI).rem_euclid(TAU) - PI)
+        .filter(|d| d.abs() < TILT_SLACK)
+        .collect();
+    cuts.sort_by(f64::total_cmp);
+    let mut ends = vec![-TILT_SLACK];
+    ends.extend(cuts);
+    ends.push(TILT_SLACK);
+    let mut out = vec![psi];
+    out.extend(ends.windows(2).map(|w| psi + (w[0] + w[1]) / 2.0));
+    out
 }
 
 /// The state a confusing outcome leads to when a plan is checked.

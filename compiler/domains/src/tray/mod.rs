@@ -145,7 +145,9 @@ impl crate::task::Task for TrayTask {
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
         let (t, r) = check::resolve(self, plan);
-        finite::check::check(&t, &r, plan, DomainKind::Tray)
+        let (mut v, reach) = finite::check::check(&t, &r, plan, DomainKind::Tray);
+        v.add(crate::report::rig_problem(plan, &self.rig.encode()));
+        (v, reach)
     }
 
     fn world<'a>(
