@@ -90,3 +90,55 @@ fn the_can_example_trace_decodes() {
     }
     assert!(frames >= 6, "only {frames} frames in the example");
 }
+
+/// The README's figures on the shipped tables, and the step counts task
+/// files state in their comments, recomputed from `plans/`.
+#[test]
+fn the_readme_s_table_figures_are_the_shipped_plans() {
+    use gwn_runtime::table::Wire;
+    use gwn_runtime::Plan;
+    let readme =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../README.md"))
+            .unwrap();
+    let plans = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../plans");
+    let (mut header, mut per_node, mut size) =
+        ((usize::MAX, 0), (f64::MAX, 0.0f64), (usize::MAX, 0));
+    let mut depth = BTreeMap::new();
+    for entry in std::fs::read_dir(&plans).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|x| x != "gwn") {
+            continue;
+        }
+        let bytes = std::fs::read(&path).unwrap();
+        let plan = Plan::parse(&bytes).unwrap();
+        let wire: Wire<'_> = postcard::from_bytes(&bytes[..bytes.len() - 4]).unwrap();
+        let h = postcard::to_allocvec(&wire.header).unwrap().len();
+        let b = bytes.len() as f64 / f64::from(plan.node_count());
+        header = (header.0.min(h), header.1.max(h));
+        per_node = (per_node.0.min(b), per_node.1.max(b));
+        size = (size.0.min(bytes.len()), size.1.max(bytes.len()));
+        depth.insert(
+            path.file_stem().unwrap().to_string_lossy().into_owned(),
+            plan.max_depth(),
+        );
+    }
+    let claims = [
+        format!("{}–{}-byte header", header.0, header.1),
+        format!("{:.1}–{:.1} bytes per node", per_node.0, per_node.1),
+        format!("shipped plans are {} to {}", size.0, size.1),
+    ];
+    let flat = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+    for c in claims {
+        assert!(flat.contains(&c), "the README should say \"{c}\"");
+    }
+    let trapezoid = std::fs::read_to_string(plans.join("tray-trapezoid.toml")).unwrap();
+    let said = format!(
+        "{} steps with the two # beams, {} blind",
+        depth["tray-trapezoid"], depth["tray-trapezoid.blind"]
+    );
+    let flat = trapezoid.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        flat.contains(&said),
+        "tray-trapezoid.toml should say \"{said}\""
+    );
+}
