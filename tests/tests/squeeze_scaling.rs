@@ -91,7 +91,7 @@ fn intervals_match_the_exact_search_and_verify() {
                     compared += 1;
                 }
                 // Too large for the search: nothing to compare.
-                Err(SearchError::TooLarge { .. }) => {}
+                Err(e) => assert!(matches!(e, SearchError::TooLarge { .. }), "{e}"),
             }
             let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
             assert!(

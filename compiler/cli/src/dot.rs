@@ -30,7 +30,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         .flatten()
         .collect();
     match &a.output {
-        Some(o) => write(&o, text.as_bytes(), &inputs),
+        Some(o) => write(o, text.as_bytes(), &inputs),
         None => {
             crate::io::stdout(text.as_bytes())?;
             Ok(())

@@ -1,7 +1,7 @@
 //! What every command shares: failures with their exit codes, reading
 //! plans and tasks, writing outputs and printing.
 
-use gwn_domains::{files, registry, task::Task};
+use gwn_domains::{files, registry, source, task::Task};
 use gwn_runtime::Plan;
 use std::io::Write;
 use std::path::Path;
@@ -22,7 +22,19 @@ pub fn count(max: u64) -> clap::builder::RangedU64ValueParser<usize> {
     clap::builder::RangedU64ValueParser::<usize>::new().range(1..=max)
 }
 
+/// Exit code for a resource limit reached (time, memory, input size).
+pub const EXIT_LIMIT: u8 = 4;
+
+/// A file too large to read, as a resource limit.
+fn size_limit(path: &Path) -> Result<(), Failure> {
+    match source::too_large(path) {
+        Some(why) => Err(Failure(EXIT_LIMIT, format!("{}: {why}", path.display()))),
+        None => Ok(()),
+    }
+}
+
 pub fn read(path: &Path) -> Result<Vec<u8>, Failure> {
+    size_limit(path)?;
     std::fs::read(path).map_err(|e| Failure(1, format!("{}: cannot read: {e}", path.display())))
 }
 
@@ -31,6 +43,7 @@ pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
 }
 
 pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
+    size_limit(path)?;
     Ok(registry::load(path)?)
 }
 

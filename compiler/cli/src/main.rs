@@ -23,7 +23,7 @@ use std::process::ExitCode;
 
 const EXIT_HELP: &str =
     "Exit codes: 0 success; 1 bad input or I/O error; 2 no winning strategy exists; \
-3 the plan failed verification or a simulated run failed; 130 interrupted.";
+3 the plan failed verification or a simulated run failed; 4 a resource limit was reached (time, memory, nodes or input size: the message names the flag that raises it); 130 interrupted.";
 
 #[derive(Parser)]
 #[command(
@@ -39,6 +39,10 @@ table that the gwn runtime executes on a controller or in simulation.",
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Refuse input files (tasks, plans, SVGs, scripts) larger than this
+    /// (exit 4).
+    #[arg(long, global = true, value_name = "MIB", default_value_t = gwn_domains::source::DEFAULT_INPUT_LIMIT >> 20)]
+    max_input_mib: u64,
 }
 
 #[derive(Subcommand)]
@@ -115,6 +119,10 @@ fn main() -> ExitCode {
             };
         }
     };
+    gwn_domains::source::INPUT_LIMIT.store(
+        cli.max_input_mib.saturating_mul(1 << 20),
+        std::sync::atomic::Ordering::Relaxed,
+    );
     // An interrupt leaves no temporary file behind.
     let _ = ctrlc::set_handler(|| {
         gwn_domains::files::remove_unfinished();

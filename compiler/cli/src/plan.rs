@@ -1,9 +1,13 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
 use crate::image::{self, Format};
+use crate::io::EXIT_LIMIT;
 use crate::io::{json, note, outln, task, write, Failure};
+use gwn_planner::compile::CompileError;
+use gwn_planner::limits::Deadline;
 use gwn_planner::search;
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -25,9 +29,16 @@ pub struct Args {
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
-    /// Give up beyond this many belief nodes.
+    /// Give up beyond this many belief nodes (exit 4).
     #[arg(long, default_value_t = search::Options::default().max_nodes)]
     max_nodes: usize,
+    /// Give up after this many seconds of planning (exit 4).
+    #[arg(long, value_name = "SECS", default_value_t = 600.0)]
+    time_limit: f64,
+    /// Give up when the process holds more than this much memory, or
+    /// would (exit 4). The default suits a 24 GB machine running two plans.
+    #[arg(long, value_name = "MIB", default_value_t = 8192)]
+    memory_limit: u64,
     /// Plan without the task's sensors (a sensorless plan, like the
     /// paper's Figure 7, top).
     #[arg(long)]
@@ -43,19 +54,41 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ));
     }
     let base = image::base(a.base.as_deref())?;
+    if !(a.time_limit > 0.0 && a.time_limit <= 1e7) {
+        return Err(Failure(
+            1,
+            format!("--time-limit {}: give seconds, more than 0", a.time_limit),
+        ));
+    }
+    let start = Instant::now();
     let t = task(&a.task)?;
     let options = search::Options {
         max_nodes: a.max_nodes,
         sensing: !a.no_sensing,
+        time_limit: Some(Deadline::after(start, a.time_limit)),
+        memory_limit: Some(
+            usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
+        ),
         ..search::Options::default()
     };
-    let compiled = t.compile(&options, &mut |s| {
-        note!(
-            "gwn: searching: {} belief nodes, {} expanded",
-            s.belief_nodes,
-            s.expansions
-        );
-    })?;
+    // A line a second at most.
+    let mut shown = start;
+    let compiled = t
+        .compile(&options, &mut |s| {
+            if shown.elapsed() >= Duration::from_secs(1) {
+                shown = Instant::now();
+                note!(
+                    "gwn: searching: {} belief nodes, {} expanded, {:.0} s",
+                    s.belief_nodes,
+                    s.expansions,
+                    start.elapsed().as_secs_f64()
+                );
+            }
+        })
+        .map_err(|e| match e {
+            CompileError::Search(e) => Failure(EXIT_LIMIT, format!("{}: {e}", a.task.display())),
+            e => Failure(1, format!("{}: {e}", a.task.display())),
+        })?;
     let s = &compiled.summary;
     if let Some(table) = &compiled.table {
         write(

@@ -4,6 +4,7 @@
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Bad input, located in its file.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -65,14 +66,38 @@ impl Source<'_> {
     }
 }
 
+/// Input files larger than this many bytes are refused before they are
+/// read: parsing takes tens of times a file's size in memory.
+pub static INPUT_LIMIT: AtomicU64 = AtomicU64::new(DEFAULT_INPUT_LIMIT);
+
+/// 16 MiB: forty times the largest task the benchmarks plan.
+pub const DEFAULT_INPUT_LIMIT: u64 = 16 << 20;
+
+/// Why `path` is too large to read, if it is.
+pub fn too_large(path: &Path) -> Option<String> {
+    let limit = INPUT_LIMIT.load(Ordering::Relaxed);
+    let len = std::fs::metadata(path).ok()?.len();
+    (len > limit).then(|| {
+        format!(
+            "{:.1} MiB is larger than the input limit of {} MiB (raise it with --max-input-mib)",
+            len as f64 / f64::from(1 << 20),
+            limit >> 20
+        )
+    })
+}
+
 /// Reads an input file as text; a failure names the file.
 pub fn read_text(path: &Path) -> Result<String, TaskError> {
-    std::fs::read_to_string(path).map_err(|e| TaskError {
+    let error = |message: String| TaskError {
         file: path.to_path_buf(),
         line: 0,
         column: 0,
-        message: format!("cannot read: {e}"),
-    })
+        message,
+    };
+    if let Some(why) = too_large(path) {
+        return Err(error(why));
+    }
+    std::fs::read_to_string(path).map_err(|e| error(format!("cannot read: {e}")))
 }
 
 /// `[a, b]` in a task file: exactly two numbers. (serde's `[f64; 2]` lets

@@ -14,6 +14,7 @@ pub mod compile;
 pub mod encode;
 pub mod failure;
 pub mod game;
+pub mod limits;
 pub mod prune;
 pub mod search;
 

@@ -66,6 +66,10 @@ pub struct Options {
     /// Look only for strategies of at most this many steps: a node at depth
     /// `d` is kept only if `d` plus [`Game::lower_bound`] stays within it.
     pub bound: Option<u32>,
+    /// Stop with [`SearchError::Limit`] past this deadline.
+    pub time_limit: Option<crate::limits::Deadline>,
+    /// Stop with [`SearchError::Limit`] beyond this many bytes resident.
+    pub memory_limit: Option<usize>,
 }
 
 impl Default for Options {
@@ -74,6 +78,8 @@ impl Default for Options {
             max_nodes: 5_000_000,
             sensing: true,
             bound: None,
+            time_limit: None,
+            memory_limit: None,
         }
     }
 }
@@ -103,6 +109,9 @@ pub struct Stats {
 pub enum SearchError {
     #[error("search stopped after {nodes} belief nodes (limit {limit}); raise --max-nodes or simplify the task")]
     TooLarge { nodes: usize, limit: usize },
+    /// A time or memory limit of [`Options`] was reached.
+    #[error("{what}")]
+    Limit { what: String },
 }
 
 enum Move<D: Game> {
@@ -172,7 +181,9 @@ pub fn solve<D: Game>(domain: &D, options: &Options) -> Result<Solution<D>, Sear
     solve_with_progress(domain, options, |_| {})
 }
 
-/// As [`solve`], calling `progress` every 65,536 expansions.
+/// As [`solve`], calling `progress` every 1,024 expansions (the caller
+/// decides how often to show it), and checking the time and memory limits
+/// as often.
 pub fn solve_with_progress<D: Game>(
     domain: &D,
     options: &Options,
@@ -214,6 +225,7 @@ impl<D: Game> Solution<D> {
         }
         self.nodes.insert(root);
         let (mut head, mut layer_end, mut depth) = (0, 1, 0u32);
+        let mut limiter = crate::limits::Limiter::new(options);
         loop {
             while head < layer_end {
                 if self.nodes.len() > options.max_nodes {
@@ -225,16 +237,17 @@ impl<D: Game> Solution<D> {
                 let start = self.moves.len() as u32;
                 if self.goal[head].is_none() {
                     self.stats.expansions += 1;
-                    if self.stats.expansions.is_multiple_of(65_536) {
+                    if self.stats.expansions.is_multiple_of(1024) {
                         self.stats.belief_nodes = self.nodes.len();
                         progress(&self.stats);
                     }
+                    limiter.check(self.nodes.len())?;
                     let belief = self.nodes[head].clone();
                     exp.clear();
                     domain.expand(&belief, &mut exp);
                     self.stats.confusing += &exp.confusing;
                     let room = options.bound.map(|b| b.saturating_sub(depth + 1));
-                    self.add_moves(domain, &belief, &mut exp, &mut keep, room);
+                    self.add_moves(domain, &belief, &mut exp, &mut keep, room, &mut limiter)?;
                 }
                 self.move_ranges.push(start..self.moves.len() as u32);
                 head += 1;
@@ -270,7 +283,8 @@ impl<D: Game> Solution<D> {
         exp: &mut Expansion<D>,
         keep: &mut Vec<bool>,
         room: Option<u32>,
-    ) {
+        limiter: &mut crate::limits::Limiter,
+    ) -> Result<(), SearchError> {
         // Steps left after this move, under the bound.
         let beyond = |r: &D::Belief| room.is_some_and(|left| domain.lower_bound(r) > left);
         debug_assert!(
@@ -284,6 +298,8 @@ impl<D: Game> Solution<D> {
             if !keep[i] || exp.minimal {
                 continue;
             }
+            // Subset tests on large beliefs can make one expansion slow.
+            limiter.check(self.nodes.len())?;
             for j in 0..results.len() {
                 if i != j && keep[j] {
                     let (ri, rj) = (&results[i].1, &results[j].1);
@@ -334,6 +350,7 @@ impl<D: Game> Solution<D> {
             });
             self.stats.sensing_arcs += 1;
         }
+        Ok(())
     }
 
     /// Whether another node is a subset of `b` (only for domains that

@@ -89,6 +89,15 @@ impl crate::task::Task for FiniteTask {
             return blind.compile(options, progress);
         }
         let goals = self.goals.len();
+        // The effect sets and preimages, one bit per state each, before
+        // they are built.
+        let n = self.states.len();
+        let sets = self.actions.len() * n
+            + self.sensors.iter().map(|s| s.readings.len()).sum::<usize>()
+            + goals
+            + 1;
+        let bytes = sets.saturating_mul(n.div_ceil(64) * 8 + 16);
+        gwn_planner::limits::reserve(options, bytes, "the task's effect sets")?;
         if self.states.len() <= 64 {
             let d = FiniteDomain::<u64>::new(self);
             crate::task::plan(&REGISTRATION, &d, &self.name, goals, options, progress)

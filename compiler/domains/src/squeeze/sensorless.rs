@@ -215,6 +215,7 @@ impl<'t> SqueezeDomain<'t> {
             max_nodes: GAP_NODES,
             sensing: false,
             bound: Some(u - 1),
+            ..gwn_planner::search::Options::default()
         };
         match gwn_planner::search::solve(self, &options) {
             Ok(s) => match s.strategy() {
