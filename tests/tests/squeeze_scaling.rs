@@ -57,6 +57,8 @@ fn assert_verified<'a>(
 ) {
     let table =
         gwn_planner::encode::encode(d, gwn_runtime::DomainKind::Squeeze, 1, strategy).unwrap();
+    // With its gripper section, as `gwn plan` writes it.
+    let table = gwn_domains::squeeze::grasps::gripper_section(t, &table).unwrap();
     let (verdict, _) = t.verify(&Plan::parse(&table).unwrap());
     assert!(verdict.ok, "{}: {:?}", t.name, verdict.problems);
 }

@@ -3,8 +3,15 @@
 //! The check follows single orientations through the table with
 //! [`super::settle::settle`], which descends the contact geometry of the hull
 //! directly: no arcs, no ticks, no diameter-function pieces and nothing of
-//! the planner. It samples the orientation circle densely. The host rig of
-//! `gwn simulate` ([`super::sim`]) follows orientations the same way.
+//! the planner. It starts from the whole circle of orientations (and 7,200
+//! single ones spread over it): at each node a set of orientations is cut
+//! where the node's behaviour may change (a squeeze's critical angles: its
+//! breakpoints, maxima and friction-cone edges; a reading's threshold
+//! crossings), each piece then follows one orientation of it, and each cut
+//! itself is followed as a point. So the check is exact for the point
+//! model, which `settle::tests` holds to changing only at those angles. The
+//! host rig of `gwn simulate` ([`super::sim`]) follows orientations the
+//! same way.
 
 use super::mechanics::{self, wrap};
 use super::settle::Settler;
@@ -22,6 +29,9 @@ pub const SAME: f64 = 1e-5;
 #[derive(Clone, Copy, Debug)]
 struct Item {
     theta: f64,
+    /// The item stands for every orientation from `theta` to `theta +
+    /// span` (0: the one orientation `theta`).
+    span: f64,
     jaw: Option<f64>,
     /// The last squeeze's jaw angle, kept after the jaws open.
     held: Option<f64>,
@@ -62,6 +72,7 @@ fn successors(
                     .map(|phi| {
                         let item = Item {
                             theta: wrap(a - phi, t.period),
+                            span: 0.0,
                             jaw: Some(a),
                             held: Some(a),
                             steps: it.steps + 1,
@@ -104,6 +115,138 @@ fn successors(
     }
 }
 
+/// Critical jaw angles inside `(lo, hi)`: `sorted` (in `[0, 2π)`)
+/// repeated every turn.
+fn within(sorted: &[f64], lo: f64, hi: f64) -> Vec<f64> {
+    let tau = 2.0 * std::f64::consts::PI;
+    let mut out = Vec::new();
+    let mut base = (lo / tau).floor() * tau;
+    while base < hi && !sorted.is_empty() {
+        let from = sorted.partition_point(|c| base + c <= lo);
+        out.extend(
+            sorted[from..]
+                .iter()
+                .map(|c| base + c)
+                .take_while(|x| *x < hi),
+        );
+        base += tau;
+    }
+    out
+}
+
+/// The pieces that `cuts` (critical jaw angles, sorted) cut an item's
+/// orientations into at jaw angle `a`: `(start, span)` of each, the cuts
+/// themselves as pieces of span 0. Within a piece, the jaw angle `a - θ`
+/// meets no cut.
+fn pieces(it: &Item, a: f64, cuts: &[f64]) -> Vec<(f64, f64)> {
+    let end = it.theta + it.span;
+    let mut at: Vec<f64> = within(cuts, a - end, a - it.theta)
+        .into_iter()
+        .map(|phi| a - phi)
+        .collect();
+    at.reverse();
+    let mut out = Vec::new();
+    let mut start = it.theta;
+    for c in at {
+        if c > start {
+            out.push((start, c - start));
+        }
+        out.push((c, 0.0));
+        start = c;
+    }
+    if end > start {
+        out.push((start, end - start));
+    }
+    out
+}
+
+/// Critical jaw angles for `verify`: of a squeeze ([`Settler::critical`])
+/// and of a reading (where the width crosses a threshold's rounding edge
+/// widened by the tolerance, [`Settler::crossings`]); sorted.
+struct Cuts {
+    squeeze: Vec<f64>,
+    reading: Vec<f64>,
+}
+
+impl Cuts {
+    fn new(t: &SqueezeTask, plan: &Plan<'_>, settler: &Settler<'_>) -> Cuts {
+        let mut reading = Vec::new();
+        if let Some(spec) = &t.sensor {
+            for s in 0..plan.sensor_count() {
+                if let Some(Sensor::Separation { bins, first }) = plan.sensor(s) {
+                    for k in 0..u16::from(bins.saturating_sub(1)) {
+                        if let Some((count, _)) = plan.threshold(first.saturating_add(k)) {
+                            let edge = (f64::from(count) - 0.5) / spec.counts_per_mm;
+                            for w in [edge - spec.tolerance_mm, edge + spec.tolerance_mm] {
+                                reading.extend(settler.crossings(w));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        reading.sort_by(f64::total_cmp);
+        reading.dedup();
+        Cuts {
+            squeeze: settler.critical(),
+            reading,
+        }
+    }
+}
+
+/// What one node does to an item that stands for many orientations: split
+/// where the node's behaviour may change, each piece then treated as one
+/// (a squeeze either leaves a piece where it is, cocked, or takes all of
+/// it to the same place; a reading gives all of it the same branches).
+fn expand(
+    t: &SqueezeTask,
+    settler: &Settler<'_>,
+    plan: &Plan<'_>,
+    node: Node,
+    it: Item,
+    cuts: &Cuts,
+) -> Result<Vec<(u16, Item)>, String> {
+    if it.span == 0.0 {
+        return successors(t, settler, plan, node, it);
+    }
+    let (jaw, cut) = match node {
+        Node::Act { action, .. } => match plan.action(action) {
+            Some(Action::Squeeze { angle }) => (f64::from(angle), &cuts.squeeze),
+            _ => return successors(t, settler, plan, node, it),
+        },
+        Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
+        Node::Done { .. } => return Ok(Vec::new()),
+    };
+    let mut out = Vec::new();
+    for (start, span) in pieces(&it, jaw, cut) {
+        let one = |theta: f64| Item {
+            theta: wrap(theta, t.period),
+            span: 0.0,
+            ..it
+        };
+        if span == 0.0 {
+            out.extend(successors(t, settler, plan, node, one(start))?);
+            continue;
+        }
+        let mid = start + span / 2.0;
+        for (c, x) in successors(t, settler, plan, node, one(mid))? {
+            // Still where it was (cocked, or a reading): the whole piece.
+            let stayed = (x.theta - wrap(mid, t.period)).abs() < 1e-12;
+            let x = if stayed {
+                Item {
+                    theta: wrap(start, t.period),
+                    span,
+                    ..x
+                }
+            } else {
+                x
+            };
+            out.push((c, x));
+        }
+    }
+    Ok(out)
+}
+
 pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     let settler = Settler::new(&t.part.hull, t.friction);
     let n = usize::from(plan.node_count());
@@ -116,18 +259,33 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     }
     let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
     if let Some(root) = at.get_mut(usize::from(plan.root())) {
-        root.extend((0..SAMPLES).map(|i| Item {
-            theta: (i as f64 + 0.5) / SAMPLES as f64 * t.period,
+        // The whole circle, and evenly spread orientations beside it.
+        root.extend((0..=SAMPLES).map(|i| Item {
+            theta: i as f64 / SAMPLES as f64 * t.period,
+            span: if i == SAMPLES { t.period } else { 0.0 },
             jaw: None,
             held: None,
             steps: 0,
         }));
     }
+    let cuts = Cuts::new(t, plan, &settler);
     let mut pairs = 0;
     let mut worst = 0;
     let mut labels = vec![String::new(); n];
     for i in 0..n {
-        let items = std::mem::take(&mut at[i]);
+        let mut items = std::mem::take(&mut at[i]);
+        // Equal items have one future.
+        let mut seen = std::collections::HashSet::new();
+        items.retain(|x| {
+            let b = |v: Option<f64>| v.map(f64::to_bits);
+            seen.insert((
+                x.theta.to_bits(),
+                x.span.to_bits(),
+                b(x.jaw),
+                b(x.held),
+                x.steps,
+            ))
+        });
         pairs += items.len();
         labels[i] = label(t, &items);
         let Some(node) = plan.node(i as u16) else {
@@ -138,7 +296,11 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
             if let Some(first) = items.first() {
                 let spread = items
                     .iter()
-                    .map(|x| circular_gap(x.theta, first.theta, t.period))
+                    .map(|x| {
+                        circular_gap(x.theta, first.theta, t.period)
+                            .max(circular_gap(x.theta + x.span, first.theta, t.period))
+                            .max(x.span)
+                    })
                     .fold(0.0, f64::max);
                 if spread > SAME {
                     problems.push(format!(
@@ -153,7 +315,7 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         }
         let mut seen_problem = false;
         for it in &items {
-            match successors(t, &settler, plan, node, *it) {
+            match expand(t, &settler, plan, node, *it, &cuts) {
                 Ok(next) => {
                     for (c, x) in next {
                         at[usize::from(c)].push(x);
@@ -347,6 +509,7 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
     let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
     at[usize::from(plan.root())].extend((0..720).map(|i| Item {
         theta: (i as f64 + 0.5) / 720.0 * t.period,
+        span: 0.0,
         jaw: None,
         held: None,
         steps: 0,

@@ -44,7 +44,7 @@ pub mod check;
 pub mod cocked;
 pub mod diameter;
 pub mod domain;
-mod grasps;
+pub mod grasps;
 pub mod gripper;
 pub mod interval;
 pub mod mechanics;

@@ -61,6 +61,52 @@ impl<'h> Settler<'h> {
         self.support[k % self.support.len()].1
     }
 
+    /// The jaw angles where [`Settler::settle`]'s outcome may change:
+    /// the breakpoints (edge normals), and in each piece between them the
+    /// angles where the contact chord is along the squeeze (a maximum) or
+    /// at the edge of the friction cone. Between two consecutive ones, a
+    /// squeeze either leaves every angle where it is (cocked) or takes all
+    /// of them to the same breakpoint.
+    pub fn critical(&self) -> Vec<f64> {
+        let mut out = self.normals.clone();
+        for piece in self.chords() {
+            let a = piece.y.atan2(piece.x);
+            for d in [0.0, self.cone, -self.cone] {
+                out.push((a + d).rem_euclid(2.0 * PI));
+            }
+        }
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
+    /// The jaw angles where the width between the jaws is `w`: in each
+    /// piece the width is `|c| cos(φ - arg c)` for its contact chord `c`.
+    pub fn crossings(&self, w: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        for c in self.chords() {
+            let len = c.norm();
+            if len > 0.0 && w.abs() <= len {
+                let (a, d) = (c.y.atan2(c.x), (w / len).acos());
+                out.extend([(a + d).rem_euclid(2.0 * PI), (a - d).rem_euclid(2.0 * PI)]);
+            }
+        }
+        out
+    }
+
+    /// The contact chord (top minus bottom vertex) of each piece between
+    /// consecutive breakpoints.
+    fn chords(&self) -> Vec<Vec2> {
+        let m = self.normals.len();
+        (0..m)
+            .map(|k| {
+                let (a, b) = (self.normals[k], self.normals[(k + 1) % m]);
+                let mid = a + (b - a).rem_euclid(2.0 * PI) / 2.0;
+                self.hull[self.farthest(mid)] - self.hull[self.farthest(mid + PI)]
+            })
+            .collect()
+    }
+
     pub fn settle(&self, phi: f64) -> Vec<f64> {
         let (hull, cone) = (self.hull, self.cone);
         let eps = 1e-9;
@@ -128,4 +174,48 @@ fn descend(
         }
     }
     phi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::part::Part;
+    use rand::{Rng, SeedableRng};
+
+    /// Between two consecutive critical angles, every jaw angle settles
+    /// alike: all stay where they are (cocked), or all go to one angle.
+    #[test]
+    fn outcomes_change_only_at_critical_angles() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut checked = 0;
+        for trial in 0..60 {
+            let Some(part) = Part::random(3 + trial % 9, 30.0, &mut rng) else {
+                continue;
+            };
+            let friction = [0.0, 0.1, 0.4][trial % 3];
+            let s = Settler::new(&part.hull, friction);
+            let c = s.critical();
+            for (k, lo) in c.iter().enumerate() {
+                let hi = c.get(k + 1).copied().unwrap_or(c[0] + 2.0 * PI);
+                if hi - lo < 1e-6 {
+                    continue;
+                }
+                let at = |f: f64| s.settle(lo + f * (hi - lo));
+                let fb = rng.random_range(0.01..0.99);
+                let (a, b) = (at(0.5), at(fb));
+                let cocked =
+                    |x: &[f64], f: f64| x.len() == 1 && (x[0] - (lo + f * (hi - lo))).abs() < 1e-9;
+                let same = a.len() == 1
+                    && b.len() == 1
+                    && ((a[0] - b[0]).rem_euclid(2.0 * PI) < 1e-7
+                        || (b[0] - a[0]).rem_euclid(2.0 * PI) < 1e-7);
+                assert!(
+                    same || (cocked(&a, 0.5) && cocked(&b, fb)),
+                    "trial {trial}, μ {friction}: piece [{lo}, {hi}] settles to {a:?} and {b:?}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{checked} pieces");
+    }
 }
