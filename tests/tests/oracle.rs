@@ -235,7 +235,7 @@ proptest! {
     /// More than 64 states: the multi-word belief sets against the oracle
     /// run on the unpadded task.
     #[test]
-    fn wide_beliefs_match_brute_force(t in task(), pad in 60usize..=140) {
+    fn wide_beliefs_match_brute_force(t in task(), pad in 64usize..=140) {
         let expected = brute_force(&t);
         let wide = padded(&t, pad);
         prop_assert!(wide.states.len() > 64);
