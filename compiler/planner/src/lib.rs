@@ -15,6 +15,7 @@ pub mod encode;
 pub mod failure;
 pub mod game;
 pub mod limits;
+pub mod options;
 pub mod prune;
 pub mod search;
 

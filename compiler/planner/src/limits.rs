@@ -1,9 +1,12 @@
-//! Bounded resources: a search stops with [`SearchError::Limit`] when the
+//! Bounded resources: a search stops with a [`Reached`] limit when the
 //! time or memory the caller allows is used up, instead of running for
 //! hours or being killed by the system.
 
-use crate::search::{Options, SearchError};
 use std::time::{Duration, Instant};
+
+/// A limit reached, and which (with the flag that raises it).
+#[derive(Debug)]
+pub struct Reached(pub String);
 
 /// Memory is read at most this often; time is read every check.
 const MEMORY_EVERY: Duration = Duration::from_millis(100);
@@ -17,62 +20,59 @@ pub fn resident_bytes() -> Option<usize> {
     Some(kib * 1024)
 }
 
-/// An estimate of memory about to be allocated, checked against
-/// [`Options::memory_limit`] before allocating it.
-pub fn reserve(options: &Options, bytes: usize, what: &str) -> Result<(), SearchError> {
-    match options.memory_limit {
+/// An estimate of memory about to be allocated, checked against a memory
+/// limit (bytes resident) before allocating it.
+pub fn reserve(limit: Option<usize>, bytes: usize, what: &str) -> Result<(), Reached> {
+    match limit {
         Some(limit) if bytes.saturating_add(resident_bytes().unwrap_or(0)) > limit => {
-            Err(SearchError::Limit {
-                what: format!(
-                    "{what} would take {} MiB, beyond the memory limit of {} MiB (--memory-limit)",
-                    bytes >> 20,
-                    limit >> 20
-                ),
-            })
+            Err(Reached(format!(
+                "{what} would take {} MiB, beyond the memory limit of {} MiB (--memory-limit)",
+                bytes >> 20,
+                limit >> 20
+            )))
         }
         _ => Ok(()),
     }
 }
 
-/// Checks the limits of `options` now and then during a long computation.
-pub struct Limiter<'o> {
-    options: &'o Options,
+/// Checks a deadline and a memory limit now and then during a long
+/// computation.
+pub struct Limiter {
+    time: Option<Deadline>,
+    memory: Option<usize>,
     memory_at: Instant,
 }
 
-impl<'o> Limiter<'o> {
-    pub fn new(options: &'o Options) -> Self {
+impl Limiter {
+    pub fn new(time: Option<Deadline>, memory: Option<usize>) -> Self {
         Limiter {
-            options,
+            time,
+            memory,
             memory_at: Instant::now(),
         }
     }
 
     /// `Err` once past the deadline or the memory limit; `nodes` says how
     /// far the work got.
-    pub fn check(&mut self, nodes: usize) -> Result<(), SearchError> {
+    pub fn check(&mut self, nodes: usize) -> Result<(), Reached> {
         let now = Instant::now();
-        if let Some(limit) = self.options.time_limit {
+        if let Some(limit) = self.time {
             if now >= limit.at {
-                return Err(SearchError::Limit {
-                    what: format!(
-                        "the time limit of {} s was reached after {nodes} belief nodes (--time-limit)",
-                        limit.seconds
-                    ),
-                });
+                return Err(Reached(format!(
+                    "the time limit of {} s was reached after {nodes} belief nodes (--time-limit)",
+                    limit.seconds
+                )));
             }
         }
-        if let Some(limit) = self.options.memory_limit {
+        if let Some(limit) = self.memory {
             if now.duration_since(self.memory_at) >= MEMORY_EVERY {
                 self.memory_at = now;
                 if let Some(used) = resident_bytes().filter(|b| *b > limit) {
-                    return Err(SearchError::Limit {
-                        what: format!(
-                            "the memory limit of {} MiB was reached ({} MiB in use) after {nodes} belief nodes (--memory-limit)",
-                            limit >> 20,
-                            used >> 20
-                        ),
-                    });
+                    return Err(Reached(format!(
+                        "the memory limit of {} MiB was reached ({} MiB in use) after {nodes} belief nodes (--memory-limit)",
+                        limit >> 20,
+                        used >> 20
+                    )));
                 }
             }
         }
@@ -103,23 +103,16 @@ mod tests {
 
     #[test]
     fn limits_stop_a_search() {
-        let past = Options {
-            time_limit: Some(Deadline::after(Instant::now(), 0.0)),
-            ..Options::default()
-        };
-        let e = Limiter::new(&past).check(7).unwrap_err();
-        assert!(e.to_string().contains("time limit of 0 s"), "{e}");
-        let tiny = Options {
-            memory_limit: Some(1),
-            ..Options::default()
-        };
+        let past = Some(Deadline::after(Instant::now(), 0.0));
+        let e = Limiter::new(past, None).check(7).unwrap_err();
+        assert!(e.0.contains("time limit of 0 s"), "{}", e.0);
         if resident_bytes().is_some() {
-            let mut l = Limiter::new(&tiny);
+            let mut l = Limiter::new(None, Some(1));
             l.memory_at -= MEMORY_EVERY;
             assert!(l.check(0).is_err());
-            assert!(reserve(&tiny, 1 << 20, "it").is_err());
+            assert!(reserve(Some(1), 1 << 20, "it").is_err());
         }
-        assert!(Limiter::new(&Options::default()).check(0).is_ok());
-        assert!(reserve(&Options::default(), usize::MAX, "it").is_ok());
+        assert!(Limiter::new(None, None).check(0).is_ok());
+        assert!(reserve(None, usize::MAX, "it").is_ok());
     }
 }

@@ -49,40 +49,13 @@
 //! longer than the one through `R`.
 
 use crate::game::{Confusing, Expansion, Game};
+pub use crate::options::Options;
 use indexmap::IndexSet;
 use rustc_hash::FxBuildHasher;
 use std::ops::Range;
 
 pub const UNSOLVED: u32 = u32::MAX;
 const NO_MOVE: u32 = u32::MAX;
-
-#[derive(Clone, Copy, Debug)]
-pub struct Options {
-    /// Stop with [`SearchError::TooLarge`] beyond this many belief nodes.
-    pub max_nodes: usize,
-    /// Plan with the task's sensors; `false` plans without sensing
-    /// (`gwn plan --no-sensing`). Read by the domains, which plan without their sensors when it is `false`.
-    pub sensing: bool,
-    /// Look only for strategies of at most this many steps: a node at depth
-    /// `d` is kept only if `d` plus [`Game::lower_bound`] stays within it.
-    pub bound: Option<u32>,
-    /// Stop with [`SearchError::Limit`] past this deadline.
-    pub time_limit: Option<crate::limits::Deadline>,
-    /// Stop with [`SearchError::Limit`] beyond this many bytes resident.
-    pub memory_limit: Option<usize>,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Options {
-            max_nodes: 5_000_000,
-            sensing: true,
-            bound: None,
-            time_limit: None,
-            memory_limit: None,
-        }
-    }
-}
 
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
@@ -112,6 +85,12 @@ pub enum SearchError {
     /// A time or memory limit of [`Options`] was reached.
     #[error("{what}")]
     Limit { what: String },
+}
+
+impl From<crate::limits::Reached> for SearchError {
+    fn from(r: crate::limits::Reached) -> Self {
+        SearchError::Limit { what: r.0 }
+    }
 }
 
 enum Move<D: Game> {
@@ -225,7 +204,7 @@ impl<D: Game> Solution<D> {
         }
         self.nodes.insert(root);
         let (mut head, mut layer_end, mut depth) = (0, 1, 0u32);
-        let mut limiter = crate::limits::Limiter::new(options);
+        let mut limiter = crate::limits::Limiter::new(options.time_limit, options.memory_limit);
         loop {
             while head < layer_end {
                 if self.nodes.len() > options.max_nodes {

@@ -97,7 +97,8 @@ impl crate::task::Task for FiniteTask {
             + goals
             + 1;
         let bytes = sets.saturating_mul(n.div_ceil(64) * 8 + 16);
-        gwn_planner::limits::reserve(options, bytes, "the task's effect sets")?;
+        gwn_planner::limits::reserve(options.memory_limit, bytes, "the task's effect sets")
+            .map_err(gwn_planner::search::SearchError::from)?;
         if self.states.len() <= 64 {
             let d = FiniteDomain::<u64>::new(self);
             crate::task::plan(&REGISTRATION, &d, &self.name, goals, options, progress)
