@@ -313,7 +313,9 @@ fn physics_agrees_on_a_small_sample() {
         ..s
     };
     let v = validate_squeeze(&task(rectangle(), 0.3, None), &s, &mut |_, _, _| {});
-    assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
+    // The README's figures: 98.7% at μ = 0.2, 99.8% at 0.5.
+    assert!(v.agreement >= 0.95, "{:?}", v.disagreements);
+    assert_eq!(v.abstained, 0);
 }
 
 #[test]

@@ -147,7 +147,10 @@ fn physics_agrees_on_a_small_sample() {
         },
     );
     assert_eq!(v.cases, 40);
-    assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
+    // The README's target: 95% of tilts agree.
+    assert!(v.agreement >= 0.95, "{:?}", v.disagreements);
+    assert!(v.agreement_interval[0] <= v.agreement && v.agreement <= v.agreement_interval[1]);
+    assert!(v.mean_predicted >= 1.0);
     assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
 }
 
@@ -164,9 +167,12 @@ fn random_parts_run_as_planned_in_the_engine() {
             seed: 5,
         },
     );
-    assert!(v.agreement >= 0.9, "{:?}", v.disagreements);
+    assert!(v.agreement >= 0.95, "{:?}", v.disagreements);
+    // Random parts: the model abstains on some drawn tilts, and says so.
+    assert!(v.abstained > 0);
+    // The README's target: 98% of plan runs as promised.
     assert!(
-        v.plan_success.is_some_and(|s| s >= 0.9),
+        v.plan_success.is_some_and(|s| s >= 0.98),
         "{:?} {:?}",
         v.plan_success,
         v.plan_failures

@@ -60,25 +60,36 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         json(&v)?;
     } else {
+        let [lo, hi] = v.agreement_interval;
         outln!(
-            "{}: {:.1}% of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {:.1} s",
+            "{}: {:.1}% (95%: {:.1}-{:.1}%) of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {} more drawn the model calls confusing, not counted ({:.1}% abstained); {:.2} outcomes allowed per case on average; {:.1} s",
             t.name(),
             v.agreement * 100.0,
+            lo * 100.0,
+            hi * 100.0,
             v.cases,
             v.tolerance_deg,
             v.friction,
             v.unsettled,
+            v.abstained,
+            100.0 * v.abstained as f64 / (v.cases + v.abstained).max(1) as f64,
+            v.mean_predicted,
             v.seconds
         )?;
         for d in &v.disagreements {
             outln!("  disagrees: {d}")?;
         }
         match v.plan_success {
-            Some(p) => outln!(
-                "plan: {:.1}% of {} physical runs ended as promised",
-                p * 100.0,
-                v.plan_trials
-            )?,
+            Some(p) => {
+                let [lo, hi] = v.plan_success_interval.unwrap_or([0.0, 1.0]);
+                outln!(
+                    "plan: {:.1}% (95%: {:.1}-{:.1}%) of {} physical runs ended as promised",
+                    p * 100.0,
+                    lo * 100.0,
+                    hi * 100.0,
+                    v.plan_trials
+                )?
+            }
             None => outln!("plan: none (the task has no winning strategy)")?,
         }
         for f in &v.plan_failures {

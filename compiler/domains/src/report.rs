@@ -137,6 +137,15 @@ pub struct Validation {
     pub cases: usize,
     /// Fraction of cases whose physical outcome lies in the predicted set.
     pub agreement: f64,
+    /// Its 95% interval (Wilson score).
+    pub agreement_interval: [f64; 2],
+    /// Cases drawn that the model calls confusing, drawn again (plans never
+    /// use them), so not among `cases`: the model abstained on
+    /// `abstained / (cases + abstained)` of what was drawn.
+    pub abstained: usize,
+    /// The mean number of outcomes the model allowed per case (1: a point
+    /// prediction; more where it cannot tell which).
+    pub mean_predicted: f64,
     pub tolerance_deg: f64,
     pub friction: f64,
     pub random_parts: bool,
@@ -147,8 +156,25 @@ pub struct Validation {
     pub plan_trials: usize,
     /// Fraction of plan runs that ended as promised, if a plan exists.
     pub plan_success: Option<f64>,
+    /// Its 95% interval (Wilson score).
+    pub plan_success_interval: Option<[f64; 2]>,
     pub plan_failures: Vec<String>,
     pub seconds: f64,
+}
+
+/// The 95% Wilson score interval of `k` successes in `n` trials.
+pub fn wilson(k: usize, n: usize) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let (n, p, z) = (n as f64, k as f64 / n as f64, 1.959964);
+    let centre = p + z * z / (2.0 * n);
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
+    let scale = 1.0 + z * z / n;
+    [
+        ((centre - half) / scale).max(0.0),
+        ((centre + half) / scale).min(1.0),
+    ]
 }
 
 /// What `gwn validate` runs.

@@ -57,7 +57,7 @@ pub fn validate_squeeze(
 ) -> Validation {
     let start = std::time::Instant::now();
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    let (mut agree, mut unsettled, mut done) = (0, 0, 0);
+    let (mut agree, mut unsettled, mut done, mut predictions) = (0, 0, 0, 0);
     let mut disagreements = Vec::new();
     let own = SqueezeDomain::with_sensing(t, false);
     while done < s.cases {
@@ -82,6 +82,7 @@ pub fn validate_squeeze(
         let d = &domain.diameter;
         let x = Arcs::new(vec![Arc::point(d.tick(wrap(theta, task.period)))]);
         let predicted = domain.squeeze.apply(&x, d.tick(wrap(alpha, task.period)));
+        predictions += predicted.arcs().len();
         let r = squeeze(&setup(&task.part, task.friction), theta, alpha);
         let got = d.tick(wrap(r.orientation, task.period));
         let slack = (TOLERANCE_DEG.to_radians() / task.period * arcs::TICKS as f64) as u32;
@@ -117,6 +118,13 @@ pub fn validate_squeeze(
     Validation {
         cases: s.cases,
         agreement: agree as f64 / s.cases.max(1) as f64,
+        agreement_interval: crate::report::wilson(agree, s.cases),
+        // The squeeze model predicts every case.
+        abstained: 0,
+        mean_predicted: predictions as f64 / s.cases.max(1) as f64,
+        plan_success_interval: plan_success.map(|p| {
+            crate::report::wilson((p * s.plan_trials as f64).round() as usize, s.plan_trials)
+        }),
         tolerance_deg: TOLERANCE_DEG,
         friction: t.friction,
         random_parts: s.random_parts,

@@ -105,6 +105,7 @@ pub fn validate_tray(
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let own = TrayModel::new(t, false);
     let (mut agree, mut unsettled, mut done, mut draws) = (0, 0, 0, 0);
+    let (mut abstained, mut predictions) = (0, 0);
     let mut disagreements = Vec::new();
     while done < s.cases && draws < 100 * s.cases.max(1) {
         draws += 1;
@@ -124,8 +125,10 @@ pub fn validate_tray(
         let pose = model.poses[rng.random_range(0..model.poses.len())];
         let psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
         let Ok(predicted) = model.tray.tilt(pose, gravity(psi)) else {
+            abstained += 1;
             continue;
         };
+        predictions += predicted.len();
         let from = place(&model.tray, &pose, &mut rng);
         let r = tilt(&setup(task, &model.tray), from, psi);
         let ok = r.settled
@@ -166,6 +169,12 @@ pub fn validate_tray(
     Validation {
         cases: done,
         agreement: agree as f64 / done.max(1) as f64,
+        agreement_interval: crate::report::wilson(agree, done),
+        abstained,
+        mean_predicted: predictions as f64 / done.max(1) as f64,
+        plan_success_interval: plan_success.map(|p| {
+            crate::report::wilson((p * s.plan_trials as f64).round() as usize, s.plan_trials)
+        }),
         tolerance_deg: TOLERANCE_DEG,
         friction: t.wall_friction,
         random_parts: s.random_parts,
