@@ -25,22 +25,32 @@ pub struct Labels {
     pub reach: Option<Reach>,
 }
 
+/// A table's action record as `explain` names it.
+pub fn action_name(a: Action) -> String {
+    match a {
+        Action::Finite { index } => format!("action#{index}"),
+        Action::Squeeze { angle } => format!("SQUEEZE {:.2}°", angle.to_degrees()),
+        Action::Tilt { azimuth } => format!("TILT {:.2}°", azimuth.to_degrees()),
+        Action::Open => "OPEN (release the part)".into(),
+        a => format!("{a:?}"),
+    }
+}
+
+/// A table's sensor record as `explain` names it.
+pub fn sensor_name(s: Sensor) -> String {
+    match s {
+        Sensor::Beam { index } => format!("BEAM{index}"),
+        Sensor::Finite { index, .. } => format!("sensor#{index}"),
+        Sensor::Separation { bins, .. } => format!("SEPARATION/{bins}"),
+        s => format!("{s:?}"),
+    }
+}
+
 impl Labels {
     /// What the table itself says.
     pub fn of_plan(plan: &Plan<'_>) -> Labels {
-        let action = |a: Option<Action>| match a {
-            Some(Action::Finite { index }) => format!("action#{index}"),
-            Some(Action::Squeeze { angle }) => format!("SQUEEZE {:.2}°", angle.to_degrees()),
-            Some(Action::Tilt { azimuth }) => format!("TILT {:.2}°", azimuth.to_degrees()),
-            Some(Action::Open) => "OPEN (release the part)".into(),
-            a => format!("{a:?}"),
-        };
-        let sensor = |s: Option<Sensor>| match s {
-            Some(Sensor::Beam { index }) => format!("BEAM{index}"),
-            Some(Sensor::Finite { index, .. }) => format!("sensor#{index}"),
-            Some(Sensor::Separation { bins, .. }) => format!("SEPARATION/{bins}"),
-            s => format!("{s:?}"),
-        };
+        let action = |a: Option<Action>| a.map_or("unreadable action".into(), action_name);
+        let sensor = |s: Option<Sensor>| s.map_or("unreadable sensor".into(), sensor_name);
         let readings = |s: Option<Sensor>| -> Vec<String> {
             let count = s.map_or(0, Sensor::branches);
             (0..count)

@@ -254,7 +254,10 @@ impl World for FiniteWorld<'_> {
             _ => (None, None),
         };
         let a = a.ok_or_else(|| {
-            SimError::Mismatch(format!("{action:?} is not an action of the task"))
+            SimError::Mismatch(format!(
+                "{} is not an action of the task",
+                crate::render::action_name(action)
+            ))
         })?;
         let options = &a.effect[self.state];
         self.state = if matches!(self.nature, Nature::Script(_)) {
@@ -301,8 +304,12 @@ impl World for FiniteWorld<'_> {
             ),
             _ => (None, None),
         };
-        let s =
-            s.ok_or_else(|| SimError::Mismatch(format!("{sensor:?} is not a sensor of the task")))?;
+        let s = s.ok_or_else(|| {
+            SimError::Mismatch(format!(
+                "{} is not a sensor of the task",
+                crate::render::sensor_name(sensor)
+            ))
+        })?;
         let options = &s.consistent[self.state];
         let d = if matches!(self.nature, Nature::Script(_)) {
             let (line, name) =

@@ -89,7 +89,11 @@ fn successors(
                     ..it
                 },
             )]),
-            other => Err(format!("action {other:?} is not a squeeze")),
+            Some(other) => Err(format!(
+                "{} is not a squeeze",
+                crate::render::action_name(other)
+            )),
+            None => Err("an unreadable action".into()),
         },
         Node::Sense { sensor, first_edge } => {
             let s = plan.sensor(sensor).ok_or("unreadable sensor")?;

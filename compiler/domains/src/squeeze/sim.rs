@@ -102,7 +102,12 @@ impl World for SqueezeWorld<'_> {
                 self.jaw = None;
                 return Ok(());
             }
-            _ => return Err(mismatch(format!("{action:?} is not a squeeze"))),
+            _ => {
+                return Err(mismatch(format!(
+                    "{} is not a squeeze",
+                    crate::render::action_name(action)
+                )))
+            }
         };
         let a = f64::from(angle);
         let outs = super::settle::settle(&self.task.part.hull, self.task.friction, a - self.theta);
