@@ -144,6 +144,9 @@ fn physics_agrees_on_a_small_sample() {
             random_parts: false,
             plan_trials: 5,
             seed: 3,
+            governor: true,
+            whole_class: false,
+            tilt_noise_deg: 0.0,
         },
     );
     assert_eq!(v.cases, 40);
@@ -165,6 +168,9 @@ fn random_parts_run_as_planned_in_the_engine() {
             random_parts: true,
             plan_trials: 10,
             seed: 5,
+            governor: true,
+            whole_class: false,
+            tilt_noise_deg: 0.0,
         },
     );
     assert!(v.agreement >= 0.95, "{:?}", v.disagreements);

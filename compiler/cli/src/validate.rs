@@ -23,6 +23,18 @@ pub struct Args {
     plan_trials: usize,
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Tray tasks: run the engine without its speed governor (which caps
+    /// speeds so that motions stay quasi-static, as the model assumes).
+    #[arg(long)]
+    no_governor: bool,
+    /// Tray tasks: draw each case's tilt anywhere in its class, its ends
+    /// included (a tenth of the time each), not only at its middle.
+    #[arg(long)]
+    whole_class: bool,
+    /// Tray tasks: plan runs tilt off each commanded azimuth by up to this
+    /// many degrees (uniform; the planner allows 1).
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    tilt_noise_deg: f64,
     /// Minimum agreement; below it the command exits 3.
     #[arg(long, default_value_t = 0.0)]
     min_agreement: f64,
@@ -44,12 +56,21 @@ pub fn run(a: Args) -> Result<(), Failure> {
             format!("--min-agreement {}: use 0 to 1", a.min_agreement),
         ));
     }
+    if !(0.0..=10.0).contains(&a.tilt_noise_deg) {
+        return Err(Failure(
+            1,
+            format!("--tilt-noise-deg {}: use 0 to 10", a.tilt_noise_deg),
+        ));
+    }
     let t = task(&a.task)?;
     let settings = Settings {
         cases: a.cases,
         random_parts: a.random_parts,
         plan_trials: a.plan_trials,
         seed: a.seed,
+        governor: !a.no_governor,
+        whole_class: a.whole_class,
+        tilt_noise_deg: a.tilt_noise_deg,
     };
     let mut report = |what: &str, done: usize, total: usize| {
         note!("gwn: validate: {done}/{total} {what}");

@@ -185,6 +185,15 @@ pub struct Settings {
     pub random_parts: bool,
     pub plan_trials: usize,
     pub seed: u64,
+    /// The engine's speed governor on (the default; a modelling choice
+    /// that keeps motions quasi-static), or off (`--no-governor`).
+    pub governor: bool,
+    /// Tray tasks: draw each case's tilt anywhere in its class, its ends
+    /// included, rather than at the class's middle (where plans tilt).
+    pub whole_class: bool,
+    /// Tray tasks: plan runs tilt off each commanded azimuth by up to this
+    /// (degrees, uniform), as a servo may.
+    pub tilt_noise_deg: f64,
 }
 
 /// The confusing-node kinds `gwn plan --json` always reports, in this

@@ -19,7 +19,7 @@ use crate::part::Part;
 use crate::report::{Settings, Validation};
 use crate::simulate::RigFailure;
 use crate::task::Task;
-use gwn_physics::tray::{tilt, PartPose, TraySetup};
+use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
 use gwn_planner::search::Options;
 use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
 use rand::{Rng, SeedableRng};
@@ -36,6 +36,43 @@ fn setup(t: &TrayTask, tray: &Tray) -> TraySetup {
         width: t.width,
         height: t.height,
         friction: t.wall_friction,
+    }
+}
+
+/// The engine's settings: its own, or without the speed governor.
+fn params(s: &Settings) -> TiltParams {
+    let p = TiltParams::default();
+    if s.governor {
+        p
+    } else {
+        TiltParams {
+            max_speed: f64::INFINITY,
+            max_spin: f64::INFINITY,
+            ..p
+        }
+    }
+}
+
+/// An azimuth of the class whose middle is `mid`, between the `critical`
+/// azimuths (sorted) around it: one of its ends a tenth of the time each,
+/// else uniform over it.
+fn anywhere_in_class(critical: &[f64], mid: f64, rng: &mut ChaCha8Rng) -> f64 {
+    use std::f64::consts::TAU;
+    let lo = critical
+        .iter()
+        .map(|c| mid - (mid - c).rem_euclid(TAU))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let hi = critical
+        .iter()
+        .map(|c| mid + (c - mid).rem_euclid(TAU))
+        .fold(f64::INFINITY, f64::min);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return mid;
+    }
+    match rng.random_range(0..10) {
+        0 => lo,
+        1 => hi,
+        _ => rng.random_range(lo..=hi),
     }
 }
 
@@ -123,14 +160,17 @@ pub fn validate_tray(
             continue;
         }
         let pose = model.poses[rng.random_range(0..model.poses.len())];
-        let psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
+        let mut psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
+        if s.whole_class {
+            psi = anywhere_in_class(&model.tray.critical(&model.poses), psi, &mut rng);
+        }
         let Ok(predicted) = model.tray.tilt(pose, gravity(psi)) else {
             abstained += 1;
             continue;
         };
         predictions += predicted.len();
         let from = place(&model.tray, &pose, &mut rng);
-        let r = tilt(&setup(task, &model.tray), from, psi);
+        let r = tilt_with(&setup(task, &model.tray), from, psi, &params(s));
         let ok = r.settled
             && predicted
                 .iter()
@@ -223,7 +263,7 @@ fn plans(
         };
         let trial = runs;
         runs += 1;
-        match p.run(rng) {
+        match p.run(rng, params(s), s.tilt_noise_deg.to_radians()) {
             Ok(()) => ok += 1,
             Err(w) if failures.len() < 10 => failures.push(format!(
                 "trial {trial} ({}-gon{}): {w}",
@@ -271,7 +311,7 @@ impl Planned {
     }
 
     /// One run from a random start with random beam distances.
-    fn run(&self, rng: &mut ChaCha8Rng) -> Result<(), String> {
+    fn run(&self, rng: &mut ChaCha8Rng, params: TiltParams, noise: f64) -> Result<(), String> {
         let plan = Plan::parse(&self.bytes).map_err(|e| format!("the table does not load: {e}"))?;
         let (t, model) = (&self.task, &self.model);
         let starts: Vec<Pose> = model.starts();
@@ -282,8 +322,20 @@ impl Planned {
             .map(|b| rng.random_range(b.near..=b.far))
             .collect();
         let pose = place(&model.tray, &first, rng);
+        // Each tilt's error, drawn ahead (a run tilts far fewer times).
+        let offsets = (0..256)
+            .map(|_| {
+                if noise > 0.0 {
+                    rng.random_range(-noise..=noise)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         let mut rig = PhysicsRig {
             setup: setup(t, &model.tray),
+            params,
+            offsets,
             task: t,
             tray: &model.tray,
             beams,
@@ -343,6 +395,9 @@ impl Planned {
 /// Nature is rapier2d: tilts are simulated, beams read the simulated pose.
 struct PhysicsRig<'a> {
     setup: TraySetup,
+    params: TiltParams,
+    /// How far off (radians) each tilt in turn goes.
+    offsets: Vec<f64>,
     task: &'a TrayTask,
     tray: &'a Tray,
     /// Each beam's true distance from its wall in this run.
@@ -403,11 +458,13 @@ impl Rig for PhysicsRig<'_> {
         let Action::Tilt { azimuth } = action else {
             return Err(RigFailure(format!("{action:?} is not a tilt")));
         };
-        let r = tilt(&self.setup, self.pose, f64::from(azimuth));
+        let off = self.offsets[self.tilts % self.offsets.len()];
+        let psi = f64::from(azimuth) + off;
+        let r = tilt_with(&self.setup, self.pose, psi, &self.params);
         self.pose = r.pose;
         self.touching = r.touching;
         self.unsettled |= !r.settled;
-        self.follow(f64::from(azimuth));
+        self.follow(psi);
         Ok(())
     }
 
@@ -437,5 +494,28 @@ impl Rig for PhysicsRig<'_> {
 
     fn safe_state(&mut self) -> Result<(), RigFailure> {
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Draws stay within the class around the middle, ends included, and
+    /// reach both ends; across 0 as well.
+    #[test]
+    fn draws_cover_the_whole_class() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for (critical, mid, lo, hi) in [
+            (vec![0.5, 1.0, 4.0], 0.75, 0.5, 1.0),
+            (vec![0.5, 1.0, 6.0], 6.2, 6.0, 0.5 + std::f64::consts::TAU),
+        ] {
+            let draws: Vec<f64> = (0..400)
+                .map(|_| anywhere_in_class(&critical, mid, &mut rng))
+                .collect();
+            assert!(draws.iter().all(|d| (lo..=hi).contains(d)), "{draws:?}");
+            assert!(draws.contains(&lo) && draws.contains(&hi));
+            assert!(draws.iter().any(|d| *d > lo && *d < hi));
+        }
     }
 }
