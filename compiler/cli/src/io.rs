@@ -44,7 +44,14 @@ pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
 
 pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
     size_limit(path)?;
-    Ok(registry::load(path)?)
+    registry::load(path).map_err(|e| {
+        let code = if source::is_too_large(&e) {
+            EXIT_LIMIT
+        } else {
+            1
+        };
+        Failure(code, e.to_string())
+    })
 }
 
 /// The task at `task_path`, refused unless `plan` is for its domain.

@@ -70,4 +70,26 @@ fn limits_end_a_plan_with_exit_4() {
         "--max-input-mib",
     );
     assert!(!out.exists(), "nothing is written when a limit is reached");
+    // An SVG the task names, too.
+    let svg = dir.path().join("part.svg");
+    std::fs::write(
+        &svg,
+        format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\"><polygon points=\"0,0 30,0 0,20\"/>{}</svg>",
+            " ".repeat(2 << 20)
+        ),
+    )
+    .unwrap();
+    let task = dir.path().join("svg.toml");
+    std::fs::write(
+        &task,
+        "domain = \"squeeze\"\nname = \"p\"\n[part]\nsvg = \"part.svg\"\n",
+    )
+    .unwrap();
+    let t = task.to_str().unwrap();
+    limited(
+        &["plan", t, "-o", o, "--max-input-mib", "1"],
+        "--max-input-mib",
+    );
+    gwn().args(["plan", t, "-o", o]).assert().success();
 }

@@ -73,17 +73,26 @@ pub static INPUT_LIMIT: AtomicU64 = AtomicU64::new(DEFAULT_INPUT_LIMIT);
 /// 16 MiB: forty times the largest task the benchmarks plan.
 pub const DEFAULT_INPUT_LIMIT: u64 = 16 << 20;
 
+/// How a message about the input limit ends.
+const LIMIT_NOTE: &str = "(raise it with --max-input-mib)";
+
 /// Why `path` is too large to read, if it is.
 pub fn too_large(path: &Path) -> Option<String> {
     let limit = INPUT_LIMIT.load(Ordering::Relaxed);
     let len = std::fs::metadata(path).ok()?.len();
     (len > limit).then(|| {
         format!(
-            "{:.1} MiB is larger than the input limit of {} MiB (raise it with --max-input-mib)",
+            "{:.1} MiB is larger than the input limit of {} MiB {LIMIT_NOTE}",
             len as f64 / f64::from(1 << 20),
             limit >> 20
         )
     })
+}
+
+/// Whether `e` is a file refused for its size (a resource limit, not bad
+/// input), wherever it was named (an SVG a task names, say).
+pub fn is_too_large(e: &TaskError) -> bool {
+    e.message.ends_with(LIMIT_NOTE)
 }
 
 /// Reads an input file as text; a failure names the file.
