@@ -66,6 +66,21 @@ fn sizes_beyond_reason_are_refused() {
     let tray = "domain = \"tray\"\nname = \"t\"\n[part]\nvertices = [[0,0],[40,0],[10,25]]\n\
 [tray]\nwidth_mm = 1e300\nheight_mm = 150\n";
     refused(tray, 6, "larger than any tray");
+    // No size at all, away from the origin: the duplicate points are named.
+    refused(
+        &squeeze("vertices = [[5, 5], [5, 5], [5, 5]]", ""),
+        4,
+        "the same point (5, 5)",
+    );
+    // A centre of mass that is no number is located on its own line.
+    refused(
+        &squeeze(
+            "vertices = [[0, 0], [50, 0], [12, 30]]\ncenter_of_mass = [nan, 0]",
+            "",
+        ),
+        5,
+        "centre of mass (NaN, 0) must be finite",
+    );
 }
 
 /// The same triangle far from the origin plans as it does at the origin:

@@ -41,21 +41,48 @@ pub struct Limiter {
     time: Option<Deadline>,
     memory: Option<usize>,
     memory_at: Instant,
+    /// The clock is read every `stride` calls: fewer when calls are
+    /// frequent, every call when they are slow.
+    stride: u32,
+    calls: u32,
+    read_at: Instant,
 }
+
+/// How often, about, the clock is read.
+const READ_EVERY: Duration = Duration::from_millis(2);
 
 impl Limiter {
     pub fn new(time: Option<Deadline>, memory: Option<usize>) -> Self {
+        let now = Instant::now();
         Limiter {
             time,
             memory,
-            memory_at: Instant::now(),
+            memory_at: now,
+            stride: 1,
+            calls: 0,
+            read_at: now,
         }
     }
 
     /// `Err` once past the deadline or the memory limit; `nodes` says how
-    /// far the work got.
+    /// far the work got. Cheap enough to call for every unit of work.
     pub fn check(&mut self, nodes: usize) -> Result<(), Reached> {
+        if self.time.is_none() && self.memory.is_none() {
+            return Ok(());
+        }
+        self.calls += 1;
+        if self.calls < self.stride {
+            return Ok(());
+        }
+        self.calls = 0;
         let now = Instant::now();
+        let since = now.duration_since(self.read_at);
+        self.read_at = now;
+        if since < READ_EVERY / 2 {
+            self.stride = (self.stride * 2).min(1 << 16);
+        } else if since > READ_EVERY * 2 {
+            self.stride = (self.stride / 2).max(1);
+        }
         if let Some(limit) = self.time {
             if now >= limit.at {
                 return Err(Reached(format!(
@@ -109,9 +136,19 @@ mod tests {
         if resident_bytes().is_some() {
             let mut l = Limiter::new(None, Some(1));
             l.memory_at -= MEMORY_EVERY;
+            l.read_at -= READ_EVERY;
             assert!(l.check(0).is_err());
             assert!(reserve(Some(1), 1 << 20, "it").is_err());
         }
+        // However often it is called, a deadline is seen soon after it
+        // passes (the clock is read more rarely, not never).
+        let start = Instant::now();
+        let mut l = Limiter::new(Some(Deadline::after(start, 0.05)), None);
+        let mut calls = 0u64;
+        while l.check(0).is_ok() {
+            calls += 1;
+        }
+        assert!(start.elapsed() < Duration::from_secs(2), "{calls} calls");
         assert!(Limiter::new(None, None).check(0).is_ok());
         assert!(reserve(None, usize::MAX, "it").is_ok());
     }

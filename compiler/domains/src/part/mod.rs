@@ -72,7 +72,7 @@ impl Part {
         }
         if let Some(c) = com.filter(|c| !c.x.is_finite() || !c.y.is_finite()) {
             return Err(at(format!(
-                "center_of_mass ({}, {}) must be finite",
+                "the centre of mass ({}, {}) must be finite",
                 c.x, c.y
             )));
         }
@@ -87,7 +87,8 @@ impl Part {
             )));
         }
         let far = lo.abs().max().max(hi.abs().max());
-        if far > MAX_OFFSET_SIZES * size {
+        // (A part of no size is refused below, for its duplicate points.)
+        if size > 0.0 && far > MAX_OFFSET_SIZES * size {
             return Err(at(format!(
                 "the part is {size:e} mm across but {far:e} mm from the origin: its coordinates cannot hold its shape accurately; draw it nearer the origin"
             )));

@@ -235,7 +235,7 @@ fn expand(
         let mid = start + span / 2.0;
         for (c, x) in successors(t, settler, plan, node, one(mid))? {
             // Still where it was (cocked, or a reading): the whole piece.
-            let stayed = (x.theta - wrap(mid, t.period)).abs() < 1e-12;
+            let stayed = circular_gap(x.theta, wrap(mid, t.period), t.period) < 1e-12;
             let x = if stayed {
                 Item {
                     theta: wrap(start, t.period),
