@@ -44,7 +44,9 @@ pub fn explain_failure<D: Describe>(domain: &D, solution: &Solution<D>) -> Vec<S
     if lines.len() > MAX_LINES {
         let more = lines.len() - MAX_LINES;
         lines.truncate(MAX_LINES);
-        lines.push(format!("and {more} more moves, each lost the same way"));
+        lines.push(format!(
+            "and {more} more moves, after each of which nature can also win"
+        ));
     }
     if lines.is_empty() {
         lines.push(format!(
