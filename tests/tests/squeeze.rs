@@ -304,9 +304,7 @@ fn physics_agrees_on_a_small_sample() {
         random_parts: false,
         plan_trials: 8,
         seed: 3,
-        governor: true,
-        whole_class: false,
-        tilt_noise_deg: 0.0,
+        ..Settings::default()
     };
     let v = validate_squeeze(&t, &s, &mut |_, _, _| {});
     assert!(v.agreement >= 0.95, "{:?}", v.disagreements);

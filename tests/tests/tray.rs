@@ -144,9 +144,7 @@ fn physics_agrees_on_a_small_sample() {
             random_parts: false,
             plan_trials: 5,
             seed: 3,
-            governor: true,
-            whole_class: false,
-            tilt_noise_deg: 0.0,
+            ..Settings::default()
         },
     );
     assert_eq!(v.cases, 40);
@@ -168,9 +166,7 @@ fn random_parts_run_as_planned_in_the_engine() {
             random_parts: true,
             plan_trials: 10,
             seed: 5,
-            governor: true,
-            whole_class: false,
-            tilt_noise_deg: 0.0,
+            ..Settings::default()
         },
     );
     assert!(v.agreement >= 0.95, "{:?}", v.disagreements);
@@ -183,4 +179,32 @@ fn random_parts_run_as_planned_in_the_engine() {
         v.plan_success,
         v.plan_failures
     );
+}
+
+/// Plan runs tilt as the rig does: from level, at the servos' speed, each
+/// servo on its own. At a hobby servo's speed, with the tilts off by up to
+/// 1° in azimuth and 2° in magnitude, the shipped plan runs as promised;
+/// servos that crawl (0.3°/s) leave gravity pointing elsewhere for long
+/// enough that it does not, so the transit is what the engine ran.
+#[test]
+fn plan_runs_take_in_the_servo_transit_and_tilt_errors() {
+    let settings = Settings {
+        cases: 1,
+        plan_trials: 10,
+        seed: 7,
+        tilt_noise_deg: 1.0,
+        tilt_magnitude_noise_deg: 2.0,
+        servo_deg_per_s: 30.0,
+        ..Settings::default()
+    };
+    let v = validate("tray-triangle.toml", settings);
+    assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
+    let crawl = Settings {
+        tilt_noise_deg: 0.0,
+        tilt_magnitude_noise_deg: 0.0,
+        servo_deg_per_s: 0.3,
+        ..settings
+    };
+    let v = validate("tray-triangle.toml", crawl);
+    assert!(v.plan_success.is_some_and(|s| s < 0.9), "{v:?}");
 }

@@ -55,13 +55,7 @@ fn the_rectangle_plan_drives_servos_and_reads_the_west_beam() {
     let south = PinMock::new(&[]);
     let west = PinMock::new(&[PinTx::get(State::Low)]);
     let delay = CheckedDelay::new(&[DelayTx::delay_ms(500)]);
-    let mut rig = TrayRig {
-        outer,
-        inner,
-        beams: [south, west],
-        delay,
-        config,
-    };
+    let mut rig = TrayRig::new(outer, inner, [south, west], delay, config);
     let outcome = run(&plan, &mut rig).unwrap();
     assert_eq!(outcome.goal, goal);
     assert_eq!(outcome.steps, 2);
@@ -81,13 +75,13 @@ fn a_tilt_beyond_the_servo_limit_is_refused_and_the_tray_levelled() {
     servo.limit_deg = 3.0;
     // Neither servo moves for the tilt; both go to 1500 µs (level) after.
     let level = [PwmTx::max_duty_cycle(20_000), PwmTx::set_duty_cycle(1500)];
-    let mut rig = TrayRig {
-        outer: PwmMock::new(&level),
-        inner: PwmMock::new(&level),
-        beams: [PinMock::new(&[]), PinMock::new(&[])],
-        delay: CheckedDelay::new(&[]),
-        config: TrayConfig::new(10.0, 500, servo),
-    };
+    let mut rig = TrayRig::new(
+        PwmMock::new(&level),
+        PwmMock::new(&level),
+        [PinMock::new(&[]), PinMock::new(&[])],
+        CheckedDelay::new(&[]),
+        TrayConfig::new(10.0, 500, servo),
+    );
     let fault = run(&plan, &mut rig).unwrap_err();
     assert!(matches!(fault, Fault::Rig { .. }), "{fault:?}");
     rig.outer.done();
@@ -95,5 +89,55 @@ fn a_tilt_beyond_the_servo_limit_is_refused_and_the_tray_levelled() {
     for b in &mut rig.beams {
         b.done();
     }
+    rig.delay.done();
+}
+
+/// Between two tilts the rig levels the tray and waits: each tilt starts
+/// from level. The trapezoid's sensorless plan tilts nine times.
+#[test]
+fn the_rig_levels_the_tray_between_tilts() {
+    let bytes = std::fs::read(common::plans_dir().join("tray-trapezoid.blind.gwn")).unwrap();
+    let plan = Plan::parse(&bytes).unwrap();
+    let config = TrayConfig::decode(plan.rig_config()).unwrap();
+    let mut tilts = Vec::new();
+    let mut at = plan.root();
+    while let Some(Node::Act { action, next }) = plan.node(at) {
+        let Some(Action::Tilt { azimuth }) = plan.action(action) else {
+            panic!("not a tilt");
+        };
+        tilts.push(angles(f64::from(azimuth), f64::from(config.tilt_deg)));
+        at = next;
+    }
+    assert_eq!(tilts.len(), 9);
+    let (mut outer, mut inner) = (vec![], vec![]);
+    let mut delays = vec![];
+    for (k, (a, b)) in tilts.iter().enumerate() {
+        if k > 0 {
+            outer.extend([PwmTx::max_duty_cycle(20_000), PwmTx::set_duty_cycle(1500)]);
+            inner.extend([PwmTx::max_duty_cycle(20_000), PwmTx::set_duty_cycle(1500)]);
+            delays.push(DelayTx::delay_ms(config.settle_ms));
+        }
+        outer.extend([
+            PwmTx::max_duty_cycle(20_000),
+            PwmTx::set_duty_cycle(duty(*a)),
+        ]);
+        inner.extend([
+            PwmTx::max_duty_cycle(20_000),
+            PwmTx::set_duty_cycle(duty(*b)),
+        ]);
+        delays.push(DelayTx::delay_ms(config.settle_ms));
+    }
+    let mut rig = TrayRig::new(
+        PwmMock::new(&outer),
+        PwmMock::new(&inner),
+        [PinMock::new(&[])],
+        CheckedDelay::new(&delays),
+        config,
+    );
+    let outcome = run(&plan, &mut rig).unwrap();
+    assert_eq!(outcome.steps, 9);
+    rig.outer.done();
+    rig.inner.done();
+    rig.beams[0].done();
     rig.delay.done();
 }

@@ -35,6 +35,15 @@ pub struct Args {
     /// many degrees (uniform; the planner allows 1).
     #[arg(long, value_name = "DEG", default_value_t = 0.0)]
     tilt_noise_deg: f64,
+    /// Tray tasks: plan runs tilt by the task's tilt_deg plus or minus up
+    /// to this many degrees (uniform).
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    tilt_magnitude_noise_deg: f64,
+    /// Tray tasks: each servo's speed in plan runs, degrees per second; the
+    /// two move on their own, and the tray levels between tilts as the rig
+    /// does (0: the servos jump to their angles).
+    #[arg(long, value_name = "DEG_PER_S", default_value_t = Settings::default().servo_deg_per_s)]
+    servo_deg_per_s: f64,
     /// Minimum agreement; below it the command exits 3.
     #[arg(long, default_value_t = 0.0)]
     min_agreement: f64,
@@ -62,6 +71,24 @@ pub fn run(a: Args) -> Result<(), Failure> {
             format!("--tilt-noise-deg {}: use 0 to 10", a.tilt_noise_deg),
         ));
     }
+    if !(0.0..=5.0).contains(&a.tilt_magnitude_noise_deg) {
+        return Err(Failure(
+            1,
+            format!(
+                "--tilt-magnitude-noise-deg {}: use 0 to 5",
+                a.tilt_magnitude_noise_deg
+            ),
+        ));
+    }
+    if !(0.0..=1e6).contains(&a.servo_deg_per_s) {
+        return Err(Failure(
+            1,
+            format!(
+                "--servo-deg-per-s {}: use 0 (servos that jump) to 1e6",
+                a.servo_deg_per_s
+            ),
+        ));
+    }
     let t = task(&a.task)?;
     let settings = Settings {
         cases: a.cases,
@@ -71,6 +98,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
         governor: !a.no_governor,
         whole_class: a.whole_class,
         tilt_noise_deg: a.tilt_noise_deg,
+        tilt_magnitude_noise_deg: a.tilt_magnitude_noise_deg,
+        servo_deg_per_s: a.servo_deg_per_s,
     };
     let mut report = |what: &str, done: usize, total: usize| {
         note!("gwn: validate: {done}/{total} {what}");

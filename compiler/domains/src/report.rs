@@ -177,7 +177,7 @@ pub fn wilson(k: usize, n: usize) -> [f64; 2] {
     ]
 }
 
-/// What `gwn validate` runs.
+/// What `gwn validate` runs; the default is the CLI's.
 #[derive(Clone, Copy, Debug)]
 pub struct Settings {
     pub cases: usize,
@@ -194,6 +194,28 @@ pub struct Settings {
     /// Tray tasks: plan runs tilt off each commanded azimuth by up to this
     /// (degrees, uniform), as a servo may.
     pub tilt_noise_deg: f64,
+    /// Tray tasks: and off the tilt's magnitude by up to this (degrees).
+    pub tilt_magnitude_noise_deg: f64,
+    /// Tray tasks: each servo's speed in plan runs (degrees per second;
+    /// 0: they jump to their angles).
+    pub servo_deg_per_s: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            cases: 500,
+            random_parts: false,
+            plan_trials: 100,
+            seed: 0,
+            governor: true,
+            whole_class: false,
+            tilt_noise_deg: 0.0,
+            tilt_magnitude_noise_deg: 0.0,
+            // A hobby servo's 0.2 s per 60°.
+            servo_deg_per_s: 300.0,
+        }
+    }
 }
 
 /// The confusing-node kinds `gwn plan --json` always reports, in this

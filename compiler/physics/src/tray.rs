@@ -25,6 +25,9 @@
 //! moved and turned less than `rest_speed` (radii/s, rad/s) allows, or
 //! after `max_steps` (then `settled` is false).
 //!
+//! While the servos move, gravity changes ([`Transit`]): the caller gives
+//! it as a function of time, in real units, and the engine scales it.
+//!
 //! It shares no code with the planner's tray mechanics (`gwn_domains::tray::mechanics`).
 
 use rapier2d::prelude::*;
@@ -88,13 +91,38 @@ impl Default for TiltParams {
     }
 }
 
+/// How gravity's in-plane component changes over one tilt, in mm/s²:
+/// while the servos move (`transit`, a function of the time since the
+/// tilt began, in seconds, `None` once they are done), then `held`.
+///
+/// The engine's `gravity` (radii/s²) stands for `reference` (mm/s²),
+/// which fixes the engine's time scale: a real second is
+/// `sqrt(reference / (R · gravity))` engine seconds, `R` the part's radius
+/// in mm. A tilt is not at rest before its transit ends.
+pub struct Transit<'a> {
+    pub transit: &'a dyn Fn(f64) -> Option<[f64; 2]>,
+    pub held: [f64; 2],
+    pub reference: f64,
+}
+
 /// Tilts the tray toward azimuth `psi` with the part at rest in `start`,
 /// and lets it come to rest.
 pub fn tilt(setup: &TraySetup, start: PartPose, psi: f64) -> TiltResult {
     tilt_with(setup, start, psi, &TiltParams::default())
 }
 
+/// A tilt toward `psi` applied at once, at the engine's `gravity`.
 pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -> TiltResult {
+    let held = Transit {
+        transit: &|_| None,
+        held: [psi.cos(), psi.sin()],
+        reference: 1.0,
+    };
+    tilt_through(setup, start, &held, p)
+}
+
+/// A tilt whose in-plane gravity follows `g`.
+pub fn tilt_through(setup: &TraySetup, start: PartPose, g: &Transit, p: &TiltParams) -> TiltResult {
     let radius = setup
         .hull
         .iter()
@@ -160,10 +188,11 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
             &mut bodies,
         );
     }
-    let gravity = Vector::new(
-        (p.gravity * psi.cos()) as Real,
-        (p.gravity * psi.sin()) as Real,
-    );
+    // From mm/s² to the engine's units, and engine time to real seconds.
+    let to_engine = p.gravity / g.reference.max(1e-12);
+    let real_seconds = (radius * p.gravity / g.reference.max(1e-12)).sqrt();
+    let engine = |v: [f64; 2]| Vector::new((v[0] * to_engine) as Real, (v[1] * to_engine) as Real);
+    let held = engine(g.held);
     let integration = IntegrationParameters {
         dt: p.dt as Real,
         length_unit: 1.0,
@@ -183,8 +212,9 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
     let mut last_angle = start.theta;
     let mut window = (start.center[0] / radius, start.center[1] / radius, 0.0);
     while steps < p.max_steps {
+        let moving = (g.transit)(steps as f64 * p.dt * real_seconds);
         pipeline.step(
-            gravity,
+            moving.map_or(held, engine),
             &integration,
             &mut islands,
             &mut broad,
@@ -230,7 +260,7 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
         calm += 1;
         let limit = p.rest_speed * calm as f64 * p.dt;
         let moved = (at.0 - window.0).hypot(at.1 - window.1);
-        if moved > limit || (at.2 - window.2).abs() > limit {
+        if moving.is_some() || moved > limit || (at.2 - window.2).abs() > limit {
             window = at;
             calm = 0;
         }
@@ -325,6 +355,43 @@ mod tests {
         let r = tilt(&bar(), start, (-80f64).to_radians());
         assert!(r.settled && (r.pose.center[0] - 100.0).abs() < 0.5, "{r:?}");
         assert_eq!(r.touching, [false, false, true, false], "{r:?}");
+    }
+
+    /// The transit is applied: a second of gravity toward -30° first slides
+    /// the bar east, although the held tilt (-80°) would keep it where it
+    /// is; gravity that only shrinks to zero and grows again (through
+    /// level) leaves it there.
+    #[test]
+    fn the_transit_moves_the_part_before_the_held_tilt() {
+        let start = PartPose {
+            center: [100.0, 10.0],
+            theta: 0.0,
+        };
+        let g = 1000.0;
+        let at = |deg: f64, k: f64| {
+            let r = deg.to_radians();
+            [k * g * r.cos(), k * g * r.sin()]
+        };
+        let swept = Transit {
+            transit: &|t| (t < 1.0).then(|| at(-30.0, 1.0)),
+            held: at(-80.0, 1.0),
+            reference: g,
+        };
+        let p = TiltParams::default();
+        let r = tilt_through(&bar(), start, &swept, &p);
+        assert!(r.settled && r.pose.center[0] > 101.0, "{r:?}");
+        let level = Transit {
+            transit: &|t| (t < 2.0).then(|| at(-80.0, (1.0 - t).abs())),
+            held: at(-80.0, 1.0),
+            reference: g,
+        };
+        let r = tilt_through(&bar(), start, &level, &p);
+        assert!(r.settled && (r.pose.center[0] - 100.0).abs() < 0.5, "{r:?}");
+        assert_eq!(r.touching, [false, false, true, false], "{r:?}");
+        assert!(
+            r.steps > 240 + 2 * 240,
+            "no rest before the transit ends: {r:?}"
+        );
     }
 
     /// A part sliding flush along a wall keeps its orientation. A governor

@@ -15,7 +15,8 @@
 //! `limit_deg`, whatever the plan says: a tilt that would is refused with an
 //! error, and the executor then sends the rig to its safe state (tray
 //! level). After each tilt the rig waits `settle_ms` for the part to come to
-//! rest. A beam pin reads high where the beam is unbroken (reading 1).
+//! rest. Between two tilts it levels the tray and waits `settle_ms` again
+//! (the servos' travel), so that a tilt always starts from level. A beam pin reads high where the beam is unbroken (reading 1).
 
 #[cfg(feature = "tray")]
 mod rig;

@@ -60,6 +60,8 @@ pub struct TrayRig<A, B, P, D, const N: usize> {
     pub beams: [P; N],
     pub delay: D,
     pub config: TrayConfig,
+    /// Whether the servos were last sent to a tilt rather than level.
+    tilted: bool,
 }
 
 fn drive<S: SetDutyCycle>(
@@ -86,6 +88,18 @@ where
     P: InputPin,
     D: DelayNs,
 {
+    /// A rig whose tray is level (as after power-up or its safe state).
+    pub fn new(outer: A, inner: B, beams: [P; N], delay: D, config: TrayConfig) -> Self {
+        TrayRig {
+            outer,
+            inner,
+            beams,
+            delay,
+            config,
+            tilted: false,
+        }
+    }
+
     /// Sets both servos to gimbal angles (degrees), refusing before either
     /// moves if one is beyond its limit.
     pub fn set_angles(&mut self, a_deg: f32, b_deg: f32) -> Result<(), TrayError> {
@@ -116,7 +130,16 @@ where
         };
         let tilt = self.config.tilt_deg.to_radians();
         let (a, b) = gimbal(azimuth, tilt);
+        // Level first: gravity then turns from the last tilt to this one
+        // through zero, never through the azimuths between them, where the
+        // part at rest could move in ways no model of a tilt predicts.
+        if self.tilted {
+            self.set_angles(0.0, 0.0)?;
+            self.tilted = false;
+            self.delay.delay_ms(self.config.settle_ms);
+        }
         self.set_angles(a.to_degrees(), b.to_degrees())?;
+        self.tilted = true;
         self.delay.delay_ms(self.config.settle_ms);
         Ok(())
     }
@@ -137,7 +160,9 @@ where
 
     /// Levels the tray.
     fn safe_state(&mut self) -> Result<(), TrayError> {
-        self.set_angles(0.0, 0.0)
+        self.set_angles(0.0, 0.0)?;
+        self.tilted = false;
+        Ok(())
     }
 }
 

@@ -27,6 +27,7 @@ pub mod domain;
 pub mod mechanics;
 pub mod model;
 pub mod plot;
+pub mod servos;
 mod task;
 pub mod validate;
 

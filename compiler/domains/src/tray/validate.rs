@@ -12,14 +12,18 @@
 //!    from its interval, and a beam reads broken where the simulated part
 //!    spans it. A run succeeds if the part ends in the promised goal. With
 //!    random parts, every run plans a fresh orientable random polygon.
+//!    Each tilt is made as the rig makes it ([`super::servos`]): from
+//!    level, at the servos' speed, after levelling between tilts, and off
+//!    in azimuth and magnitude by the errors asked for.
 
 use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
+use super::servos::Servos;
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
 use crate::report::{Settings, Validation};
 use crate::simulate::RigFailure;
 use crate::task::Task;
-use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
+use gwn_physics::tray::{tilt_through, tilt_with, PartPose, TiltParams, TraySetup};
 use gwn_planner::search::Options;
 use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
 use rand::{Rng, SeedableRng};
@@ -263,7 +267,7 @@ fn plans(
         };
         let trial = runs;
         runs += 1;
-        match p.run(rng, params(s), s.tilt_noise_deg.to_radians()) {
+        match p.run(rng, params(s), s) {
             Ok(()) => ok += 1,
             Err(w) if failures.len() < 10 => failures.push(format!(
                 "trial {trial} ({}-gon{}): {w}",
@@ -311,7 +315,7 @@ impl Planned {
     }
 
     /// One run from a random start with random beam distances.
-    fn run(&self, rng: &mut ChaCha8Rng, params: TiltParams, noise: f64) -> Result<(), String> {
+    fn run(&self, rng: &mut ChaCha8Rng, params: TiltParams, s: &Settings) -> Result<(), String> {
         let plan = Plan::parse(&self.bytes).map_err(|e| format!("the table does not load: {e}"))?;
         let (t, model) = (&self.task, &self.model);
         let starts: Vec<Pose> = model.starts();
@@ -322,20 +326,25 @@ impl Planned {
             .map(|b| rng.random_range(b.near..=b.far))
             .collect();
         let pose = place(&model.tray, &first, rng);
-        // Each tilt's error, drawn ahead (a run tilts far fewer times).
+        // Each tilt's errors in azimuth and magnitude, drawn ahead (a run
+        // tilts far fewer times).
+        let mut error = |deg: f64| {
+            let e = deg.to_radians();
+            if e > 0.0 {
+                rng.random_range(-e..=e)
+            } else {
+                0.0
+            }
+        };
         let offsets = (0..256)
-            .map(|_| {
-                if noise > 0.0 {
-                    rng.random_range(-noise..=noise)
-                } else {
-                    0.0
-                }
-            })
+            .map(|_| [error(s.tilt_noise_deg), error(s.tilt_magnitude_noise_deg)])
             .collect();
+        let tilt = f64::from(t.rig.tilt_deg).to_radians();
         let mut rig = PhysicsRig {
             setup: setup(t, &model.tray),
             params,
             offsets,
+            servos: Servos::new(s.servo_deg_per_s, t.rig.settle_ms, tilt),
             task: t,
             tray: &model.tray,
             beams,
@@ -396,8 +405,10 @@ impl Planned {
 struct PhysicsRig<'a> {
     setup: TraySetup,
     params: TiltParams,
-    /// How far off (radians) each tilt in turn goes.
-    offsets: Vec<f64>,
+    /// How far off (radians) each tilt in turn goes, in azimuth and in
+    /// magnitude.
+    offsets: Vec<[f64; 2]>,
+    servos: Servos,
     task: &'a TrayTask,
     tray: &'a Tray,
     /// Each beam's true distance from its wall in this run.
@@ -458,9 +469,10 @@ impl Rig for PhysicsRig<'_> {
         let Action::Tilt { azimuth } = action else {
             return Err(RigFailure(format!("{action:?} is not a tilt")));
         };
-        let off = self.offsets[self.tilts % self.offsets.len()];
-        let psi = f64::from(azimuth) + off;
-        let r = tilt_with(&self.setup, self.pose, psi, &self.params);
+        let [da, dt] = self.offsets[self.tilts % self.offsets.len()];
+        let psi = f64::from(azimuth) + da;
+        let motion = self.servos.tilt_to(psi, self.servos.tilt + dt);
+        let r = motion.run(|g| tilt_through(&self.setup, self.pose, g, &self.params));
         self.pose = r.pose;
         self.touching = r.touching;
         self.unsettled |= !r.settled;

@@ -167,13 +167,9 @@ fn main() -> ! {
     // The boot checks have accepted the plan's domain and rig section.
     let rig = |plan: &gwn_runtime::Plan<'_>| match plan.domain() {
         DomainKind::Tray => match TrayConfig::decode(plan.rig_config()) {
-            Some(config) => Ok(Either::Left(TrayRig {
-                outer,
-                inner,
-                beams,
-                delay,
-                config,
-            })),
+            Some(config) => Ok(Either::Left(TrayRig::new(
+                outer, inner, beams, delay, config,
+            ))),
             None => Err(Code::BadRigConfig),
         },
         DomainKind::Squeeze => Ok(Either::Right(GripperRig::new(
