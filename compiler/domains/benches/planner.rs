@@ -63,39 +63,77 @@ fn planner(c: &mut Criterion) {
     group.finish();
 }
 
+/// Per task: the search, the peak heap (counting allocator), the median
+/// search time (`plan_ms`) of `runs` plans and the table's size; printed, and written as JSON
+/// to `GWN_BENCH_JSON` when that is set (scripts/figures).
 fn figures() {
-    println!("\ntask              states  depth  belief_nodes  expansions  peak_heap_MiB  ms      Mexp/s  table_nodes  bytes/node");
+    println!("\ntask              states  depth  belief_nodes  expansions  peak_heap_MiB  median_ms  Mexp/s  table_nodes  bytes/node");
     let tasks: Vec<FiniteTask> = [16, 64, 256, 1024]
         .into_iter()
         .map(random)
         .chain([6, 8, 10].into_iter().map(identify))
         .collect();
+    let mut rows = Vec::new();
     for t in &tasks {
         let before = LIVE.load(Relaxed);
         PEAK.store(before, Relaxed);
         let c = plan(t);
-        let peak = PEAK.load(Relaxed) - before;
+        let peak = (PEAK.load(Relaxed) - before) as f64 / (1 << 20) as f64;
+        let runs = if c.summary.expansions > 100_000 {
+            3
+        } else {
+            11
+        };
+        // The search's own time (`plan_ms`), as `gwn plan --json` gives it.
+        let mut ms: Vec<f64> = (0..runs).map(|_| plan(t).summary.plan_ms).collect();
+        ms.sort_by(f64::total_cmp);
+        let median = ms[runs / 2];
         let s = &c.summary;
         println!(
-            "{:<17} {:>6}  {:>5}  {:>12}  {:>10}  {:>13.1}  {:>6.1}  {:>6.2}  {:>11}  {:>10.2}",
+            "{:<17} {:>6}  {:>5}  {:>12}  {:>10}  {:>13.1}  {:>9.1}  {:>6.2}  {:>11}  {:>10.2}",
             s.task,
             t.states.len(),
             s.worst_case_steps.map_or("-".into(), |d| d.to_string()),
             s.belief_nodes,
             s.expansions,
-            peak as f64 / (1 << 20) as f64,
-            s.plan_ms,
-            s.expansions as f64 / s.plan_ms / 1e3,
+            peak,
+            median,
+            s.expansions as f64 / median / 1e3,
             s.table_nodes,
             s.table_bytes as f64 / s.table_nodes.max(1) as f64
         );
+        rows.push(serde_json::json!({
+            "task": s.task,
+            "states": t.states.len(),
+            "depth": s.worst_case_steps,
+            "belief_nodes": s.belief_nodes,
+            "expansions": s.expansions,
+            "peak_heap_mib": peak,
+            "runs": runs,
+            "median_ms": median,
+            "worst_ms": ms[runs - 1],
+            "expansions_per_s": s.expansions as f64 / median * 1e3,
+            "table_nodes": s.table_nodes,
+            "table_bytes": s.table_bytes,
+        }));
+    }
+    write_json(&serde_json::Value::Array(rows));
+}
+
+fn write_json(v: &serde_json::Value) {
+    if let Some(path) = std::env::var_os("GWN_BENCH_JSON") {
+        let text = serde_json::to_string_pretty(v).expect("JSON");
+        std::fs::write(&path, text).expect("GWN_BENCH_JSON is writable");
     }
 }
 
 criterion_group!(benches, planner);
 
 fn main() {
-    benches();
-    Criterion::default().configure_from_args().final_summary();
+    // scripts/figures wants the figures only.
+    if std::env::var_os("GWN_BENCH_JSON").is_none() {
+        benches();
+        Criterion::default().configure_from_args().final_summary();
+    }
     figures();
 }

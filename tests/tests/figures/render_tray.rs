@@ -1,0 +1,166 @@
+//! The tray groups' README blocks: the physics validation and the batch of
+//! random polygons.
+
+use super::render::{get, int, interval, met, ms, num, pct, share, source, Records, Result};
+use serde_json::Value;
+
+/// Agreeing tilts: share, interval; and the count behind it.
+fn tilts(v: &Value) -> Result<(String, f64)> {
+    let a = num(v, "agreement")?;
+    Ok((
+        format!("{} ({})", pct(a), interval(&v["agreement_interval"])),
+        a,
+    ))
+}
+
+fn runs(v: &Value) -> Result<(String, f64)> {
+    let n = int(v, "plan_trials")?;
+    let p = num(v, "plan_success")?;
+    let k = (p * n as f64).round() as u64;
+    Ok((
+        format!(
+            "{} ({k} of {n}; {})",
+            pct(p),
+            interval(&v["plan_success_interval"])
+        ),
+        p,
+    ))
+}
+
+/// Share of drawn cases abstained on.
+fn abstained(v: &Value) -> Result<String> {
+    let a = int(v, "abstained")?;
+    let drawn = a + int(v, "cases")?;
+    Ok(format!(
+        "abstained on {a} of {drawn} drawn ({})",
+        share(a, drawn)
+    ))
+}
+
+pub fn physics(r: &Records) -> Result<String> {
+    let mut out = source(
+        "tray-physics",
+        r,
+        "`gwn validate TASK --physics --random-parts --cases 500 --plan-trials 200 --seed 7` for the table; TASK is `plans/tray-triangle.toml` (one beam along the south wall, wall friction 0.3) or, for the other frictions and for a beam along every wall, `plans/figures/tray-one-beam-F.toml` and `plans/figures/tray-four-beams-F.toml`",
+    );
+    out.push_str("\n\nRandom 3- to 10-gons in the 200 x 150 mm tray, a fresh orientable one planned for every plan run; a tilt agrees within 1°, a plan run succeeds if the part ends in the promised corner pose within 2°; plan runs tilt as the rig does (from level, each servo at 300°/s on its own); 95% intervals:\n\n");
+    out.push_str("| wall friction | one beam: tilts agreeing | plan runs succeeding | four beams: tilts agreeing | plan runs succeeding |\n|---|---|---|---|---|\n");
+    let mut low_agreement = Vec::new();
+    let mut low_plans = Vec::new();
+    for (f, one, four) in [
+        ("0", "table-tray-one-beam-0", "table-tray-four-beams-0"),
+        ("0.3", "table-tray-triangle", "table-tray-four-beams-0.3"),
+        (
+            "0.6",
+            "table-tray-one-beam-0.6",
+            "table-tray-four-beams-0.6",
+        ),
+    ] {
+        out.push_str(&format!("| {f} |"));
+        for (beams, name) in [("one beam", one), ("four beams", four)] {
+            let v = &get(r, name)?["result"];
+            let (t, a) = tilts(v)?;
+            let (p, s) = runs(v)?;
+            if a < 0.95 {
+                low_agreement.push(format!("{beams} at {f}"));
+            }
+            if s < 0.98 {
+                low_plans.push(format!("{beams} at friction {f} ({})", pct(s)));
+            }
+            out.push_str(&format!(" {t} | {p} |"));
+        }
+        out.push('\n');
+    }
+    out.push_str(&format!(
+        "\nTargets: agreement 95%: {}{}; plan success 98%: {}{}.\n\n",
+        met(low_agreement.is_empty()),
+        if low_agreement.is_empty() {
+            ", everywhere".to_string()
+        } else {
+            format!(" ({})", low_agreement.join(", "))
+        },
+        met(low_plans.is_empty()),
+        if low_plans.is_empty() {
+            ", everywhere".to_string()
+        } else {
+            format!(" with {}", low_plans.join(", "))
+        }
+    ));
+    let base = &get(r, "seed-7")?["result"];
+    out.push_str(&format!(
+        "On `plans/tray-triangle.toml` with `--random-parts --cases 200 --seed 7 --plan-trials 20` (friction 0.3), the model {}, allowed {:.2} outcomes per predicted case (`mean_predicted`), and agreed on {}; plans {}.",
+        abstained(base)?,
+        num(base, "mean_predicted")?,
+        tilts(base)?.0,
+        runs(base)?.0
+    ));
+    let variants = [
+        ("seed-1001", "held-out seed `--seed 1001`, never tuned on"),
+        ("seed-1002", "held-out `--seed 1002`"),
+        ("whole-class", "tilts drawn anywhere in their class, ends included (`--whole-class`)"),
+        ("servos-jump", "servos that jump to their angles (`--servo-deg-per-s 0 --plan-trials 50`)"),
+        ("tilt-errors", "each tilt up to 1° off in azimuth and 2° in magnitude (`--tilt-noise-deg 1 --tilt-magnitude-noise-deg 2 --plan-trials 50`)"),
+        ("slow-servos", "the same with servos at 30°/s (`--servo-deg-per-s 30`)"),
+        ("no-governor", "**the engine without its speed governor** (`--no-governor`)"),
+    ];
+    out.push_str(" The same command with:");
+    for (name, what) in variants {
+        let v = &get(r, name)?["result"];
+        out.push_str(&format!(
+            " {what}: tilts {}, {}, plans {};",
+            tilts(v)?.0,
+            abstained(v)?,
+            runs(v)?.0
+        ));
+    }
+    out.pop();
+    out.push_str(".\n\nShipped tasks (`gwn validate TASK --physics --cases 300 --plan-trials 100 --seed 7`), tilts agreeing and plan runs as promised:");
+    let mut parts = Vec::new();
+    for (name, rec) in r.iter().filter(|(n, _)| n.starts_with("tray-")) {
+        let v = &rec["result"];
+        parts.push(format!(" {name} {} and {}", tilts(v)?.0, runs(v)?.0));
+    }
+    out.push_str(&parts.join(";"));
+    out.push('.');
+    Ok(out)
+}
+
+pub fn batch(r: &Records) -> Result<String> {
+    let rec = get(r, "random")?;
+    let v = &rec["result"];
+    let settings = v["settings"].as_array().ok_or("no settings")?;
+    let mut out = source(
+        "tray-batch",
+        r,
+        "`gwn batch --random 100 --seed 1`: the default 200 x 150 mm tray, friction 0.3, four beams at 18-22 mm",
+    );
+    out.push_str(&format!(
+        " The whole batch took {:.1} s; orientable shares with 95% intervals.\n\n| vertices | orientable with beams | without | shortened by beams | plan (both) mean / max |\n|---|---|---|---|---|\n",
+        num(v, "seconds")?
+    ));
+    let (mut lo, mut hi) = (u64::MAX, 0);
+    for s in settings {
+        let n = int(s, "parts")?;
+        let count = |key: &str| -> Result<u64> { Ok((num(s, key)? * n as f64).round() as u64) };
+        for key in ["steps_with_sensing", "steps_without"] {
+            for steps in s[key].as_object().ok_or("no histogram")?.keys() {
+                let steps: u64 = steps.parse().map_err(|_| "a histogram key")?;
+                lo = lo.min(steps);
+                hi = hi.max(steps);
+            }
+        }
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} / {} ms |\n",
+            int(s, "vertices")?,
+            share(count("orientable_with_sensing")?, n),
+            share(count("orientable_without")?, n),
+            int(s, "shortened_by_sensing")?,
+            ms(num(s, "mean_plan_ms")?),
+            ms(num(s, "max_plan_ms")?)
+        ));
+    }
+    out.push_str(&format!(
+        "\nWorst cases run from {lo} to {hi} steps (the histograms are in the record)."
+    ));
+    Ok(out)
+}
