@@ -131,6 +131,29 @@ fn the_readme_s_table_figures_are_the_shipped_plans() {
     for c in claims {
         assert!(flat.contains(&c), "the README should say \"{c}\"");
     }
+    // The shipped tray table: `| part (`tray-X`) | N steps… | N steps or no plan… |`.
+    let mut rows = 0;
+    for line in readme.lines() {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let [_, part, with, without, _] = cells[..] else {
+            continue;
+        };
+        let Some(stem) = part.split('`').nth(1).filter(|s| s.starts_with("tray-")) else {
+            continue;
+        };
+        rows += 1;
+        for (cell, plan) in [(with, stem.to_string()), (without, format!("{stem}.blind"))] {
+            let said = cell.split(' ').next().unwrap_or("");
+            match depth.get(&plan) {
+                Some(d) => assert!(
+                    cell.starts_with(&format!("{d} steps")),
+                    "README: {stem}: \"{cell}\", but {plan}.gwn takes {d} steps"
+                ),
+                None => assert_eq!(said, "no", "README: {stem}: {plan}.gwn is not shipped"),
+            }
+        }
+    }
+    assert_eq!(rows, 4, "the README's table of shipped tray plans");
     let trapezoid = std::fs::read_to_string(plans.join("tray-trapezoid.toml")).unwrap();
     let said = format!(
         "{} steps with the two # beams, {} blind",
