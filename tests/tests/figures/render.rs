@@ -132,13 +132,13 @@ fn planner(r: &Records) -> Result<String> {
         let heap = num(row, "peak_heap_mib")?;
         let bpn = num(row, "table_bytes")? / num(row, "table_nodes")?.max(1.0);
         let nodes = int(row, "table_nodes")?;
-        if task == "random-64" {
+        if task.starts_with("random-64-") {
             at64 = eps;
         }
         if task.starts_with("identify") {
             identify.push((bpn, nodes));
         }
-        if nodes >= 1000 {
+        if nodes >= 100 {
             large.push(bpn);
         }
         out.push_str(&format!(
@@ -183,7 +183,7 @@ fn planner(r: &Records) -> Result<String> {
         met(ihi <= 8.0)
     ));
     out.push_str(&format!(
-        "- At the {llo:.1} to {lhi:.1} bytes per node of the tables of 1,000 nodes or more, mps2-an386's 64 KiB PLAN region holds plans of about {} to {} nodes and the STM32F407's 128 KiB about {} to {} (the format's limit is 65,534 nodes).",
+        "- At the {llo:.1} to {lhi:.1} bytes per node of the tables of 100 nodes or more, mps2-an386's 64 KiB PLAN region holds plans of about {} to {} nodes and the STM32F407's 128 KiB about {} to {} (the format's limit is 65,534 nodes).",
         holds(65536.0, lhi),
         holds(65536.0, llo),
         holds(131072.0, lhi),

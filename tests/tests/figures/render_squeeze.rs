@@ -40,7 +40,12 @@ fn cell(r: &Value) -> Result<String> {
 }
 
 fn steps(r: &Value) -> String {
-    format!("{}/{}", r["median_steps"], r["worst_steps"])
+    let n = |v: &Value| match v.as_f64() {
+        Some(x) if x.fract() == 0.0 => format!("{x:.0}"),
+        Some(x) => format!("{x}"),
+        None => "-".into(),
+    };
+    format!("{}/{}", n(&r["median_steps"]), n(&r["worst_steps"]))
 }
 
 pub fn planning(r: &Records) -> Result<String> {

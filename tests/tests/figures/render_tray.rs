@@ -32,7 +32,7 @@ fn abstained(v: &Value) -> Result<String> {
     let a = int(v, "abstained")?;
     let drawn = a + int(v, "cases")?;
     Ok(format!(
-        "abstained on {a} of {drawn} drawn ({})",
+        "abstained on {a} of {drawn} drawn, {}",
         share(a, drawn)
     ))
 }
@@ -94,24 +94,29 @@ pub fn physics(r: &Records) -> Result<String> {
         tilts(base)?.0,
         runs(base)?.0
     ));
+    // Whether a variant changes the tilts drawn, or only the plan runs.
     let variants = [
-        ("seed-1001", "held-out seed `--seed 1001`, never tuned on"),
-        ("seed-1002", "held-out `--seed 1002`"),
-        ("whole-class", "tilts drawn anywhere in their class, ends included (`--whole-class`)"),
-        ("servos-jump", "servos that jump to their angles (`--servo-deg-per-s 0 --plan-trials 50`)"),
-        ("tilt-errors", "each tilt up to 1° off in azimuth and 2° in magnitude (`--tilt-noise-deg 1 --tilt-magnitude-noise-deg 2 --plan-trials 50`)"),
-        ("slow-servos", "the same with servos at 30°/s (`--servo-deg-per-s 30`)"),
-        ("no-governor", "**the engine without its speed governor** (`--no-governor`)"),
+        ("seed-1001", "held-out seed `--seed 1001`, never tuned on", true),
+        ("seed-1002", "held-out `--seed 1002`", true),
+        ("whole-class", "tilts drawn anywhere in their class, ends included (`--whole-class`)", true),
+        ("servos-jump", "servos that jump to their angles (`--servo-deg-per-s 0 --plan-trials 50`)", false),
+        ("tilt-errors", "each tilt up to 1° off in azimuth and 2° in magnitude (`--tilt-noise-deg 1 --tilt-magnitude-noise-deg 2 --plan-trials 50`)", false),
+        ("slow-servos", "the same with servos at 30°/s (`--servo-deg-per-s 30`)", false),
+        ("no-governor", "**the engine without its speed governor** (`--no-governor`)", true),
     ];
     out.push_str(" The same command with:");
-    for (name, what) in variants {
+    for (name, what, tilts_too) in variants {
         let v = &get(r, name)?["result"];
-        out.push_str(&format!(
-            " {what}: tilts {}, {}, plans {};",
-            tilts(v)?.0,
-            abstained(v)?,
-            runs(v)?.0
-        ));
+        if tilts_too {
+            out.push_str(&format!(
+                " {what}: tilts {}, {}, plans {};",
+                tilts(v)?.0,
+                abstained(v)?,
+                runs(v)?.0
+            ));
+        } else {
+            out.push_str(&format!(" {what}: plans {};", runs(v)?.0));
+        }
     }
     out.pop();
     out.push_str(".\n\nShipped tasks (`gwn validate TASK --physics --cases 300 --plan-trials 100 --seed 7`), tilts agreeing and plan runs as promised:");
