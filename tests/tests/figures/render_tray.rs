@@ -86,6 +86,13 @@ pub fn physics(r: &Records) -> Result<String> {
             format!(" with {}", low_plans.join(", "))
         }
     ));
+    let transit = &get(r, "table-tray-four-beams-0.3")?["result"];
+    let jump = &get(r, "table-tray-four-beams-0.3-servos-jump")?["result"];
+    out.push_str(&format!(
+        "The servos' transit, with four beams at friction 0.3: plan runs {} with servos at 300°/s, {} with servos that jump to their angles (`--servo-deg-per-s 0`, the same parts and starts): the servos' motion, gravity turning and growing while they move, each at its own pace, costs the difference.\n\n",
+        runs(transit)?.0,
+        runs(jump)?.0
+    ));
     let base = &get(r, "seed-7")?["result"];
     out.push_str(&format!(
         "On `plans/tray-triangle.toml` with `--random-parts --cases 200 --seed 7 --plan-trials 20` (friction 0.3), the model {}, allowed {:.2} outcomes per predicted case (`mean_predicted`), and agreed on {}; plans {}.",
