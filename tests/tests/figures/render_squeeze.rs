@@ -167,7 +167,7 @@ pub fn planning(r: &Records) -> Result<String> {
             .map(|x| int(x, "proven_shortest"))
             .sum::<Result<u64>>()?;
         out.push_str(&format!(
-            " {}: {} of {} tasks planned, {} verified; sensorless plans proven shortest for {proven} of {blind} parts.",
+            " {}: {} of {} tasks planned, {} verified; sensorless plans proven shortest for {proven} of {blind} parts, {}.",
             if label.is_empty() { "Frictionless" } else { label },
             planned,
             runs.len(),
@@ -175,7 +175,8 @@ pub fn planning(r: &Records) -> Result<String> {
                 "every plan".to_string()
             } else {
                 format!("**{verified}**")
-            }
+            },
+            share(proven, blind)
         ));
     }
     Ok(out)
