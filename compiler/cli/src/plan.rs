@@ -89,6 +89,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
             CompileError::Search(e) => Failure(EXIT_LIMIT, format!("{}: {e}", a.task.display())),
             e => Failure(1, format!("{}: {e}", a.task.display())),
         })?;
+    let mut compiled = compiled;
+    check(&*t, &mut compiled, &a.task)?;
     let s = &compiled.summary;
     if let Some(table) = &compiled.table {
         write(
@@ -128,6 +130,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
 {} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
             s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
         ));
+        for r in &s.rejected {
+            lines.push(format!(
+                "the {} plan failed the independent check ({}), so {} planned it",
+                r.method,
+                summary_of(&r.problems),
+                s.method
+            ));
+        }
         if !s.confusing.is_empty() {
             let kinds: Vec<String> = s
                 .confusing
@@ -150,5 +160,63 @@ pub fn run(a: Args) -> Result<(), Failure> {
             2,
             format!("no winning strategy for {}: {why}", s.task),
         )),
+    }
+}
+
+/// The rule of `gwn plan`: a table is written only once the domain's
+/// independent check (`gwn verify`) passes it. Domains that check their
+/// own candidates (squeeze, trying another method on failure) mark the
+/// table checked; the others are checked here.
+fn check(
+    t: &dyn gwn_domains::task::Task,
+    c: &mut gwn_planner::compile::Compiled,
+    task: &std::path::Path,
+) -> Result<(), Failure> {
+    let Some(table) = &c.table else { return Ok(()) };
+    if !c.summary.checked && c.summary.rejected.is_empty() {
+        let plan = gwn_runtime::Plan::parse(table).map_err(|e| {
+            Failure(
+                3,
+                format!("{}: the table does not load: {e}", task.display()),
+            )
+        })?;
+        let (v, _) = t.verify(&plan);
+        if v.ok {
+            c.summary.checked = true;
+        } else {
+            c.summary.rejected.push(gwn_planner::compile::Rejected {
+                method: c.summary.method,
+                problems: v.problems,
+            });
+        }
+    }
+    if c.summary.checked {
+        return Ok(());
+    }
+    let mut lines = vec![format!(
+        "{}: no plan written: every plan found fails the independent check (gwn verify)",
+        task.display()
+    )];
+    for r in &c.summary.rejected {
+        lines.push(format!("the {} plan:", r.method));
+        lines.extend(
+            r.problems
+                .iter()
+                .take(10)
+                .map(|p| format!("  problem: {p}")),
+        );
+        if r.problems.len() > 10 {
+            lines.push(format!("  and {} more problems", r.problems.len() - 10));
+        }
+    }
+    Err(Failure(3, lines.join("\n")))
+}
+
+/// "N problems: the first", for one line.
+fn summary_of(problems: &[String]) -> String {
+    match problems {
+        [] => "no problems listed".into(),
+        [one] => format!("1 problem: {one}"),
+        [first, ..] => format!("{} problems, the first: {first}", problems.len()),
     }
 }

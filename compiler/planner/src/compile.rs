@@ -43,6 +43,19 @@ pub struct Summary {
     /// The fewest worst-case steps any strategy can have, as far as shown
     /// (`worst_case_steps` when proven shortest; null when unknown).
     pub lower_bound: Option<u32>,
+    /// Whether the table passed the domain's independent check (`gwn
+    /// verify`) before it was written; `gwn plan` writes no other.
+    pub checked: bool,
+    /// Plans that failed that check, by the method that made them; a
+    /// written plan then came from another method.
+    pub rejected: Vec<Rejected>,
+}
+
+/// A plan that failed the independent check.
+#[derive(Clone, Debug, Serialize)]
+pub struct Rejected {
+    pub method: &'static str,
+    pub problems: Vec<String>,
 }
 
 /// A strategy found by the search or by a domain's own planner.
@@ -147,6 +160,8 @@ pub fn finish<D: Domain>(
             lower_bound: found
                 .lower_bound
                 .map(|l| l + u32::from(domain.release().is_some())),
+            checked: false,
+            rejected: Vec::new(),
         },
         table,
     })

@@ -251,7 +251,48 @@ fn expand(
     Ok(out)
 }
 
+/// What [`verify`] follows: the items at each node, the problems met on
+/// the way, and the counts it reports.
+struct Walk {
+    at: Vec<Vec<Item>>,
+    problems: Vec<String>,
+    pairs: usize,
+    worst: u32,
+    labels: Vec<String>,
+}
+
 pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
+    let Walk {
+        at,
+        mut problems,
+        pairs,
+        worst,
+        labels,
+    } = walk(t, plan);
+    let n = usize::from(plan.node_count());
+    problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
+    problems.extend(gripper_problems(t, plan, &at));
+    let steps_to_go = steps_to_go(plan, &at);
+    let verdict = Verdict {
+        ok: problems.is_empty(),
+        worst_case_steps: worst,
+        stated_depth: plan.max_depth(),
+        table_nodes: n,
+        pairs_checked: pairs,
+        problems,
+    };
+    (
+        verdict,
+        Reach {
+            states: Vec::new(),
+            labels,
+            steps_to_go,
+        },
+    )
+}
+
+/// Follows the whole circle and the samples through the table.
+fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
     let settler = Settler::new(&t.part.hull, t.friction);
     let n = usize::from(plan.node_count());
     let mut problems: Vec<String> = Vec::new();
@@ -334,25 +375,13 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         }
         at[i] = items;
     }
-    problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
-    problems.extend(gripper_problems(t, plan, &at));
-    let steps_to_go = steps_to_go(plan, &at);
-    let verdict = Verdict {
-        ok: problems.is_empty(),
-        worst_case_steps: worst,
-        stated_depth: plan.max_depth(),
-        table_nodes: n,
-        pairs_checked: pairs,
+    Walk {
+        at,
         problems,
-    };
-    (
-        verdict,
-        Reach {
-            states: Vec::new(),
-            labels,
-            steps_to_go,
-        },
-    )
+        pairs,
+        worst,
+        labels,
+    }
 }
 
 /// The gripper section against the task and the runs: it decodes, has the
@@ -504,51 +533,24 @@ fn label(t: &SqueezeTask, items: &[Item]) -> String {
     format!("{{{}{more}}}{grasp}", text.join(", "))
 }
 
-/// Where each `Done` node leaves the part (from sampling): its orientation,
+/// Where each `Done` node leaves the part, as [`verify`] follows the
+/// table (so every goal any orientation reaches has one): its orientation,
 /// and the jaws' angle in the part's frame at the last squeeze (how the
 /// part is held, or was before a release).
 pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f64>)>> {
-    let settler = Settler::new(&t.part.hull, t.friction);
-    let n = usize::from(plan.node_count());
-    let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
-    at[usize::from(plan.root())].extend((0..720).map(|i| Item {
-        theta: (i as f64 + 0.5) / 720.0 * t.period,
-        span: 0.0,
-        jaw: None,
-        held: None,
-        steps: 0,
-    }));
-    let mut out = vec![None; n];
-    for i in 0..n {
-        let mut items = std::mem::take(&mut at[i]);
-        // Orientations a squeeze brought together (to within 1e-9 rad)
-        // have one future: follow one of them.
-        let key = |x: &Item| {
-            let r = |v: f64| (v * 1e9).round() as i64;
-            (r(x.theta), x.jaw.map(r), x.held.map(r), x.steps)
-        };
-        let mut seen = std::collections::HashSet::new();
-        items.retain(|x| seen.insert(key(x)));
-        match plan.node(i as u16) {
-            Some(Node::Done { .. }) => {
-                out[i] = items
-                    .first()
-                    .map(|x| (x.theta, x.held.map(|j| wrap(j - x.theta, t.period))))
-            }
-            Some(node) => {
-                for it in items {
-                    for (c, x) in successors(t, &settler, plan, node, it).unwrap_or_default() {
-                        at[usize::from(c)].push(x);
-                    }
-                }
-            }
-            None => {}
-        }
-    }
-    out
+    let w = walk(t, plan);
+    w.at.iter()
+        .enumerate()
+        .map(|(i, items)| match plan.node(i as u16) {
+            Some(Node::Done { .. }) => items
+                .first()
+                .map(|x| (x.theta, x.held.map(|j| wrap(j - x.theta, t.period)))),
+            _ => None,
+        })
+        .collect()
 }
 
-/// The orientation each goal node leaves the part in (from sampling).
+/// The orientation each goal node leaves the part in.
 pub fn goal_orientations(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<f64>> {
     goal_poses(t, plan)
         .into_iter()

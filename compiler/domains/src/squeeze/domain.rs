@@ -28,6 +28,9 @@ pub const FEW_BOUNDARIES: usize = 64;
 /// sound (a node only grows) and makes the friction search finite:
 /// otherwise every class of actions yields arcs with new endpoints.
 pub const COCKED_GRID: f64 = 0.5 * std::f64::consts::PI / 180.0;
+/// A reading's window is widened by this (mm) beyond the tolerance, for
+/// the float rounding between the planner's width and the checker's.
+pub const READING_SLACK_MM: f64 = 1e-9;
 
 /// A search node: orientations, and the jaws' angle when sensing matters.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -293,8 +296,15 @@ fn levels(d: &Diameter, s: &SensorSpec) -> Vec<Level> {
     };
     counts.push(s.bins);
     let (lo, hi) = d.range();
-    // The encoder rounds to whole counts: half a count either way.
-    let tol = s.tolerance_mm + 0.5 / s.counts_per_mm;
+    let cpm = s.counts_per_mm;
+    // The controller compares whole counts with the threshold's count
+    // `T = round(edge · cpm)` (what the table holds), and a reading `r`
+    // is `round(r · cpm)`: it reaches `T` exactly when `r ≥ (T − ½) / cpm`.
+    // So the bins meet at `(T − ½) / cpm`, up to half a count from the
+    // nominal edge on coarse encoders; widened by the tolerance, and by a
+    // hair for rounding in the width itself.
+    let meet = |e: f64| ((e * cpm).round() - 0.5) / cpm;
+    let tol = s.tolerance_mm + READING_SLACK_MM;
     counts
         .into_iter()
         .map(|m| {
@@ -302,11 +312,15 @@ fn levels(d: &Diameter, s: &SensorSpec) -> Vec<Level> {
             let edges: Vec<f64> = (1..m).map(|k| lo + h * f64::from(k)).collect();
             let consistent = (0..m as usize)
                 .map(|b| {
-                    let a = if b == 0 { f64::MIN } else { edges[b - 1] - tol };
+                    let a = if b == 0 {
+                        f64::MIN
+                    } else {
+                        meet(edges[b - 1]) - tol
+                    };
                     let z = if b + 1 == m as usize {
                         f64::MAX
                     } else {
-                        edges[b] + tol
+                        meet(edges[b]) + tol
                     };
                     d.preimage(a, z)
                 })

@@ -48,6 +48,7 @@ pub mod grasps;
 pub mod gripper;
 pub mod interval;
 pub mod mechanics;
+pub mod methods;
 pub mod plot;
 pub mod points;
 pub mod sensing;
@@ -64,7 +65,7 @@ use crate::part::Part;
 use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
 use crate::task::Registration;
-use gwn_planner::compile::{self, CompileError, Compiled};
+use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::{DomainKind, Plan};
 
@@ -118,64 +119,7 @@ impl crate::task::Task for SqueezeTask {
         options: &Options,
         progress: &mut dyn FnMut(&Stats),
     ) -> Result<Compiled, CompileError> {
-        let domain = SqueezeDomain::with_sensing(self, options.sensing);
-        let start = std::time::Instant::now();
-        let bounded = || {
-            sensing::plan(&domain).map(|(strategy, stats)| compile::Found {
-                strategy: Some(strategy),
-                stats,
-                reason: None,
-                method: "bounded",
-                proven_shortest: false,
-                lower_bound: None,
-            })
-        };
-        let found = domain.by_intervals().or_else(|| {
-            // With sensing: the exact search when it is small, else the
-            // bounded construction. With friction each node of the search
-            // squeezes at three angles per class of critical angles, too
-            // many on a large hull to try the search first.
-            if domain.sensing() && !domain.classes_are_few() {
-                return bounded();
-            }
-            let small = gwn_planner::search::Options {
-                max_nodes: EXACT_NODES,
-                ..*options
-            };
-            match gwn_planner::search::solve(&domain, &small) {
-                // With friction the search is not exact either: the
-                // construction on arcs may be shorter.
-                Ok(s) if s.worst_case().is_some() && self.friction > 0.0 && domain.sensing() => {
-                    let searched = s.worst_case();
-                    bounded().filter(|b| b.strategy.as_ref().map(|x| x.worst_case()) < searched)
-                }
-                Ok(s) if s.worst_case().is_some() => None,
-                // The friction search widens cocked arcs to a grid, so its
-                // "no plan" proves nothing: the construction on arcs may
-                // still find one.
-                Ok(_) if domain.sensing() && self.friction > 0.0 => bounded(),
-                Ok(_) => None,
-                Err(_) if domain.sensing() => bounded(),
-                Err(_) => None,
-            }
-        });
-        let mut c = match found {
-            Some(found) => compile::finish(
-                &domain,
-                REGISTRATION.kind,
-                REGISTRATION.name,
-                &self.name,
-                1,
-                found,
-                start,
-            )?,
-            None => crate::task::plan(&REGISTRATION, &domain, &self.name, 1, options, progress)?,
-        };
-        if let Some(table) = c.table.take() {
-            let held = grasps::gripper_section(self, &table)?;
-            c.replace_table(held)?;
-        }
-        Ok(c)
+        methods::compile(self, options, progress)
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {

@@ -1,0 +1,187 @@
+//! Which of the squeeze planners plans a task, and the rule that a table is
+//! kept only once [`super::check::verify`] passes it: a plan that fails is
+//! set aside (its problems kept for the summary) and the next method that
+//! applies is tried, ending with a plan that ignores the sensor.
+//!
+//! The methods, in the order they are first tried: Goldberg's interval
+//! method without sensing ([`SqueezeDomain::by_intervals`]); with sensing,
+//! the exact search while it is small and then the bounded construction
+//! ([`super::sensing`]), or the shorter of the two with friction.
+
+use super::domain::SqueezeDomain;
+use super::{check, grasps, sensing, SqueezeTask, EXACT_NODES, REGISTRATION};
+use gwn_planner::compile::{self, CompileError, Compiled, Found, Rejected};
+use gwn_planner::search::{Options, Stats};
+use gwn_runtime::Plan;
+use std::time::Instant;
+
+/// `gwn plan` for a squeeze task: the first method's plan if it passes the
+/// check, else the first fallback's that does; with none, the first plan
+/// unchecked and every rejection (the CLI then refuses to write it).
+pub fn compile(
+    t: &SqueezeTask,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    let start = Instant::now();
+    let domain = SqueezeDomain::with_sensing(t, options.sensing);
+    let mut first = first_choice(t, &domain, options, progress, start)?;
+    let mut rejected = Vec::new();
+    if passes(t, &mut first, &mut rejected) {
+        return Ok(first);
+    }
+    fallback(t, &domain, options, progress, start, first, rejected)
+}
+
+/// Tries the methods the first choice did not use; the first plan that
+/// passes wins, else the first plan comes back with `checked: false`.
+fn fallback(
+    t: &SqueezeTask,
+    domain: &SqueezeDomain<'_>,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+    start: Instant,
+    mut first: Compiled,
+    mut rejected: Vec<Rejected>,
+) -> Result<Compiled, CompileError> {
+    let tried = |r: &[Rejected], m: &str| r.iter().any(|x| x.method == m);
+    if domain.sensing() && !tried(&rejected, "bounded") {
+        if let Some(found) = bounded(domain) {
+            let mut c = finish(t, domain, found, start)?;
+            if passes(t, &mut c, &mut rejected) {
+                return Ok(with_rejected(c, rejected));
+            }
+        }
+    }
+    if domain.sensing() {
+        // Without the sensor: the sensorless plans, sound on their own.
+        let blind = SqueezeDomain::with_sensing(t, false);
+        let mut c = first_choice(t, &blind, options, progress, start)?;
+        c.summary.method = sensorless_name(c.summary.method);
+        if c.table.is_some() && passes(t, &mut c, &mut rejected) {
+            return Ok(with_rejected(c, rejected));
+        }
+    }
+    // Nothing passed: the first plan, unchecked, for the CLI to refuse.
+    first.summary.rejected = rejected;
+    Ok(first)
+}
+
+fn sensorless_name(method: &'static str) -> &'static str {
+    match method {
+        "intervals" => "intervals (sensorless)",
+        "search" => "search (sensorless)",
+        _ => "sensorless",
+    }
+}
+
+fn with_rejected(mut c: Compiled, rejected: Vec<Rejected>) -> Compiled {
+    c.summary.rejected = rejected;
+    c
+}
+
+/// Whether `c`'s table passes [`check::verify`] (marking it checked); a
+/// plan without a table (no winning strategy) passes as it is. A failed
+/// plan's problems go to `rejected`.
+fn passes(t: &SqueezeTask, c: &mut Compiled, rejected: &mut Vec<Rejected>) -> bool {
+    let Some(table) = &c.table else {
+        return true;
+    };
+    let problems = match Plan::parse(table) {
+        Ok(plan) => check::verify(t, &plan).0.problems,
+        Err(e) => vec![format!("the table does not load: {e}")],
+    };
+    if problems.is_empty() {
+        c.summary.checked = true;
+        return true;
+    }
+    rejected.push(Rejected {
+        method: c.summary.method,
+        problems,
+    });
+    false
+}
+
+fn bounded<'t>(domain: &SqueezeDomain<'t>) -> Option<Found<SqueezeDomain<'t>>> {
+    sensing::plan(domain).map(|(strategy, stats)| Found {
+        strategy: Some(strategy),
+        stats,
+        reason: None,
+        method: "bounded",
+        proven_shortest: false,
+        lower_bound: None,
+    })
+}
+
+/// Encodes `found` and adds the gripper section.
+fn finish<'t>(
+    t: &SqueezeTask,
+    domain: &SqueezeDomain<'t>,
+    found: Found<SqueezeDomain<'t>>,
+    start: Instant,
+) -> Result<Compiled, CompileError> {
+    let c = compile::finish(
+        domain,
+        REGISTRATION.kind,
+        REGISTRATION.name,
+        &t.name,
+        1,
+        found,
+        start,
+    )?;
+    held(t, c)
+}
+
+fn held(t: &SqueezeTask, mut c: Compiled) -> Result<Compiled, CompileError> {
+    if let Some(table) = c.table.take() {
+        let held = grasps::gripper_section(t, &table)?;
+        c.replace_table(held)?;
+    }
+    Ok(c)
+}
+
+/// The plan the methods' order gives, before any check.
+fn first_choice(
+    t: &SqueezeTask,
+    domain: &SqueezeDomain<'_>,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+    start: Instant,
+) -> Result<Compiled, CompileError> {
+    let found = domain.by_intervals().or_else(|| {
+        // With sensing: the exact search when it is small, else the
+        // bounded construction. With friction each node of the search
+        // squeezes at three angles per class of critical angles, too
+        // many on a large hull to try the search first.
+        if domain.sensing() && !domain.classes_are_few() {
+            return bounded(domain);
+        }
+        let small = Options {
+            max_nodes: EXACT_NODES,
+            ..*options
+        };
+        match gwn_planner::search::solve(domain, &small) {
+            // With friction the search is not exact either: the
+            // construction on arcs may be shorter.
+            Ok(s) if s.worst_case().is_some() && t.friction > 0.0 && domain.sensing() => {
+                let searched = s.worst_case();
+                bounded(domain).filter(|b| b.strategy.as_ref().map(|x| x.worst_case()) < searched)
+            }
+            Ok(s) if s.worst_case().is_some() => None,
+            // The friction search widens cocked arcs to a grid, so its
+            // "no plan" proves nothing: the construction on arcs may
+            // still find one.
+            Ok(_) if domain.sensing() && t.friction > 0.0 => bounded(domain),
+            Ok(_) => None,
+            Err(_) if domain.sensing() => bounded(domain),
+            Err(_) => None,
+        }
+    });
+    match found {
+        Some(found) => finish(t, domain, found, start),
+        None => held(
+            t,
+            crate::task::plan(&REGISTRATION, domain, &t.name, 1, options, progress)?,
+        ),
+    }
+}
