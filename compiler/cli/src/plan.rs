@@ -6,7 +6,7 @@ use crate::io::{json, note, outln, task, write, Failure};
 use gwn_planner::compile::CompileError;
 use gwn_planner::limits::Deadline;
 use gwn_planner::search;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
@@ -170,7 +170,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
 fn check(
     t: &dyn gwn_domains::task::Task,
     c: &mut gwn_planner::compile::Compiled,
-    task: &std::path::Path,
+    task: &Path,
 ) -> Result<(), Failure> {
     let Some(table) = &c.table else { return Ok(()) };
     if !c.summary.checked && c.summary.rejected.is_empty() {
@@ -218,5 +218,36 @@ fn summary_of(problems: &[String]) -> String {
         [] => "no problems listed".into(),
         [one] => format!("1 problem: {one}"),
         [first, ..] => format!("{} problems, the first: {first}", problems.len()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gwn_planner::search::Options;
+
+    fn load(name: &str) -> Box<dyn gwn_domains::task::Task> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../plans");
+        gwn_domains::registry::load(&dir.join(name)).unwrap()
+    }
+
+    /// A table the check rejects is refused (exit 3) with its problems, and
+    /// one it passes is marked checked.
+    #[test]
+    fn a_table_that_fails_verify_is_refused() {
+        let (short_tall, cam) = (load("short-tall.toml"), load("cam-dial.toml"));
+        let mut c = short_tall
+            .compile(&Options::default(), &mut |_| {})
+            .unwrap();
+        let mut good = c.clone();
+        check(&*short_tall, &mut good, Path::new("short-tall.toml")).unwrap();
+        assert!(good.summary.checked);
+        let Err(Failure(code, message)) = check(&*cam, &mut c, Path::new("cam-dial.toml")) else {
+            panic!("a table for another task passed");
+        };
+        assert_eq!(code, 3);
+        assert!(message.contains("no plan written"), "{message}");
+        assert!(message.contains("problem: "), "{message}");
+        assert!(!c.summary.checked);
     }
 }

@@ -70,6 +70,7 @@ pub struct Found<D: Game> {
     pub lower_bound: Option<u32>,
 }
 
+#[derive(Clone, Debug)]
 pub struct Compiled {
     pub summary: Summary,
     /// The encoded table, when a winning strategy exists.

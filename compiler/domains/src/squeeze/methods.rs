@@ -185,3 +185,92 @@ fn first_choice(
         ),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::part::geometry::Vec2;
+    use crate::part::Part;
+    use crate::source::TaskError;
+    use crate::squeeze::{mechanics, SensorSpec};
+
+    fn task(points: &[(f64, f64)], sensor: Option<SensorSpec>) -> SqueezeTask {
+        let points = points.iter().map(|(x, y)| Vec2::new(*x, *y)).collect();
+        let part = Part::new(points, None, |m| TaskError {
+            file: "test".into(),
+            line: 0,
+            column: 0,
+            message: m,
+        })
+        .unwrap();
+        SqueezeTask {
+            name: "test".into(),
+            period: mechanics::period(part.symmetry),
+            part,
+            friction: 0.0,
+            sensor,
+            release: false,
+        }
+    }
+
+    /// A table that fails the check is set aside with its problems, and
+    /// the next method's plan, which passes, takes its place.
+    #[test]
+    fn a_plan_that_fails_the_check_gives_way_to_another_method() {
+        let sensor = SensorSpec {
+            tolerance_mm: 1.0,
+            bins: 4,
+            variable: false,
+            counts_per_mm: 1000.0,
+        };
+        let quad = [(24.1, 21.2), (-23.6, 26.0), (-25.7, -5.7), (0.9, -29.6)];
+        let t = task(&quad, Some(sensor));
+        let other = task(&[(0.0, 0.0), (40.0, 0.0), (40.0, 20.0), (0.0, 20.0)], None);
+        let options = Options::default();
+        // The rectangle's plan, offered for the quadrilateral.
+        let mut wrong = compile(&other, &options, &mut |_| {}).unwrap();
+        assert!(wrong.summary.checked);
+        wrong.summary.checked = false;
+        let mut rejected = Vec::new();
+        assert!(!passes(&t, &mut wrong, &mut rejected));
+        assert_eq!(rejected.len(), 1);
+        assert!(!rejected[0].problems.is_empty());
+        let domain = SqueezeDomain::new(&t);
+        let start = Instant::now();
+        let c = fallback(&t, &domain, &options, &mut |_| {}, start, wrong, rejected).unwrap();
+        assert!(c.summary.checked);
+        assert_eq!(c.summary.rejected.len(), 1);
+        let plan = Plan::parse(c.table.as_deref().unwrap()).unwrap();
+        assert!(check::verify(&t, &plan).0.ok);
+        assert_ne!(c.summary.method, "intervals");
+    }
+
+    /// When no method's plan passes, the first comes back unchecked with
+    /// every rejection, for `gwn plan` to refuse.
+    #[test]
+    fn with_no_sound_plan_the_first_comes_back_unchecked() {
+        let tri = task(&[(0.0, 0.0), (30.0, 0.0), (5.0, 22.0)], None);
+        let other = task(&[(0.0, 0.0), (40.0, 0.0), (40.0, 20.0), (0.0, 20.0)], None);
+        let options = Options::default();
+        let mut wrong = compile(&other, &options, &mut |_| {}).unwrap();
+        wrong.summary.checked = false;
+        let id = wrong.summary.plan_id.clone();
+        let mut rejected = Vec::new();
+        assert!(!passes(&tri, &mut wrong, &mut rejected));
+        // Sensorless: no other method to try.
+        let domain = SqueezeDomain::new(&tri);
+        let c = fallback(
+            &tri,
+            &domain,
+            &options,
+            &mut |_| {},
+            Instant::now(),
+            wrong,
+            rejected,
+        )
+        .unwrap();
+        assert!(!c.summary.checked);
+        assert_eq!(c.summary.rejected.len(), 1);
+        assert_eq!(c.summary.plan_id, id);
+    }
+}
