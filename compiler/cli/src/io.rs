@@ -7,8 +7,54 @@ use std::io::Write;
 use std::path::Path;
 
 /// A failure with its exit code; an empty message prints nothing (stdout
-/// closed by its reader).
-pub struct Failure(pub u8, pub String);
+/// closed by its reader). `at` names the input at fault, where known
+/// (`--json` prints it: README, "--json fields").
+pub struct Failure {
+    pub code: u8,
+    pub message: String,
+    pub at: At,
+}
+
+/// The file, line and column (from 1) of a failure's cause.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct At {
+    pub file: Option<String>,
+    pub line: Option<usize>,
+    pub column: Option<usize>,
+}
+
+/// `Failure(code, message)`, with no place known: called like the tuple
+/// struct it once was, so that every command's call sites stay as they are.
+#[allow(non_snake_case)]
+pub fn Failure(code: u8, message: String) -> Failure {
+    Failure {
+        code,
+        message,
+        at: At::default(),
+    }
+}
+
+impl Failure {
+    /// The same failure, blamed on `path` (no line).
+    pub fn in_file(mut self, path: &Path) -> Failure {
+        self.at.file = Some(path.display().to_string());
+        self
+    }
+
+    /// A task or script error, with its place.
+    pub fn of_task(code: u8, e: &source::TaskError) -> Failure {
+        let line = (e.line > 0).then_some(e.line);
+        Failure {
+            code,
+            message: e.to_string(),
+            at: At {
+                file: Some(e.file.display().to_string()),
+                line,
+                column: line.and(Some(e.column)),
+            },
+        }
+    }
+}
 
 impl<E: std::fmt::Display> From<E> for Failure {
     fn from(e: E) -> Self {
@@ -28,18 +74,20 @@ pub const EXIT_LIMIT: u8 = 4;
 /// A file too large to read, as a resource limit.
 fn size_limit(path: &Path) -> Result<(), Failure> {
     match source::too_large(path) {
-        Some(why) => Err(Failure(EXIT_LIMIT, format!("{}: {why}", path.display()))),
+        Some(why) => Err(Failure(EXIT_LIMIT, format!("{}: {why}", path.display())).in_file(path)),
         None => Ok(()),
     }
 }
 
 pub fn read(path: &Path) -> Result<Vec<u8>, Failure> {
     size_limit(path)?;
-    std::fs::read(path).map_err(|e| Failure(1, format!("{}: cannot read: {e}", path.display())))
+    std::fs::read(path)
+        .map_err(|e| Failure(1, format!("{}: cannot read: {e}", path.display())).in_file(path))
 }
 
 pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
-    Plan::parse(bytes).map_err(|e| Failure(1, format!("{}: not a valid plan: {e}", path.display())))
+    Plan::parse(bytes)
+        .map_err(|e| Failure(1, format!("{}: not a valid plan: {e}", path.display())).in_file(path))
 }
 
 pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
@@ -50,7 +98,7 @@ pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
         } else {
             1
         };
-        Failure(code, e.to_string())
+        Failure::of_task(code, &e)
     })
 }
 
@@ -74,7 +122,8 @@ pub fn task_of(plan_path: &Path, plan: &Plan, task_path: &Path) -> Result<Box<dy
                 task_path.display(),
                 t.domain()
             ),
-        ));
+        )
+        .in_file(plan_path));
     }
     Ok(t)
 }
@@ -96,7 +145,8 @@ pub fn task_verified(
                 plan_path.display(),
                 task_path.display()
             ),
-        ));
+        )
+        .in_file(plan_path));
     }
     Ok(t)
 }
@@ -192,6 +242,17 @@ macro_rules! note {
 }
 pub(crate) use note;
 
+/// The command's `--json` report, printed by `main` once the command ends
+/// (with the failure in it, if it failed).
+static REPORT: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
 pub fn json(value: &impl serde::Serialize) -> Result<(), Failure> {
-    outln!("{}", serde_json::to_string_pretty(value)?)
+    let text = serde_json::to_string_pretty(value)?;
+    *REPORT.lock().unwrap_or_else(|e| e.into_inner()) = Some(text);
+    Ok(())
+}
+
+/// The report [`json`] kept, if any.
+pub fn take_report() -> Option<String> {
+    REPORT.lock().unwrap_or_else(|e| e.into_inner()).take()
 }

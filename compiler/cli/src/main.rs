@@ -107,16 +107,25 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    let json = wants_json();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         // Help and version go to stdout with 0; a usage error is bad input.
         Err(e) => {
+            if !e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            if json {
+                // The error without clap's usage lines, on one line.
+                let text = e.render().to_string();
+                let head = text.split("\n\nUsage:").next().unwrap_or("");
+                let words: Vec<&str> = head.split_whitespace().collect();
+                let message = words.join(" ").trim_start_matches("error: ").to_string();
+                print_error(None, &Failure(1, message));
+            }
             let _ = e.print();
-            return if e.use_stderr() {
-                ExitCode::from(1)
-            } else {
-                ExitCode::SUCCESS
-            };
+            return ExitCode::from(1);
         }
     };
     gwn_domains::source::INPUT_LIMIT.store(
@@ -124,8 +133,11 @@ fn main() -> ExitCode {
         std::sync::atomic::Ordering::Relaxed,
     );
     // An interrupt leaves no temporary file behind.
-    let _ = ctrlc::set_handler(|| {
+    let _ = ctrlc::set_handler(move || {
         gwn_domains::files::remove_unfinished();
+        if json {
+            print_error(None, &Failure(130, "interrupted".into()));
+        }
         note!("gwn: interrupted");
         std::process::exit(130);
     });
@@ -145,13 +157,88 @@ fn main() -> ExitCode {
         #[cfg(feature = "can")]
         Command::GripperSim(a) => can::sim::run(a),
     };
+    let report = io::take_report();
+    let result = match (result, report) {
+        (Ok(()), Some(r)) => io::stdout(format!("{r}\n").as_bytes()),
+        (result, _) if !json => result,
+        (Err(f), r) => {
+            // Nothing more on a stdout its reader closed.
+            if !f.message.is_empty() {
+                print_error(r.as_deref(), &f);
+            }
+            Err(f)
+        }
+        (Ok(()), None) => Ok(()),
+    };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Failure(code, message)) => {
-            if !message.is_empty() {
-                note!("gwn: {message}");
+        Err(f) => {
+            if !f.message.is_empty() {
+                note!("gwn: {}", f.message);
             }
-            ExitCode::from(code)
+            ExitCode::from(f.code)
         }
     }
+}
+
+/// `--json` on the command line (before `--`): failures are reported on
+/// stdout too, as JSON. Read from the arguments themselves, so that a usage
+/// error is reported so as well.
+fn wants_json() -> bool {
+    std::env::args_os()
+        .skip(1)
+        .take_while(|a| a != "--")
+        .any(|a| a == "--json")
+}
+
+/// Prints `report` (a command's pretty-printed JSON object, if it made one)
+/// with an `error` field added, or else `{"error": ...}` alone.
+fn print_error(report: Option<&str>, f: &Failure) {
+    let at = place(f);
+    let error = serde_json::json!({ "error": {
+        "message": f.message,
+        "file": at.file,
+        "line": at.line,
+        "column": at.column,
+        "exit_code": f.code,
+    }});
+    let alone = serde_json::to_string_pretty(&error).unwrap_or_default();
+    let text = match report.map(str::trim_end) {
+        Some(r) if r.starts_with('{') && r.ends_with('}') && r != "{}" => {
+            // The inner lines of `alone` are indented for one level already.
+            let inner = &alone[2..alone.len() - 2];
+            format!("{},\n{inner}\n}}", r[..r.len() - 1].trim_end())
+        }
+        _ => alone,
+    };
+    let _ = io::stdout(format!("{text}\n").as_bytes());
+}
+
+/// Where the failure is: as the command said, else from the message: the
+/// first `FILE:LINE:COLUMN: ` in it (how task errors read), or a leading
+/// `FILE: ` for a file that exists.
+fn place(f: &Failure) -> io::At {
+    if f.at.file.is_some() {
+        return f.at.clone();
+    }
+    let m = &f.message;
+    let mut at = io::At::default();
+    for (end, _) in m.match_indices(": ") {
+        let token = m[..end].rsplit(char::is_whitespace).next().unwrap_or("");
+        let mut parts = token.rsplitn(3, ':');
+        if let (Some(c), Some(l), Some(file)) = (parts.next(), parts.next(), parts.next()) {
+            if let (Ok(l), Ok(c), false) = (l.parse(), c.parse(), file.is_empty()) {
+                at.file = Some(file.to_string());
+                at.line = Some(l);
+                at.column = Some(c);
+                return at;
+            }
+        }
+    }
+    if let Some((head, _)) = m.split_once(": ") {
+        if !head.contains(char::is_whitespace) && std::path::Path::new(head).exists() {
+            at.file = Some(head.to_string());
+        }
+    }
+    at
 }
