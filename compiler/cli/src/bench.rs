@@ -129,8 +129,17 @@ fn task_text(name: &str, p: &Part, friction: f64, bins: Option<u8>) -> String {
     s
 }
 
-/// Runs `gwn ARGS`, killed after `limit`; its wall time, status and stdout.
-fn gwn(args: &[&Path], limit: Duration) -> Result<(f64, Option<i32>, Vec<u8>), Failure> {
+/// How a `gwn` process ended.
+#[derive(Clone, Copy, PartialEq)]
+enum End {
+    Exit(i32),
+    TimedOut,
+    /// Killed by a signal (a crash).
+    Signal,
+}
+
+/// Runs `gwn ARGS`, killed after `limit`; its wall time, end and stdout.
+fn gwn(args: &[&Path], limit: Duration) -> Result<(f64, End, Vec<u8>), Failure> {
     let exe = std::env::current_exe().map_err(|e| Failure(1, format!("gwn itself: {e}")))?;
     let start = Instant::now();
     let mut child = Command::new(exe)
@@ -158,7 +167,11 @@ fn gwn(args: &[&Path], limit: Duration) -> Result<(f64, Option<i32>, Vec<u8>), F
         .wait_with_output()
         .map(|o| o.stdout)
         .unwrap_or_default();
-    Ok((wall, status.and_then(|s| s.code()), out))
+    let end = match status {
+        None => End::TimedOut,
+        Some(s) => s.code().map_or(End::Signal, End::Exit),
+    };
+    Ok((wall, end, out))
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
@@ -187,6 +200,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
             format!("--friction {}: use 0 to 10", a.friction),
         ));
     }
+    if a.bins == 1 {
+        return Err(Failure(
+            1,
+            "--bins 1: a sensor has 2 to 255 bins (0: sensorless only)".into(),
+        ));
+    }
     let limit = Duration::from_secs_f64(a.timeout_secs.max(0.001));
     let modes: Vec<Option<u8>> = if a.bins > 0 {
         vec![None, Some(a.bins)]
@@ -195,6 +214,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
     };
     let total = a.sizes.len() * a.parts * modes.len();
     let mut runs = Vec::new();
+    // Runs that measured nothing (each task and why), and plans made.
+    let mut failed = Vec::new();
+    let mut planned = 0;
     for &n in &a.sizes {
         let mut rng =
             ChaCha8Rng::seed_from_u64(a.seed.wrapping_mul(1_000_003).wrapping_add(n as u64));
@@ -218,22 +240,31 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     &plan,
                     Path::new("--json"),
                 ];
-                let (wall, code, out) = gwn(&args, limit)?;
+                let (wall, end, out) = gwn(&args, limit)?;
                 let summary: Option<serde_json::Value> = serde_json::from_slice(&out).ok();
                 let field = |k: &str| summary.as_ref().map(|s| s[k].clone());
-                let verified = if code == Some(0) {
+                let verified = if end == End::Exit(0) {
                     let (_, v, _) = gwn(&[Path::new("verify"), &plan, &task], limit)?;
-                    Some(v == Some(0))
+                    Some(v == End::Exit(0))
                 } else {
                     None
                 };
+                // No winning strategy and a timeout are results; the rest
+                // are failures.
+                match (end, verified) {
+                    (End::Exit(0), Some(true)) => planned += 1,
+                    (End::Exit(0), _) => failed.push(format!("{name}: its plan fails gwn verify")),
+                    (End::Exit(2) | End::TimedOut, _) => {}
+                    (End::Exit(c), _) => failed.push(format!("{name}: gwn plan exited {c}")),
+                    (End::Signal, _) => failed.push(format!("{name}: gwn plan was killed")),
+                }
                 runs.push(Run {
                     task: name,
                     vertices: n,
                     hull: p.hull.len(),
                     sensing: bins.is_some(),
                     wall_ms: wall,
-                    timed_out: code.is_none(),
+                    timed_out: end == End::TimedOut,
                     steps: field("worst_case_steps").and_then(|v| v.as_u64()),
                     plan_ms: field("plan_ms").and_then(|v| v.as_f64()),
                     method: field("method").and_then(|v| v.as_str().map(String::from)),
@@ -280,7 +311,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(&report).map_err(|e| Failure(1, e.to_string()))?;
     std::fs::write(&file, text).map_err(|e| Failure(1, format!("{}: {e}", file.display())))?;
     if a.json {
-        return json(&report);
+        json(&report)?;
+        return outcome(&failed, planned, total);
     }
     outln!("vertices  sensing  parts  median ms  worst ms  steps (median/worst)  proven  verified  timed out")?;
     for r in &report.rows {
@@ -309,5 +341,25 @@ pub fn run(a: Args) -> Result<(), Failure> {
         "(each figure the whole gwn plan process; tasks, plans and bench.json in {})",
         a.out.display()
     )?;
+    outcome(&failed, planned, total)
+}
+
+/// Exit 3 when a plan run failed, 2 when no part was planned at all.
+fn outcome(failed: &[String], planned: usize, total: usize) -> Result<(), Failure> {
+    if let Some(first) = failed.first() {
+        return Err(Failure(
+            3,
+            format!(
+                "{} of {total} plan runs failed (the first, {first}; its task is beside bench.json)",
+                failed.len()
+            ),
+        ));
+    }
+    if planned == 0 {
+        return Err(Failure(
+            2,
+            format!("none of the {total} tasks was planned: no winning strategy, or timed out"),
+        ));
+    }
     Ok(())
 }

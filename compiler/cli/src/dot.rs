@@ -1,7 +1,7 @@
 //! `gwn dot`: a table as Graphviz, with the task graph where the domain
 //! draws one.
 
-use crate::io::{parse, read, task_verified, write, Failure};
+use crate::io::{parse, task_verified, write, Failure};
 use gwn_domains::render::{self, Labels};
 use std::path::{Path, PathBuf};
 
@@ -16,7 +16,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    let bytes = read(&a.plan)?;
+    let bytes = crate::image::read_plan(&a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
     let text = match &a.task {
         Some(t) => {

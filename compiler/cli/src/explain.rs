@@ -1,6 +1,6 @@
 //! `gwn explain`: a table as text.
 
-use crate::io::{parse, read, task_verified, Failure};
+use crate::io::{parse, task_verified, Failure};
 use gwn_domains::render::{self, Labels};
 use std::path::PathBuf;
 
@@ -12,7 +12,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    let bytes = read(&a.plan)?;
+    let bytes = crate::image::read_plan(&a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
     let labels = match &a.task {
         Some(t) => task_verified(&a.plan, &p, t)?.labels(&p),

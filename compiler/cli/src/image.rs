@@ -123,3 +123,87 @@ fn hex(table: &[u8], base: u32) -> Result<Vec<u8>, Failure> {
         .map_err(|e| Failure(1, format!("cannot write Intel HEX: {e}")))?;
     Ok((text + "\n").into_bytes())
 }
+
+/// A plan file's table: the file as it is, or the data of the Intel HEX
+/// image `gwn plan --format hex` writes, with the image's address.
+pub struct Table {
+    pub bytes: Vec<u8>,
+    pub hex_at: Option<u32>,
+}
+
+/// Reads the plan at `path`: a file whose first character is `:` is Intel
+/// HEX, whose records must check out and hold one run of bytes.
+pub fn read_plan(path: &std::path::Path) -> Result<Table, Failure> {
+    let bytes = crate::io::read(path)?;
+    if bytes.first() != Some(&b':') {
+        return Ok(Table {
+            bytes,
+            hex_at: None,
+        });
+    }
+    let (table, at) = from_hex(&bytes).map_err(|(line, why)| {
+        Failure(1, format!("{}:{line}:1: Intel HEX: {why}", path.display()))
+    })?;
+    Ok(Table {
+        bytes: table,
+        hex_at: Some(at),
+    })
+}
+
+/// The data of an Intel HEX image and its first address; else the line
+/// (from 1) and what is wrong there.
+fn from_hex(text: &[u8]) -> Result<(Vec<u8>, u32), (usize, String)> {
+    let text = std::str::from_utf8(text).map_err(|e| {
+        let line = 1 + text[..e.valid_up_to()]
+            .iter()
+            .filter(|b| **b == b'\n')
+            .count();
+        (line, "not text".to_string())
+    })?;
+    let mut data = Vec::new();
+    let mut start = None;
+    let mut upper = 0u32;
+    let mut ended = false;
+    for (k, raw) in text.lines().enumerate() {
+        let line = k + 1;
+        let record = raw.trim_end_matches('\r');
+        if record.trim().is_empty() {
+            continue;
+        }
+        if ended {
+            return Err((line, "a record after the end-of-file record".into()));
+        }
+        let shown: String = record.chars().take(24).collect();
+        let r = ihex::Record::from_record_string(record)
+            .map_err(|e| (line, format!("record `{shown}`: {e}")))?;
+        match r {
+            ihex::Record::Data { offset, value } => {
+                let address = upper + u32::from(offset);
+                let next = start.map(|s: u32| u64::from(s) + data.len() as u64);
+                if next.is_some_and(|n| n != u64::from(address)) {
+                    return Err((
+                        line,
+                        format!(
+                            "data at {address:#010x}, expected {:#010x}: a plan is one run of bytes",
+                            next.unwrap_or(0)
+                        ),
+                    ));
+                }
+                start.get_or_insert(address);
+                data.extend_from_slice(&value);
+            }
+            ihex::Record::ExtendedLinearAddress(high) => upper = u32::from(high) << 16,
+            ihex::Record::ExtendedSegmentAddress(segment) => upper = u32::from(segment) << 4,
+            ihex::Record::StartLinearAddress(_) | ihex::Record::StartSegmentAddress { .. } => {}
+            ihex::Record::EndOfFile => ended = true,
+        }
+    }
+    let lines = text.lines().count().max(1);
+    if !ended {
+        return Err((lines, "no end-of-file record (:00000001FF)".into()));
+    }
+    match start {
+        Some(at) => Ok((data, at)),
+        None => Err((lines, "no data records".into())),
+    }
+}

@@ -1,7 +1,7 @@
 //! `gwn simulate`: the runtime's executor on a rig whose nature is the
 //! task's model.
 
-use crate::io::{json, outln, parse, read, task_of, Failure};
+use crate::io::{json, outln, parse, task_of, Failure};
 use gwn_domains::simulate::{Nature, Script, SimError};
 use std::path::{Path, PathBuf};
 
@@ -47,7 +47,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
         },
     };
-    let bytes = read(&a.plan)?;
+    let bytes = crate::image::read_plan(&a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
     let t = task_of(&a.plan, &p, &a.task)?;
     let r = t

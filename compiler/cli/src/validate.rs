@@ -47,6 +47,10 @@ pub struct Args {
     /// Minimum agreement; below it the command exits 3.
     #[arg(long, default_value_t = 0.0)]
     min_agreement: f64,
+    /// Least share of plan runs that must end as promised; below it the
+    /// command exits 3 (default: every run).
+    #[arg(long, value_name = "FRACTION", default_value_t = 1.0)]
+    min_plan_success: f64,
     /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
@@ -63,6 +67,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         return Err(Failure(
             1,
             format!("--min-agreement {}: use 0 to 1", a.min_agreement),
+        ));
+    }
+    if !(0.0..=1.0).contains(&a.min_plan_success) {
+        return Err(Failure(
+            1,
+            format!("--min-plan-success {}: use 0 to 1", a.min_plan_success),
         ));
     }
     if !(0.0..=10.0).contains(&a.tilt_noise_deg) {
@@ -152,6 +162,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
             format!(
                 "agreement {:.3} is below --min-agreement {}",
                 v.agreement, a.min_agreement
+            ),
+        ));
+    }
+    if let Some(p) = v.plan_success.filter(|p| *p < a.min_plan_success) {
+        let promised = (p * v.plan_trials as f64).round();
+        return Err(Failure(
+            3,
+            format!(
+                "{promised} of {} plan runs in the physics engine ended as promised ({:.1}%), below --min-plan-success {}",
+                v.plan_trials,
+                p * 100.0,
+                a.min_plan_success
             ),
         ));
     }

@@ -1,6 +1,6 @@
 //! `gwn verify`: the independent check of a table against its task.
 
-use crate::io::{json, outln, parse, read, task, Failure};
+use crate::io::{json, outln, parse, task, Failure};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -13,7 +13,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    let bytes = read(&a.plan)?;
+    let bytes = crate::image::read_plan(&a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
     let t = task(&a.task)?;
     let (v, _) = t.verify(&p);

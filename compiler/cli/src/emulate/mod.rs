@@ -10,7 +10,7 @@ mod host;
 mod qemu;
 mod session;
 
-use crate::io::{json, outln, read, task, Failure};
+use crate::io::{json, outln, task, Failure};
 use gwn_domains::simulate::{Nature, Script};
 use gwn_runtime::Plan;
 use session::{Inject, Report, Session};
@@ -112,7 +112,22 @@ pub fn run(a: Args) -> Result<(), Failure> {
         (Nature::Every, None) => EVERY_RUNS,
         (_, None) => 100,
     };
-    let bytes = read(&a.plan)?;
+    let table = crate::image::read_plan(&a.plan)?;
+    let region = gwn_firmware::board::PLAN_REGIONS[0];
+    if let Some(at) = table.hex_at.filter(|at| *at != region.start) {
+        return Err(Failure(
+            1,
+            format!(
+                "{}: an Intel HEX image at {at:#010x}, not at {}'s PLAN region ({:#010x}): write it with --base {}",
+                a.plan.display(),
+                region.board,
+                region.start,
+                region.board
+            ),
+        )
+        .in_file(&a.plan));
+    }
+    let bytes = table.bytes;
     let t = task(&a.task)?;
     // For nature only: the controller decides whether the plan is valid.
     let plan = Plan::parse(&bytes).ok();
@@ -121,12 +136,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
         None => None,
     };
     let mut report = Report::default();
+    let unplayed;
     let outcome = if a.host {
         let (stream, thread) = host::start(&bytes)?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
         let r = s.play(plan.as_ref(), world, runs, &mut report);
+        unplayed = s.unplayed();
         drop(s);
         let status = thread
             .join()
@@ -136,11 +153,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
     } else {
         let elf = qemu::firmware(a.firmware.as_deref()).map_err(|e| Failure(1, e))?;
         let bin = qemu::qemu(a.qemu.as_deref()).map_err(|e| Failure(1, e))?;
-        let (q, stream) = qemu::Qemu::start(&bin, &elf, &a.plan).map_err(|e| Failure(1, e))?;
+        // QEMU loads the table raw: a HEX image's data goes in a file.
+        let raw = match table.hex_at {
+            Some(_) => Some(raw_copy(&bytes)?),
+            None => None,
+        };
+        let file = raw.as_ref().map_or(a.plan.as_path(), |f| f.path());
+        let (q, stream) = qemu::Qemu::start(&bin, &elf, file).map_err(|e| Failure(1, e))?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
         let r = s.play(plan.as_ref(), world, runs, &mut report);
+        unplayed = s.unplayed();
         drop(s);
         report.qemu_exit = Some(q.wait(Duration::from_secs(15)).map_err(|e| Failure(1, e))?);
         r
@@ -176,7 +200,19 @@ pub fn run(a: Args) -> Result<(), Failure> {
         };
         return Err(Failure(3, why));
     }
+    // A fault test whose fault never came tested nothing.
+    if let Some(why) = unplayed {
+        return Err(Failure(1, format!("--fault {why}: nothing was tested")));
+    }
     Ok(())
+}
+
+/// `bytes` in a temporary file.
+fn raw_copy(bytes: &[u8]) -> Result<tempfile::NamedTempFile, Failure> {
+    let cannot = |e: std::io::Error| Failure(1, format!("cannot write a temporary file: {e}"));
+    let mut f = tempfile::NamedTempFile::new().map_err(cannot)?;
+    std::io::Write::write_all(&mut f, bytes).map_err(cannot)?;
+    Ok(f)
 }
 
 fn print(a: &Args, r: &Report) -> Result<(), Failure> {

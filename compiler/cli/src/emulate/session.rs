@@ -271,6 +271,24 @@ impl<'a, S: Stream> Session<'a, S> {
         self.bye(seq, report)
     }
 
+    /// The faults asked for that the runs never reached, and why.
+    pub fn unplayed(&self) -> Option<String> {
+        let mut missed = Vec::new();
+        if let Some(k) = self.inject.bad_reading.filter(|k| *k > self.sensed) {
+            missed.push(format!(
+                "bad-reading={k} was never injected (the runs made {} sensings)",
+                self.sensed
+            ));
+        }
+        if let Some(k) = self.inject.silent_after.filter(|_| !self.silent) {
+            missed.push(format!(
+                "silent-after={k} was never injected (the runs asked for {} answers)",
+                self.answered
+            ));
+        }
+        (!missed.is_empty()).then(|| missed.join(", "))
+    }
+
     fn world_mut(&mut self) -> Result<&mut (dyn World + 'a), SessionError> {
         match self.world.as_deref_mut() {
             Some(w) => Ok(w),
