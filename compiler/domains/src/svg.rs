@@ -56,16 +56,40 @@ pub fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// Every file name `gwn plot` writes, over all domains.
+pub const PLOT_FILES: &[&str] = &[
+    "part.svg",
+    "diameter.svg",
+    "squeeze.svg",
+    "plan.svg",
+    "tray.svg",
+    "plan-blind.svg",
+];
+
 /// Writes each `(name, text)` into `dir` (created if need be), atomically,
-/// returning the paths.
+/// returning the paths; then removes the other [`PLOT_FILES`] there, so
+/// that no other task's pictures are left beside these. Other files stay.
 pub fn write_files(dir: &Path, files: Vec<(&str, String)>) -> Result<Vec<PathBuf>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let mut paths = Vec::new();
-    for (name, text) in files {
+    for (name, text) in &files {
+        debug_assert!(PLOT_FILES.contains(name), "{name} is not in PLOT_FILES");
         let path = dir.join(name);
         crate::files::write_atomic(&path, text.as_bytes())
             .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
         paths.push(path);
+    }
+    for name in PLOT_FILES
+        .iter()
+        .filter(|n| !files.iter().any(|(f, _)| f == *n))
+    {
+        let path = dir.join(name);
+        let stale = std::fs::symlink_metadata(&path)
+            .is_ok_and(|m| m.file_type().is_file() || m.file_type().is_symlink());
+        if stale {
+            std::fs::remove_file(&path)
+                .map_err(|e| format!("{}: cannot remove a stale plot: {e}", path.display()))?;
+        }
     }
     Ok(paths)
 }
