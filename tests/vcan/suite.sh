@@ -28,6 +28,42 @@ same_angle() {
     exit !(d < 0.05) }'
 }
 show() { for f; do echo "--- $f"; cat "$f"; done; }
+# Whether two candump -L traces (without times) hold the same frames for
+# each identifier, in the same order; the differences on stdout.
+same_per_sender() {
+  same=0
+  for id in $(cat "$1" "$2" | cut -d ' ' -f 2 | cut -d '#' -f 1 | sort -u); do
+    grep "^[^ ]* $id#" "$1" >per-sender.1 || true
+    grep "^[^ ]* $id#" "$2" >per-sender.2 || true
+    if ! diff per-sender.1 per-sender.2 >per-sender.d; then
+      sed "s/^/$id: /" per-sender.d
+      same=1
+    fi
+  done
+  return $same
+}
+# Whether a trace's commands (0x210) and replies (0x190) are causal by
+# sequence number (byte 1, two hex digits): commands numbered 1, 2, 3, ...,
+# every reply to a command sent, and the gripper's replies in the order of
+# their commands, each command's together; the problems on stdout.
+causal() {
+  awk '
+    { split($2, f, "#"); seq = substr(f[2], 3, 2) }
+    f[1] == "210" {
+      n++; sent[seq] = 1
+      if (seq != sprintf("%02X", n)) { print "command " n " has sequence number " seq; bad = 1 }
+    }
+    f[1] == "190" && seq != last {
+      if (seq in seen) { print "a reply to " seq " after replies to " last; bad = 1 }
+      if (last != "" && seq < last) { print "replies to " seq " after replies to " last; bad = 1 }
+      seen[seq] = 1; order[++m] = seq; last = seq
+    }
+    END {
+      for (k = 1; k <= m; k++)
+        if (!(order[k] in sent)) { print "a reply to " order[k] ", which no command carries"; bad = 1 }
+      exit bad
+    }' "$1"
+}
 
 # gwn gripper-sim in the background (its --json summary in sim.json; it
 # ends itself after --idle-secs without a command); back once its heartbeat
@@ -88,7 +124,9 @@ done
 
 # 3. The frames on the wire, as candump shows them, against the example in
 #    docs/can-protocol.md byte for byte (heartbeats apart: their number
-#    depends on timing, so they are checked on their own).
+#    depends on timing, so they are checked on their own). How two senders'
+#    frames interleave in a capture is not defined: each identifier's frames
+#    are compared in order, and causality by sequence numbers.
 candump -L $bus >dump.log &
 dumppid=$!
 sleep 0.2
@@ -98,7 +136,8 @@ finish_sim
 kill $dumppid
 sed -n '/<!-- trace:begin -->/,/<!-- trace:end -->/p' /docs/can-protocol.md | grep "^$bus " >expected.txt
 sed 's/^([0-9.]*) //' dump.log | grep -v "^$bus 7[0-9A-F][0-9A-F]#" >wire.txt
-if [ $rc -eq 0 ] && [ -s expected.txt ] && diff expected.txt wire.txt >diff.txt; then
+if [ $rc -eq 0 ] && [ -s expected.txt ] && same_per_sender expected.txt wire.txt >diff.txt &&
+  causal wire.txt >>diff.txt; then
   ok "candump: $(wc -l <wire.txt) frames as docs/can-protocol.md shows them"
 else
   bad "candump trace differs from docs/can-protocol.md"; show diff.txt wire.txt run.err
