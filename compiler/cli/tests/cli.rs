@@ -458,3 +458,48 @@ fn plot_draws_a_tray_task() {
     // Only sensing orients the rectangle: no sensorless picture.
     assert!(!dir.path().join("plan-blind.svg").exists());
 }
+
+/// Plotting into a folder of another task's plots leaves only this task's
+/// among the names plot writes; other files stay.
+#[test]
+fn plot_leaves_no_other_tasks_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("notes.txt"), "mine").unwrap();
+    let plot = |task: &str| -> Vec<String> {
+        gwn()
+            .args(["plot", &plan_path(task), "-o", d.to_str().unwrap()])
+            .assert()
+            .success();
+        let mut names: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    // The triangle has a sensorless plan, the rectangle none.
+    assert_eq!(
+        plot("tray-triangle.toml"),
+        ["notes.txt", "plan-blind.svg", "plan.svg", "tray.svg"]
+    );
+    assert_eq!(
+        plot("tray-rectangle.toml"),
+        ["notes.txt", "plan.svg", "tray.svg"]
+    );
+    std::fs::write(d.join("plan-blind.svg"), "<svg/>").unwrap();
+    assert_eq!(
+        plot("squeeze-rectangle.toml"),
+        [
+            "diameter.svg",
+            "notes.txt",
+            "part.svg",
+            "plan.svg",
+            "squeeze.svg"
+        ]
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}

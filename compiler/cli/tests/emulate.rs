@@ -243,6 +243,35 @@ fn a_reading_outside_the_model_faults(on: On) {
     assert_eq!(r["successes"], 1, "{r}");
 }
 
+/// The Intel HEX image `gwn plan --format hex` writes runs as its table.
+fn a_hex_plan_runs(on: On) {
+    let dir = tempfile::tempdir().unwrap();
+    let hex = dir.path().join("squeeze-sensing.hex");
+    let task = plan("squeeze-sensing.toml");
+    let a = assert_cmd::Command::new(env!("CARGO_BIN_EXE_gwn"))
+        .arg("plan")
+        .arg(&task)
+        .args(["--format", "hex", "-o"])
+        .arg(&hex)
+        .assert();
+    a.success();
+    let (exit, r) = emulate(on, &hex, "squeeze-sensing.toml", &[]);
+    assert_eq!(exit, 0, "{r}");
+    assert_eq!(r["successes"], r["runs"], "{r}");
+    assert_eq!(r["exhaustive"], true, "{r}");
+}
+
+#[test]
+fn host_hex_plan_runs() {
+    a_hex_plan_runs(On::Host);
+}
+
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_hex_plan_runs() {
+    a_hex_plan_runs(On::Qemu);
+}
+
 #[test]
 fn host_shipped_plans_reach_their_goals() {
     shipped_plans_reach_their_goals(On::Host);
