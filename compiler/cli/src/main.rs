@@ -23,7 +23,7 @@ use std::process::ExitCode;
 
 const EXIT_HELP: &str =
     "Exit codes: 0 success; 1 bad input or I/O error; 2 no winning strategy exists; \
-3 the plan failed verification or a simulated run failed; 4 a resource limit was reached (time, memory, nodes or input size: the message names the flag that raises it); 130 interrupted.";
+3 the plan failed verification, or a simulated, emulated, physics or bench run failed; 4 a resource limit was reached (time, memory, nodes or input size: the message names the flag that raises it); 130 interrupted.";
 
 #[derive(Parser)]
 #[command(
@@ -89,7 +89,8 @@ enum Command {
     /// nature from TASK's model over the firmware's serial link. The plan is
     /// loaded into the controller's PLAN region as it is: the firmware
     /// refuses what it cannot run. Exit 0 when every run reached its goal,
-    /// 3 on a refusal or a failed run.
+    /// 3 on a refusal or a failed run, 1 when a --fault asked for was never
+    /// injected.
     #[command(after_help = EXIT_HELP)]
     Emulate(emulate::Args),
     /// Run a squeeze plan on a gripper over a SocketCAN interface (--can
