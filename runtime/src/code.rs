@@ -17,6 +17,7 @@
 //! | 12 | `bad-record` | a record with an unknown tag or bad fields |
 //! | 13 | `index-out-of-range` | a record points past its table |
 //! | 14 | `non-forward-edge` | an edge to a node not after its parent |
+//! | 15 | `foreign-record` | a record or section of another domain than the table's |
 //! | 16 | `wrong-domain` | a valid plan for a domain this controller cannot run |
 //! | 17 | `bad-rig-config` | the plan's rig section does not suit this controller |
 //! | 18 | `wrong-calibration` | the plan was made for another encoder calibration |
@@ -64,6 +65,7 @@ pub enum Code {
     BadRecord = 12,
     IndexOutOfRange = 13,
     NonForwardEdge = 14,
+    ForeignRecord = 15,
     WrongDomain = 16,
     BadRigConfig = 17,
     WrongCalibration = 18,
@@ -90,7 +92,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in increasing order.
-    pub const ALL: [Code; 35] = [
+    pub const ALL: [Code; 36] = [
         Code::NoPlan,
         Code::Truncated,
         Code::BadMagic,
@@ -104,6 +106,7 @@ impl Code {
         Code::BadRecord,
         Code::IndexOutOfRange,
         Code::NonForwardEdge,
+        Code::ForeignRecord,
         Code::WrongDomain,
         Code::BadRigConfig,
         Code::WrongCalibration,
@@ -152,6 +155,7 @@ impl Code {
             Code::BadRecord => "bad-record",
             Code::IndexOutOfRange => "index-out-of-range",
             Code::NonForwardEdge => "non-forward-edge",
+            Code::ForeignRecord => "foreign-record",
             Code::WrongDomain => "wrong-domain",
             Code::BadRigConfig => "bad-rig-config",
             Code::WrongCalibration => "wrong-calibration",

@@ -408,6 +408,7 @@ fn fault_codes_are_stable_and_unique() {
         (12, "bad-record"),
         (13, "index-out-of-range"),
         (14, "non-forward-edge"),
+        (15, "foreign-record"),
         (16, "wrong-domain"),
         (17, "bad-rig-config"),
         (18, "wrong-calibration"),

@@ -138,7 +138,7 @@ fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
     let p = gwn_runtime::Plan::parse(&tray).unwrap();
     let mut rig = p.rig_config().to_vec();
     rig[0..4].copy_from_slice(&f32::NAN.to_le_bytes());
-    let bad = rebuilt(&p, &rig);
+    let bad = rebuilt(&p, p.domain(), &rig);
     write(
         "bad-rig.gwn",
         &bad,
@@ -146,11 +146,29 @@ fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
         17,
         "bad-rig-config",
     );
+    // Servos of endless range: every pulse would be the centre one.
+    let mut rig = p.rig_config().to_vec();
+    rig[24..28].copy_from_slice(&f32::INFINITY.to_le_bytes());
+    let endless = rebuilt(&p, p.domain(), &rig);
+    let (task, bad) = ("tray-rectangle.toml", "bad-rig-config");
+    write("endless-servo.gwn", &endless, task, 17, bad);
+    write("no-servos.gwn", &rebuilt(&p, p.domain(), &[]), task, 17, bad);
+    // A squeeze plan relabelled finite, its gripper section dropped; one
+    // without its gripper section; one with the tray's servo section.
+    let squeeze = std::fs::read(plan("squeeze-sensing.gwn")).unwrap();
+    let s = gwn_runtime::Plan::parse(&squeeze).unwrap();
+    let task = "squeeze-sensing.toml";
+    let finite = rebuilt(&s, gwn_runtime::DomainKind::Finite, &[]);
+    write("relabelled.gwn", &finite, task, 15, "foreign-record");
+    let bare = rebuilt(&s, s.domain(), &[]);
+    write("no-gripper.gwn", &bare, task, 17, "bad-rig-config");
+    let crossed = rebuilt(&s, s.domain(), p.rig_config());
+    write("tray-section.gwn", &crossed, task, 15, "foreign-record");
     cases
 }
 
-/// `plan`'s table again, with another rig section.
-fn rebuilt(p: &gwn_runtime::Plan<'_>, rig: &[u8]) -> Vec<u8> {
+/// `plan`'s table again, labelled `domain`, with another rig section.
+fn rebuilt(p: &gwn_runtime::Plan<'_>, domain: gwn_runtime::DomainKind, rig: &[u8]) -> Vec<u8> {
     use gwn_runtime::table::{self, Parts};
     let h = p.header();
     let bytes_of =
@@ -175,7 +193,7 @@ fn rebuilt(p: &gwn_runtime::Plan<'_>, rig: &[u8]) -> Vec<u8> {
         }
     }
     let parts = Parts {
-        domain: p.domain(),
+        domain,
         goals: h.goals,
         root: h.root,
         max_depth: h.max_depth,

@@ -60,6 +60,17 @@ pub enum LoadError {
         from: u32,
         to: u32,
     },
+    /// Record `index` of `section` (an action or sensor) is of another
+    /// domain than the header's.
+    ForeignRecord {
+        section: Section,
+        index: u32,
+    },
+    /// A data or rig section the header's domain does not have, or the
+    /// rig section of another domain.
+    ForeignSection {
+        section: Section,
+    },
 }
 
 impl LoadError {
@@ -78,6 +89,9 @@ impl LoadError {
             LoadError::BadRecord { .. } => Code::BadRecord,
             LoadError::IndexOutOfRange { .. } => Code::IndexOutOfRange,
             LoadError::NonForwardEdge { .. } => Code::NonForwardEdge,
+            LoadError::ForeignRecord { .. } | LoadError::ForeignSection { .. } => {
+                Code::ForeignRecord
+            }
         }
     }
 }
@@ -144,6 +158,15 @@ impl fmt::Display for LoadError {
             LoadError::NonForwardEdge { from, to } => {
                 write!(f, "node {from} links back to node {to}")
             }
+            LoadError::ForeignRecord { section, index } => {
+                write!(
+                    f,
+                    "{section:?} record {index} belongs to another domain than the table's"
+                )
+            }
+            LoadError::ForeignSection { section } => {
+                write!(f, "the {section:?} section belongs to another domain than the table's")
+            }
         }
     }
 }
@@ -193,6 +216,26 @@ fn sized(section: Section, bytes: &[u8], count: u32, width: usize) -> Result<(),
             expected,
         })
     }
+}
+
+/// Whether `action` is one a table of `domain` may hold.
+fn action_of(domain: DomainKind, action: Action) -> bool {
+    matches!(
+        (domain, action),
+        (DomainKind::Finite, Action::Finite { .. })
+            | (DomainKind::Squeeze, Action::Squeeze { .. } | Action::Open)
+            | (DomainKind::Tray, Action::Tilt { .. })
+    )
+}
+
+/// Whether `sensor` is one a table of `domain` may hold.
+fn sensor_of(domain: DomainKind, sensor: Sensor) -> bool {
+    matches!(
+        (domain, sensor),
+        (DomainKind::Finite, Sensor::Finite { .. })
+            | (DomainKind::Squeeze, Sensor::Separation { .. })
+            | (DomainKind::Tray, Sensor::Beam { .. })
+    )
 }
 
 /// Bytes at the start of a region that must all be erased for it to count
@@ -329,9 +372,14 @@ impl<'a> Plan<'a> {
 
     fn check_records(&self) -> Result<(), LoadError> {
         let h = &self.header;
+        self.check_sections()?;
         for i in 0..h.actions {
-            if self.action(i as u16).is_none() {
-                return Err(LoadError::BadRecord {
+            let action = self.action(i as u16).ok_or(LoadError::BadRecord {
+                section: Section::Actions,
+                index: i,
+            })?;
+            if !action_of(self.domain, action) {
+                return Err(LoadError::ForeignRecord {
                     section: Section::Actions,
                     index: i,
                 });
@@ -342,7 +390,14 @@ impl<'a> Plan<'a> {
                 section: Section::Sensors,
                 index: i,
             };
-            match self.sensor(i as u16).ok_or(bad)? {
+            let sensor = self.sensor(i as u16).ok_or(bad)?;
+            if !sensor_of(self.domain, sensor) {
+                return Err(LoadError::ForeignRecord {
+                    section: Section::Sensors,
+                    index: i,
+                });
+            }
+            match sensor {
                 Sensor::Finite { .. } | Sensor::Beam { .. } => {}
                 Sensor::Separation { bins, first } => {
                     let mut last = i32::MIN;
@@ -368,6 +423,22 @@ impl<'a> Plan<'a> {
             self.check_node(i)?;
         }
         Ok(())
+    }
+
+    /// Only squeeze tables have thresholds; finite tables have no rig
+    /// section; a gripper section (its magic) belongs to squeeze tables
+    /// alone. Whether a rig section decodes is the controller's check.
+    fn check_sections(&self) -> Result<(), LoadError> {
+        let gripper = self.rig.starts_with(&crate::gripper::config::MAGIC);
+        let foreign = |section| Err(LoadError::ForeignSection { section });
+        match self.domain {
+            DomainKind::Squeeze if !self.rig.is_empty() && !gripper => foreign(Section::Rig),
+            DomainKind::Squeeze => Ok(()),
+            _ if !self.data.is_empty() => foreign(Section::Data),
+            DomainKind::Tray if gripper => foreign(Section::Rig),
+            DomainKind::Finite if !self.rig.is_empty() => foreign(Section::Rig),
+            _ => Ok(()),
+        }
     }
 
     fn check_node(&self, i: u32) -> Result<(), LoadError> {

@@ -25,6 +25,8 @@
 
 mod load;
 mod record;
+#[cfg(test)]
+mod tests;
 mod write;
 
 pub use load::{LoadError, Plan};

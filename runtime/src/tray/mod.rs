@@ -94,8 +94,8 @@ impl TrayConfig {
     }
 
     /// Reads a configuration back; `None` unless it is well formed: pulses
-    /// increasing and inside the period, `0 < limit <= max`, a tilt within
-    /// the limits.
+    /// increasing and inside the period, `0 < limit <= max <= 180°`, a tilt
+    /// within the limits.
     pub fn decode(bytes: &[u8]) -> Option<TrayConfig> {
         if bytes.len() != CONFIG_BYTES {
             return None;
@@ -128,6 +128,8 @@ impl TrayConfig {
                 && s.max_us < c.period_us
                 && 0.0 < s.limit_deg
                 && s.limit_deg <= s.max_deg
+                // An infinite range would make every pulse the centre one.
+                && s.max_deg <= 180.0
                 && c.tilt_deg <= s.limit_deg
         };
         let ok = c.period_us.is_finite()
@@ -168,6 +170,9 @@ mod tests {
         let mut backwards = c;
         backwards.servos[1].min_us = 1600.0;
         assert_eq!(TrayConfig::decode(&backwards.encode()), None);
+        let mut endless = c;
+        endless.servos[0].max_deg = f32::INFINITY;
+        assert_eq!(TrayConfig::decode(&endless.encode()), None);
     }
 
     #[test]
