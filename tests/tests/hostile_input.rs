@@ -65,7 +65,7 @@ fn sizes_beyond_reason_are_refused() {
     );
     let tray = "domain = \"tray\"\nname = \"t\"\n[part]\nvertices = [[0,0],[40,0],[10,25]]\n\
 [tray]\nwidth_mm = 1e300\nheight_mm = 150\n";
-    refused(tray, 6, "larger than any tray");
+    refused(tray, 6, "at most 1e6 mm (are the sizes in mm?)");
     // No size at all, away from the origin: the duplicate points are named.
     refused(
         &squeeze("vertices = [[5, 5], [5, 5], [5, 5]]", ""),
@@ -118,8 +118,18 @@ fn encoder_counts_must_hold_the_bins() {
             "[sensor]\ntolerance_mm = 0\ncounts_per_mm = 1e8\n",
         ),
         7,
+        "sensor.counts_per_mm = 1e8 is out of range",
+    );
+    // The tolerance is the larger term: it takes the blame, at its line.
+    refused(
+        &squeeze(
+            "vertices = [[0, 0], [50, 0], [12, 30]]",
+            "[sensor]\ntolerance_mm = 3000\ncounts_per_mm = 1e6\n",
+        ),
+        6,
         "32-bit range",
     );
+
     // At the limits' right side, the table loads and verifies.
     let t = task(&squeeze(
         part,

@@ -260,7 +260,7 @@ fn bad_trays_are_located() {
     let ok = "[tray]\nwidth_mm = 200\nheight_mm = 150\n";
     assert!(tray(ok).is_ok());
     let cases = [
-        ("[tray]\nwidth_mm = -1\nheight_mm = 150\n", 6, "positive number"),
+        ("[tray]\nwidth_mm = -1\nheight_mm = 150\n", 6, "tray.width_mm = -1 is out of range"),
         ("[tray]\nwidth_mm = 200\nheight_mm = 60\n", 7, "less than 3 part diameters"),
         (
             "[tray]\nwidth_mm = 200\nheight_mm = 150\nwall_friction = -2\n",
@@ -299,4 +299,133 @@ fn bad_trays_are_located() {
         assert!(e.message.contains(needle), "{body}: {e}");
         assert_eq!(e.line, line, "{body}: {e}");
     }
+}
+
+const TRAY: &str = "[tray]\nwidth_mm = 200\nheight_mm = 150\n";
+
+/// `TRAY` with `extra` lines; an error expected on `line` (counted from
+/// the file's first), naming `needles`.
+fn tray_refused(extra: &str, line: usize, needles: &[&str]) {
+    let e = tray(&format!("{TRAY}{extra}")).err().unwrap_or_else(|| panic!("accepted: {extra}"));
+    assert_eq!(e.line, line, "{extra}: {e}");
+    for n in needles {
+        assert!(e.message.contains(n), "{extra}: {e}");
+    }
+    assert!(!e.message.contains("Some("), "{e}");
+}
+
+/// Every number of a tray task, non-finite or out of its physical range,
+/// is refused at its own line, naming the key and the value.
+#[test]
+fn tray_numbers_are_finite_and_in_range() {
+    for (key, values) in [
+        ("servo_min_us", &["inf", "-inf", "nan", "1e308", "0", "20000"][..]),
+        ("servo_center_us", &["inf", "1e308", "-1"]),
+        ("servo_max_us", &["inf", "1e308", "25000"]),
+        ("servo_max_deg", &["inf", "1e308", "0", "181"]),
+        ("servo_limit_deg", &["inf", "1e308", "-30"]),
+    ] {
+        for v in values {
+            let shown = match *v {
+                "nan" => "NaN",
+                "1e308" => "1e308",
+                other => other,
+            };
+            tray_refused(
+                &format!("[rig]\n{key} = {v}\n"),
+                9,
+                &[&format!("rig.{key} = {shown}")],
+            );
+        }
+    }
+    tray_refused("[rig]\nsettle_ms = 100000000\n", 9, &["rig.settle_ms = 100000000 is out of range"]);
+    tray_refused("[rig]\nsettle_ms = -5\n", 9, &["rig.settle_ms = -5"]);
+    for (key, line) in [("width_mm", 6), ("height_mm", 7)] {
+        let text = TRAY.replace(&format!("{key} = "), &format!("{key} = 1e308 #"));
+        let e = tray(&text).unwrap_err();
+        assert_eq!(e.line, line, "{e}");
+        assert!(e.message.contains(&format!("tray.{key} = 1e308 is out of range")), "{e}");
+    }
+    tray_refused("wall_friction = inf\n", 8, &["tray.wall_friction = inf is not a finite number"]);
+    tray_refused("tilt_deg = nan\n", 8, &["tray.tilt_deg = NaN"]);
+    tray_refused(
+        "[[tray.beam]]\nwall = \"south\"\ndistance_mm = [1, inf]\n",
+        10,
+        &["tray.beam.distance_mm = inf"],
+    );
+}
+
+/// A calibration whose values are each in range but not in order: the
+/// error points at a key the file gives (never 1:1 or tilt_deg's line
+/// for a servo key), naming both values and which is a default.
+#[test]
+fn rig_calibration_errors_point_at_their_keys() {
+    tray_refused(
+        "[rig]\nservo_min_us = 1600\n",
+        9,
+        &["servo_min_us = 1600 must be below servo_center_us = 1500 (the default)"],
+    );
+    tray_refused(
+        "[rig]\nservo_min_us = 1000\nservo_center_us = 900\n",
+        10,
+        &["servo_min_us = 1000 must be below servo_center_us = 900"],
+    );
+    tray_refused(
+        "[rig]\nservo_max_us = 1400\nsettle_ms = 10\n",
+        9,
+        &["servo_center_us = 1500 (the default) must be below servo_max_us = 1400"],
+    );
+    tray_refused(
+        "[rig]\nsettle_ms = 10\nservo_limit_deg = 50\n",
+        10,
+        &["servo_limit_deg = 50 must be at most servo_max_deg = 45 (the default)"],
+    );
+    tray_refused(
+        "tilt_deg = 40\n",
+        8,
+        &["tray.tilt_deg = 40 must be at most servo_limit_deg = 30 (the default)"],
+    );
+    tray_refused(
+        "tilt_deg = 20\n[rig]\nservo_limit_deg = 15\n",
+        10,
+        &["tray.tilt_deg = 20 must be at most servo_limit_deg = 15"],
+    );
+    // Against a default: at the key the file gives.
+    let e = tray(&format!("{TRAY}[rig]\nservo_max_deg = 20\n")).unwrap_err();
+    assert_eq!(e.line, 9, "{e}");
+}
+
+fn squeeze_file(gripper: &str, sensor: &str) -> String {
+    format!(
+        "domain = \"squeeze\"\nname = \"p\"\n[part]\nvertices = [[0,0],[50,0],[12,30]]\n[gripper]\n{gripper}\n[sensor]\n{sensor}\n"
+    )
+}
+
+/// Every number of a squeeze task, checked at its own line.
+#[test]
+fn squeeze_numbers_are_finite_and_in_range() {
+    let sensor = "tolerance_mm = 1\nbins = 4\ncounts_per_mm = 1000";
+    assert!(parse(Path::new("t.toml"), &squeeze_file("friction = 0.2", sensor)).is_ok());
+    let run = |gripper: &str, sensor: &str, line: usize, needle: &str| {
+        let e = parse(Path::new("t.toml"), &squeeze_file(gripper, sensor)).unwrap_err();
+        assert_eq!(e.line, line, "{gripper} {sensor}: {e}");
+        assert!(e.message.contains(needle), "{e}");
+    };
+    run("friction = inf", sensor, 6, "gripper.friction = inf");
+    run("friction = 1e308", sensor, 6, "gripper.friction = 1e308 is out of range");
+    for (from, to, line, needle) in [
+        ("tolerance_mm = 1", "tolerance_mm = inf", 8, "sensor.tolerance_mm = inf"),
+        ("tolerance_mm = 1", "tolerance_mm = 1e308", 8, "sensor.tolerance_mm = 1e308 is out of range"),
+        ("tolerance_mm = 1", "tolerance_mm = -1", 8, "sensor.tolerance_mm = -1"),
+        ("bins = 4", "bins = 1000", 9, "sensor.bins = 1000 is out of range"),
+        ("counts_per_mm = 1000", "counts_per_mm = 1e308", 10, "sensor.counts_per_mm = 1e308"),
+        ("counts_per_mm = 1000", "counts_per_mm = nan", 10, "sensor.counts_per_mm = NaN"),
+        ("counts_per_mm = 1000", "counts_per_mm = 0", 10, "sensor.counts_per_mm = 0"),
+    ] {
+        run("", &sensor.replace(from, to), line, needle);
+    }
+    // A huge tolerance with the calibration left out: the tolerance's line.
+    run("", "tolerance_mm = 1e7", 8, "sensor.tolerance_mm = 1e7 is out of range");
+    // Bins too fine with bins left out: blamed on the coarse calibration.
+    run("", "tolerance_mm = 0\ncounts_per_mm = 0.01", 9, "sensor.bins = 16 (the default)");
 }

@@ -15,6 +15,7 @@ pub mod files;
 pub mod finite;
 pub mod graph;
 pub mod part;
+pub mod ranges;
 pub mod registry;
 pub mod render;
 pub mod report;

@@ -3,6 +3,7 @@
 use super::{mechanics, SensorSpec, SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use crate::part;
 use crate::part::PartSection;
+use crate::ranges::{self, number};
 use crate::source::{Source, TaskError};
 use serde::Deserialize;
 use toml::Spanned;
@@ -45,13 +46,7 @@ pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
     let file: File = src.parse()?;
     let dir = src.file.parent().unwrap_or(std::path::Path::new("."));
     let part = part::load(src, &file.part, dir)?;
-    let friction = match file.gripper.and_then(|g| g.friction) {
-        Some(f) if !f.get_ref().is_finite() || *f.get_ref() < 0.0 || *f.get_ref() > 10.0 => {
-            return Err(src.error(f.span(), "gripper.friction must be a number from 0 to 10"));
-        }
-        Some(f) => *f.get_ref(),
-        None => 0.0,
-    };
+    let friction = ranges::FRICTION.check_or(src, file.gripper.and_then(|g| g.friction).as_ref(), 0.0)?;
     if let Some(g) = &file.goal {
         if g.kind.get_ref() != "orientation" {
             return Err(src.error(g.kind.span(), format!("goal.kind \"{}\" is not known here; the squeeze domain's goal is \"orientation\"", g.kind.get_ref())));
@@ -80,14 +75,9 @@ fn sensor_spec(
     s: Spanned<SensorSection>,
     widths: (f64, f64),
 ) -> Result<SensorSpec, TaskError> {
+    let section = s.span();
     let s = s.into_inner();
-    let tol = *s.tolerance_mm.get_ref();
-    if !tol.is_finite() || tol < 0.0 {
-        return Err(src.error(
-            s.tolerance_mm.span(),
-            "sensor.tolerance_mm must be a finite number >= 0",
-        ));
-    }
+    let tol = ranges::TOLERANCE_MM.check(src, &s.tolerance_mm)?;
     let variable = match &s.resolution {
         None => false,
         Some(r) if r.get_ref() == "fixed" => false,
@@ -103,40 +93,47 @@ fn sensor_spec(
         }
     };
     let bins = match &s.bins {
-        Some(b) if !(2..=255).contains(b.get_ref()) => {
-            return Err(src.error(b.span(), "sensor.bins must be from 2 to 255"));
-        }
-        Some(b) => *b.get_ref() as u8,
+        Some(b) => ranges::BINS.check_int(src, b)? as u8,
         None => 16,
     };
-    let counts_per_mm = match &s.counts_per_mm {
-        Some(c) if !c.get_ref().is_finite() || *c.get_ref() <= 0.0 => {
-            return Err(src.error(c.span(), "sensor.counts_per_mm must be a positive number"));
-        }
-        Some(c) => *c.get_ref(),
-        None => DEFAULT_COUNTS_PER_MM,
-    };
+    let counts_per_mm = ranges::COUNTS_PER_MM.check_or(src, s.counts_per_mm.as_ref(), DEFAULT_COUNTS_PER_MM)?;
     let (lo, hi) = widths;
     let top = (hi + tol) * counts_per_mm;
     if top >= f64::from(i32::MAX) {
-        let span = s.counts_per_mm.as_ref().map_or(0..0, |c| c.span());
+        // Blame the larger term the file gives: the tolerance, or the
+        // calibration (else the section: the part is that wide).
+        let span = match &s.counts_per_mm {
+            _ if tol > hi => s.tolerance_mm.span(),
+            Some(c) => c.span(),
+            None => section.clone(),
+        };
         return Err(src.error(
             span,
             format!(
-                "sensor.counts_per_mm = {counts_per_mm} puts the part's greatest width ({hi:.3} mm) at {top:.3e} counts, beyond the encoder's 32-bit range ({})",
+                "sensor.tolerance_mm = {} and counts_per_mm = {} put the part's greatest width plus the tolerance ({} mm) at {:.3e} counts, beyond the encoder's 32-bit range ({})",
+                number(tol),
+                number(counts_per_mm),
+                number(hi + tol),
+                top,
                 i32::MAX
             ),
         ));
     }
     let bin_counts = (hi - lo) / f64::from(bins) * counts_per_mm;
     if bin_counts < 1.0 {
-        let span = s.bins.as_ref().map_or(0..0, |b| b.span());
+        let span = match (&s.bins, &s.counts_per_mm) {
+            (Some(b), _) => b.span(),
+            (None, Some(c)) => c.span(),
+            (None, None) => section,
+        };
         return Err(src.error(
             span,
             format!(
-                "sensor.bins = {bins} splits the part's widths ({lo:.3} to {hi:.3} mm) into bins of {:.4} mm, narrower than one encoder count ({:.4} mm at counts_per_mm = {counts_per_mm}): neighbouring thresholds would be the same count; use fewer bins",
+                "sensor.bins = {bins}{} splits the part's widths ({lo:.3} to {hi:.3} mm) into bins of {:.4} mm, narrower than one encoder count ({:.4} mm at counts_per_mm = {}): neighbouring thresholds would be the same count; use fewer bins",
+                if s.bins.is_none() { " (the default)" } else { "" },
                 (hi - lo) / f64::from(bins),
-                1.0 / counts_per_mm
+                1.0 / counts_per_mm,
+                number(counts_per_mm)
             ),
         ));
     }

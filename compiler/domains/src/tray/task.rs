@@ -3,6 +3,7 @@
 use super::mechanics::{Wall, WALLS};
 use super::{Beam, GoalKind, TrayTask};
 use crate::part::{self, PartSection};
+use crate::ranges::{self, number, Range};
 use crate::source::{Pair, Source, TaskError};
 use gwn_runtime::tray::{Servo, TrayConfig, DEFAULT_SERVO};
 use serde::Deserialize;
@@ -15,17 +16,17 @@ struct File {
     domain: String,
     name: Spanned<String>,
     part: Spanned<PartSection>,
-    tray: TraySection,
+    tray: Spanned<TraySection>,
     start: Option<StartSection>,
     goal: Option<GoalSection>,
-    rig: Option<RigSection>,
+    rig: Option<Spanned<RigSection>>,
 }
 
 /// Optional rig calibration; defaults in `gwn_runtime::tray::DEFAULT_SERVO`.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RigSection {
-    settle_ms: Option<Spanned<u32>>,
+    settle_ms: Option<Spanned<i64>>,
     servo_min_us: Option<Spanned<f64>>,
     servo_center_us: Option<Spanned<f64>>,
     servo_max_us: Option<Spanned<f64>>,
@@ -83,53 +84,31 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
     let dir = src.file.parent().unwrap_or(std::path::Path::new("."));
     let part = part::load(src, &file.part, dir)?;
     let size = part.diameter();
-    let t = &file.tray;
+    let t = file.tray.get_ref();
     let mut dims = [0.0; 2];
-    for (k, (v, what)) in [(&t.width_mm, "width_mm"), (&t.height_mm, "height_mm")]
-        .into_iter()
-        .enumerate()
+    for (k, (v, range)) in [
+        (&t.width_mm, ranges::TRAY_WIDTH_MM),
+        (&t.height_mm, ranges::TRAY_HEIGHT_MM),
+    ]
+    .into_iter()
+    .enumerate()
     {
-        let x = *v.get_ref();
-        if !x.is_finite() || x <= 0.0 {
-            return Err(src.error(v.span(), format!("tray.{what} must be a positive number")));
-        }
-        if x > part::MAX_SIZE_MM {
-            return Err(src.error(
-                v.span(),
-                format!(
-                    "tray.{what} = {x:e} mm is larger than any tray ({:e} mm at most; are the sizes in mm?)",
-                    part::MAX_SIZE_MM
-                ),
-            ));
-        }
+        let x = range.check(src, v)?;
         if x < 3.0 * size {
             return Err(src.error(
                 v.span(),
                 format!(
-                    "tray.{what} = {x} mm is less than 3 part diameters ({:.1} mm): the model assumes a tray large against the part",
+                    "{} = {} mm is less than 3 part diameters ({:.1} mm): the model assumes a tray large against the part",
+                    range.key,
+                    number(x),
                     3.0 * size
                 ),
             ));
         }
         dims[k] = x;
     }
-    let wall_friction = match &t.wall_friction {
-        Some(f) if !f.get_ref().is_finite() || *f.get_ref() < 0.0 || *f.get_ref() > 10.0 => {
-            return Err(src.error(f.span(), "tray.wall_friction must be a number from 0 to 10"));
-        }
-        Some(f) => *f.get_ref(),
-        None => 0.0,
-    };
-    let tilt_deg = match &t.tilt_deg {
-        Some(a) if !a.get_ref().is_finite() || *a.get_ref() <= 0.0 || *a.get_ref() >= 90.0 => {
-            return Err(src.error(
-                a.span(),
-                "tray.tilt_deg must be a number above 0 and below 90",
-            ));
-        }
-        Some(a) => *a.get_ref(),
-        None => 10.0,
-    };
+    let wall_friction = ranges::WALL_FRICTION.check_or(src, t.wall_friction.as_ref(), 0.0)?;
+    let tilt_deg = ranges::TILT_DEG.check_or(src, t.tilt_deg.as_ref(), 10.0)?;
     let mut beams = Vec::new();
     for b in &t.beam {
         let w = wall(src, &b.wall)?;
@@ -138,10 +117,21 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
             Wall::North | Wall::South => dims[1],
             Wall::East | Wall::West => dims[0],
         };
-        if !near.is_finite() || !far.is_finite() || near < 0.0 || far < near || far >= across {
+        let range = ranges::BEAM_DISTANCE_MM;
+        for x in [near, far] {
+            if !range.contains(x) {
+                return Err(src.error(b.distance_mm.span(), range.message(x)));
+            }
+        }
+        if far < near || far >= across {
             return Err(src.error(
                 b.distance_mm.span(),
-                format!("beam distance_mm must be [min, max] with 0 <= min <= max < {across} (the tray's size across that wall)"),
+                format!(
+                    "beam distance_mm = [{}, {}] must be [min, max] with min <= max < {} mm (the tray's size across that wall)",
+                    number(near),
+                    number(far),
+                    number(across)
+                ),
             ));
         }
         beams.push(Beam { wall: w, near, far });
@@ -181,7 +171,7 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
             }
         },
     };
-    let rig = rig_config(src, file.rig.as_ref(), tilt_deg, t.tilt_deg.as_ref())?;
+    let rig = rig_config(src, file.rig.as_ref(), tilt_deg, t.tilt_deg.as_ref(), file.tray.span())?;
     Ok(TrayTask {
         name: file.name.into_inner(),
         part,
@@ -196,37 +186,99 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
     })
 }
 
+/// A rig key's value and where an error about it points: the key's own
+/// place, or where the calibration is given when the file leaves it out.
+struct Key {
+    range: Range,
+    value: f64,
+    at: Option<std::ops::Range<usize>>,
+}
+
+impl Key {
+    fn name(&self) -> &str {
+        self.range.key.trim_start_matches("rig.")
+    }
+}
+
 fn rig_config(
     src: &Source,
-    r: Option<&RigSection>,
+    r: Option<&Spanned<RigSection>>,
     tilt_deg: f64,
     tilt_at: Option<&Spanned<f64>>,
+    tray_at: std::ops::Range<usize>,
 ) -> Result<TrayConfig, TaskError> {
     let d = DEFAULT_SERVO;
-    let get = |v: Option<&Spanned<f64>>, default: f32| v.map_or(default, |x| *x.get_ref() as f32);
-    let servo = Servo {
-        min_us: get(r.and_then(|r| r.servo_min_us.as_ref()), d.min_us),
-        center_us: get(r.and_then(|r| r.servo_center_us.as_ref()), d.center_us),
-        max_us: get(r.and_then(|r| r.servo_max_us.as_ref()), d.max_us),
-        max_deg: get(r.and_then(|r| r.servo_max_deg.as_ref()), d.max_deg),
-        limit_deg: get(r.and_then(|r| r.servo_limit_deg.as_ref()), d.limit_deg),
+    let section = r.map_or(tray_at.clone(), |r| r.span());
+    let r = r.map(|r| r.get_ref());
+    let key = |range: Range, v: Option<&Spanned<f64>>, default: f32| -> Result<Key, TaskError> {
+        Ok(Key {
+            range,
+            value: range.check_or(src, v, f64::from(default))?,
+            at: v.map(|v| v.span()),
+        })
     };
-    let settle_ms = r
-        .and_then(|r| r.settle_ms.as_ref())
-        .map_or(500, |s| *s.get_ref());
+    let min = key(ranges::SERVO_MIN_US, r.and_then(|r| r.servo_min_us.as_ref()), d.min_us)?;
+    let center = key(ranges::SERVO_CENTER_US, r.and_then(|r| r.servo_center_us.as_ref()), d.center_us)?;
+    let max = key(ranges::SERVO_MAX_US, r.and_then(|r| r.servo_max_us.as_ref()), d.max_us)?;
+    let max_deg = key(ranges::SERVO_MAX_DEG, r.and_then(|r| r.servo_max_deg.as_ref()), d.max_deg)?;
+    let limit = key(ranges::SERVO_LIMIT_DEG, r.and_then(|r| r.servo_limit_deg.as_ref()), d.limit_deg)?;
+    let settle_ms = match r.and_then(|r| r.settle_ms.as_ref()) {
+        Some(s) => ranges::SETTLE_MS.check_int(src, s)? as u32,
+        None => 500,
+    };
+    // Each pair must be in order; the error points at the key of the pair
+    // that the file gives (the later one if both), else at the section.
+    let tilt = Key {
+        range: ranges::TILT_DEG,
+        value: tilt_deg,
+        at: tilt_at.map(|t| t.span()),
+    };
+    let pairs = [
+        (&min, &center, "below"),
+        (&center, &max, "below"),
+        (&limit, &max_deg, "at most"),
+        (&tilt, &limit, "at most"),
+    ];
+    for (a, b, how) in pairs {
+        let ok = if how == "below" {
+            a.value < b.value
+        } else {
+            a.value <= b.value
+        };
+        if !ok {
+            let at = b.at.clone().or(a.at.clone()).unwrap_or(section.clone());
+            let given = |k: &Key| if k.at.is_some() { "" } else { " (the default)" };
+            return Err(src.error(
+                at,
+                format!(
+                    "the rig calibration does not hold: {} = {}{} must be {how} {} = {}{}",
+                    a.name(),
+                    number(a.value),
+                    given(a),
+                    b.name(),
+                    number(b.value),
+                    given(b)
+                ),
+            ));
+        }
+    }
+    let servo = Servo {
+        min_us: min.value as f32,
+        center_us: center.value as f32,
+        max_us: max.value as f32,
+        max_deg: max_deg.value as f32,
+        limit_deg: limit.value as f32,
+    };
     let config = TrayConfig::new(tilt_deg as f32, settle_ms, servo);
     if TrayConfig::decode(&config.encode()).is_some() {
         return Ok(config);
     }
-    let span = tilt_at
-        .map(|t| t.span())
-        .or_else(|| r.and_then(|r| r.servo_limit_deg.as_ref().map(|x| x.span())))
-        .unwrap_or(0..0);
+    // Only values too close to tell apart in f32 get here.
     Err(src.error(
-        span,
+        section,
         format!(
-            "the rig calibration does not hold: pulses must increase ({} < {} < {} µs, within the 20,000 µs period), 0 < servo_limit_deg ({}) <= servo_max_deg ({}), and tray.tilt_deg ({tilt_deg}) within the limit",
-            servo.min_us, servo.center_us, servo.max_us, servo.limit_deg, servo.max_deg
+            "the rig calibration does not hold in the controller's 32-bit numbers: pulses {} < {} < {} µs, 0 < servo_limit_deg ({}) <= servo_max_deg ({}), tray.tilt_deg ({}) within the limit",
+            servo.min_us, servo.center_us, servo.max_us, servo.limit_deg, servo.max_deg, tilt_deg
         ),
     ))
 }
