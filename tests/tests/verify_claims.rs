@@ -10,6 +10,13 @@ use gwn_runtime::{Action, Plan};
 
 /// `bytes` re-sealed after `edit` changes its wire form.
 fn altered<'a>(bytes: &'a [u8], edit: impl Fn(&mut Wire<'a>)) -> Vec<u8> {
+    let out = resealed(bytes, edit);
+    Plan::parse(&out).expect("an altered table still loads");
+    out
+}
+
+/// As `altered`, whether or not the loader takes the result.
+fn resealed<'a>(bytes: &'a [u8], edit: impl Fn(&mut Wire<'a>)) -> Vec<u8> {
     let body = &bytes[..bytes.len() - 4];
     let mut wire: Wire<'a> = postcard::from_bytes(body).unwrap();
     edit(&mut wire);
@@ -21,9 +28,7 @@ fn altered<'a>(bytes: &'a [u8], edit: impl Fn(&mut Wire<'a>)) -> Vec<u8> {
     for _ in 0..3 {
         wire.header.total_len = seal(&wire).len() as u32;
     }
-    let out = seal(&wire);
-    Plan::parse(&out).expect("an altered table still loads");
-    out
+    seal(&wire)
 }
 
 fn problems(task: &str, table: &[u8]) -> Vec<String> {
@@ -91,9 +96,16 @@ fn a_rig_section_not_the_task_s_fails() {
             if bad == rig.as_slice() {
                 continue;
             }
-            let t = altered(&table, |w| w.rig = bad);
-            let p = problems(task, &t);
-            assert!(!p.is_empty(), "{task} with rig {bad:02x?} verified");
+            let t = resealed(&table, |w| w.rig = bad);
+            // A rig section of no domain's, or of another's, the loader
+            // refuses before verify sees it.
+            match Plan::parse(&t) {
+                Err(e) => assert_eq!(e.code(), gwn_runtime::Code::ForeignRecord, "{task}: {e}"),
+                Ok(_) => {
+                    let p = problems(task, &t);
+                    assert!(!p.is_empty(), "{task} with rig {bad:02x?} verified");
+                }
+            }
         }
     }
 }
@@ -151,4 +163,67 @@ fn tilts_are_checked_over_the_whole_slack() {
         }
     }
     assert!(caught > 0, "no tilt near a class edge failed");
+}
+
+/// Every field of a squeeze table's sensing sections against the task:
+/// a threshold's millimetres (what `explain` prints), its counts (what the
+/// controller compares), a sensor's bins, stray data, a release the task
+/// does not ask for. Each alteration alone fails `verify`.
+#[test]
+fn a_squeeze_table_s_sensing_fields_are_checked() {
+    use gwn_runtime::table::{encode_threshold, ACTION_BYTES, SENSOR_BYTES, THRESHOLD_BYTES};
+    let task = "squeeze-sensing.toml";
+    let table = common::table(task);
+    let plan = Plan::parse(&table).unwrap();
+    assert!(problems(task, &table).is_empty());
+    let data = plan.data().to_vec();
+    let (counts, mm) = plan.threshold(1).unwrap();
+    let at = THRESHOLD_BYTES;
+    let with = |c: i32, m: f32| {
+        let mut d = data.clone();
+        d[at..2 * at].copy_from_slice(&encode_threshold(c, m));
+        d
+    };
+    let cases: Vec<(Vec<u8>, &str)> = vec![
+        (with(counts, 1.0), "says 1.000 mm"),
+        (with(counts, mm + 0.01), "mm, where the task's bin edge"),
+        (with(counts + 1, mm), "counts, where the task's bin edge"),
+        (with(counts - 1, mm), "counts, where the task's bin edge"),
+        ([&data[..], &encode_threshold(i32::MAX, 1e6)].concat(), "the data section holds"),
+    ];
+    for (d, needle) in &cases {
+        let t = altered(&table, |w| w.data = d);
+        let p = problems(task, &t);
+        assert!(p.iter().any(|p| p.contains(needle)), "{needle}: {p:?}");
+    }
+    // Fewer bins on the same thresholds.
+    let mut sensors = plan.sensor_count();
+    let mut bins_changed = false;
+    for s in 0..plan.sensor_count() {
+        if let Some(gwn_runtime::Sensor::Separation { bins, first }) = plan.sensor(s) {
+            let fewer = gwn_runtime::Sensor::Separation { bins: bins - 1, first };
+            let mut raw = Vec::new();
+            for k in 0..plan.sensor_count() {
+                let r = if k == s { fewer } else { plan.sensor(k).unwrap() };
+                raw.extend(r.encode());
+            }
+            assert_eq!(raw.len(), SENSOR_BYTES * usize::from(plan.sensor_count()));
+            let t = altered(&table, |w| w.sensors = &raw);
+            let p = problems(task, &t);
+            assert!(p.iter().any(|p| p.contains("bins; the task's sensor has 4")), "{p:?}");
+            bins_changed = true;
+            sensors -= 1;
+        }
+    }
+    assert!(bins_changed && sensors == 0);
+    // A squeeze record turned into opening the jaws.
+    let mut raw = Vec::new();
+    for i in 0..plan.action_count() {
+        let a = if i == 0 { Action::Open } else { plan.action(i).unwrap() };
+        raw.extend(a.encode());
+    }
+    assert_eq!(raw.len(), ACTION_BYTES * usize::from(plan.action_count()));
+    let t = altered(&table, |w| w.actions = &raw);
+    let p = problems(task, &t);
+    assert!(p.iter().any(|p| p.contains("opens the jaws")), "{p:?}");
 }

@@ -313,6 +313,11 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
                     ));
                 }
             }
+            if t.release && items.iter().any(|x| x.jaw.is_some()) {
+                problems.push(format!(
+                    "node {i}: the task releases the part (goal.release), and runs end here with the jaws closed"
+                ));
+            }
             worst = items.iter().map(|x| x.steps).fold(worst, u32::max);
             at[i] = items;
             continue;
@@ -336,6 +341,7 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     }
     problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
     problems.extend(gripper_problems(t, plan, &at));
+    problems.extend(super::fields::problems(t, plan));
     let steps_to_go = steps_to_go(plan, &at);
     let verdict = Verdict {
         ok: problems.is_empty(),

@@ -43,6 +43,7 @@ pub mod arcs;
 pub mod check;
 pub mod cocked;
 pub mod diameter;
+pub mod fields;
 pub mod domain;
 pub mod grasps;
 pub mod gripper;

@@ -163,10 +163,14 @@ impl World for SqueezeWorld<'_> {
     fn judge(&self, node: u16, _: &Outcome) -> Option<String> {
         match self.goals.get(usize::from(node)).copied().flatten() {
             Some(g) if circular_gap(g, self.theta, self.task.period) <= 1e-4 => None,
-            g => Some(format!(
-                "ended at {:.3}° instead of {:?}",
+            Some(g) => Some(format!(
+                "ended at {:.3}° instead of {:.3}°",
                 self.theta.to_degrees(),
-                g.map(f64::to_degrees)
+                g.to_degrees()
+            )),
+            None => Some(format!(
+                "ended at {:.3}° at a goal the task does not have",
+                self.theta.to_degrees()
             )),
         }
     }
