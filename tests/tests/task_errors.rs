@@ -306,7 +306,9 @@ const TRAY: &str = "[tray]\nwidth_mm = 200\nheight_mm = 150\n";
 /// `TRAY` with `extra` lines; an error expected on `line` (counted from
 /// the file's first), naming `needles`.
 fn tray_refused(extra: &str, line: usize, needles: &[&str]) {
-    let e = tray(&format!("{TRAY}{extra}")).err().unwrap_or_else(|| panic!("accepted: {extra}"));
+    let e = tray(&format!("{TRAY}{extra}"))
+        .err()
+        .unwrap_or_else(|| panic!("accepted: {extra}"));
     assert_eq!(e.line, line, "{extra}: {e}");
     for n in needles {
         assert!(e.message.contains(n), "{extra}: {e}");
@@ -319,7 +321,10 @@ fn tray_refused(extra: &str, line: usize, needles: &[&str]) {
 #[test]
 fn tray_numbers_are_finite_and_in_range() {
     for (key, values) in [
-        ("servo_min_us", &["inf", "-inf", "nan", "1e308", "0", "20000"][..]),
+        (
+            "servo_min_us",
+            &["inf", "-inf", "nan", "1e308", "0", "20000"][..],
+        ),
         ("servo_center_us", &["inf", "1e308", "-1"]),
         ("servo_max_us", &["inf", "1e308", "25000"]),
         ("servo_max_deg", &["inf", "1e308", "0", "181"]),
@@ -338,15 +343,27 @@ fn tray_numbers_are_finite_and_in_range() {
             );
         }
     }
-    tray_refused("[rig]\nsettle_ms = 100000000\n", 9, &["rig.settle_ms = 100000000 is out of range"]);
+    tray_refused(
+        "[rig]\nsettle_ms = 100000000\n",
+        9,
+        &["rig.settle_ms = 100000000 is out of range"],
+    );
     tray_refused("[rig]\nsettle_ms = -5\n", 9, &["rig.settle_ms = -5"]);
     for (key, line) in [("width_mm", 6), ("height_mm", 7)] {
         let text = TRAY.replace(&format!("{key} = "), &format!("{key} = 1e308 #"));
         let e = tray(&text).unwrap_err();
         assert_eq!(e.line, line, "{e}");
-        assert!(e.message.contains(&format!("tray.{key} = 1e308 is out of range")), "{e}");
+        assert!(
+            e.message
+                .contains(&format!("tray.{key} = 1e308 is out of range")),
+            "{e}"
+        );
     }
-    tray_refused("wall_friction = inf\n", 8, &["tray.wall_friction = inf is not a finite number"]);
+    tray_refused(
+        "wall_friction = inf\n",
+        8,
+        &["tray.wall_friction = inf is not a finite number"],
+    );
     tray_refused("tilt_deg = nan\n", 8, &["tray.tilt_deg = NaN"]);
     tray_refused(
         "[[tray.beam]]\nwall = \"south\"\ndistance_mm = [1, inf]\n",
@@ -412,20 +429,82 @@ fn squeeze_numbers_are_finite_and_in_range() {
         assert!(e.message.contains(needle), "{e}");
     };
     run("friction = inf", sensor, 6, "gripper.friction = inf");
-    run("friction = 1e308", sensor, 6, "gripper.friction = 1e308 is out of range");
+    run(
+        "friction = 1e308",
+        sensor,
+        6,
+        "gripper.friction = 1e308 is out of range",
+    );
     for (from, to, line, needle) in [
-        ("tolerance_mm = 1", "tolerance_mm = inf", 8, "sensor.tolerance_mm = inf"),
-        ("tolerance_mm = 1", "tolerance_mm = 1e308", 8, "sensor.tolerance_mm = 1e308 is out of range"),
-        ("tolerance_mm = 1", "tolerance_mm = -1", 8, "sensor.tolerance_mm = -1"),
-        ("bins = 4", "bins = 1000", 9, "sensor.bins = 1000 is out of range"),
-        ("counts_per_mm = 1000", "counts_per_mm = 1e308", 10, "sensor.counts_per_mm = 1e308"),
-        ("counts_per_mm = 1000", "counts_per_mm = nan", 10, "sensor.counts_per_mm = NaN"),
-        ("counts_per_mm = 1000", "counts_per_mm = 0", 10, "sensor.counts_per_mm = 0"),
+        (
+            "tolerance_mm = 1",
+            "tolerance_mm = inf",
+            8,
+            "sensor.tolerance_mm = inf",
+        ),
+        (
+            "tolerance_mm = 1",
+            "tolerance_mm = 1e308",
+            8,
+            "sensor.tolerance_mm = 1e308 is out of range",
+        ),
+        (
+            "tolerance_mm = 1",
+            "tolerance_mm = -1",
+            8,
+            "sensor.tolerance_mm = -1",
+        ),
+        (
+            "bins = 4",
+            "bins = 1000",
+            9,
+            "sensor.bins = 1000 is out of range",
+        ),
+        (
+            "counts_per_mm = 1000",
+            "counts_per_mm = 1e308",
+            10,
+            "sensor.counts_per_mm = 1e308",
+        ),
+        (
+            "counts_per_mm = 1000",
+            "counts_per_mm = nan",
+            10,
+            "sensor.counts_per_mm = NaN",
+        ),
+        (
+            "counts_per_mm = 1000",
+            "counts_per_mm = 0",
+            10,
+            "sensor.counts_per_mm = 0",
+        ),
     ] {
         run("", &sensor.replace(from, to), line, needle);
     }
     // A huge tolerance with the calibration left out: the tolerance's line.
-    run("", "tolerance_mm = 1e7", 8, "sensor.tolerance_mm = 1e7 is out of range");
+    run(
+        "",
+        "tolerance_mm = 1e7",
+        8,
+        "sensor.tolerance_mm = 1e7 is out of range",
+    );
     // Bins too fine with bins left out: blamed on the coarse calibration.
-    run("", "tolerance_mm = 0\ncounts_per_mm = 0.01", 9, "sensor.bins = 16 (the default)");
+    run(
+        "",
+        "tolerance_mm = 0\ncounts_per_mm = 0.01",
+        9,
+        "sensor.bins = 16 (the default)",
+    );
+}
+
+/// The README's table of ranges is the parsers' (`ranges::RANGES`).
+#[test]
+fn the_readme_lists_every_range() {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md"))
+            .unwrap();
+    for r in gwn_domains::ranges::RANGES {
+        let row = format!("| `{}` | {} | {} |", r.key, r.interval(), r.unit);
+        assert!(readme.contains(&row), "README lacks {row}");
+    }
 }

@@ -189,7 +189,10 @@ fn a_squeeze_table_s_sensing_fields_are_checked() {
         (with(counts, mm + 0.01), "mm, where the task's bin edge"),
         (with(counts + 1, mm), "counts, where the task's bin edge"),
         (with(counts - 1, mm), "counts, where the task's bin edge"),
-        ([&data[..], &encode_threshold(i32::MAX, 1e6)].concat(), "the data section holds"),
+        (
+            [&data[..], &encode_threshold(i32::MAX, 1e6)].concat(),
+            "the data section holds",
+        ),
     ];
     for (d, needle) in &cases {
         let t = altered(&table, |w| w.data = d);
@@ -201,16 +204,27 @@ fn a_squeeze_table_s_sensing_fields_are_checked() {
     let mut bins_changed = false;
     for s in 0..plan.sensor_count() {
         if let Some(gwn_runtime::Sensor::Separation { bins, first }) = plan.sensor(s) {
-            let fewer = gwn_runtime::Sensor::Separation { bins: bins - 1, first };
+            let fewer = gwn_runtime::Sensor::Separation {
+                bins: bins - 1,
+                first,
+            };
             let mut raw = Vec::new();
             for k in 0..plan.sensor_count() {
-                let r = if k == s { fewer } else { plan.sensor(k).unwrap() };
+                let r = if k == s {
+                    fewer
+                } else {
+                    plan.sensor(k).unwrap()
+                };
                 raw.extend(r.encode());
             }
             assert_eq!(raw.len(), SENSOR_BYTES * usize::from(plan.sensor_count()));
             let t = altered(&table, |w| w.sensors = &raw);
             let p = problems(task, &t);
-            assert!(p.iter().any(|p| p.contains("bins; the task's sensor has 4")), "{p:?}");
+            assert!(
+                p.iter()
+                    .any(|p| p.contains("bins; the task's sensor has 4")),
+                "{p:?}"
+            );
             bins_changed = true;
             sensors -= 1;
         }
@@ -219,7 +233,11 @@ fn a_squeeze_table_s_sensing_fields_are_checked() {
     // A squeeze record turned into opening the jaws.
     let mut raw = Vec::new();
     for i in 0..plan.action_count() {
-        let a = if i == 0 { Action::Open } else { plan.action(i).unwrap() };
+        let a = if i == 0 {
+            Action::Open
+        } else {
+            plan.action(i).unwrap()
+        };
         raw.extend(a.encode());
     }
     assert_eq!(raw.len(), ACTION_BYTES * usize::from(plan.action_count()));

@@ -152,7 +152,13 @@ fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
     let endless = rebuilt(&p, p.domain(), &rig);
     let (task, bad) = ("tray-rectangle.toml", "bad-rig-config");
     write("endless-servo.gwn", &endless, task, 17, bad);
-    write("no-servos.gwn", &rebuilt(&p, p.domain(), &[]), task, 17, bad);
+    write(
+        "no-servos.gwn",
+        &rebuilt(&p, p.domain(), &[]),
+        task,
+        17,
+        bad,
+    );
     // A squeeze plan relabelled finite, its gripper section dropped; one
     // without its gripper section; one with the tray's servo section.
     let squeeze = std::fs::read(plan("squeeze-sensing.gwn")).unwrap();

@@ -205,7 +205,11 @@ mod tests {
         assert!(TILT_DEG.contains(45.0) && !TILT_DEG.contains(90.0) && !TILT_DEG.contains(0.0));
         assert!(FRICTION.contains(0.0) && FRICTION.contains(10.0));
         for r in RANGES {
-            assert!(!r.contains(f64::INFINITY) && !r.contains(f64::NAN), "{}", r.key);
+            assert!(
+                !r.contains(f64::INFINITY) && !r.contains(f64::NAN),
+                "{}",
+                r.key
+            );
             assert!(!r.contains(1e308), "{}", r.key);
         }
         assert_eq!(

@@ -165,7 +165,10 @@ impl fmt::Display for LoadError {
                 )
             }
             LoadError::ForeignSection { section } => {
-                write!(f, "the {section:?} section belongs to another domain than the table's")
+                write!(
+                    f,
+                    "the {section:?} section belongs to another domain than the table's"
+                )
             }
         }
     }

@@ -71,7 +71,14 @@ fn each_domain_loads_its_own_records_and_sections() {
     let r = tray_section();
     Plan::parse(&table(DomainKind::Finite, FINITE_A, FINITE_S, &[], &[])).unwrap();
     Plan::parse(&table(DomainKind::Squeeze, SQUEEZE_A, SEPARATION_S, &t, &g)).unwrap();
-    Plan::parse(&table(DomainKind::Squeeze, Action::Open, SEPARATION_S, &t, &[])).unwrap();
+    Plan::parse(&table(
+        DomainKind::Squeeze,
+        Action::Open,
+        SEPARATION_S,
+        &t,
+        &[],
+    ))
+    .unwrap();
     Plan::parse(&table(DomainKind::Tray, TILT_A, BEAM_S, &[], &r)).unwrap();
     Plan::parse(&table(DomainKind::Tray, TILT_A, BEAM_S, &[], &[])).unwrap();
 }
@@ -86,7 +93,12 @@ fn actions_and_sensors_of_another_domain_are_refused() {
         (DomainKind::Finite, FINITE_A, BEAM_S, Section::Sensors),
         (DomainKind::Finite, FINITE_A, SEPARATION_S, Section::Sensors),
         (DomainKind::Squeeze, TILT_A, SEPARATION_S, Section::Actions),
-        (DomainKind::Squeeze, FINITE_A, SEPARATION_S, Section::Actions),
+        (
+            DomainKind::Squeeze,
+            FINITE_A,
+            SEPARATION_S,
+            Section::Actions,
+        ),
         (DomainKind::Squeeze, SQUEEZE_A, FINITE_S, Section::Sensors),
         (DomainKind::Squeeze, SQUEEZE_A, BEAM_S, Section::Sensors),
         (DomainKind::Tray, SQUEEZE_A, BEAM_S, Section::Actions),
@@ -96,7 +108,11 @@ fn actions_and_sensors_of_another_domain_are_refused() {
     ];
     for (domain, action, sensor, section) in cases {
         // Thresholds only where the table may have them.
-        let data: &[u8] = if domain == DomainKind::Squeeze { &t } else { &[] };
+        let data: &[u8] = if domain == DomainKind::Squeeze {
+            &t
+        } else {
+            &[]
+        };
         let e = refusal(&table(domain, action, sensor, data, &[]));
         assert_eq!(
             e,
@@ -112,10 +128,38 @@ fn sections_of_another_domain_are_refused() {
     let g = gripper_section();
     let r = tray_section();
     let cases = [
-        (DomainKind::Finite, FINITE_A, FINITE_S, &t[..], &[][..], Section::Data),
-        (DomainKind::Finite, FINITE_A, FINITE_S, &[], &g[..], Section::Rig),
-        (DomainKind::Finite, FINITE_A, FINITE_S, &[], &r[..], Section::Rig),
-        (DomainKind::Squeeze, SQUEEZE_A, SEPARATION_S, &t, &r, Section::Rig),
+        (
+            DomainKind::Finite,
+            FINITE_A,
+            FINITE_S,
+            &t[..],
+            &[][..],
+            Section::Data,
+        ),
+        (
+            DomainKind::Finite,
+            FINITE_A,
+            FINITE_S,
+            &[],
+            &g[..],
+            Section::Rig,
+        ),
+        (
+            DomainKind::Finite,
+            FINITE_A,
+            FINITE_S,
+            &[],
+            &r[..],
+            Section::Rig,
+        ),
+        (
+            DomainKind::Squeeze,
+            SQUEEZE_A,
+            SEPARATION_S,
+            &t,
+            &r,
+            Section::Rig,
+        ),
         (DomainKind::Tray, TILT_A, BEAM_S, &[], &g, Section::Rig),
         (DomainKind::Tray, TILT_A, BEAM_S, &t, &r, Section::Data),
     ];

@@ -46,7 +46,8 @@ pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
     let file: File = src.parse()?;
     let dir = src.file.parent().unwrap_or(std::path::Path::new("."));
     let part = part::load(src, &file.part, dir)?;
-    let friction = ranges::FRICTION.check_or(src, file.gripper.and_then(|g| g.friction).as_ref(), 0.0)?;
+    let friction =
+        ranges::FRICTION.check_or(src, file.gripper.and_then(|g| g.friction).as_ref(), 0.0)?;
     if let Some(g) = &file.goal {
         if g.kind.get_ref() != "orientation" {
             return Err(src.error(g.kind.span(), format!("goal.kind \"{}\" is not known here; the squeeze domain's goal is \"orientation\"", g.kind.get_ref())));
@@ -96,7 +97,8 @@ fn sensor_spec(
         Some(b) => ranges::BINS.check_int(src, b)? as u8,
         None => 16,
     };
-    let counts_per_mm = ranges::COUNTS_PER_MM.check_or(src, s.counts_per_mm.as_ref(), DEFAULT_COUNTS_PER_MM)?;
+    let counts_per_mm =
+        ranges::COUNTS_PER_MM.check_or(src, s.counts_per_mm.as_ref(), DEFAULT_COUNTS_PER_MM)?;
     let (lo, hi) = widths;
     let top = (hi + tol) * counts_per_mm;
     if top >= f64::from(i32::MAX) {

@@ -171,7 +171,13 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
             }
         },
     };
-    let rig = rig_config(src, file.rig.as_ref(), tilt_deg, t.tilt_deg.as_ref(), file.tray.span())?;
+    let rig = rig_config(
+        src,
+        file.rig.as_ref(),
+        tilt_deg,
+        t.tilt_deg.as_ref(),
+        file.tray.span(),
+    )?;
     Ok(TrayTask {
         name: file.name.into_inner(),
         part,
@@ -217,11 +223,31 @@ fn rig_config(
             at: v.map(|v| v.span()),
         })
     };
-    let min = key(ranges::SERVO_MIN_US, r.and_then(|r| r.servo_min_us.as_ref()), d.min_us)?;
-    let center = key(ranges::SERVO_CENTER_US, r.and_then(|r| r.servo_center_us.as_ref()), d.center_us)?;
-    let max = key(ranges::SERVO_MAX_US, r.and_then(|r| r.servo_max_us.as_ref()), d.max_us)?;
-    let max_deg = key(ranges::SERVO_MAX_DEG, r.and_then(|r| r.servo_max_deg.as_ref()), d.max_deg)?;
-    let limit = key(ranges::SERVO_LIMIT_DEG, r.and_then(|r| r.servo_limit_deg.as_ref()), d.limit_deg)?;
+    let min = key(
+        ranges::SERVO_MIN_US,
+        r.and_then(|r| r.servo_min_us.as_ref()),
+        d.min_us,
+    )?;
+    let center = key(
+        ranges::SERVO_CENTER_US,
+        r.and_then(|r| r.servo_center_us.as_ref()),
+        d.center_us,
+    )?;
+    let max = key(
+        ranges::SERVO_MAX_US,
+        r.and_then(|r| r.servo_max_us.as_ref()),
+        d.max_us,
+    )?;
+    let max_deg = key(
+        ranges::SERVO_MAX_DEG,
+        r.and_then(|r| r.servo_max_deg.as_ref()),
+        d.max_deg,
+    )?;
+    let limit = key(
+        ranges::SERVO_LIMIT_DEG,
+        r.and_then(|r| r.servo_limit_deg.as_ref()),
+        d.limit_deg,
+    )?;
     let settle_ms = match r.and_then(|r| r.settle_ms.as_ref()) {
         Some(s) => ranges::SETTLE_MS.check_int(src, s)? as u32,
         None => 500,
