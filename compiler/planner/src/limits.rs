@@ -20,17 +20,27 @@ pub fn resident_bytes() -> Option<usize> {
     Some(kib * 1024)
 }
 
+/// `bytes` for a message, rounded up: MiB, or KiB under one MiB (never
+/// "0 MiB").
+fn mib(bytes: usize) -> String {
+    if bytes < 1 << 20 {
+        format!("{} KiB", bytes.div_ceil(1 << 10))
+    } else {
+        format!("{} MiB", bytes.div_ceil(1 << 20))
+    }
+}
+
 /// An estimate of memory about to be allocated, checked against a memory
 /// limit (bytes resident) before allocating it.
 pub fn reserve(limit: Option<usize>, bytes: usize, what: &str) -> Result<(), Reached> {
+    let resident = resident_bytes().unwrap_or(0);
     match limit {
-        Some(limit) if bytes.saturating_add(resident_bytes().unwrap_or(0)) > limit => {
-            Err(Reached(format!(
-                "{what} would take {} MiB, beyond the memory limit of {} MiB (--memory-limit)",
-                bytes >> 20,
-                limit >> 20
-            )))
-        }
+        Some(limit) if bytes.saturating_add(resident) > limit => Err(Reached(format!(
+            "{what} would take {} more, with {} already resident, beyond the memory limit of {} (--memory-limit)",
+            mib(bytes),
+            mib(resident),
+            mib(limit)
+        ))),
         _ => Ok(()),
     }
 }
@@ -151,5 +161,24 @@ mod tests {
         assert!(start.elapsed() < Duration::from_secs(2), "{calls} calls");
         assert!(Limiter::new(None, None).check(0).is_ok());
         assert!(reserve(None, usize::MAX, "it").is_ok());
+    }
+
+    /// A small estimate is not "0 MiB", and the message says what else
+    /// holds the memory.
+    #[test]
+    fn a_small_reservation_reads_in_kib() {
+        assert_eq!(mib(1), "1 KiB");
+        assert_eq!(mib(3 << 19), "2 MiB");
+        if resident_bytes().is_some() {
+            let e = reserve(Some(1 << 20), 5000, "the table").unwrap_err().0;
+            assert!(
+                e.starts_with("the table would take 5 KiB more, with "),
+                "{e}"
+            );
+            assert!(
+                e.ends_with("beyond the memory limit of 1 MiB (--memory-limit)"),
+                "{e}"
+            );
+        }
     }
 }
