@@ -44,6 +44,7 @@ pub mod check;
 pub mod cocked;
 pub mod diameter;
 pub mod domain;
+pub mod fields;
 pub mod grasps;
 pub mod gripper;
 pub mod interval;
