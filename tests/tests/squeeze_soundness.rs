@@ -1,7 +1,8 @@
 //! Squeeze tasks that random differential testing found unsound, kept as
 //! they were found (`tests/soundness/`): each is planned by its first
-//! method with no plan rejected, verifies, and every exhaustive simulated
-//! run ends in the goal the table promises.
+//! method with no plan rejected (`*-fallback.toml`: by a later method,
+//! with the first set aside), verifies, and every exhaustive simulated run
+//! ends in the goal the table promises.
 
 mod common;
 
@@ -26,14 +27,16 @@ fn cases() -> Vec<PathBuf> {
 #[test]
 fn found_cases_plan_soundly() {
     let cases = cases();
-    assert!(cases.len() >= 6, "{} cases", cases.len());
+    assert!(cases.len() >= 10, "{} cases", cases.len());
     for path in cases {
         let t = registry::load(&path).unwrap();
         let c = compile(&*t, &Options::default());
         let name = path.display();
         assert!(c.summary.checked, "{name}: not checked");
-        assert!(
+        let fallback = path.to_string_lossy().ends_with("-fallback.toml");
+        assert_eq!(
             c.summary.rejected.is_empty(),
+            !fallback,
             "{name}: {:?}",
             c.summary.rejected
         );

@@ -62,10 +62,11 @@ pub fn base(text: Option<&str>) -> Result<Base, Failure> {
 pub fn image(table: &[u8], format: Format, base: &Base) -> Result<Vec<u8>, Failure> {
     if let Some(r) = &base.region {
         if table.len() > r.len as usize {
+            // The board's region is a limit, like the format's (exit 4).
             return Err(Failure(
-                1,
+                crate::io::EXIT_LIMIT,
                 format!(
-                    "the plan is {} bytes, more than the {} bytes of {}'s PLAN region",
+                    "the plan is {} bytes, more than the {} bytes of {}'s PLAN region (--base ADDR places it elsewhere; nothing was written)",
                     table.len(),
                     r.len,
                     r.board

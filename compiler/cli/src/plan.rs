@@ -4,6 +4,7 @@ use crate::image::{self, Format};
 use crate::io::EXIT_LIMIT;
 use crate::io::{json, note, outln, task, write, Failure};
 use gwn_planner::compile::CompileError;
+use gwn_planner::encode::EncodeError;
 use gwn_planner::limits::Deadline;
 use gwn_planner::search;
 use std::path::{Path, PathBuf};
@@ -87,6 +88,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
         })
         .map_err(|e| match e {
             CompileError::Search(e) => Failure(EXIT_LIMIT, format!("{}: {e}", a.task.display())),
+            e @ CompileError::Encode(EncodeError::TooLarge(_)) => Failure(
+                EXIT_LIMIT,
+                format!(
+                    "{}: {e} (a smaller task, or fewer bins, plans smaller)",
+                    a.task.display()
+                ),
+            ),
             e => Failure(1, format!("{}: {e}", a.task.display())),
         })?;
     let mut compiled = compiled;
@@ -132,7 +140,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ));
         for r in &s.rejected {
             lines.push(format!(
-                "the {} plan failed the independent check ({}), so {} planned it",
+                "the {} plan was set aside ({}); {} planned it instead",
                 r.method,
                 summary_of(&r.problems),
                 s.method
@@ -240,9 +248,10 @@ mod tests {
             .compile(&Options::default(), &mut |_| {})
             .unwrap();
         let mut good = c.clone();
-        check(&*short_tall, &mut good, Path::new("short-tall.toml")).unwrap();
+        assert!(check(&*short_tall, &mut good, Path::new("short-tall.toml")).is_ok());
         assert!(good.summary.checked);
-        let Err(Failure(code, message)) = check(&*cam, &mut c, Path::new("cam-dial.toml")) else {
+        let Err(Failure { code, message, .. }) = check(&*cam, &mut c, Path::new("cam-dial.toml"))
+        else {
             panic!("a table for another task passed");
         };
         assert_eq!(code, 3);

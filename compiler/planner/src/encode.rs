@@ -13,11 +13,18 @@ use indexmap::IndexSet;
 pub enum EncodeError {
     #[error("the plan does not fit the table format: {0}")]
     Format(String),
+    /// Larger than the format's counts or indexes allow: a limit of the
+    /// format, not a fault of the task (`gwn plan` exits 4).
+    #[error("the plan is too large for the table format: {0}")]
+    TooLarge(String),
 }
 
 impl From<WriteError> for EncodeError {
     fn from(e: WriteError) -> Self {
-        EncodeError::Format(e.to_string())
+        match e {
+            WriteError::Oversize { .. } => EncodeError::TooLarge(e.to_string()),
+            _ => EncodeError::Format(e.to_string()),
+        }
     }
 }
 
@@ -26,7 +33,7 @@ fn index(i: usize, what: &str) -> Result<u16, EncodeError> {
         .ok()
         .filter(|i| *i < NO_BRANCH)
         .ok_or_else(|| {
-            EncodeError::Format(format!(
+            EncodeError::TooLarge(format!(
                 "{what} index {i} exceeds the format's 16-bit indexes"
             ))
         })

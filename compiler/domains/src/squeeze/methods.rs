@@ -11,6 +11,7 @@
 use super::domain::SqueezeDomain;
 use super::{check, grasps, sensing, SqueezeTask, EXACT_NODES, REGISTRATION};
 use gwn_planner::compile::{self, CompileError, Compiled, Found, Rejected};
+use gwn_planner::encode::EncodeError;
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::Plan;
 use std::time::Instant;
@@ -25,11 +26,25 @@ pub fn compile(
 ) -> Result<Compiled, CompileError> {
     let start = Instant::now();
     let domain = SqueezeDomain::with_sensing(t, options.sensing);
-    let mut first = first_choice(t, &domain, options, progress, start)?;
     let mut rejected = Vec::new();
-    if passes(t, &mut first, &mut rejected) {
-        return Ok(first);
-    }
+    let first = match first_choice(t, &domain, options, progress, start) {
+        Ok(mut first) => {
+            if passes(t, &mut first, &mut rejected) {
+                return Ok(first);
+            }
+            Ok(first)
+        }
+        // A strategy the table cannot hold as the model has it (a goal the
+        // model leaves in more than one orientation): another method may.
+        Err(CompileError::Encode(e @ EncodeError::Format(_))) => {
+            rejected.push(Rejected {
+                method: "first choice",
+                problems: vec![e.to_string()],
+            });
+            Err(CompileError::Encode(e))
+        }
+        Err(e) => return Err(e),
+    };
     fallback(t, &domain, options, progress, start, first, rejected)
 }
 
@@ -41,14 +56,14 @@ fn fallback(
     options: &Options,
     progress: &mut dyn FnMut(&Stats),
     start: Instant,
-    mut first: Compiled,
+    first: Result<Compiled, CompileError>,
     mut rejected: Vec<Rejected>,
 ) -> Result<Compiled, CompileError> {
     let tried = |r: &[Rejected], m: &str| r.iter().any(|x| x.method == m);
     if domain.sensing() && !tried(&rejected, "bounded") {
         if let Some(found) = bounded(domain) {
-            let mut c = finish(t, domain, found, start)?;
-            if passes(t, &mut c, &mut rejected) {
+            let c = finish(t, domain, found, start);
+            if let Some(c) = accept(t, c, "bounded", &mut rejected)? {
                 return Ok(with_rejected(c, rejected));
             }
         }
@@ -56,15 +71,40 @@ fn fallback(
     if domain.sensing() {
         // Without the sensor: the sensorless plans, sound on their own.
         let blind = SqueezeDomain::with_sensing(t, false);
-        let mut c = first_choice(t, &blind, options, progress, start)?;
-        c.summary.method = sensorless_name(c.summary.method);
-        if c.table.is_some() && passes(t, &mut c, &mut rejected) {
+        let c = first_choice(t, &blind, options, progress, start).map(|mut c| {
+            c.summary.method = sensorless_name(c.summary.method);
+            c
+        });
+        if let Some(c) = accept(t, c, "sensorless", &mut rejected)? {
             return Ok(with_rejected(c, rejected));
         }
     }
-    // Nothing passed: the first plan, unchecked, for the CLI to refuse.
+    // Nothing passed: the first plan, unchecked, for the CLI to refuse (or
+    // the error that stopped it).
+    let mut first = first?;
     first.summary.rejected = rejected;
     Ok(first)
+}
+
+/// A fallback's plan if it passes; its failure to encode as the model has
+/// it (see [`compile`]) is a rejection like a failed check.
+fn accept(
+    t: &SqueezeTask,
+    c: Result<Compiled, CompileError>,
+    method: &'static str,
+    rejected: &mut Vec<Rejected>,
+) -> Result<Option<Compiled>, CompileError> {
+    match c {
+        Ok(mut c) => Ok((c.table.is_some() && passes(t, &mut c, rejected)).then_some(c)),
+        Err(CompileError::Encode(e @ EncodeError::Format(_))) => {
+            rejected.push(Rejected {
+                method,
+                problems: vec![e.to_string()],
+            });
+            Ok(None)
+        }
+        Err(e) => Err(e),
+    }
 }
 
 fn sensorless_name(method: &'static str) -> &'static str {
@@ -237,7 +277,16 @@ mod tests {
         assert!(!rejected[0].problems.is_empty());
         let domain = SqueezeDomain::new(&t);
         let start = Instant::now();
-        let c = fallback(&t, &domain, &options, &mut |_| {}, start, wrong, rejected).unwrap();
+        let c = fallback(
+            &t,
+            &domain,
+            &options,
+            &mut |_| {},
+            start,
+            Ok(wrong),
+            rejected,
+        )
+        .unwrap();
         assert!(c.summary.checked);
         assert_eq!(c.summary.rejected.len(), 1);
         let plan = Plan::parse(c.table.as_deref().unwrap()).unwrap();
@@ -265,7 +314,7 @@ mod tests {
             &options,
             &mut |_| {},
             Instant::now(),
-            wrong,
+            Ok(wrong),
             rejected,
         )
         .unwrap();

@@ -118,22 +118,36 @@ impl<'h> Settler<'h> {
             let u = Vec2::new(phi.cos(), phi.sin());
             cross(c, u).atan2(c.dot(&u))
         };
-        // The next breakpoint at least `eps` beyond φ in direction `dir`:
-        // around where φ falls among the sorted normals.
+        // The distance to the next breakpoint at least `eps` beyond φ in
+        // direction `dir`. Normals come in pairs (and more, on parts with
+        // parallel edges), so skip every one within `eps` of φ, however
+        // many there are.
         let next_break = |phi: f64, dir: f64| {
-            let m = self.normals.len();
-            let p = phi.rem_euclid(2.0 * PI);
-            let at = self.normals.partition_point(|a| *a < p) + m;
-            (at - 2..=at + 2)
-                .map(|k| {
-                    let d = (dir * (self.normals[k % m] - p)).rem_euclid(2.0 * PI);
-                    if d < eps {
-                        d + 2.0 * PI
-                    } else {
-                        d
+            let (m, tau) = (self.normals.len(), 2.0 * PI);
+            let p = phi.rem_euclid(tau);
+            let at = |k: usize, turns: f64| self.normals[k] + turns * tau;
+            if dir > 0.0 {
+                let (mut k, mut turns) = (self.normals.partition_point(|a| *a < p + eps), 0.0);
+                loop {
+                    if k == m {
+                        (k, turns) = (0, turns + 1.0);
                     }
-                })
-                .fold(f64::MAX, f64::min)
+                    if at(k, turns) - p >= eps {
+                        return at(k, turns) - p;
+                    }
+                    k += 1;
+                }
+            }
+            let (mut k, mut turns) = (self.normals.partition_point(|a| *a <= p - eps), 0.0);
+            loop {
+                if k == 0 {
+                    (k, turns) = (m, turns - 1.0);
+                }
+                k -= 1;
+                if p - at(k, turns) >= eps {
+                    return p - at(k, turns);
+                }
+            }
         };
         // The contact on either side of φ, in case φ is a breakpoint.
         let h = 1e-9;
@@ -217,5 +231,39 @@ mod tests {
             }
         }
         assert!(checked > 500, "{checked} pieces");
+    }
+
+    /// On a centrally symmetric part every normal comes twice: a descent
+    /// still stops at the first minimum, never going round a turn (it
+    /// used to skip a breakpoint and end at another "minimum").
+    #[test]
+    fn descents_on_parallel_edges_stop_at_the_first_minimum() {
+        let half = [
+            (-67.25373230816865, -4.2602533799728235),
+            (-59.1622126349896, -6.802552406409632),
+            (-43.144459412818605, -8.433482220962446),
+            (-23.492416682097428, -8.716036496910192),
+            (-5.471833422144755, -7.574505044194552),
+            (6.0886896353973725, -5.314760293705376),
+        ];
+        // The part from the campaign's case squeeze-1-930, made exactly
+        // symmetric about its centre.
+        let (cx, cy) = (-29.5808, -3.3580);
+        let mut hull: Vec<Vec2> = half
+            .iter()
+            .map(|(x, y)| Vec2::new(x - cx, y - cy))
+            .collect();
+        hull.extend(half.iter().map(|(x, y)| Vec2::new(cx - x, cy - y)));
+        let s = Settler::new(&hull, 0.0);
+        let mut angles = s.critical();
+        angles.extend((0..720).map(|i| f64::from(i) / 720.0 * 2.0 * PI));
+        for phi in angles {
+            for out in s.settle(phi) {
+                assert!(
+                    (out - phi).abs() <= PI,
+                    "from {phi} the descent went to {out}"
+                );
+            }
+        }
     }
 }
