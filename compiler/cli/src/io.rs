@@ -25,17 +25,16 @@ pub fn count(max: u64) -> clap::builder::RangedU64ValueParser<usize> {
 /// Exit code for a resource limit reached (time, memory, input size).
 pub const EXIT_LIMIT: u8 = 4;
 
-/// A file too large to read, as a resource limit.
-fn size_limit(path: &Path) -> Result<(), Failure> {
-    match source::too_large(path) {
-        Some(why) => Err(Failure(EXIT_LIMIT, format!("{}: {why}", path.display()))),
-        None => Ok(()),
-    }
+/// Bad input as a failure: exit 4 for a resource limit reached (the input
+/// limit, the time limit), else 1.
+pub fn input_failure(e: source::TaskError) -> Failure {
+    let code = if source::is_limit(&e) { EXIT_LIMIT } else { 1 };
+    Failure(code, e.to_string())
 }
 
+/// Reads an input file (a plan), bounded by the input limit.
 pub fn read(path: &Path) -> Result<Vec<u8>, Failure> {
-    size_limit(path)?;
-    std::fs::read(path).map_err(|e| Failure(1, format!("{}: cannot read: {e}", path.display())))
+    source::read_bytes(path).map_err(input_failure)
 }
 
 pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
@@ -43,15 +42,7 @@ pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
 }
 
 pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
-    size_limit(path)?;
-    registry::load(path).map_err(|e| {
-        let code = if source::is_too_large(&e) {
-            EXIT_LIMIT
-        } else {
-            1
-        };
-        Failure(code, e.to_string())
-    })
+    registry::load(path).map_err(input_failure)
 }
 
 /// The task at `task_path`, refused unless `plan` is for its domain.

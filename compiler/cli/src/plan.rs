@@ -61,11 +61,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ));
     }
     let start = Instant::now();
+    let deadline = Deadline::after(start, a.time_limit);
+    // The limit covers reading and checking the task, too.
+    gwn_domains::source::set_deadline(Some(deadline));
     let t = task(&a.task)?;
     let options = search::Options {
         max_nodes: a.max_nodes,
         sensing: !a.no_sensing,
-        time_limit: Some(Deadline::after(start, a.time_limit)),
+        time_limit: Some(deadline),
         memory_limit: Some(
             usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
         ),

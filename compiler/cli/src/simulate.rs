@@ -38,7 +38,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     "--nature script: names no file; give script:FILE".into(),
                 ))
             }
-            Some(f) => Nature::Script(Script::load(Path::new(f))?),
+            Some(f) => {
+                Nature::Script(Script::load(Path::new(f)).map_err(crate::io::input_failure)?)
+            }
             None => {
                 return Err(Failure(
                     1,

@@ -1,10 +1,14 @@
 //! Input files and their errors: reading a file, deserializing TOML, and
 //! reporting bad input with the file, line and column.
 
+use gwn_planner::limits::Deadline;
 use std::fmt;
+use std::io::Read;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
 
 /// Bad input, located in its file.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -66,8 +70,8 @@ impl Source<'_> {
     }
 }
 
-/// Input files larger than this many bytes are refused before they are
-/// read: parsing takes tens of times a file's size in memory.
+/// Input files are read up to this many bytes and refused beyond it:
+/// parsing takes tens of times a file's size in memory.
 pub static INPUT_LIMIT: AtomicU64 = AtomicU64::new(DEFAULT_INPUT_LIMIT);
 
 /// 16 MiB: forty times the largest task the benchmarks plan.
@@ -76,37 +80,86 @@ pub const DEFAULT_INPUT_LIMIT: u64 = 16 << 20;
 /// How a message about the input limit ends.
 const LIMIT_NOTE: &str = "(raise it with --max-input-mib)";
 
-/// Why `path` is too large to read, if it is.
-pub fn too_large(path: &Path) -> Option<String> {
-    let limit = INPUT_LIMIT.load(Ordering::Relaxed);
-    let len = std::fs::metadata(path).ok()?.len();
-    (len > limit).then(|| {
-        format!(
-            "{:.1} MiB is larger than the input limit of {} MiB {LIMIT_NOTE}",
-            len as f64 / f64::from(1 << 20),
-            limit >> 20
-        )
-    })
+/// How a message about the time limit ends (as the planner's do).
+const TIME_NOTE: &str = "(--time-limit)";
+
+/// The deadline of the command that reads the input (`gwn plan
+/// --time-limit`), which the checks of a part honour; `None`: no limit.
+static DEADLINE: Mutex<Option<Deadline>> = Mutex::new(None);
+
+/// Sets the deadline the reading and checking of input honour.
+pub fn set_deadline(d: Option<Deadline>) {
+    if let Ok(mut g) = DEADLINE.lock() {
+        *g = d;
+    }
 }
 
-/// Whether `e` is a file refused for its size (a resource limit, not bad
-/// input), wherever it was named (an SVG a task names, say).
-pub fn is_too_large(e: &TaskError) -> bool {
-    e.message.ends_with(LIMIT_NOTE)
+/// `Err` (a message naming --time-limit) once past the deadline set with
+/// [`set_deadline`]; `doing` says what was under way.
+pub fn check_deadline(doing: &str) -> Result<(), String> {
+    let d = DEADLINE.lock().ok().and_then(|g| *g);
+    match d {
+        Some(d) if Instant::now() >= d.at => Err(format!(
+            "the time limit of {} s was reached while {doing} {TIME_NOTE}",
+            d.seconds
+        )),
+        _ => Ok(()),
+    }
 }
 
-/// Reads an input file as text; a failure names the file.
-pub fn read_text(path: &Path) -> Result<String, TaskError> {
+/// Whether `e` is a resource limit reached (the input limit, wherever the
+/// file was named, or the time limit while checking input), not bad input.
+pub fn is_limit(e: &TaskError) -> bool {
+    e.message.ends_with(LIMIT_NOTE) || e.message.ends_with(TIME_NOTE)
+}
+
+/// Reads an input file, at most the input limit: the one reader of outside
+/// input. The limit bounds what is read, so a device or a pipe that never
+/// ends is refused as a large file is; a regular file's size is checked
+/// first, so that it is refused unread. A failure names the file.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, TaskError> {
     let error = |message: String| TaskError {
         file: path.to_path_buf(),
         line: 0,
         column: 0,
         message,
     };
-    if let Some(why) = too_large(path) {
-        return Err(error(why));
+    let cannot = |e: std::io::Error| error(format!("cannot read: {e}"));
+    let limit = INPUT_LIMIT.load(Ordering::Relaxed);
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    if let Ok(meta) = file.metadata() {
+        if meta.is_file() && meta.len() > limit {
+            return Err(error(format!(
+                "{:.1} MiB is larger than the input limit of {} MiB {LIMIT_NOTE}",
+                meta.len() as f64 / f64::from(1 << 20),
+                limit >> 20
+            )));
+        }
     }
-    std::fs::read_to_string(path).map_err(|e| error(format!("cannot read: {e}")))
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > limit {
+        return Err(error(format!(
+            "holds more than the input limit of {} MiB {LIMIT_NOTE}",
+            limit >> 20
+        )));
+    }
+    Ok(bytes)
+}
+
+/// Reads an input file as text, as [`read_bytes`].
+pub fn read_text(path: &Path) -> Result<String, TaskError> {
+    String::from_utf8(read_bytes(path)?).map_err(|e| TaskError {
+        file: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        message: format!(
+            "cannot read: not UTF-8 text (invalid bytes at offset {})",
+            e.utf8_error().valid_up_to()
+        ),
+    })
 }
 
 /// `[a, b]` in a task file: exactly two numbers. (serde's `[f64; 2]` lets

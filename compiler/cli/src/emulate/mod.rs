@@ -69,7 +69,9 @@ fn nature(s: &str) -> Result<Nature, Failure> {
         "adversarial" | "every" => Nature::Every,
         "random" => Nature::Random,
         s => match s.strip_prefix("script:") {
-            Some(f) => Nature::Script(Script::load(Path::new(f))?),
+            Some(f) => {
+                Nature::Script(Script::load(Path::new(f)).map_err(crate::io::input_failure)?)
+            }
             None => {
                 return Err(Failure(
                     1,

@@ -75,6 +75,36 @@ pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
     hull
 }
 
+/// The largest distance between two vertices of a convex polygon
+/// (counter-clockwise, no collinear vertices): for each edge, the vertex
+/// farthest from its line advances monotonically round the hull (rotating
+/// calipers), and the farthest pair is among those antipodal pairs.
+pub fn hull_diameter(h: &[Vec2]) -> f64 {
+    let n = h.len();
+    if n < 3 {
+        return h
+            .iter()
+            .flat_map(|a| h.iter().map(move |b| (a - b).norm()))
+            .fold(0.0, f64::max);
+    }
+    let mut best: f64 = 0.0;
+    let mut j = 1;
+    // Each vertex is passed at most twice round; the bound guards against
+    // a hull that is not strictly convex.
+    let mut steps = 0;
+    for i in 0..n {
+        let e = h[(i + 1) % n] - h[i];
+        while steps < 2 * n && cross(e, h[(j + 1) % n] - h[j]) > 0.0 {
+            j = (j + 1) % n;
+            steps += 1;
+        }
+        best = best
+            .max((h[i] - h[j]).norm())
+            .max((h[(i + 1) % n] - h[j]).norm());
+    }
+    best
+}
+
 /// Whether `p` lies in the closed convex polygon `hull` (counter-clockwise),
 /// with a tolerance `eps` in length units.
 pub fn in_convex(hull: &[Vec2], p: Vec2, eps: f64) -> bool {
@@ -283,53 +313,115 @@ pub fn self_intersection_naive(p: &[Vec2]) -> Option<(usize, usize)> {
     None
 }
 
-/// Two vertices within `eps` of each other, as indexes `i < j`: sorted by
-/// `x`, each vertex is compared with those less than `eps` to its right.
+/// Two vertices within `eps` of each other, as indexes `i < j`: a sweep
+/// in `x` keeps the vertices less than `eps` to the left ordered by `y`,
+/// and each vertex is compared with those of them less than `eps` above
+/// or below it, `O(n log n)` (points in that box more than `eps` apart are
+/// few, so each comparison that fails costs O(1) amortised).
 pub fn near_duplicate(p: &[Vec2], eps: f64) -> Option<(usize, usize)> {
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_by(|a, b| p[*a].x.total_cmp(&p[*b].x));
-    for (k, &i) in order.iter().enumerate() {
-        for &j in &order[k + 1..] {
-            if p[j].x - p[i].x > eps {
-                break;
-            }
+    let key = |i: usize| (Total(p[i].y), i);
+    let mut window: BTreeSet<(Total, usize)> = BTreeSet::new();
+    let mut left = 0;
+    for &i in &order {
+        while p[i].x - p[order[left]].x > eps {
+            window.remove(&key(order[left]));
+            left += 1;
+        }
+        let from = (Total(p[i].y - eps), 0);
+        let to = (Total(p[i].y + eps), usize::MAX);
+        for &(_, j) in window.range(from..=to) {
             if (p[i] - p[j]).norm() <= eps {
                 return Some((i.min(j), i.max(j)));
             }
         }
+        window.insert(key(i));
     }
     None
 }
 
+/// An `f64` ordered by `total_cmp`, for keys.
+#[derive(Clone, Copy, Debug)]
+struct Total(f64);
+
+impl Ord for Total {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
+impl PartialOrd for Total {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl PartialEq for Total {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o).is_eq()
+    }
+}
+
+impl Eq for Total {}
+
 /// Order of the polygon's rotational symmetry about `center`: the largest
-/// `k` such that rotating by `2π/k` maps the vertex set onto itself within
-/// `eps`. Collinear vertices should be removed first.
+/// `k` such that rotating by `2π/k` maps the polygon onto itself within
+/// `eps`. A rotation that does maps the outline's vertex cycle onto itself
+/// shifted, so each divisor `k` of `n` costs `O(n)`: the shift is where
+/// vertex 0 lands, and every other vertex is checked against its image.
+/// Collinear vertices should be removed first.
 pub fn rotational_symmetry(p: &[Vec2], center: Vec2, eps: f64) -> usize {
     let n = p.len();
+    let turn = |v: Vec2, (s, c): (f64, f64)| {
+        let d = v - center;
+        center + Vec2::new(c * d.x - s * d.y, s * d.x + c * d.y)
+    };
     (2..=n)
         .rev()
         .filter(|k| n.is_multiple_of(*k))
         .find(|&k| {
-            let (s, c) = (std::f64::consts::TAU / k as f64).sin_cos();
-            p.iter().all(|v| {
-                let d = v - center;
-                let r = center + Vec2::new(c * d.x - s * d.y, s * d.x + c * d.y);
-                p.iter().any(|w| (w - r).norm() <= eps)
-            })
+            let sc = (std::f64::consts::TAU / k as f64).sin_cos();
+            let first = turn(p[0], sc);
+            let Some(shift) =
+                (0..n).min_by(|a, b| (p[*a] - first).norm().total_cmp(&(p[*b] - first).norm()))
+            else {
+                return false;
+            };
+            (0..n).all(|i| (turn(p[i], sc) - p[(i + shift) % n]).norm() <= eps)
         })
         .unwrap_or(1)
 }
 
-/// Drops vertices that lie on the line through their neighbours.
+/// Drops the vertices that lie within `eps` of the line through the last
+/// vertex kept before them and the next vertex, in one pass round the
+/// outline from a corner of the hull (the vertex farthest from their mean),
+/// which is tested last against its kept neighbours.
 pub fn without_collinear(p: &[Vec2], eps: f64) -> Vec<Vec2> {
     let n = p.len();
-    (0..n)
-        .filter(|&i| {
-            let (a, b, c) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
-            cross(b - a, c - a).abs() / (c - a).norm().max(f64::MIN_POSITIVE) > eps
-        })
-        .map(|i| p[i])
-        .collect()
+    if n < 3 {
+        return p.to_vec();
+    }
+    let mean = p.iter().fold(Vec2::zeros(), |s, v| s + v) / n as f64;
+    let start = (0..n)
+        .max_by(|a, b| (p[*a] - mean).norm().total_cmp(&(p[*b] - mean).norm()))
+        .unwrap_or(0);
+    let off = |a: Vec2, b: Vec2, c: Vec2| {
+        cross(b - a, c - a).abs() / (c - a).norm().max(f64::MIN_POSITIVE)
+    };
+    let mut kept = vec![p[start]];
+    for k in 1..n {
+        let (b, c) = (p[(start + k) % n], p[(start + k + 1) % n]);
+        let a = kept[kept.len() - 1];
+        if off(a, b, c) > eps {
+            kept.push(b);
+        }
+    }
+    // The start vertex itself, against its kept neighbours.
+    if kept.len() >= 3 && off(kept[kept.len() - 1], kept[0], kept[1]) <= eps {
+        kept.remove(0);
+    }
+    kept
 }
 
 /// A random simple polygon of `n` vertices, star-shaped about the origin:
@@ -348,134 +440,4 @@ pub fn random_polygon(n: usize, radius: f64, rng: &mut impl rand::Rng) -> Vec<Ve
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn v(x: f64, y: f64) -> Vec2 {
-        Vec2::new(x, y)
-    }
-
-    #[test]
-    fn polar_inertia_of_a_rectangle() {
-        // (w² + h²) / 12 for a w x h rectangle about its centre, plus the
-        // squared distance to the origin (parallel axes).
-        let r = [v(1.0, 1.0), v(5.0, 1.0), v(5.0, 3.0), v(1.0, 3.0)];
-        assert!((polar_inertia(&r) - (20.0 / 12.0 + 9.0 + 4.0)).abs() < 1e-12);
-    }
-
-    #[test]
-    fn square_basics() {
-        let sq = [v(0.0, 0.0), v(2.0, 0.0), v(2.0, 2.0), v(0.0, 2.0)];
-        assert_eq!(signed_area(&sq), 4.0);
-        assert_eq!(centroid(&sq), v(1.0, 1.0));
-        assert_eq!(rotational_symmetry(&sq, v(1.0, 1.0), 1e-9), 4);
-        assert!(self_intersection(&sq).is_none());
-        let bow = [v(0.0, 0.0), v(2.0, 2.0), v(2.0, 0.0), v(0.0, 2.0)];
-        assert_eq!(self_intersection(&bow), Some((0, 2)));
-    }
-
-    /// The sweep finds a crossing exactly when trying all pairs does, on
-    /// polygons of a small grid: collinear, vertical and touching edges
-    /// and vertices on edges galore.
-    #[test]
-    fn the_sweep_agrees_with_all_pairs() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let (mut crossing, mut simple) = (0, 0);
-        for case in 0..20_000 {
-            let n = rng.random_range(4..12);
-            let grid = if case % 2 == 0 { 4 } else { 9 };
-            let p: Vec<Vec2> = (0..n)
-                .map(|_| {
-                    v(
-                        f64::from(rng.random_range(0..grid)),
-                        f64::from(rng.random_range(0..grid)),
-                    )
-                })
-                .collect();
-            if near_duplicate(&p, 1e-9).is_some() {
-                continue;
-            }
-            let slow = self_intersection_naive(&p);
-            let fast = self_intersection(&p);
-            assert_eq!(
-                fast.is_some(),
-                slow.is_some(),
-                "{p:?}: {fast:?} vs {slow:?}"
-            );
-            if let Some((i, j)) = fast {
-                assert!(i < j);
-            }
-            match slow {
-                Some(_) => crossing += 1,
-                None => simple += 1,
-            }
-        }
-        assert!(
-            crossing > 1000 && simple > 100,
-            "{crossing} crossing, {simple} simple"
-        );
-        for n in [10, 100, 1000] {
-            let p = random_polygon(n, 40.0, &mut rng);
-            assert_eq!(self_intersection(&p), None);
-            assert_eq!(self_intersection_naive(&p), None);
-        }
-    }
-
-    /// What the radial certificate accepts is simple.
-    #[test]
-    fn radially_monotone_polygons_are_simple() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
-        let mut accepted = 0;
-        for case in 0..20_000 {
-            let n = rng.random_range(4..10);
-            let p: Vec<Vec2> = if case % 2 == 0 {
-                (0..n)
-                    .map(|_| {
-                        v(
-                            f64::from(rng.random_range(0..6)),
-                            f64::from(rng.random_range(0..6)),
-                        )
-                    })
-                    .collect()
-            } else {
-                let mut q = random_polygon(n, 10.0, &mut rng);
-                if case % 4 == 1 {
-                    q.reverse();
-                }
-                q
-            };
-            if radially_monotone(&p, centroid(&p)) {
-                accepted += 1;
-                assert_eq!(self_intersection_naive(&p), None, "{p:?}");
-            }
-        }
-        assert!(accepted > 5000, "{accepted}");
-    }
-
-    #[test]
-    fn near_duplicates_are_found() {
-        let p = [v(0.0, 0.0), v(5.0, 0.0), v(5.0, 5.0), v(1e-12, 0.0)];
-        assert_eq!(near_duplicate(&p, 1e-9), Some((0, 3)));
-        assert_eq!(near_duplicate(&p[..3], 1e-9), None);
-    }
-
-    #[test]
-    fn hull_of_l_shape() {
-        let l = [
-            v(0.0, 0.0),
-            v(60.0, 0.0),
-            v(60.0, 20.0),
-            v(20.0, 20.0),
-            v(20.0, 50.0),
-            v(0.0, 50.0),
-        ];
-        let h = convex_hull(&l);
-        assert_eq!(h.len(), 5);
-        assert!(signed_area(&h) > 0.0);
-        assert!(in_convex(&h, v(30.0, 30.0), 1e-9));
-        assert!(!in_convex(&h, v(61.0, 30.0), 1e-9));
-        assert_eq!(rotational_symmetry(&l, centroid(&l), 1e-9), 1);
-    }
-}
+mod tests;

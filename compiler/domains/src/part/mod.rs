@@ -2,12 +2,11 @@
 //! polygon given by its vertices (mm, either winding) or by an SVG file, and
 //! its centre of mass.
 //!
-//! SVG input takes exactly one `<polygon>`, closed `<polyline>`, `<rect>` or
-//! `<path>` made of straight segments (`M L H V Z`, absolute or relative);
-//! user units are millimetres and the y axis is flipped so that the part
-//! appears as drawn. Transforms are not supported.
+//! SVG input is one closed shape, read by [`svg`] (its module doc gives
+//! the rules: units, curves, precision).
 
 pub mod geometry;
+pub mod svg;
 
 use crate::source::{Pair, Source, TaskError};
 use geometry::Vec2;
@@ -17,6 +16,10 @@ use toml::Spanned;
 
 /// Lengths below this (mm) count as zero in validation.
 pub const EPS_MM: f64 = 1e-9;
+
+/// A vertex within this fraction of the part's size (mm across) of the
+/// line through its neighbours is collinear with them, for the symmetry.
+pub const COLLINEAR: f64 = 1e-12;
 
 /// The largest part (mm across): beyond it, products of coordinates lose
 /// the precision the checks and models rely on, or overflow.
@@ -56,6 +59,8 @@ impl Part {
         mut com: Option<Vec2>,
         at: impl Fn(String) -> TaskError,
     ) -> Result<Part, TaskError> {
+        let deadline = |doing: &str| crate::source::check_deadline(doing).map_err(&at);
+        deadline("reading the part")?;
         if points.len() < 3 {
             return Err(at(format!(
                 "a part needs at least 3 vertices, found {}",
@@ -104,6 +109,7 @@ impl Part {
                 points[i].y + origin.y
             )));
         }
+        deadline("checking the part's vertices")?;
         if let Some((i, j)) = geometry::self_intersection(&points) {
             let n = points.len();
             return Err(at(format!(
@@ -112,6 +118,7 @@ impl Part {
                 (j + 1) % n
             )));
         }
+        deadline("checking that the part's outline does not cross itself")?;
         let area = geometry::signed_area(&points);
         let scale = points.iter().map(|p| p.norm()).fold(1.0, f64::max);
         if area.abs() <= EPS_MM * scale {
@@ -122,6 +129,7 @@ impl Part {
             vertices.reverse();
         }
         let hull = geometry::convex_hull(&vertices);
+        deadline("computing the part's convex hull")?;
         let centroid = geometry::centroid(&vertices);
         let center_of_mass = com.unwrap_or(centroid);
         if !center_of_mass.x.is_finite() || !center_of_mass.y.is_finite() {
@@ -134,7 +142,17 @@ impl Part {
                 center_of_mass.y + origin.y
             )));
         }
-        let simple = geometry::without_collinear(&vertices, 1e-9 * scale);
+        // Relative to the part's size, and far above the rounding of the
+        // products that test it (about 1e-16 of the size): a regular
+        // polygon of up to three million vertices keeps them all.
+        let simple = geometry::without_collinear(&vertices, COLLINEAR * size);
+        if simple.len() < 3 {
+            return Err(at(format!(
+                "the outline is a line: every vertex lies within {:.1e} mm of the line through its neighbours",
+                COLLINEAR * size
+            )));
+        }
+        deadline("checking the part's symmetry")?;
         let symmetry = geometry::rotational_symmetry(&simple, center_of_mass, 1e-7 * scale);
         Ok(Part {
             vertices,
@@ -157,12 +175,10 @@ impl Part {
         .ok()
     }
 
-    /// The part's diameter: the largest distance between two hull vertices.
+    /// The part's diameter: the largest distance between two hull vertices
+    /// (rotating calipers over the antipodal pairs, `O(n)`).
     pub fn diameter(&self) -> f64 {
-        let h = &self.hull;
-        h.iter()
-            .flat_map(|a| h.iter().map(move |b| (a - b).norm()))
-            .fold(0.0, f64::max)
+        geometry::hull_diameter(&self.hull)
     }
 }
 
@@ -194,7 +210,7 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
                 file: &path,
                 text: &text,
             };
-            let (points, span) = svg_polygon(&svg_src)?;
+            let (points, span) = svg::polygon(&svg_src)?;
             Part::new(points, com, |m| svg_src.error(span.clone(), m)).map_err(com_err)
         }
         (Some(v), Some(_)) => {
@@ -205,176 +221,4 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
             "the part needs vertices = [[x, y], ...] or svg = \"file.svg\"",
         )),
     }
-}
-
-/// The one polygon in an SVG file, with the span of its element.
-fn svg_polygon(src: &Source) -> Result<(Vec<Vec2>, std::ops::Range<usize>), TaskError> {
-    let doc = roxmltree::Document::parse(src.text).map_err(|e| {
-        let pos = e.pos();
-        TaskError {
-            file: src.file.to_path_buf(),
-            line: pos.row as usize,
-            column: pos.col as usize,
-            message: format!("not valid SVG: {e}"),
-        }
-    })?;
-    let mut found = Vec::new();
-    for node in doc.descendants().filter(|n| n.is_element()) {
-        let name = node.tag_name().name();
-        let span = node.range();
-        if node.attribute("transform").is_some() && name != "svg" {
-            return Err(src.error(
-                span,
-                format!("<{name}> has a transform; transforms are not supported"),
-            ));
-        }
-        let points = match name {
-            "polygon" | "polyline" => points_attr(src, &node, span.clone(), name == "polyline")?,
-            "rect" => {
-                let num = |a: &str| {
-                    node.attribute(a)
-                        .unwrap_or("0")
-                        .trim_end_matches("mm")
-                        .parse::<f64>()
-                };
-                let (Ok(x), Ok(y), Ok(w), Ok(h)) =
-                    (num("x"), num("y"), num("width"), num("height"))
-                else {
-                    return Err(src.error(span, "<rect> has a non-numeric x, y, width or height"));
-                };
-                vec![
-                    Vec2::new(x, y),
-                    Vec2::new(x + w, y),
-                    Vec2::new(x + w, y + h),
-                    Vec2::new(x, y + h),
-                ]
-            }
-            "path" => path_attr(src, &node, span.clone())?,
-            "circle" | "ellipse" | "line" | "text" | "image" | "use" => {
-                return Err(src.error(span, format!("<{name}> is not a polygon; use <polygon>, <rect> or a straight-segment <path>")));
-            }
-            _ => continue,
-        };
-        found.push((points, span));
-    }
-    match found.len() {
-        1 => {
-            let (points, span) = found.remove(0);
-            // SVG's y axis points down; flip it so the part appears as drawn.
-            Ok((
-                points.into_iter().map(|p| Vec2::new(p.x, -p.y)).collect(),
-                span,
-            ))
-        }
-        0 => Err(src.error(0..0, "the SVG file has no <polygon>, <rect> or <path>")),
-        n => Err(src.error(
-            found[1].1.clone(),
-            format!("the SVG file has {n} shapes; the part must be exactly one"),
-        )),
-    }
-}
-
-fn points_attr(
-    src: &Source,
-    node: &roxmltree::Node,
-    span: std::ops::Range<usize>,
-    polyline: bool,
-) -> Result<Vec<Vec2>, TaskError> {
-    let Some(text) = node.attribute("points") else {
-        return Err(src.error(span, "the polygon has no points attribute"));
-    };
-    let nums: Vec<f64> = text
-        .split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| {
-            src.error(
-                span.clone(),
-                "the points attribute holds something that is not a number",
-            )
-        })?;
-    if !nums.len().is_multiple_of(2) {
-        return Err(src.error(
-            span,
-            "the points attribute has an odd number of coordinates",
-        ));
-    }
-    let mut pts: Vec<Vec2> = nums.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect();
-    if pts.len() > 1 && pts.first() == pts.last() {
-        pts.pop();
-    } else if polyline {
-        return Err(open_outline(src, span, "<polyline>", &pts));
-    }
-    Ok(pts)
-}
-
-fn path_attr(
-    src: &Source,
-    node: &roxmltree::Node,
-    span: std::ops::Range<usize>,
-) -> Result<Vec<Vec2>, TaskError> {
-    use svgtypes::PathSegment as S;
-    let Some(d) = node.attribute("d") else {
-        return Err(src.error(span, "the path has no d attribute"));
-    };
-    let mut pts: Vec<Vec2> = Vec::new();
-    let mut cur = Vec2::zeros();
-    let mut closed = false;
-    for seg in svgtypes::PathParser::from(d) {
-        let seg = seg.map_err(|e| src.error(span.clone(), format!("bad path data: {e}")))?;
-        if closed {
-            return Err(src.error(span.clone(), "the path has more than one closed outline"));
-        }
-        let next = match seg {
-            S::MoveTo { abs, x, y } if pts.is_empty() => {
-                if abs {
-                    Vec2::new(x, y)
-                } else {
-                    cur + Vec2::new(x, y)
-                }
-            }
-            S::LineTo { abs, x, y } => {
-                if abs {
-                    Vec2::new(x, y)
-                } else {
-                    cur + Vec2::new(x, y)
-                }
-            }
-            S::HorizontalLineTo { abs, x } => Vec2::new(if abs { x } else { cur.x + x }, cur.y),
-            S::VerticalLineTo { abs, y } => Vec2::new(cur.x, if abs { y } else { cur.y + y }),
-            S::ClosePath { .. } => {
-                closed = true;
-                continue;
-            }
-            S::MoveTo { .. } => {
-                return Err(src.error(span.clone(), "the path has more than one outline"))
-            }
-            other => {
-                return Err(src.error(span.clone(), format!("the path has a curve or arc ({other:?}); only straight segments (M, L, H, V, Z) make a polygon")));
-            }
-        };
-        pts.push(next);
-        cur = next;
-    }
-    if pts.len() > 1 && pts.first() == pts.last() {
-        pts.pop();
-    } else if !closed {
-        return Err(open_outline(src, span, "<path> (no Z)", &pts));
-    }
-    Ok(pts)
-}
-
-/// An outline whose end is not its start: closing it silently could hide a
-/// missing point.
-fn open_outline(src: &Source, span: std::ops::Range<usize>, what: &str, pts: &[Vec2]) -> TaskError {
-    let at = |p: Option<&Vec2>| p.map_or("none".into(), |p| format!("({}, {})", p.x, p.y));
-    src.error(
-        span,
-        format!(
-            "the {what} is open: it ends at {}, not at its start {}; end it on its first point, or use <polygon>",
-            at(pts.last()),
-            at(pts.first())
-        ),
-    )
 }
