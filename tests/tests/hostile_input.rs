@@ -101,6 +101,17 @@ fn a_part_far_from_the_origin_plans_as_at_the_origin() {
     assert_eq!(near, far);
 }
 
+/// A part whose vertices all lie on a line, to within 1e-12 of its size,
+/// is refused for that, not for what the planner then makes of it.
+#[test]
+fn an_outline_that_is_a_line_is_refused_as_such() {
+    refused(
+        &squeeze("vertices = [[0, 0], [1e6, 0], [5e5, 1e-7]]", ""),
+        4,
+        "the outline is a line",
+    );
+}
+
 #[test]
 fn encoder_counts_must_hold_the_bins() {
     let part = "vertices = [[0, 0], [5, 0], [1, 3]]";
@@ -144,7 +155,7 @@ fn svg_outlines_must_be_closed() {
     assert!(e.message.contains("<polyline> is open"), "{e}");
     assert!(run(&svg("<polyline points=\"0,0 40,0 40,20 0,20 0,0\"/>")).is_ok());
     let e = run(&svg("<path d=\"M 0 0 L 40 0 L 40 20 L 0 20\"/>")).unwrap_err();
-    assert!(e.message.contains("(no Z) is open"), "{e}");
+    assert!(e.message.contains("<path> is open"), "{e}");
     assert!(run(&svg("<path d=\"M 0 0 L 40 0 L 40 20 L 0 20 Z\"/>")).is_ok());
 }
 

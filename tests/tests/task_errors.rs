@@ -233,19 +233,29 @@ fn svg_parts() {
         .as_any()
         .downcast_ref::<gwn_domains::squeeze::SqueezeTask>();
     assert_eq!(t.map(|t| t.part.vertices.len()), Some(4));
-    let e = task(
+    // Circles and curves are flattened into polygons, not refused.
+    let round = task(
         r#"<svg xmlns="http://www.w3.org/2000/svg">
 <circle cx="5" cy="5" r="4"/></svg>"#,
     )
+    .unwrap();
+    let round = round
+        .as_any()
+        .downcast_ref::<gwn_domains::squeeze::SqueezeTask>();
+    assert!(round.is_some_and(|t| t.part.vertices.len() > 8));
+    assert!(task(
+        r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 C 1 1 2 2 3 0 Z"/></svg>"#
+    )
+    .is_ok());
+    let e = task(
+        r#"<svg xmlns="http://www.w3.org/2000/svg">
+<text>T</text></svg>"#,
+    )
     .unwrap_err();
     assert!(
-        e.message.contains("<circle> is not a polygon") && e.line == 2,
+        e.message.contains("<text> is not read") && e.line == 2,
         "{e}"
     );
-    let e =
-        task(r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 C 1 1 2 2 3 0 Z"/></svg>"#)
-            .unwrap_err();
-    assert!(e.message.contains("curve"), "{e}");
 }
 
 fn tray(body: &str) -> Result<Box<dyn Task>, TaskError> {
