@@ -92,7 +92,8 @@ fn rounded_corners_and_curves_are_flattened() {
         area < rounded && area > rounded - 0.32,
         "{area} vs {rounded}"
     );
-    // A circle: every vertex on it, every chord within the stated 0.01 mm.
+    // A circle: usvg draws it with four cubics (within 2.7e-4 of the
+    // radius, 0.008 mm here), whose chords lie within 0.01 mm of them.
     let c = read(&svg(
         "width=\"100mm\" height=\"100mm\" viewBox=\"0 0 100 100\"",
         "<circle cx=\"50\" cy=\"50\" r=\"30\"/>",
@@ -101,9 +102,9 @@ fn rounded_corners_and_curves_are_flattened() {
     let centre = c.iter().fold(Vec2::zeros(), |s, p| s + p) / c.len() as f64;
     for (k, p) in c.iter().enumerate() {
         let q = c[(k + 1) % c.len()];
-        assert!(near((p - centre).norm(), 30.0, 1e-3), "{p:?}");
+        assert!(near((p - centre).norm(), 30.0, 0.0082), "{p:?}");
         let mid = ((p + q) / 2.0 - centre).norm();
-        assert!(30.0 - mid <= 0.0101, "chord {k} is {} off", 30.0 - mid);
+        assert!(30.0 - mid <= 0.0182, "chord {k} is {} off", 30.0 - mid);
     }
     // A cubic path: flattened, not refused.
     let p = read(&svg("", "<path d=\"M 0 0 C 10 10 20 10 30 0 Z\"/>")).unwrap();
