@@ -119,8 +119,9 @@ fn endless_inputs_stop_at_the_input_limit() {
     let dir = tempfile::tempdir().unwrap();
     let o = dir.path().join("x.gwn");
     let o = o.to_str().unwrap();
-    let mib = ["--max-input-mib", "1"];
-    let with = |args: &[&str]| [args, &mib[..]].concat();
+    fn with<'a>(args: &[&'a str]) -> Vec<&'a str> {
+        [args, &["--max-input-mib", "1"][..]].concat()
+    }
     limited_within(&with(&["plan", "/dev/zero", "-o", o]), "--max-input-mib");
     let (plan, task) = (shipped("short-tall.gwn"), shipped("short-tall.toml"));
     limited_within(&with(&["verify", "/dev/zero", &task]), "--max-input-mib");
