@@ -254,13 +254,16 @@ fn outline(path: &usvg::Path) -> Result<Vec<Vec2>, Why> {
     Ok(pts)
 }
 
+/// A point of a Bézier curve at a parameter.
+type Bezier = fn(&[Vec2; 4], f64) -> Vec2;
+
 /// Appends the chords of a Bézier curve from `c[0]` (already in `pts`),
 /// as many as keep every chord within [`FLATNESS_MM`] of the curve: the
 /// chord of a piece of parameter length `h` lies within `h² max|B''| / 8`
 /// of it, and `|B''|` is at most twice (quadratic) or six times (cubic)
 /// the largest second difference of the control points.
 fn flatten(pts: &mut Vec<Vec2>, c: [Vec2; 4], quad: bool) {
-    let (second, at): (f64, fn(&[Vec2; 4], f64) -> Vec2) = if quad {
+    let (second, at): (f64, Bezier) = if quad {
         // c = [p0, p1, p1, p2].
         (2.0 * (c[0] - 2.0 * c[1] + c[3]).norm(), |c, t| {
             let s = 1.0 - t;
