@@ -103,7 +103,11 @@ fn disagree(class: &str, r: &Run, why: String) -> Verdict {
 
 /// A message's words without its numbers: a class of disagreement.
 fn kind(message: &str) -> String {
-    let words: String = message.chars().filter(|c| !c.is_ascii_digit()).take(70).collect();
+    let words: String = message
+        .chars()
+        .filter(|c| !c.is_ascii_digit())
+        .take(70)
+        .collect();
     words.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
@@ -214,8 +218,14 @@ pub fn check(
         }
         Some(c) => {
             let said = plan.stderr.lines().next().unwrap_or("");
-            let said = said.trim_start_matches("gwn: ").trim_start_matches("task.toml: ");
-            return disagree(&format!("plan: exit {c}: {}", kind(said)), &plan, "a valid task".into());
+            let said = said
+                .trim_start_matches("gwn: ")
+                .trim_start_matches("task.toml: ");
+            return disagree(
+                &format!("plan: exit {c}: {}", kind(said)),
+                &plan,
+                "a valid task".into(),
+            );
         }
         None => return disagree("plan: crashed", &plan, "no exit code".into()),
     }
@@ -385,11 +395,10 @@ pub fn keep(dir: &Path, failures: &Path, log: &str, v: &Verdict) -> PathBuf {
     let _ = std::fs::remove_dir_all(&to);
     std::fs::create_dir_all(failures).unwrap();
     if let Verdict::Disagree { class, detail } = v {
-        std::fs::write(
-            dir.join("commands.txt"),
-            format!("# {class}\n# {detail}\n{log}"),
-        )
-        .unwrap();
+        // The commands run again from where the folder is kept.
+        let log = log.split_once('\n').map_or("", |x| x.1);
+        let text = format!("# {class}\n# {detail}\ncd {}\n{log}", to.display());
+        std::fs::write(dir.join("commands.txt"), text).unwrap();
     }
     std::fs::rename(dir, &to).unwrap();
     to

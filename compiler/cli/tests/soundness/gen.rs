@@ -391,18 +391,20 @@ fn part(rng: &mut Rng8, max_n: usize) -> (String, Vec<P>) {
 /// Encoder calibrations: coarse (1, 3 counts per mm) to fine (1000).
 const COUNTS_PER_MM: [f64; 6] = [1.0, 3.0, 10.0, 25.4, 30.0, 1000.0];
 
-pub fn squeeze(rng: &mut Rng8, title: &str) -> String {
+/// `friction_sensing`: false leaves out the sensor of tasks with friction.
+pub fn squeeze(rng: &mut Rng8, title: &str, friction_sensing: bool) -> String {
     let (part, h) = part(rng, 60);
     let mut t = format!("domain = \"squeeze\"\nname = {}\n{part}", q(title));
+    let mut mu = 0.0;
     if rng.random_bool(0.85) {
-        let mu = match rng.random_range(0..6) {
+        mu = match rng.random_range(0..6) {
             0 | 1 => 0.0,
             2 => [0.01, 0.05, 0.1, 0.3, 1.0][rng.random_range(0..5)],
             _ => rng.random_range(0.0..=1.0),
         };
         writeln!(t, "[gripper]\nfriction = {}", f(mu)).unwrap();
     }
-    if rng.random_bool(0.7) {
+    if rng.random_bool(0.7) && (friction_sensing || mu == 0.0) {
         let (lo, hi) = widths(&h);
         // Bins no narrower than an encoder count (with a margin for
         // rounding): the reader refuses finer ones.
