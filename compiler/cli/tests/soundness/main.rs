@@ -231,19 +231,62 @@ fn env<T: std::str::FromStr>(key: &str, default: T) -> T {
     }
 }
 
+/// The oracle on the paper's Figures 2 and 3 (`plans/short-tall*.toml`):
+/// SENSE then ROTATE; no plan once the beam may read 0 on SHORT.
+#[test]
+fn the_oracle_solves_the_paper_s_examples() {
+    let task = |short: Vec<usize>| gen::Finite {
+        n: 2,
+        initial: vec![0, 1],
+        goals: vec![vec![0]],
+        actions: vec![vec![Some(vec![1]), Some(vec![0])]],
+        sensors: vec![(2, vec![short, vec![0]])],
+    };
+    assert_eq!(task(vec![1]).optimum(), Some(Some(2)));
+    assert_eq!(task(vec![0, 1]).optimum(), Some(None));
+}
+
+/// Task `i` is made again from the seed alone, and seeds differ by task
+/// and domain.
+#[test]
+fn tasks_repeat_by_seed() {
+    let cfg = Config {
+        seed: 5,
+        count: 0,
+        domains: DOMAINS.to_vec(),
+        jobs: 1,
+        budget: None,
+        emulate_every: 0,
+        friction_sensing: true,
+        out: PathBuf::new(),
+        limits: Limits {
+            plan_secs: 1.0,
+            check_secs: 1.0,
+            runs: 1,
+        },
+    };
+    for d in DOMAINS {
+        let a = generate(&cfg, d, task_seed(5, d, 7), "t");
+        assert_eq!(a, generate(&cfg, d, task_seed(5, d, 7), "t"));
+        assert_ne!(a.0, generate(&cfg, d, task_seed(5, d, 8), "t").0);
+    }
+    assert_ne!(task_seed(5, "tray", 7), task_seed(5, "squeeze", 7));
+}
+
 /// The short run CI makes: a fixed seed, a few dozen tasks per domain,
 /// about a minute.
 #[test]
 fn smoke() {
     let cfg = Config {
         seed: 18,
-        count: 24,
+        count: 48,
         domains: DOMAINS.to_vec(),
         jobs: 2,
         budget: Some(Duration::from_secs(120)),
         emulate_every: 4,
         // Issue 18: squeeze plans with friction and a sensor still fail
-        // (about 4%); the long campaign keeps them. Set true once fixed.
+        // (about 4%), and take seconds each in a debug build; the long
+        // campaign keeps them. Set true once fixed.
         friction_sensing: false,
         out: target().join("soundness/smoke"),
         limits: Limits {
