@@ -105,6 +105,7 @@ fn disagree(class: &str, r: &Run, why: String) -> Verdict {
 fn kind(message: &str) -> String {
     let words: String = message
         .chars()
+        .take_while(|c| *c != '{')
         .filter(|c| !c.is_ascii_digit())
         .take(70)
         .collect();
