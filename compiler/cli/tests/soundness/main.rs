@@ -284,10 +284,7 @@ fn smoke() {
         jobs: 2,
         budget: Some(Duration::from_secs(120)),
         emulate_every: 4,
-        // Issue 18: squeeze plans with friction and a sensor still fail
-        // (about 4%), and take seconds each in a debug build; the long
-        // campaign keeps them. Set true once fixed.
-        friction_sensing: false,
+        friction_sensing: true,
         out: target().join("soundness/smoke"),
         limits: Limits {
             plan_secs: 20.0,
