@@ -6,7 +6,7 @@
 //! `grasp: f32`: the jaws' angle in the part's frame (radians, `[0, π)`),
 //! which says how the part lies between the jaws.
 
-pub const MAGIC: [u8; 4] = *b"GRP1";
+pub const MAGIC: [u8; 4] = crate::table::GRIPPER_MAGIC;
 /// Bytes before the grasps.
 pub const HEAD_BYTES: usize = 4 + 4 * 3 + 2;
 

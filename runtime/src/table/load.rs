@@ -432,7 +432,7 @@ impl<'a> Plan<'a> {
     /// section; a gripper section (its magic) belongs to squeeze tables
     /// alone. Whether a rig section decodes is the controller's check.
     fn check_sections(&self) -> Result<(), LoadError> {
-        let gripper = self.rig.starts_with(&crate::gripper::config::MAGIC);
+        let gripper = self.rig.starts_with(&super::GRIPPER_MAGIC);
         let foreign = |section| Err(LoadError::ForeignSection { section });
         match self.domain {
             DomainKind::Squeeze if !self.rig.is_empty() && !gripper => foreign(Section::Rig),

@@ -50,6 +50,9 @@ pub const MAX_SENSORS: u32 = 0x3FFF;
 pub const MAX_GOALS: u32 = 0x3FFF;
 pub const MAX_DATA: u32 = 0xFFFF;
 pub const MAX_RIG: u32 = 0x1000;
+/// A squeeze table's rig section (the gripper's) starts with these bytes;
+/// the loader tells the domains' sections apart by them.
+pub const GRIPPER_MAGIC: [u8; 4] = *b"GRP1";
 /// Edge value for a reading that has no branch.
 pub const NO_BRANCH: u16 = 0xFFFF;
 

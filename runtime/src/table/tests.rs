@@ -46,16 +46,17 @@ fn threshold() -> [u8; THRESHOLD_BYTES] {
     encode_threshold(20_000, 20.0)
 }
 
+/// A gripper section as the loader sees it: its magic, then bytes the
+/// loader does not read (the gripper's own decoder does).
 fn gripper_section() -> Vec<u8> {
-    let mut out = [0u8; 64];
-    let n = crate::gripper::config::write(1000.0, (0.0, 180.0), &[0.0], &mut out).unwrap();
-    out[..n].to_vec()
+    let mut out = GRIPPER_MAGIC.to_vec();
+    out.extend([0u8; 28]);
+    out
 }
 
+/// A tray section as the loader sees it: anything without that magic.
 fn tray_section() -> Vec<u8> {
-    crate::tray::TrayConfig::new(10.0, 500, crate::tray::DEFAULT_SERVO)
-        .encode()
-        .to_vec()
+    std::vec![7u8; 24]
 }
 
 fn refusal(bytes: &[u8]) -> LoadError {
