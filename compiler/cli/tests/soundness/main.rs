@@ -326,7 +326,7 @@ fn campaign() {
         out: std::env::var_os("GWN_SOUNDNESS_OUT")
             .map_or_else(|| target().join("soundness"), PathBuf::from),
         limits: Limits {
-            plan_secs: env("GWN_SOUNDNESS_PLAN_SECS", 30.0),
+            plan_secs: env("GWN_SOUNDNESS_PLAN_SECS", 10.0),
             check_secs: 120.0,
             runs: 100_000,
         },
