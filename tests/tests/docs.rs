@@ -3,7 +3,7 @@
 //! gripper's), and the CAN example trace, whose frames must decode. The
 //! VM suite (`tests/vcan/suite.sh`) checks the same trace against candump.
 
-use gwn_runtime::gripper::frame::{self, Message, Node};
+use gwn_runtime::gripper::frame::{self, Message, NodeId};
 use gwn_runtime::Code;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -65,7 +65,7 @@ fn the_can_example_trace_decodes() {
     let text = doc("can-protocol.md");
     let start = text.find("<!-- trace:begin -->").unwrap();
     let end = text.find("<!-- trace:end -->").unwrap();
-    let node = Node::new(0x10).unwrap();
+    let node = NodeId::new(0x10).unwrap();
     let mut seq = 0;
     let mut frames = 0;
     for line in text[start..end]

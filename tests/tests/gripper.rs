@@ -10,7 +10,7 @@ use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::mechanics::wrap;
 use gwn_domains::squeeze::SqueezeTask;
 use gwn_runtime::clock::HostClock;
-use gwn_runtime::gripper::frame::{self, Command, DecodeError, Message, Node, Reply};
+use gwn_runtime::gripper::frame::{self, Command, DecodeError, Message, NodeId, Reply};
 use gwn_runtime::gripper::{Calibration, Device, GripperError, GripperRig, Timing};
 use gwn_runtime::{run, Code, Fault, Plan};
 use proptest::prelude::*;
@@ -77,8 +77,8 @@ impl embedded_can::nb::Can for Port {
 const GRIPPER: u8 = 0x10;
 const CONTROLLER: u8 = 0x01;
 
-fn node(id: u8) -> Node {
-    Node::new(id).unwrap()
+fn node(id: u8) -> NodeId {
+    NodeId::new(id).unwrap()
 }
 
 fn task() -> SqueezeTask {

@@ -5,7 +5,7 @@
 //! frame ahead of the answer costs an idle period and the answer times out.
 
 use embedded_can::{Frame as _, StandardId};
-use gwn_runtime::gripper::frame::{self, Command, Message, Node, Reply};
+use gwn_runtime::gripper::frame::{self, Command, Message, NodeId, Reply};
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
 use gwn_runtime::{Action, Clock, Rig, Sensor};
 use std::cell::Cell;
@@ -34,12 +34,12 @@ impl Clock for IdleClock {
 /// A gripper whose every answer comes after `BURST` frames of others, and
 /// whose heartbeat is among them.
 struct Busy {
-    gripper: Node,
+    gripper: NodeId,
     queue: VecDeque<TestFrame>,
     commands: usize,
 }
 
-fn frame(node: Node, m: &Message) -> TestFrame {
+fn frame(node: NodeId, m: &Message) -> TestFrame {
     let (id, data) = frame::encode(node, m);
     TestFrame::new(StandardId::new(id).unwrap(), &data).unwrap()
 }
@@ -69,7 +69,7 @@ impl embedded_can::nb::Can for Busy {
                 0 => TestFrame::new(StandardId::new(0x123).unwrap(), &[k as u8]).unwrap(),
                 // Another gripper's reply and heartbeat.
                 1 => frame(
-                    Node::new(0x11).unwrap(),
+                    NodeId::new(0x11).unwrap(),
                     &Message::Reply(Reply::Accepted {
                         op: frame::SQUEEZE,
                         seq: c.seq(),
@@ -113,7 +113,7 @@ impl embedded_can::nb::Can for Busy {
 
 #[test]
 fn answers_behind_a_burst_of_traffic_are_read_in_time() {
-    let gripper = Node::new(0x10).unwrap();
+    let gripper = NodeId::new(0x10).unwrap();
     let mut bus = Busy {
         gripper,
         queue: VecDeque::new(),
@@ -131,7 +131,7 @@ fn answers_behind_a_burst_of_traffic_are_read_in_time() {
         bus,
         IdleClock(time.clone()),
         gripper,
-        Node::new(0x01).unwrap(),
+        NodeId::new(0x01).unwrap(),
         calibration,
         Timing::default(),
     );

@@ -7,7 +7,7 @@
 use gwn_domains::finite::generate::{task, Shape};
 use gwn_domains::finite::FiniteDomain;
 use gwn_domains::part::Part;
-use gwn_domains::squeeze::arcs::{Arc, Arcs};
+use gwn_domains::squeeze::arcs::{Arcs, CircleArc};
 use gwn_domains::squeeze::{Belief, SqueezeDomain, SqueezeTask};
 use gwn_domains::tray::{TrayDomain, TrayModel};
 use gwn_planner::belief::StateSet;
@@ -89,7 +89,7 @@ fn squeeze_frictionless_sensorless_keeps_the_contract() {
             if points.len() < 2 || points.iter().any(|a| a.len != 0) {
                 continue;
             }
-            let kept: Vec<Arc> = points
+            let kept: Vec<CircleArc> = points
                 .iter()
                 .copied()
                 .filter(|_| rng.random_bool(0.5))

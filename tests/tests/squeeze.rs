@@ -112,7 +112,7 @@ fn squeeze_function_matches_pointwise_settling() {
                 if !stable {
                     continue;
                 }
-                let x = Arcs::new(vec![arcs::Arc::point(d.diameter.tick(theta))]);
+                let x = Arcs::new(vec![arcs::CircleArc::point(d.diameter.tick(theta))]);
                 let result = d.squeeze.apply(&x, 0);
                 for phi_end in &here {
                     let expect = d.diameter.tick(wrap(-phi_end, t.period));

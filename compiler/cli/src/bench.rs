@@ -77,7 +77,7 @@ struct Row {
 }
 
 #[derive(Serialize)]
-struct Report {
+struct BenchReport {
     seed: u64,
     bins: u8,
     friction: f64,
@@ -300,7 +300,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             });
         }
     }
-    let report = Report {
+    let report = BenchReport {
         seed: a.seed,
         bins: a.bins,
         friction: a.friction,

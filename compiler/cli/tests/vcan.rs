@@ -15,7 +15,7 @@ use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::mechanics::wrap;
 use gwn_domains::squeeze::SqueezeTask;
 use gwn_runtime::clock::HostClock;
-use gwn_runtime::gripper::frame::{self, Command, Message, Node, Reply};
+use gwn_runtime::gripper::frame::{self, Command, Message, NodeId, Reply};
 use gwn_runtime::gripper::{Calibration, Device, GripperRig, Timing};
 use gwn_runtime::{run, Plan};
 use socketcan::{CanFrame, CanSocket, Socket};
@@ -67,7 +67,7 @@ fn calibration() -> Calibration {
 /// identifier, length and bytes, and decodes as it was sent.
 #[test]
 fn every_message_crosses_the_kernel_unchanged() {
-    let node = Node::new(0x30).unwrap();
+    let node = NodeId::new(0x30).unwrap();
     let (mut tx, mut rx) = (socket(), socket());
     let messages = [
         Message::Command(Command::Squeeze {
@@ -129,7 +129,7 @@ fn every_message_crosses_the_kernel_unchanged() {
 #[test]
 fn gwn_run_drives_a_gripper_to_the_promised_grasp() {
     let t = task();
-    let (gripper, controller) = (Node::new(0x21).unwrap(), Node::new(0x22).unwrap());
+    let (gripper, controller) = (NodeId::new(0x21).unwrap(), NodeId::new(0x22).unwrap());
     for start in [0.1, 1.3] {
         let mut d = Device::new(
             socket(),
@@ -205,7 +205,7 @@ fn the_rig_drives_gwn_gripper_sim() {
         .stderr(Stdio::inherit())
         .spawn()
         .unwrap();
-    let gripper = Node::new(35).unwrap();
+    let gripper = NodeId::new(35).unwrap();
     // The gripper is up once its heartbeat is on the bus.
     let mut watch = socket();
     let deadline = Instant::now() + Duration::from_secs(20);
@@ -222,7 +222,7 @@ fn the_rig_drives_gwn_gripper_sim() {
         socket(),
         HostClock::start(),
         gripper,
-        Node::new(36).unwrap(),
+        NodeId::new(36).unwrap(),
         calibration(),
         Timing::default(),
     );

@@ -71,7 +71,7 @@ pub struct Reach {
 
 /// The `--json` report of `gwn simulate`. Field names are a contract.
 #[derive(Clone, Debug, Serialize)]
-pub struct Report {
+pub struct SimReport {
     pub nature: String,
     pub trials: usize,
     pub successes: usize,
@@ -91,10 +91,10 @@ pub struct Report {
     total_steps: u64,
 }
 
-impl Report {
+impl SimReport {
     /// A report of up to `trials` runs.
-    pub fn new(nature: String, trials: usize, stated_depth: u32) -> Report {
-        Report {
+    pub fn new(nature: String, trials: usize, stated_depth: u32) -> SimReport {
+        SimReport {
             nature,
             trials,
             successes: 0,

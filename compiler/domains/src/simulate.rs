@@ -13,7 +13,7 @@
 //!   may make, each combination once ([`Choices`]), up to the run bound;
 //! - `script:FILE`: choices read from a file, in order (see [`Script`]).
 
-use crate::report::Report;
+use crate::report::SimReport;
 use crate::source::TaskError;
 use gwn_runtime::table::Reading;
 use gwn_runtime::{Action, Execution, Fault, Outcome, Plan, Rig, RigError, Sensor, Step};
@@ -182,8 +182,8 @@ pub fn simulate<W: World + ?Sized>(
     plan: &Plan<'_>,
     nature: &Nature,
     trials: usize,
-) -> Result<Report, SimError> {
-    let mut report = Report::new(nature.name(), trials, plan.max_depth());
+) -> Result<SimReport, SimError> {
+    let mut report = SimReport::new(nature.name(), trials, plan.max_depth());
     let mut runs = 0;
     while runs < trials {
         let Some(start) = world.begin()? else { break };

@@ -4,7 +4,7 @@
 
 use crate::graph::Graph;
 use crate::render::Labels;
-use crate::report::{Reach, Report, Settings, Validation, Verdict, CONFUSING_KINDS};
+use crate::report::{Reach, Settings, SimReport, Validation, Verdict, CONFUSING_KINDS};
 use crate::simulate::{Nature, SimError, World};
 use crate::source::{Source, TaskError};
 use gwn_planner::compile::{self, CompileError, Compiled};
@@ -59,7 +59,7 @@ pub trait Task: std::fmt::Debug {
         nature: &Nature,
         trials: usize,
         seed: u64,
-    ) -> Result<Report, SimError> {
+    ) -> Result<SimReport, SimError> {
         let mut world = self.world(plan, nature, trials, seed)?;
         crate::simulate::simulate(&mut *world, plan, nature, trials)
     }

@@ -463,16 +463,18 @@ impl<D: Game> Solution<D> {
 
     /// The arcs kept after pruning, as `(parent, label, child)` where the
     /// label is an action or a sensing with its branch.
-    pub fn arcs(&self) -> Vec<(usize, Arc<'_, D>, usize)> {
+    pub fn arcs(&self) -> Vec<(usize, ArcLabel<'_, D>, usize)> {
         let mut out = Vec::new();
         for (p, r) in self.move_ranges.iter().enumerate() {
             for mv in &self.moves[r.start as usize..r.end as usize] {
                 match mv {
-                    Move::Act { action, child } => out.push((p, Arc::Act(action), *child as usize)),
+                    Move::Act { action, child } => {
+                        out.push((p, ArcLabel::Act(action), *child as usize))
+                    }
                     Move::Sense { sensor, branches } => {
                         for (b, c) in &self.branches[branches.start as usize..branches.end as usize]
                         {
-                            out.push((p, Arc::Sense(sensor, *b), *c as usize));
+                            out.push((p, ArcLabel::Sense(sensor, *b), *c as usize));
                         }
                     }
                 }
@@ -588,7 +590,7 @@ impl<D: Game> Solution<D> {
 }
 
 /// An arc label in the explored graph.
-pub enum Arc<'a, D: Game> {
+pub enum ArcLabel<'a, D: Game> {
     Act(&'a D::Action),
     Sense(&'a D::Sensor, u8),
 }

@@ -6,7 +6,7 @@
 //! controller's heartbeat stops. The jaws and the part are a
 //! [`Mechanism`].
 
-use super::frame::{self, Command, Message, Node, Reply};
+use super::frame::{self, Command, Message, NodeId, Reply};
 use crate::clock::Clock;
 use crate::code::Code;
 use embedded_can::nb::Can;
@@ -29,9 +29,9 @@ pub trait Mechanism {
 pub struct Device<C, K, M> {
     can: C,
     clock: K,
-    node: Node,
+    node: NodeId,
     /// The controller whose heartbeat the gripper watches.
-    controller: Node,
+    controller: NodeId,
     pub mechanism: M,
     /// The last command acted on, and what was answered.
     last: Option<(u8, u8, heapless::Vec<Reply, 2>)>,
@@ -56,8 +56,8 @@ impl<C: Can, K: Clock, M: Mechanism> Device<C, K, M> {
     pub fn new(
         can: C,
         clock: K,
-        node: Node,
-        controller: Node,
+        node: NodeId,
+        controller: NodeId,
         mechanism: M,
         heartbeat_ms: u32,
         watch_ms: Option<u32>,

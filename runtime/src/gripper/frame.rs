@@ -34,12 +34,12 @@ pub const EMCY_BASE: u16 = 0xFF00;
 
 /// A node's identifiers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Node(u8);
+pub struct NodeId(u8);
 
-impl Node {
+impl NodeId {
     /// Node ids 1 to 127, as in CANopen.
-    pub fn new(id: u8) -> Option<Node> {
-        (1..=127).contains(&id).then_some(Node(id))
+    pub fn new(id: u8) -> Option<NodeId> {
+        (1..=127).contains(&id).then_some(NodeId(id))
     }
     pub fn id(self) -> u8 {
         self.0
@@ -159,7 +159,7 @@ pub enum DecodeError {
 
 /// The bytes of a message: its identifier for `node` (the gripper's) and
 /// its data. Heartbeats carry their own node.
-pub fn encode(node: Node, m: &Message) -> (u16, heapless::Vec<u8, 8>) {
+pub fn encode(node: NodeId, m: &Message) -> (u16, heapless::Vec<u8, 8>) {
     let mut d = heapless::Vec::<u8, 8>::new();
     // The layouts are at most 8 bytes, so no push can fail.
     let mut put = |bytes: &[u8]| {
@@ -209,7 +209,7 @@ fn bool_byte(b: u8, id: u16) -> Result<bool, DecodeError> {
 
 /// The message of standard identifier `id` with `data`, seen by a party of
 /// gripper `node`'s exchanges; heartbeats of any node decode.
-pub fn decode(node: Node, id: u16, data: &[u8]) -> Result<Message, DecodeError> {
+pub fn decode(node: NodeId, id: u16, data: &[u8]) -> Result<Message, DecodeError> {
     let dlc = data.len();
     let bad_dlc = DecodeError::BadDlc { id, dlc };
     let bad = DecodeError::BadField { id };

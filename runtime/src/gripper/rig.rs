@@ -15,7 +15,7 @@
 //! held part is not dropped (an opening gripper would let it fall). The rig
 //! sends STOP and waits briefly for it to be done.
 
-use super::frame::{self, Command, Message, Node, Reply};
+use super::frame::{self, Command, Message, NodeId, Reply};
 use super::GripperConfig;
 use crate::clock::Clock;
 use crate::code::{Code, RigError};
@@ -155,9 +155,9 @@ enum Polled {
 pub struct GripperRig<C, K> {
     can: C,
     clock: K,
-    node: Node,
+    node: NodeId,
     /// The controller's own node id, for its heartbeat.
-    controller: Node,
+    controller: NodeId,
     calibration: Calibration,
     timing: Timing,
     seq: u8,
@@ -173,8 +173,8 @@ impl<C: Can, K: Clock> GripperRig<C, K> {
     pub fn new(
         can: C,
         clock: K,
-        node: Node,
-        controller: Node,
+        node: NodeId,
+        controller: NodeId,
         calibration: Calibration,
         timing: Timing,
     ) -> Self {

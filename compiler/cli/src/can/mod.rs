@@ -7,7 +7,7 @@ pub mod run;
 pub mod sim;
 
 use crate::io::Failure;
-use gwn_runtime::gripper::frame::Node;
+use gwn_runtime::gripper::frame::NodeId;
 use socketcan::{CanSocket, Socket};
 
 /// The gripper's default node id.
@@ -15,8 +15,8 @@ pub const GRIPPER_NODE: u8 = 0x10;
 /// The controller's default node id (its heartbeat is `0x700 + id`).
 pub const CONTROLLER_NODE: u8 = 0x01;
 
-pub fn node(id: u8, what: &str) -> Result<Node, Failure> {
-    Node::new(id).ok_or_else(|| Failure(1, format!("{what} {id}: a CAN node id is 1 to 127")))
+pub fn node(id: u8, what: &str) -> Result<NodeId, Failure> {
+    NodeId::new(id).ok_or_else(|| Failure(1, format!("{what} {id}: a CAN node id is 1 to 127")))
 }
 
 /// A non-blocking socket on `iface`.

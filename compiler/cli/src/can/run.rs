@@ -51,7 +51,7 @@ struct Named {
 
 /// The `--json` report of `gwn run --can`. Field names are a contract.
 #[derive(Serialize, Default)]
-struct Report {
+struct CanReport {
     plan_id: Option<String>,
     /// The code the plan was refused with, before anything moved.
     refused: Option<Named>,
@@ -87,9 +87,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
         wrist_min_deg: 0.0,
         wrist_max_deg: 180.0,
     };
-    let mut report = Report {
+    let mut report = CanReport {
         plan_id: Some(format!("{:08x}", plan.id())),
-        ..Report::default()
+        ..CanReport::default()
     };
     let refusal = if plan.domain() != DomainKind::Squeeze {
         Err(Code::WrongDomain)
@@ -150,7 +150,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     finish(&a, report, start)
 }
 
-fn finish(a: &Args, mut report: Report, start: Instant) -> Result<(), Failure> {
+fn finish(a: &Args, mut report: CanReport, start: Instant) -> Result<(), Failure> {
     report.seconds = start.elapsed().as_secs_f64();
     if a.json {
         json(&report)?;

@@ -13,7 +13,7 @@ mod session;
 use crate::io::{json, outln, task, Failure};
 use gwn_domains::simulate::{Nature, Script};
 use gwn_runtime::Plan;
-use session::{Inject, Report, Session};
+use session::{EmulationReport, Inject, Session};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -137,7 +137,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         Some(p) => Some(t.world(p, &nature, runs, a.seed)?),
         None => None,
     };
-    let mut report = Report::default();
+    let mut report = EmulationReport::default();
     let unplayed;
     let outcome = if a.host {
         let (stream, thread) = host::start(&bytes)?;
@@ -217,7 +217,7 @@ fn raw_copy(bytes: &[u8]) -> Result<tempfile::NamedTempFile, Failure> {
     Ok(f)
 }
 
-fn print(a: &Args, r: &Report) -> Result<(), Failure> {
+fn print(a: &Args, r: &EmulationReport) -> Result<(), Failure> {
     let on = if a.host { "host" } else { "QEMU mps2-an386" };
     match (&r.refused, &r.plan_id) {
         (Some(f), _) => outln!(

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 /// The `--json` report of `gwn emulate`. Field names are a contract.
 #[derive(Clone, Debug, Serialize, Default)]
-pub struct Report {
+pub struct EmulationReport {
     pub runs: usize,
     pub successes: usize,
     /// The load fault the controller refused the plan with.
@@ -205,7 +205,7 @@ impl<'a, S: Stream> Session<'a, S> {
         plan: Option<&Plan<'_>>,
         world: Option<Box<dyn World + 'a>>,
         runs: usize,
-        report: &mut Report,
+        report: &mut EmulationReport,
     ) -> Result<(), SessionError> {
         report.safe_after_faults = true;
         match self.next()?.body {
@@ -300,7 +300,7 @@ impl<'a, S: Stream> Session<'a, S> {
     fn serve_run(
         &mut self,
         run_seq: u16,
-        report: &mut Report,
+        report: &mut EmulationReport,
     ) -> Result<(u32, Option<String>), SessionError> {
         loop {
             let f = self.next()?;
@@ -380,7 +380,7 @@ impl<'a, S: Stream> Session<'a, S> {
         self.send(seq, body)
     }
 
-    fn bye(&mut self, seq: u16, report: &mut Report) -> Result<(), SessionError> {
+    fn bye(&mut self, seq: u16, report: &mut EmulationReport) -> Result<(), SessionError> {
         loop {
             let f = self.next()?;
             if let Up::Bye { status, stack_used } = f.body {

@@ -27,19 +27,19 @@ pub fn sub(a: u32, b: u32) -> u32 {
 
 /// The closed arc from `start` over `len` ticks, counter-clockwise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Arc {
+pub struct CircleArc {
     pub start: u32,
     pub len: u32,
 }
 
-impl Arc {
-    pub const FULL: Arc = Arc {
+impl CircleArc {
+    pub const FULL: CircleArc = CircleArc {
         start: 0,
         len: MASK,
     };
 
-    pub fn point(at: u32) -> Arc {
-        Arc {
+    pub fn point(at: u32) -> CircleArc {
+        CircleArc {
             start: at & MASK,
             len: 0,
         }
@@ -59,7 +59,7 @@ impl Arc {
     }
 
     /// Whether `other` lies inside this arc widened by `slack`.
-    pub fn covers(self, other: Arc, slack: u32) -> bool {
+    pub fn covers(self, other: CircleArc, slack: u32) -> bool {
         if self.is_full() {
             return true;
         }
@@ -69,7 +69,7 @@ impl Arc {
     }
 
     /// The intersection with `other`: up to two arcs.
-    pub fn intersect(self, other: Arc) -> [Option<Arc>; 2] {
+    pub fn intersect(self, other: CircleArc) -> [Option<CircleArc>; 2] {
         if self.is_full() {
             return [Some(other), None];
         }
@@ -89,7 +89,7 @@ impl Arc {
         ] {
             let (l, h) = (lo.max(0), hi.min(a as i64));
             if l <= h {
-                out[k] = Some(Arc {
+                out[k] = Some(CircleArc {
                     start: add(self.start, l as u32),
                     len: (h - l) as u32,
                 });
@@ -104,7 +104,7 @@ impl Arc {
 /// circle) of the arcs that may meet `phi`: the one holding `phi.start`
 /// (the last to start at or before it, round the circle) and those
 /// starting inside `phi`. Appended to `out`, in no particular order.
-pub fn meeting(starts: &[u32], phi: Arc, out: &mut Vec<usize>) {
+pub fn meeting(starts: &[u32], phi: CircleArc, out: &mut Vec<usize>) {
     let n = starts.len();
     if phi.is_full() || n <= 4 {
         out.extend(0..n);
@@ -124,16 +124,16 @@ pub fn meeting(starts: &[u32], phi: Arc, out: &mut Vec<usize>) {
 }
 
 /// A canonical union of arcs: sorted by start, disjoint, gaps above
-/// [`MERGE`]; the full circle is the single arc [`Arc::FULL`].
+/// [`MERGE`]; the full circle is the single arc [`CircleArc::FULL`].
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Arcs(Vec<Arc>);
+pub struct Arcs(Vec<CircleArc>);
 
 impl Arcs {
     pub fn full() -> Arcs {
-        Arcs(vec![Arc::FULL])
+        Arcs(vec![CircleArc::FULL])
     }
 
-    pub fn arcs(&self) -> &[Arc] {
+    pub fn arcs(&self) -> &[CircleArc] {
         &self.0
     }
 
@@ -150,7 +150,7 @@ impl Arcs {
     }
 
     /// Normalises any collection of arcs.
-    pub fn new(mut arcs: Vec<Arc>) -> Arcs {
+    pub fn new(mut arcs: Vec<CircleArc>) -> Arcs {
         if arcs.iter().any(|a| a.is_full()) {
             return Arcs::full();
         }
@@ -182,9 +182,9 @@ impl Arcs {
                 return Arcs::full();
             }
         }
-        let mut out: Vec<Arc> = merged
+        let mut out: Vec<CircleArc> = merged
             .into_iter()
-            .map(|(s, e)| Arc {
+            .map(|(s, e)| CircleArc {
                 start: (s % t) as u32,
                 len: (e - s).min(t - 1) as u32,
             })
@@ -198,10 +198,10 @@ impl Arcs {
         if self.0.first().is_some_and(|a| a.is_full()) {
             return self.clone();
         }
-        let mut v: Vec<Arc> = self
+        let mut v: Vec<CircleArc> = self
             .0
             .iter()
-            .map(|a| Arc {
+            .map(|a| CircleArc {
                 start: add(a.start, r),
                 len: a.len,
             })
@@ -215,10 +215,10 @@ impl Arcs {
         if self.0.first().is_some_and(|a| a.is_full()) {
             return self.clone();
         }
-        let mut v: Vec<Arc> = self
+        let mut v: Vec<CircleArc> = self
             .0
             .iter()
-            .map(|a| Arc {
+            .map(|a| CircleArc {
                 start: sub(c, a.end()),
                 len: a.len,
             })
@@ -243,7 +243,7 @@ impl Arcs {
     }
 
     /// Whether one of the arcs covers `a` (within [`SLACK`]).
-    fn covers(&self, a: Arc) -> bool {
+    fn covers(&self, a: CircleArc) -> bool {
         self.0.iter().any(|b| b.covers(a, SLACK))
     }
 
@@ -265,7 +265,7 @@ impl Arcs {
             return other.0.first().is_some_and(|a| a.is_full());
         }
         self.0.iter().all(|a| {
-            other.covers(Arc {
+            other.covers(CircleArc {
                 start: add(a.start, r),
                 len: a.len,
             })
@@ -316,7 +316,7 @@ impl Arcs {
                 let s = a.start as u64 / g * g;
                 let e = (a.start as u64 + a.len as u64).div_ceil(g) * g;
                 let len = (e - s).min(MASK as u64) as u32;
-                Arc {
+                CircleArc {
                     start: s as u32 & MASK,
                     len,
                 }
@@ -343,8 +343,8 @@ fn tie_min(rotations: &[u32], tie: &impl Fn(u32) -> u32) -> u32 {
 mod tests {
     use super::*;
 
-    fn arc(s: u32, l: u32) -> Arc {
-        Arc { start: s, len: l }
+    fn arc(s: u32, l: u32) -> CircleArc {
+        CircleArc { start: s, len: l }
     }
 
     #[test]

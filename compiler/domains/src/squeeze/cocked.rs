@@ -372,12 +372,12 @@ pub fn covering(x: &Arcs) -> (u32, i64) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::arcs::Arc;
+    use super::super::arcs::CircleArc;
     use super::*;
 
     #[test]
     fn covering_takes_the_widest_gap_out() {
-        let arc = |start, len| Arc { start, len };
+        let arc = |start, len| CircleArc { start, len };
         assert_eq!(covering(&Arcs::new(vec![arc(10, 0)])), (10, 0));
         assert_eq!(covering(&Arcs::new(vec![arc(10, 5)])), (10, 5));
         // Two arcs near the wrap: the covering arc runs across it.

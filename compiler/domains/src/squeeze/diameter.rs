@@ -4,7 +4,7 @@
 //! jaws are fixed, so `D(φ) = l·cos(φ − φ₀)` on each piece; the pieces are
 //! found by rotating calipers, in time linear in the hull.
 
-use super::arcs::{self, Arc, Arcs, TICKS};
+use super::arcs::{self, Arcs, CircleArc, TICKS};
 use crate::part::geometry::Vec2;
 use std::f64::consts::PI;
 
@@ -227,14 +227,14 @@ impl Diameter {
     }
 
     /// The closed arc `[a, b]` (radians, `a <= b`) in ticks, rounded outwards.
-    pub fn arc(&self, a: f64, b: f64) -> Arc {
+    pub fn arc(&self, a: f64, b: f64) -> CircleArc {
         let scale = TICKS as f64 / self.period;
         let s = (a * scale).floor();
         let e = (b * scale).ceil();
         if e - s >= TICKS as f64 - 1.0 {
-            return Arc::FULL;
+            return CircleArc::FULL;
         }
-        Arc {
+        CircleArc {
             start: (s.rem_euclid(TICKS as f64)) as u32 & arcs::MASK,
             len: (e - s) as u32,
         }

@@ -3,7 +3,7 @@
 //! angles, and sensings read the finger separation in bins (see the
 //! module doc of [`super`]).
 
-use super::arcs::{self, Arc, Arcs, TICKS};
+use super::arcs::{self, Arcs, CircleArc, TICKS};
 use super::cocked::{self, Cocked};
 use super::interval::{self, Intervals, Relax};
 use super::mechanics::{Diameter, SqueezeFn};
@@ -269,7 +269,7 @@ impl<'t> SqueezeDomain<'t> {
         }
     }
 
-    fn arc_name(&self, a: &Arc) -> String {
+    fn arc_name(&self, a: &CircleArc) -> String {
         if a.is_full() {
             return format!("[0°, {:.1}°)", self.task.period.to_degrees());
         }

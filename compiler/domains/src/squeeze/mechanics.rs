@@ -42,7 +42,7 @@
 //! are outcomes. Without this, rapier2d (whose contacts penetrate by about
 //! 0.1 mm) disagreed on about 1% of random squeezes, all at such minima.
 
-use super::arcs::{self, Arc, Arcs, TICKS};
+use super::arcs::{self, Arcs, CircleArc, TICKS};
 pub use super::diameter::{period, width, wrap, Diameter, Piece};
 
 /// A basin wall lower than this fraction of the largest width counts as
@@ -53,7 +53,7 @@ pub const SHALLOW: f64 = 1e-3;
 #[derive(Clone, Debug)]
 pub struct SqueezeFn {
     /// Cocked arcs and minima, sorted and disjoint.
-    pub stops: Vec<Arc>,
+    pub stops: Vec<CircleArc>,
     /// The open gaps between consecutive stops, in the stops' order.
     pub gaps: Vec<Gap>,
     /// The stops' starts, and the gaps' starts sorted with their indexes:
@@ -66,7 +66,7 @@ pub struct SqueezeFn {
 /// An open gap between two stops, as closed ticks.
 #[derive(Clone, Copy, Debug)]
 pub struct Gap {
-    pub arc: Arc,
+    pub arc: CircleArc,
     /// Where the gap's part turns left and where right.
     pub flow: Flow,
     /// End of the stop before the gap and start of the one after it.
@@ -89,7 +89,11 @@ pub enum Flow {
 impl SqueezeFn {
     pub fn new(d: &Diameter, friction: f64) -> SqueezeFn {
         let cone = friction.max(0.0).atan();
-        let mut stops: Vec<Arc> = d.minima().iter().map(|m| Arc::point(d.tick(*m))).collect();
+        let mut stops: Vec<CircleArc> = d
+            .minima()
+            .iter()
+            .map(|m| CircleArc::point(d.tick(*m)))
+            .collect();
         if cone > 0.0 {
             for p in &d.pieces {
                 let (a, b) = ((p.chord - cone).max(p.start), (p.chord + cone).min(p.end));
@@ -118,7 +122,7 @@ impl SqueezeFn {
                 if here.is_full() || gap_len < 2 {
                     return None;
                 }
-                let arc = Arc {
+                let arc = CircleArc {
                     start: arcs::add(here.end(), 1),
                     len: gap_len - 2,
                 };
@@ -197,14 +201,14 @@ impl SqueezeFn {
         let (mut near_stops, mut near_gaps) = (Vec::new(), Vec::new());
         for a in x.arcs() {
             let phi = if a.is_full() {
-                Arc::FULL
+                CircleArc::FULL
             } else {
-                Arc {
+                CircleArc {
                     start: arcs::sub(alpha, a.end()),
                     len: a.len,
                 }
             };
-            let back = |i: Arc| Arc {
+            let back = |i: CircleArc| CircleArc {
                 start: arcs::sub(alpha, i.end()),
                 len: i.len,
             };
@@ -224,17 +228,17 @@ impl SqueezeFn {
                 out.extend(phi.intersect(*s).into_iter().flatten().map(back));
             }
             for g in near_gaps.iter().map(|k| &self.gaps[*k]) {
-                let (left, right): (Option<Arc>, Option<Arc>) = match g.flow {
+                let (left, right): (Option<CircleArc>, Option<CircleArc>) = match g.flow {
                     Flow::Left => (Some(g.arc), None),
                     Flow::Right => (None, Some(g.arc)),
                     Flow::Split(m) => {
                         let l = arcs::sub(m, g.arc.start);
                         (
-                            Some(Arc {
+                            Some(CircleArc {
                                 start: g.arc.start,
                                 len: l,
                             }),
-                            Some(Arc {
+                            Some(CircleArc {
                                 start: m,
                                 len: g.arc.len - l,
                             }),
@@ -243,12 +247,12 @@ impl SqueezeFn {
                 };
                 if left.is_some_and(|l| phi.intersect(l)[0].is_some()) {
                     for t in std::iter::once(g.left).chain(g.left_more) {
-                        out.push(Arc::point(arcs::sub(alpha, t)));
+                        out.push(CircleArc::point(arcs::sub(alpha, t)));
                     }
                 }
                 if right.is_some_and(|r| phi.intersect(r)[0].is_some()) {
                     for t in std::iter::once(g.right).chain(g.right_more) {
-                        out.push(Arc::point(arcs::sub(alpha, t)));
+                        out.push(CircleArc::point(arcs::sub(alpha, t)));
                     }
                 }
             }
@@ -277,7 +281,7 @@ impl SqueezeFn {
 
 /// Which way a part in `gap` turns; `maxima`: the ticks of the chord
 /// directions inside their pieces, sorted.
-fn flow(d: &Diameter, gap: Arc, cone: f64, maxima: &[u32]) -> Flow {
+fn flow(d: &Diameter, gap: CircleArc, cone: f64, maxima: &[u32]) -> Flow {
     if cone == 0.0 {
         // The maximum inside the gap: the first chord tick from its start.
         let i = maxima.partition_point(|t| *t < gap.start);
@@ -313,8 +317,8 @@ mod tests {
             let d = Diameter::new(&hull, std::f64::consts::PI);
             let f = SqueezeFn::new(&d, [0.0, 0.03, 0.1, 0.3][case % 4]);
             for _ in 0..50 {
-                let arcs: Vec<Arc> = (0..rng.random_range(1..8))
-                    .map(|_| Arc {
+                let arcs: Vec<CircleArc> = (0..rng.random_range(1..8))
+                    .map(|_| CircleArc {
                         start: rng.random_range(0..TICKS),
                         len: [0, 1 << 10, 1 << 18, 1 << 22][rng.random_range(0..4)],
                     })

@@ -9,7 +9,7 @@
 //! results are exactly those of [`SqueezeFn::apply`] turned by `−α` (a test
 //! checks this on random parts).
 
-use super::arcs::{self, Arc, Arcs};
+use super::arcs::{self, Arcs, CircleArc};
 use super::mechanics::{Flow, SqueezeFn};
 use gwn_planner::belief::StateSet;
 
@@ -148,7 +148,7 @@ impl PointSqueeze {
     /// A result as orientations in the jaws' frame.
     pub fn arcs<S: StateSet>(&self, s: &S) -> Arcs {
         let mut v = Vec::with_capacity(s.len());
-        s.for_each(|k| v.push(Arc::point(arcs::sub(0, self.minima[k]))));
+        s.for_each(|k| v.push(CircleArc::point(arcs::sub(0, self.minima[k]))));
         Arcs::new(v)
     }
 }
@@ -196,7 +196,7 @@ mod tests {
                 for _ in 0..50 {
                     let k = rng.random_range(1..6);
                     let pts: Vec<u32> = (0..k).map(|_| rng.random_range(0..arcs::TICKS)).collect();
-                    let x = Arcs::new(pts.iter().map(|p| Arc::point(*p)).collect());
+                    let x = Arcs::new(pts.iter().map(|p| CircleArc::point(*p)).collect());
                     let points: Vec<u32> = x.arcs().iter().map(|a| a.start).collect();
                     let alpha = rng.random_range(0..arcs::TICKS);
                     let fast = ps.arcs(&ps.result::<gwn_planner::belief::Wide>(&points, alpha));

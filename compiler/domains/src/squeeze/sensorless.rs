@@ -4,7 +4,7 @@
 //! bound (or, without friction, by a bounded search), and sensorless
 //! finishes and moves for the plans with sensing ([`super::sensing`]).
 
-use super::arcs::{self, Arc, Arcs};
+use super::arcs::{self, Arcs, CircleArc};
 use super::cocked::{self, Cocked};
 use super::domain::{Belief, Squeeze, SqueezeDomain};
 use super::interval::{self, IntervalPlan, Intervals, Relax};
@@ -73,7 +73,7 @@ impl<'t> SqueezeDomain<'t> {
         let step = |(alpha, set): &(u32, Vec<usize>)| {
             let arcs = Arcs::new(
                 set.iter()
-                    .map(|k| Arc::point(arcs::sub(0, minima[*k])))
+                    .map(|k| CircleArc::point(arcs::sub(0, minima[*k])))
                     .collect(),
             );
             let squeeze = Squeeze {
@@ -273,7 +273,7 @@ fn minima_strategy<'t>(
     let belief = |set: &[usize]| {
         world(Arcs::new(
             set.iter()
-                .map(|k| Arc::point(arcs::sub(0, minima[*k])))
+                .map(|k| CircleArc::point(arcs::sub(0, minima[*k])))
                 .collect(),
         ))
     };

@@ -10,7 +10,7 @@
 //!    tolerance. A run succeeds if the part ends within
 //!    [`PLAN_TOLERANCE_DEG`] of the orientation the plan promises.
 
-use super::arcs::{self, Arc, Arcs};
+use super::arcs::{self, Arcs, CircleArc};
 use super::mechanics::{self, wrap};
 use super::{check, SqueezeDomain, SqueezeTask};
 use crate::part::Part;
@@ -80,7 +80,7 @@ pub fn validate_squeeze(
         let theta = rng.random_range(0.0..std::f64::consts::TAU);
         let alpha = rng.random_range(0.0..std::f64::consts::PI);
         let d = &domain.diameter;
-        let x = Arcs::new(vec![Arc::point(d.tick(wrap(theta, task.period)))]);
+        let x = Arcs::new(vec![CircleArc::point(d.tick(wrap(theta, task.period)))]);
         let predicted = domain.squeeze.apply(&x, d.tick(wrap(alpha, task.period)));
         predictions += predicted.arcs().len();
         let r = squeeze(&setup(&task.part, task.friction), theta, alpha);
@@ -141,7 +141,7 @@ pub fn validate_squeeze(
     }
 }
 
-fn arc_degrees(domain: &SqueezeDomain, a: &Arc) -> String {
+fn arc_degrees(domain: &SqueezeDomain, a: &CircleArc) -> String {
     if a.len <= arcs::SLACK {
         format!("{:.3}°", domain.degrees(a.start))
     } else {

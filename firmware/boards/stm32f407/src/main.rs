@@ -10,7 +10,7 @@
 
 use core::cell::Cell;
 use cortex_m_rt::entry;
-use gwn_runtime::gripper::frame::Node;
+use gwn_runtime::gripper::frame::NodeId;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
 use gwn_runtime::tray::{TrayConfig, TrayRig};
 use gwn_runtime::{Clock, Code, DomainKind, Either};
@@ -160,7 +160,7 @@ fn main() -> ! {
         ms: Cell::new(0),
         rest: Cell::new(0),
     };
-    let (Some(gripper), Some(controller)) = (Node::new(GRIPPER_NODE), Node::new(CONTROLLER_NODE))
+    let (Some(gripper), Some(controller)) = (NodeId::new(GRIPPER_NODE), NodeId::new(CONTROLLER_NODE))
     else {
         park()
     };
