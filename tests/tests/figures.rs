@@ -2,7 +2,7 @@
 //! `<!-- figures:GROUP -->` … `<!-- /figures -->` must be exactly what its
 //! records in `docs/figures/GROUP/` render to, every group of records must
 //! have its block, and each block names the command and task files behind
-//! it. `scripts/figures` writes the records and then runs this test with
+//! it. `cargo xtask figures` writes the records and then runs this test with
 //! `GWN_BLESS=1`, which rewrites the blocks instead of comparing them.
 //! Targets are judged here, from the records: "met" or "missed" is never
 //! typed by hand.
@@ -103,7 +103,7 @@ fn every_readme_figure_matches_its_records() {
     }
     assert!(
         wrong.is_empty(),
-        "{}\n(scripts/figures regenerates the records; GWN_BLESS=1 cargo test -p gwn-tests --test figures rewrites the blocks)",
+        "{}\n(cargo xtask figures regenerates the records; GWN_BLESS=1 cargo test -p gwn-tests --test figures rewrites the blocks)",
         wrong.join("\n")
     );
 }

@@ -65,7 +65,7 @@ fn planner(c: &mut Criterion) {
 
 /// Per task: the search, the peak heap (counting allocator), the median
 /// search time (`plan_ms`) of `runs` plans and the table's size; printed, and written as JSON
-/// to `GWN_BENCH_JSON` when that is set (scripts/figures).
+/// to `GWN_BENCH_JSON` when that is set (cargo xtask figures).
 fn figures() {
     println!("\ntask              states  depth  belief_nodes  expansions  peak_heap_MiB  median_ms  Mexp/s  table_nodes  bytes/node");
     let tasks: Vec<FiniteTask> = [16, 64, 256, 1024]
@@ -130,7 +130,7 @@ fn write_json(v: &serde_json::Value) {
 criterion_group!(benches, planner);
 
 fn main() {
-    // scripts/figures wants the figures only.
+    // cargo xtask figures wants the figures only.
     if std::env::var_os("GWN_BENCH_JSON").is_none() {
         benches();
         Criterion::default().configure_from_args().final_summary();

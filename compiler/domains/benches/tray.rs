@@ -79,7 +79,7 @@ fn figures(t: &TrayTask, runs: usize) -> serde_json::Value {
 criterion_group!(benches, tray);
 
 fn main() {
-    // scripts/figures wants the figures only: 11 plans of each part.
+    // cargo xtask figures wants the figures only: 11 plans of each part.
     match std::env::var_os("GWN_BENCH_JSON") {
         None => {
             benches();

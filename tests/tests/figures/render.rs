@@ -82,7 +82,7 @@ pub fn source(group: &str, records: &Records, what: &str) -> String {
         .collect();
     let dates: Vec<&str> = dates.into_iter().collect();
     format!(
-        "*`scripts/figures {group}`: {what}; records in `docs/figures/{group}/`, {}.*",
+        "*`cargo xtask figures {group}`: {what}; records in `docs/figures/{group}/`, {}.*",
         dates.join(", ")
     )
 }
@@ -227,7 +227,7 @@ fn sizes(r: &Records, emulate: Option<&Records>) -> Result<String> {
     let mut out = source(
         "sizes",
         r,
-        "`scripts/firmware BOARD` (release, `opt-level = \"s\"`, LTO) and `scripts/build-thumb`; the stack from `scripts/figures emulate` (CI fails on 10% growth over `firmware/sizes.txt`, `scripts/check-sizes`)",
+        "`scripts/firmware BOARD` (release, `opt-level = \"s\"`, LTO) and `scripts/build-thumb`; the stack from `cargo xtask figures emulate` (CI fails on 10% growth over `firmware/sizes.txt`, `cargo xtask sizes`)",
     );
     out.push_str("\n\n| firmware | flash | static RAM | stack high-water mark | gwn-runtime's symbols |\n|---|---|---|---|---|\n");
     out.push_str(&format!(
