@@ -95,11 +95,7 @@ pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
 /// The task at `task_path`, refused unless `plan` is for its domain.
 pub fn task_of(plan_path: &Path, plan: &Plan, task_path: &Path) -> Result<Box<dyn Task>, Failure> {
     let t = task(task_path)?;
-    let kind = registry::DOMAINS
-        .iter()
-        .find(|d| d.name == t.domain())
-        .map(|d| d.kind);
-    if kind != Some(plan.domain()) {
+    if t.registration().kind != plan.domain() {
         return Err(Failure(
             1,
             format!(

@@ -25,8 +25,13 @@ pub trait Task: std::fmt::Debug {
     /// The task's `name`.
     fn name(&self) -> &str;
 
+    /// The domain's entry in [`crate::registry::DOMAINS`].
+    fn registration(&self) -> &'static Registration;
+
     /// The domain, as task files name it.
-    fn domain(&self) -> &'static str;
+    fn domain(&self) -> &'static str {
+        self.registration().name
+    }
 
     /// `gwn plan`: the optimal strategy as a table; `progress` is called now
     /// and then during the search.

@@ -72,8 +72,8 @@ impl crate::task::Task for FiniteTask {
         &self.name
     }
 
-    fn domain(&self) -> &'static str {
-        "finite"
+    fn registration(&self) -> &'static Registration {
+        &REGISTRATION
     }
 
     fn compile(

@@ -111,8 +111,8 @@ impl crate::task::Task for SqueezeTask {
         &self.name
     }
 
-    fn domain(&self) -> &'static str {
-        "squeeze"
+    fn registration(&self) -> &'static Registration {
+        &REGISTRATION
     }
 
     fn compile(

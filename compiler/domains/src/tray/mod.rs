@@ -127,8 +127,8 @@ impl crate::task::Task for TrayTask {
         &self.name
     }
 
-    fn domain(&self) -> &'static str {
-        "tray"
+    fn registration(&self) -> &'static Registration {
+        &REGISTRATION
     }
 
     fn compile(
