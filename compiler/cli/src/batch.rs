@@ -30,17 +30,17 @@ pub fn run(a: Args) -> Result<(), Failure> {
         Some(path) => match task(path)?.as_any().downcast_ref::<TrayTask>() {
             Some(t) => t.clone(),
             None => {
-                return Err(Failure(
-                    1,
-                    format!("{}: batch needs a tray task", path.display()),
-                ))
+                return Err(Failure::input(format!(
+                    "{}: batch needs a tray task",
+                    path.display()
+                )))
             }
         },
         None => batch::default_tray()?,
     };
     let ks: Vec<usize> = match a.vertices {
         Some(k) if !(3..=200).contains(&k) => {
-            return Err(Failure(1, format!("--vertices {k}: use 3 to 200")))
+            return Err(Failure::input(format!("--vertices {k}: use 3 to 200")))
         }
         Some(k) => vec![k],
         None => batch::DEFAULT_VERTICES.to_vec(),

@@ -5,7 +5,7 @@
 //! checked with `gwn verify`. The README's squeeze figures come from this
 //! command.
 
-use crate::io::{json, note, outln, Failure};
+use crate::io::{json, note, outln, Failure, Kind};
 use gwn_domains::part::geometry::random_polygon;
 use gwn_domains::part::Part;
 use gwn_domains::source::TaskError;
@@ -109,7 +109,9 @@ fn part(n: usize, rng: &mut ChaCha8Rng) -> Result<Part, Failure> {
             return Ok(p);
         }
     }
-    Err(Failure(1, format!("no valid random {n}-gon in 100 draws")))
+    Err(Failure::input(format!(
+        "no valid random {n}-gon in 100 draws"
+    )))
 }
 
 fn task_text(name: &str, p: &Part, friction: f64, bins: Option<u8>) -> String {
@@ -140,18 +142,18 @@ enum End {
 
 /// Runs `gwn ARGS`, killed after `limit`; its wall time, end and stdout.
 fn gwn(args: &[&Path], limit: Duration) -> Result<(f64, End, Vec<u8>), Failure> {
-    let exe = std::env::current_exe().map_err(|e| Failure(1, format!("gwn itself: {e}")))?;
+    let exe = std::env::current_exe().map_err(|e| Failure::input(format!("gwn itself: {e}")))?;
     let start = Instant::now();
     let mut child = Command::new(exe)
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
-        .map_err(|e| Failure(1, format!("cannot run gwn: {e}")))?;
+        .map_err(|e| Failure::input(format!("cannot run gwn: {e}")))?;
     let status = loop {
         if let Some(s) = child
             .try_wait()
-            .map_err(|e| Failure(1, format!("gwn: {e}")))?
+            .map_err(|e| Failure::input(format!("gwn: {e}")))?
         {
             break Some(s);
         }
@@ -176,33 +178,31 @@ fn gwn(args: &[&Path], limit: Duration) -> Result<(f64, End, Vec<u8>), Failure> 
 
 pub fn run(a: Args) -> Result<(), Failure> {
     if a.parts == 0 || a.sizes.is_empty() {
-        return Err(Failure(1, "--parts and --sizes must not be empty".into()));
+        return Err(Failure::input(
+            "--parts and --sizes must not be empty".into(),
+        ));
     }
     if let Some(n) = a.sizes.iter().find(|n| **n < 3 || **n > 1_000_000) {
-        return Err(Failure(
-            1,
-            format!("--sizes {n}: a part has 3 to 1,000,000 vertices"),
-        ));
+        return Err(Failure::input(format!(
+            "--sizes {n}: a part has 3 to 1,000,000 vertices"
+        )));
     }
-    std::fs::create_dir_all(&a.out).map_err(|e| Failure(1, format!("{}: {e}", a.out.display())))?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Failure::input(format!("{}: {e}", a.out.display())))?;
     if !(a.timeout_secs > 0.0 && a.timeout_secs <= 86_400.0) {
-        return Err(Failure(
-            1,
-            format!(
-                "--timeout-secs {}: use more than 0, at most 86400",
-                a.timeout_secs
-            ),
-        ));
+        return Err(Failure::input(format!(
+            "--timeout-secs {}: use more than 0, at most 86400",
+            a.timeout_secs
+        )));
     }
     if !(0.0..=10.0).contains(&a.friction) {
-        return Err(Failure(
-            1,
-            format!("--friction {}: use 0 to 10", a.friction),
-        ));
+        return Err(Failure::input(format!(
+            "--friction {}: use 0 to 10",
+            a.friction
+        )));
     }
     if a.bins == 1 {
-        return Err(Failure(
-            1,
+        return Err(Failure::input(
             "--bins 1: a sensor has 2 to 255 bins (0: sensorless only)".into(),
         ));
     }
@@ -230,7 +230,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 let task = a.out.join(format!("{name}.toml"));
                 let plan = a.out.join(format!("{name}.gwn"));
                 std::fs::write(&task, task_text(&name, &p, a.friction, *bins))
-                    .map_err(|e| Failure(1, format!("{}: {e}", task.display())))?;
+                    .map_err(|e| Failure::input(format!("{}: {e}", task.display())))?;
                 let _ = std::fs::remove_file(&plan);
                 note!("gwn bench: [{}/{total}] planning {name}", runs.len() + 1);
                 let args = [
@@ -254,7 +254,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 match (end, verified) {
                     (End::Exit(0), Some(true)) => planned += 1,
                     (End::Exit(0), _) => failed.push(format!("{name}: its plan fails gwn verify")),
-                    (End::Exit(2) | End::TimedOut, _) => {}
+                    (End::TimedOut, _) => {}
+                    (End::Exit(c), _) if c == i32::from(Kind::NoStrategy.code()) => {}
                     (End::Exit(c), _) => failed.push(format!("{name}: gwn plan exited {c}")),
                     (End::Signal, _) => failed.push(format!("{name}: gwn plan was killed")),
                 }
@@ -308,8 +309,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
         runs,
     };
     let file = a.out.join("bench.json");
-    let text = serde_json::to_string_pretty(&report).map_err(|e| Failure(1, e.to_string()))?;
-    std::fs::write(&file, text).map_err(|e| Failure(1, format!("{}: {e}", file.display())))?;
+    let text = serde_json::to_string_pretty(&report).map_err(|e| Failure::input(e.to_string()))?;
+    std::fs::write(&file, text).map_err(|e| Failure::input(format!("{}: {e}", file.display())))?;
     if a.json {
         json(&report)?;
         return outcome(&failed, planned, total);
@@ -347,19 +348,15 @@ pub fn run(a: Args) -> Result<(), Failure> {
 /// Exit 3 when a plan run failed, 2 when no part was planned at all.
 fn outcome(failed: &[String], planned: usize, total: usize) -> Result<(), Failure> {
     if let Some(first) = failed.first() {
-        return Err(Failure(
-            3,
-            format!(
-                "{} of {total} plan runs failed (the first, {first}; its task is beside bench.json)",
-                failed.len()
-            ),
-        ));
+        return Err(Failure::failed(format!(
+            "{} of {total} plan runs failed (the first, {first}; its task is beside bench.json)",
+            failed.len()
+        )));
     }
     if planned == 0 {
-        return Err(Failure(
-            2,
-            format!("none of the {total} tasks was planned: no winning strategy, or timed out"),
-        ));
+        return Err(Failure::no_strategy(format!(
+            "none of the {total} tasks was planned: no winning strategy, or timed out"
+        )));
     }
     Ok(())
 }

@@ -43,13 +43,10 @@ pub fn base(text: Option<&str>) -> Result<Base, Failure> {
     };
     let boards: Vec<&str> = PLAN_REGIONS.iter().map(|r| r.board).collect();
     let address = parsed.map_err(|_| {
-        Failure(
-            1,
-            format!(
-                "--base {text}: expected an address (0x00030000) or a board ({})",
-                boards.join(", ")
-            ),
-        )
+        Failure::input(format!(
+            "--base {text}: expected an address (0x00030000) or a board ({})",
+            boards.join(", ")
+        ))
     })?;
     Ok(Base {
         address,
@@ -63,9 +60,7 @@ pub fn image(table: &[u8], format: Format, base: &Base) -> Result<Vec<u8>, Failu
     if let Some(r) = &base.region {
         if table.len() > r.len as usize {
             // The board's region is a limit, like the format's (exit 4).
-            return Err(Failure(
-                crate::io::EXIT_LIMIT,
-                format!(
+            return Err(Failure::limit(format!(
                     "the plan is {} bytes, more than the {} bytes of {}'s PLAN region (--base ADDR places it elsewhere; nothing was written)",
                     table.len(),
                     r.len,
@@ -76,14 +71,11 @@ pub fn image(table: &[u8], format: Format, base: &Base) -> Result<Vec<u8>, Failu
     }
     let end = u64::from(base.address) + table.len() as u64;
     if end > 1 << 32 {
-        return Err(Failure(
-            1,
-            format!(
-                "the plan ({} bytes) does not fit below 4 GiB from {:#010x}",
-                table.len(),
-                base.address
-            ),
-        ));
+        return Err(Failure::input(format!(
+            "the plan ({} bytes) does not fit below 4 GiB from {:#010x}",
+            table.len(),
+            base.address
+        )));
     }
     match format {
         Format::Bin => Ok(table.to_vec()),
@@ -121,7 +113,7 @@ fn hex(table: &[u8], base: u32) -> Result<Vec<u8>, Failure> {
     }
     records.push(ihex::Record::EndOfFile);
     let text = ihex::create_object_file_representation(&records)
-        .map_err(|e| Failure(1, format!("cannot write Intel HEX: {e}")))?;
+        .map_err(|e| Failure::input(format!("cannot write Intel HEX: {e}")))?;
     Ok((text + "\n").into_bytes())
 }
 
@@ -143,7 +135,7 @@ pub fn read_plan(path: &std::path::Path) -> Result<Table, Failure> {
         });
     }
     let (table, at) = from_hex(&bytes).map_err(|(line, why)| {
-        Failure(1, format!("{}:{line}:1: Intel HEX: {why}", path.display()))
+        Failure::input(format!("{}:{line}:1: Intel HEX: {why}", path.display()))
     })?;
     Ok(Table {
         bytes: table,

@@ -6,13 +6,43 @@ use gwn_runtime::Plan;
 use std::io::Write;
 use std::path::Path;
 
-/// A failure with its exit code; an empty message prints nothing (stdout
-/// closed by its reader). `at` names the input at fault, where known
-/// (`--json` prints it: README, "--json fields").
+/// A failure of a given kind, which decides the exit code; an empty
+/// message prints nothing (stdout closed by its reader). `at` names the
+/// input at fault, where known (`--json` prints it: README, "--json
+/// fields").
 pub struct Failure {
-    pub code: u8,
+    pub kind: Kind,
     pub message: String,
     pub at: At,
+}
+
+/// What went wrong, as the exit code tells it (`EXIT_HELP` in main.rs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// Bad input or an I/O error.
+    Input,
+    /// No winning strategy exists.
+    NoStrategy,
+    /// The plan failed verification, or a simulated, emulated, physics or
+    /// bench run failed.
+    Failed,
+    /// A resource limit was reached (time, memory, nodes, input size).
+    Limit,
+    /// Interrupted (Ctrl-C).
+    Interrupted,
+}
+
+impl Kind {
+    /// The exit code: the one place the codes are written.
+    pub fn code(self) -> u8 {
+        match self {
+            Kind::Input => 1,
+            Kind::NoStrategy => 2,
+            Kind::Failed => 3,
+            Kind::Limit => 4,
+            Kind::Interrupted => 130,
+        }
+    }
 }
 
 /// The file, line and column (from 1) of a failure's cause.
@@ -23,18 +53,36 @@ pub struct At {
     pub column: Option<usize>,
 }
 
-/// `Failure(code, message)`, with no place known: called like the tuple
-/// struct it once was, so that every command's call sites stay as they are.
-#[allow(non_snake_case)]
-pub fn Failure(code: u8, message: String) -> Failure {
-    Failure {
-        code,
-        message,
-        at: At::default(),
-    }
-}
-
 impl Failure {
+    /// A failure with no place known.
+    pub fn new(kind: Kind, message: String) -> Failure {
+        Failure {
+            kind,
+            message,
+            at: At::default(),
+        }
+    }
+
+    pub fn input(message: String) -> Failure {
+        Failure::new(Kind::Input, message)
+    }
+
+    pub fn no_strategy(message: String) -> Failure {
+        Failure::new(Kind::NoStrategy, message)
+    }
+
+    pub fn failed(message: String) -> Failure {
+        Failure::new(Kind::Failed, message)
+    }
+
+    pub fn limit(message: String) -> Failure {
+        Failure::new(Kind::Limit, message)
+    }
+
+    pub fn code(&self) -> u8 {
+        self.kind.code()
+    }
+
     /// The same failure, blamed on `path` (no line).
     pub fn in_file(mut self, path: &Path) -> Failure {
         self.at.file = Some(path.display().to_string());
@@ -42,10 +90,10 @@ impl Failure {
     }
 
     /// A task or script error, with its place.
-    pub fn of_task(code: u8, e: &source::TaskError) -> Failure {
+    pub fn of_task(kind: Kind, e: &source::TaskError) -> Failure {
         let line = (e.line > 0).then_some(e.line);
         Failure {
-            code,
+            kind,
             message: e.to_string(),
             at: At {
                 file: Some(e.file.display().to_string()),
@@ -58,7 +106,7 @@ impl Failure {
 
 impl<E: std::fmt::Display> From<E> for Failure {
     fn from(e: E) -> Self {
-        Failure(1, e.to_string())
+        Failure::input(e.to_string())
     }
 }
 
@@ -68,14 +116,15 @@ pub fn count(max: u64) -> clap::builder::RangedU64ValueParser<usize> {
     clap::builder::RangedU64ValueParser::<usize>::new().range(1..=max)
 }
 
-/// Exit code for a resource limit reached (time, memory, input size).
-pub const EXIT_LIMIT: u8 = 4;
-
-/// Bad input as a failure: exit 4 for a resource limit reached (the input
-/// limit, the time limit), else 1; located in its file.
+/// Bad input as a failure: a resource limit reached (the input limit,
+/// the time limit), else bad input; located in its file.
 pub fn input_failure(e: source::TaskError) -> Failure {
-    let code = if source::is_limit(&e) { EXIT_LIMIT } else { 1 };
-    Failure::of_task(code, &e)
+    let kind = if source::is_limit(&e) {
+        Kind::Limit
+    } else {
+        Kind::Input
+    };
+    Failure::of_task(kind, &e)
 }
 
 /// Reads an input file (a plan), bounded by the input limit.
@@ -84,8 +133,9 @@ pub fn read(path: &Path) -> Result<Vec<u8>, Failure> {
 }
 
 pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
-    Plan::parse(bytes)
-        .map_err(|e| Failure(1, format!("{}: not a valid plan: {e}", path.display())).in_file(path))
+    Plan::parse(bytes).map_err(|e| {
+        Failure::input(format!("{}: not a valid plan: {e}", path.display())).in_file(path)
+    })
 }
 
 pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
@@ -96,19 +146,16 @@ pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
 pub fn task_of(plan_path: &Path, plan: &Plan, task_path: &Path) -> Result<Box<dyn Task>, Failure> {
     let t = task(task_path)?;
     if t.registration().kind != plan.domain() {
-        return Err(Failure(
-            1,
-            format!(
-                "{}: a plan for the {} domain, but {} is a {} task",
-                plan_path.display(),
-                registry::DOMAINS
-                    .iter()
-                    .find(|d| d.kind == plan.domain())
-                    .map_or("unknown", |d| d.name),
-                task_path.display(),
-                t.domain()
-            ),
-        )
+        return Err(Failure::input(format!(
+            "{}: a plan for the {} domain, but {} is a {} task",
+            plan_path.display(),
+            registry::DOMAINS
+                .iter()
+                .find(|d| d.kind == plan.domain())
+                .map_or("unknown", |d| d.name),
+            task_path.display(),
+            t.domain()
+        ))
         .in_file(plan_path));
     }
     Ok(t)
@@ -124,14 +171,11 @@ pub fn task_verified(
     let t = task_of(plan_path, plan, task_path)?;
     let (verdict, _) = t.verify(plan);
     if let Some(problem) = verdict.problems.first() {
-        return Err(Failure(
-            1,
-            format!(
-                "{} is not a plan for {} ({problem}); without --task the table is shown alone",
-                plan_path.display(),
-                task_path.display()
-            ),
-        )
+        return Err(Failure::input(format!(
+            "{} is not a plan for {} ({problem}); without --task the table is shown alone",
+            plan_path.display(),
+            task_path.display()
+        ))
         .in_file(plan_path));
     }
     Ok(t)
@@ -144,22 +188,23 @@ pub fn write(path: &Path, bytes: &[u8], inputs: &[&Path]) -> Result<(), Failure>
     if path.as_os_str() == "-" {
         return stdout(bytes);
     }
-    let cannot = |e: std::io::Error| Failure(1, format!("{}: cannot write: {e}", path.display()));
+    let cannot =
+        |e: std::io::Error| Failure::input(format!("{}: cannot write: {e}", path.display()));
     if let Ok(meta) = std::fs::metadata(path) {
         for input in inputs {
             if same_file(&meta, input) {
-                return Err(Failure(
-                    1,
-                    format!(
-                        "{}: is also the input {}; refusing to overwrite it",
-                        path.display(),
-                        input.display()
-                    ),
-                ));
+                return Err(Failure::input(format!(
+                    "{}: is also the input {}; refusing to overwrite it",
+                    path.display(),
+                    input.display()
+                )));
             }
         }
         if meta.is_dir() {
-            return Err(Failure(1, format!("{}: is a directory", path.display())));
+            return Err(Failure::input(format!(
+                "{}: is a directory",
+                path.display()
+            )));
         }
         if !meta.is_file() {
             let mut f = std::fs::OpenOptions::new()
@@ -205,8 +250,8 @@ pub fn stdout(bytes: &[u8]) -> Result<(), Failure> {
     let mut out = std::io::stdout().lock();
     match out.write_all(bytes).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure(1, String::new())),
-        Err(e) => Err(Failure(1, format!("cannot write to stdout: {e}"))),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure::input(String::new())),
+        Err(e) => Err(Failure::input(format!("cannot write to stdout: {e}"))),
     }
 }
 

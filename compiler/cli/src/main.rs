@@ -18,7 +18,7 @@ mod validate;
 mod verify;
 
 use clap::{Parser, Subcommand};
-use io::{note, Failure};
+use io::{note, Failure, Kind};
 use std::process::ExitCode;
 
 const EXIT_HELP: &str =
@@ -123,10 +123,10 @@ fn main() -> ExitCode {
                 let head = text.split("\n\nUsage:").next().unwrap_or("");
                 let words: Vec<&str> = head.split_whitespace().collect();
                 let message = words.join(" ").trim_start_matches("error: ").to_string();
-                print_error(None, &Failure(1, message));
+                print_error(None, &Failure::input(message));
             }
             let _ = e.print();
-            return ExitCode::from(1);
+            return ExitCode::from(Kind::Input.code());
         }
     };
     gwn_domains::source::INPUT_LIMIT.store(
@@ -137,10 +137,10 @@ fn main() -> ExitCode {
     let _ = ctrlc::set_handler(move || {
         gwn_domains::files::remove_unfinished();
         if json {
-            print_error(None, &Failure(130, "interrupted".into()));
+            print_error(None, &Failure::new(Kind::Interrupted, "interrupted".into()));
         }
         note!("gwn: interrupted");
-        std::process::exit(130);
+        std::process::exit(Kind::Interrupted.code().into());
     });
     let result = match cli.command {
         Command::Plan(a) => plan::run(a),
@@ -177,7 +177,7 @@ fn main() -> ExitCode {
             if !f.message.is_empty() {
                 note!("gwn: {}", f.message);
             }
-            ExitCode::from(f.code)
+            ExitCode::from(f.code())
         }
     }
 }
@@ -201,7 +201,7 @@ fn print_error(report: Option<&str>, f: &Failure) {
         "file": at.file,
         "line": at.line,
         "column": at.column,
-        "exit_code": f.code,
+        "exit_code": f.code(),
     }});
     let alone = serde_json::to_string_pretty(&error).unwrap_or_default();
     let text = match report.map(str::trim_end) {

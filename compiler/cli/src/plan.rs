@@ -1,7 +1,6 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
 use crate::image::{self, Format};
-use crate::io::EXIT_LIMIT;
 use crate::io::{json, note, outln, task, write, Failure};
 use gwn_planner::compile::CompileError;
 use gwn_planner::encode::EncodeError;
@@ -49,17 +48,16 @@ pub struct Args {
 pub fn run(a: Args) -> Result<(), Failure> {
     let to_stdout = a.output.as_os_str() == "-";
     if to_stdout && a.json {
-        return Err(Failure(
-            1,
+        return Err(Failure::input(
             "--json and -o - both write to stdout: give -o a file".into(),
         ));
     }
     let base = image::base(a.base.as_deref())?;
     if !(a.time_limit > 0.0 && a.time_limit <= 1e7) {
-        return Err(Failure(
-            1,
-            format!("--time-limit {}: give seconds, more than 0", a.time_limit),
-        ));
+        return Err(Failure::input(format!(
+            "--time-limit {}: give seconds, more than 0",
+            a.time_limit
+        )));
     }
     let start = Instant::now();
     let deadline = Deadline::after(start, a.time_limit);
@@ -90,15 +88,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
         })
         .map_err(|e| match e {
-            CompileError::Search(e) => Failure(EXIT_LIMIT, format!("{}: {e}", a.task.display())),
-            e @ CompileError::Encode(EncodeError::TooLarge(_)) => Failure(
-                EXIT_LIMIT,
-                format!(
-                    "{}: {e} (a smaller task, or fewer bins, plans smaller)",
-                    a.task.display()
-                ),
-            ),
-            e => Failure(1, format!("{}: {e}", a.task.display())),
+            CompileError::Search(e) => Failure::limit(format!("{}: {e}", a.task.display())),
+            e @ CompileError::Encode(EncodeError::TooLarge(_)) => Failure::limit(format!(
+                "{}: {e} (a smaller task, or fewer bins, plans smaller)",
+                a.task.display()
+            )),
+            e => Failure::input(format!("{}: {e}", a.task.display())),
         })?;
     let mut compiled = compiled;
     check(&*t, &mut compiled, &a.task)?;
@@ -167,10 +162,10 @@ pub fn run(a: Args) -> Result<(), Failure> {
     }
     match &s.reason {
         None => Ok(()),
-        Some(why) => Err(Failure(
-            2,
-            format!("no winning strategy for {}: {why}", s.task),
-        )),
+        Some(why) => Err(Failure::no_strategy(format!(
+            "no winning strategy for {}: {why}",
+            s.task
+        ))),
     }
 }
 
@@ -186,10 +181,7 @@ fn check(
     let Some(table) = &c.table else { return Ok(()) };
     if !c.summary.checked && c.summary.rejected.is_empty() {
         let plan = gwn_runtime::Plan::parse(table).map_err(|e| {
-            Failure(
-                3,
-                format!("{}: the table does not load: {e}", task.display()),
-            )
+            Failure::failed(format!("{}: the table does not load: {e}", task.display()))
         })?;
         let (v, _) = t.verify(&plan);
         if v.ok {
@@ -220,7 +212,7 @@ fn check(
             lines.push(format!("  and {} more problems", r.problems.len() - 10));
         }
     }
-    Err(Failure(3, lines.join("\n")))
+    Err(Failure::failed(lines.join("\n")))
 }
 
 /// "N problems: the first", for one line.
@@ -253,11 +245,11 @@ mod tests {
         let mut good = c.clone();
         assert!(check(&*short_tall, &mut good, Path::new("short-tall.toml")).is_ok());
         assert!(good.summary.checked);
-        let Err(Failure { code, message, .. }) = check(&*cam, &mut c, Path::new("cam-dial.toml"))
+        let Err(Failure { kind, message, .. }) = check(&*cam, &mut c, Path::new("cam-dial.toml"))
         else {
             panic!("a table for another task passed");
         };
-        assert_eq!(code, 3);
+        assert_eq!(kind.code(), 3);
         assert!(message.contains("no plan written"), "{message}");
         assert!(message.contains("problem: "), "{message}");
         assert!(!c.summary.checked);

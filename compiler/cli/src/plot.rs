@@ -14,7 +14,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let t = task(&a.task)?;
     let written = t
         .plot(&a.output)
-        .map_err(|e| Failure(1, format!("{}: {e}", a.task.display())))?;
+        .map_err(|e| Failure::input(format!("{}: {e}", a.task.display())))?;
     for p in written {
         outln!("wrote {}", p.display())?;
     }

@@ -33,8 +33,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         "every" => Nature::Every,
         s => match s.strip_prefix("script:") {
             Some("") => {
-                return Err(Failure(
-                    1,
+                return Err(Failure::input(
                     "--nature script: names no file; give script:FILE".into(),
                 ))
             }
@@ -42,10 +41,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 Nature::Script(Script::load(Path::new(f)).map_err(crate::io::input_failure)?)
             }
             None => {
-                return Err(Failure(
-                    1,
-                    format!("--nature {s}: expected adversarial, random, every or script:FILE"),
-                ))
+                return Err(Failure::input(format!(
+                    "--nature {s}: expected adversarial, random, every or script:FILE"
+                )))
             }
         },
     };
@@ -55,14 +53,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let r = t
         .simulate(&p, &nature, a.trials, a.seed)
         .map_err(|e| match e {
-            SimError::Mismatch(m) => Failure(
-                1,
-                format!(
-                    "{} does not match {}: {m}",
-                    a.plan.display(),
-                    a.task.display()
-                ),
-            ),
+            SimError::Mismatch(m) => Failure::input(format!(
+                "{} does not match {}: {m}",
+                a.plan.display(),
+                a.task.display()
+            )),
             e => e.into(),
         })?;
     if a.json {
@@ -79,13 +74,10 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if r.successes == r.trials {
         Ok(())
     } else {
-        Err(Failure(
-            3,
-            format!(
-                "{} of {} simulated runs failed",
-                r.trials - r.successes,
-                r.trials
-            ),
-        ))
+        Err(Failure::failed(format!(
+            "{} of {} simulated runs failed",
+            r.trials - r.successes,
+            r.trials
+        )))
     }
 }

@@ -58,46 +58,39 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<(), Failure> {
     if !a.physics {
-        return Err(Failure(
-            1,
+        return Err(Failure::input(
             "validate needs --physics (the only validation there is)".into(),
         ));
     }
     if !(0.0..=1.0).contains(&a.min_agreement) {
-        return Err(Failure(
-            1,
-            format!("--min-agreement {}: use 0 to 1", a.min_agreement),
-        ));
+        return Err(Failure::input(format!(
+            "--min-agreement {}: use 0 to 1",
+            a.min_agreement
+        )));
     }
     if !(0.0..=1.0).contains(&a.min_plan_success) {
-        return Err(Failure(
-            1,
-            format!("--min-plan-success {}: use 0 to 1", a.min_plan_success),
-        ));
+        return Err(Failure::input(format!(
+            "--min-plan-success {}: use 0 to 1",
+            a.min_plan_success
+        )));
     }
     if !(0.0..=10.0).contains(&a.tilt_noise_deg) {
-        return Err(Failure(
-            1,
-            format!("--tilt-noise-deg {}: use 0 to 10", a.tilt_noise_deg),
-        ));
+        return Err(Failure::input(format!(
+            "--tilt-noise-deg {}: use 0 to 10",
+            a.tilt_noise_deg
+        )));
     }
     if !(0.0..=5.0).contains(&a.tilt_magnitude_noise_deg) {
-        return Err(Failure(
-            1,
-            format!(
-                "--tilt-magnitude-noise-deg {}: use 0 to 5",
-                a.tilt_magnitude_noise_deg
-            ),
-        ));
+        return Err(Failure::input(format!(
+            "--tilt-magnitude-noise-deg {}: use 0 to 5",
+            a.tilt_magnitude_noise_deg
+        )));
     }
     if !(0.0..=1e6).contains(&a.servo_deg_per_s) {
-        return Err(Failure(
-            1,
-            format!(
-                "--servo-deg-per-s {}: use 0 (servos that jump) to 1e6",
-                a.servo_deg_per_s
-            ),
-        ));
+        return Err(Failure::input(format!(
+            "--servo-deg-per-s {}: use 0 (servos that jump) to 1e6",
+            a.servo_deg_per_s
+        )));
     }
     let t = task(&a.task)?;
     let settings = Settings {
@@ -116,7 +109,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     };
     let (v, what) = t
         .validate(&settings, &mut report)
-        .map_err(|e| Failure(1, format!("{}: {e}", a.task.display())))?;
+        .map_err(|e| Failure::input(format!("{}: {e}", a.task.display())))?;
     if a.json {
         json(&v)?;
     } else {
@@ -157,19 +150,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
         }
     }
     if v.agreement < a.min_agreement {
-        return Err(Failure(
-            3,
-            format!(
-                "agreement {:.3} is below --min-agreement {}",
-                v.agreement, a.min_agreement
-            ),
-        ));
+        return Err(Failure::failed(format!(
+            "agreement {:.3} is below --min-agreement {}",
+            v.agreement, a.min_agreement
+        )));
     }
     if let Some(p) = v.plan_success.filter(|p| *p < a.min_plan_success) {
         let promised = (p * v.plan_trials as f64).round();
-        return Err(Failure(
-            3,
-            format!(
+        return Err(Failure::failed(format!(
                 "{promised} of {} plan runs in the physics engine ended as promised ({:.1}%), below --min-plan-success {}",
                 v.plan_trials,
                 p * 100.0,

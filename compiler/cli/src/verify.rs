@@ -32,14 +32,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if v.ok {
         Ok(())
     } else {
-        Err(Failure(
-            3,
-            format!(
-                "{} does not solve {}: {} problems",
-                a.plan.display(),
-                a.task.display(),
-                v.problems.len()
-            ),
-        ))
+        Err(Failure::failed(format!(
+            "{} does not solve {}: {} problems",
+            a.plan.display(),
+            a.task.display(),
+            v.problems.len()
+        )))
     }
 }

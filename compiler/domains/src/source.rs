@@ -94,15 +94,24 @@ pub fn set_deadline(d: Option<Deadline>) {
     }
 }
 
-/// `Err` (a message naming --time-limit) once past the deadline set with
-/// [`set_deadline`]; `doing` says what was under way.
-pub fn check_deadline(doing: &str) -> Result<(), String> {
+/// The deadline set with [`set_deadline`] passed while `doing` was under
+/// way; the message names --time-limit.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("the time limit of {seconds} s was reached while {doing} {TIME_NOTE}")]
+pub struct TimeLimit {
+    pub seconds: f64,
+    pub doing: String,
+}
+
+/// `Err` once past the deadline set with [`set_deadline`]; `doing` says
+/// what was under way.
+pub fn check_deadline(doing: &str) -> Result<(), TimeLimit> {
     let d = DEADLINE.lock().ok().and_then(|g| *g);
     match d {
-        Some(d) if Instant::now() >= d.at => Err(format!(
-            "the time limit of {} s was reached while {doing} {TIME_NOTE}",
-            d.seconds
-        )),
+        Some(d) if Instant::now() >= d.at => Err(TimeLimit {
+            seconds: d.seconds,
+            doing: doing.to_string(),
+        }),
         _ => Ok(()),
     }
 }

@@ -21,6 +21,29 @@ pub struct Registration {
     pub parse: fn(&Source) -> Result<Box<dyn Task>, TaskError>,
 }
 
+/// Why `gwn plot` wrote no pictures.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("the {0} domain has no pictures")]
+    NoPictures(&'static str),
+    /// The domain's own refusal, saying what draws its tasks instead.
+    #[error("{0}")]
+    Refused(&'static str),
+    /// A picture could not be written; the message names the file.
+    #[error("{0}")]
+    Write(String),
+}
+
+/// Why `gwn validate --physics` ran nothing.
+#[derive(Debug, thiserror::Error)]
+pub enum ValidateError {
+    #[error("the {0} domain has no physics validation")]
+    NoPhysics(&'static str),
+    /// The domain's own refusal, saying which domains have one.
+    #[error("{0}")]
+    Refused(&'static str),
+}
+
 pub trait Task: std::fmt::Debug {
     /// The task's `name`.
     fn name(&self) -> &str;
@@ -81,8 +104,8 @@ pub trait Task: std::fmt::Debug {
     }
 
     /// `gwn plot`: writes the domain's pictures into `dir`.
-    fn plot(&self, _dir: &Path) -> Result<Vec<PathBuf>, String> {
-        Err(format!("the {} domain has no pictures", self.domain()))
+    fn plot(&self, _dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+        Err(PlotError::NoPictures(self.domain()))
     }
 
     /// `gwn validate --physics`: the model against the physics engine; also
@@ -91,11 +114,8 @@ pub trait Task: std::fmt::Debug {
         &self,
         _settings: &Settings,
         _progress: &mut dyn FnMut(&str, usize, usize),
-    ) -> Result<(Validation, &'static str), String> {
-        Err(format!(
-            "the {} domain has no physics validation",
-            self.domain()
-        ))
+    ) -> Result<(Validation, &'static str), ValidateError> {
+        Err(ValidateError::NoPhysics(self.domain()))
     }
 
     /// For commands that need one domain's task (`gwn batch`: a tray).

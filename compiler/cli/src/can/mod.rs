@@ -16,7 +16,7 @@ pub const GRIPPER_NODE: u8 = 0x10;
 pub const CONTROLLER_NODE: u8 = 0x01;
 
 pub fn node(id: u8, what: &str) -> Result<NodeId, Failure> {
-    NodeId::new(id).ok_or_else(|| Failure(1, format!("{what} {id}: a CAN node id is 1 to 127")))
+    NodeId::new(id).ok_or_else(|| Failure::input(format!("{what} {id}: a CAN node id is 1 to 127")))
 }
 
 /// A non-blocking socket on `iface`.
@@ -30,9 +30,9 @@ pub fn open(iface: &str) -> Result<CanSocket, Failure> {
             Some(97) => "; this kernel has no SocketCAN (tests/vcan/run.sh runs one in a VM)".into(),
             _ => String::new(),
         };
-        Failure(1, format!("--can {iface}: cannot open the CAN interface: {e}{hint}"))
+        Failure::input(format!("--can {iface}: cannot open the CAN interface: {e}{hint}"))
     })?;
     s.set_nonblocking(true)
-        .map_err(|e| Failure(1, format!("--can {iface}: {e}")))?;
+        .map_err(|e| Failure::input(format!("--can {iface}: {e}")))?;
     Ok(s)
 }

@@ -182,7 +182,7 @@ fn finish(a: &Args, mut report: CanReport, start: Instant) -> Result<(), Failure
     }
     match (&report.refused, &report.fault) {
         (None, None) => Ok(()),
-        (Some(r), _) => Err(Failure(3, format!("the plan was refused: {}", r.name))),
-        (_, Some(f)) => Err(Failure(3, format!("the run failed: {}", f.name))),
+        (Some(r), _) => Err(Failure::failed(format!("the plan was refused: {}", r.name))),
+        (_, Some(f)) => Err(Failure::failed(format!("the run failed: {}", f.name))),
     }
 }

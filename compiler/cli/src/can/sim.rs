@@ -80,9 +80,7 @@ fn faults(specs: &[String]) -> Result<Faults, Failure> {
     let mut f = Faults::default();
     for spec in specs {
         let bad = || {
-            Failure(
-                1,
-                format!("--fault {spec}: expected drop=K, delay=MS, corrupt=K, fault=K, silent-after=K or no-heartbeat=K"),
+            Failure::input(format!("--fault {spec}: expected drop=K, delay=MS, corrupt=K, fault=K, silent-after=K or no-heartbeat=K"),
             )
         };
         let (kind, k) = spec.split_once('=').ok_or_else(bad)?;
@@ -172,17 +170,17 @@ fn describe(c: &Command) -> String {
 pub fn run(a: Args) -> Result<(), Failure> {
     let t = task(&a.task)?;
     let Some(t) = t.as_any().downcast_ref::<SqueezeTask>() else {
-        return Err(Failure(
-            1,
-            format!("{}: gripper-sim needs a squeeze task", a.task.display()),
-        ));
+        return Err(Failure::input(format!(
+            "{}: gripper-sim needs a squeeze task",
+            a.task.display()
+        )));
     };
     let f = faults(&a.fault)?;
     let gripper = node(a.node, "--node")?;
     let controller = node(a.controller, "--controller")?;
     let start = match a.orientation {
         Some(d) if d.is_finite() => d.to_radians(),
-        Some(d) => return Err(Failure(1, format!("--orientation {d}: give degrees"))),
+        Some(d) => return Err(Failure::input(format!("--orientation {d}: give degrees"))),
         None => {
             use rand::{Rng, SeedableRng};
             rand_chacha::ChaCha8Rng::seed_from_u64(a.seed).random_range(0.0..t.period)
@@ -219,7 +217,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     while last.elapsed().as_secs_f64() < a.idle_secs {
         let c = d
             .poll()
-            .map_err(|e| Failure(1, format!("--can {}: {e}", a.can)))?;
+            .map_err(|e| Failure::input(format!("--can {}: {e}", a.can)))?;
         let Some(c) = c else {
             std::thread::sleep(Duration::from_micros(200));
             continue;
@@ -234,7 +232,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         if f.fault == Some(commands) {
             note!("gripper-sim: raising a fault");
             d.raise(Code::RigFailed)
-                .map_err(|e| Failure(1, format!("--can {}: {e}", a.can)))?;
+                .map_err(|e| Failure::input(format!("--can {}: {e}", a.can)))?;
         }
         if f.no_heartbeat == Some(commands) {
             note!("gripper-sim: heartbeats stop");

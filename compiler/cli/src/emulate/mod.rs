@@ -73,10 +73,9 @@ fn nature(s: &str) -> Result<Nature, Failure> {
                 Nature::Script(Script::load(Path::new(f)).map_err(crate::io::input_failure)?)
             }
             None => {
-                return Err(Failure(
-                    1,
-                    format!("--nature {s}: expected adversarial, every, random or script:FILE"),
-                ))
+                return Err(Failure::input(format!(
+                    "--nature {s}: expected adversarial, every, random or script:FILE"
+                )))
             }
         },
     })
@@ -86,12 +85,9 @@ fn inject(specs: &[String]) -> Result<Inject, Failure> {
     let mut inject = Inject::default();
     for spec in specs {
         let bad = || {
-            Failure(
-                1,
-                format!(
-                    "--fault {spec}: expected silent-after=K or bad-reading=K, K a count from 1"
-                ),
-            )
+            Failure::input(format!(
+                "--fault {spec}: expected silent-after=K or bad-reading=K, K a count from 1"
+            ))
         };
         let (kind, k) = spec.split_once('=').ok_or_else(bad)?;
         let k: usize = k.parse().ok().filter(|k| *k >= 1).ok_or_else(bad)?;
@@ -109,7 +105,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let nature = nature(&a.nature)?;
     let inject = inject(&a.fault)?;
     let runs = match (&nature, a.runs) {
-        (_, Some(0)) => return Err(Failure(1, "--runs 0: give at least one run".into())),
+        (_, Some(0)) => return Err(Failure::input("--runs 0: give at least one run".into())),
         (_, Some(n)) => n,
         (Nature::Every, None) => EVERY_RUNS,
         (_, None) => 100,
@@ -117,9 +113,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let table = crate::image::read_plan(&a.plan)?;
     let region = gwn_firmware::board::PLAN_REGIONS[0];
     if let Some(at) = table.hex_at.filter(|at| *at != region.start) {
-        return Err(Failure(
-            1,
-            format!(
+        return Err(Failure::input(format!(
                 "{}: an Intel HEX image at {at:#010x}, not at {}'s PLAN region ({:#010x}): write it with --base {}",
                 a.plan.display(),
                 region.board,
@@ -149,38 +143,35 @@ pub fn run(a: Args) -> Result<(), Failure> {
         drop(s);
         let status = thread
             .join()
-            .map_err(|_| Failure(1, "the host controller thread panicked".into()))?;
+            .map_err(|_| Failure::input("the host controller thread panicked".into()))?;
         report.exit_status = Some(status);
         r
     } else {
-        let elf = qemu::firmware(a.firmware.as_deref()).map_err(|e| Failure(1, e))?;
-        let bin = qemu::qemu(a.qemu.as_deref()).map_err(|e| Failure(1, e))?;
+        let elf = qemu::firmware(a.firmware.as_deref())?;
+        let bin = qemu::qemu(a.qemu.as_deref())?;
         // QEMU loads the table raw: a HEX image's data goes in a file.
         let raw = match table.hex_at {
             Some(_) => Some(raw_copy(&bytes)?),
             None => None,
         };
         let file = raw.as_ref().map_or(a.plan.as_path(), |f| f.path());
-        let (q, stream) = qemu::Qemu::start(&bin, &elf, file).map_err(|e| Failure(1, e))?;
+        let (q, stream) = qemu::Qemu::start(&bin, &elf, file)?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
         let r = s.play(plan.as_ref(), world, runs, &mut report);
         unplayed = s.unplayed();
         drop(s);
-        report.qemu_exit = Some(q.wait(Duration::from_secs(15)).map_err(|e| Failure(1, e))?);
+        report.qemu_exit = Some(q.wait(Duration::from_secs(15))?);
         r
     };
     report.seconds = start.elapsed().as_secs_f64();
     if let Err(e) = outcome {
-        return Err(Failure(
-            1,
-            format!(
-                "emulating {} against {}: {e}",
-                a.plan.display(),
-                a.task.display()
-            ),
-        ));
+        return Err(Failure::input(format!(
+            "emulating {} against {}: {e}",
+            a.plan.display(),
+            a.task.display()
+        )));
     }
     if a.json {
         json(&report)?;
@@ -200,18 +191,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 report.runs
             ),
         };
-        return Err(Failure(3, why));
+        return Err(Failure::failed(why));
     }
     // A fault test whose fault never came tested nothing.
     if let Some(why) = unplayed {
-        return Err(Failure(1, format!("--fault {why}: nothing was tested")));
+        return Err(Failure::input(format!("--fault {why}: nothing was tested")));
     }
     Ok(())
 }
 
 /// `bytes` in a temporary file.
 fn raw_copy(bytes: &[u8]) -> Result<tempfile::NamedTempFile, Failure> {
-    let cannot = |e: std::io::Error| Failure(1, format!("cannot write a temporary file: {e}"));
+    let cannot = |e: std::io::Error| Failure::input(format!("cannot write a temporary file: {e}"));
     let mut f = tempfile::NamedTempFile::new().map_err(cannot)?;
     std::io::Write::write_all(&mut f, bytes).map_err(cannot)?;
     Ok(f)

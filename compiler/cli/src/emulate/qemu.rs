@@ -5,8 +5,31 @@
 use gwn_firmware::board::PLAN_REGIONS;
 use std::os::unix::net::UnixStream;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
+
+/// Why the emulated controller could not be found, started or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum QemuError {
+    #[error("no mps2-an386 firmware: build it with `scripts/firmware mps2-an386`, or give --firmware ELF")]
+    NoFirmware,
+    #[error("no qemu-system-arm: run `scripts/qemu-setup` and put target/tools/bin on the PATH, or give --qemu PATH")]
+    NoQemu,
+    #[error("cannot make a temporary folder: {0}")]
+    TempDir(std::io::Error),
+    #[error("{}: cannot start: {error}", qemu.display())]
+    Start {
+        qemu: PathBuf,
+        error: std::io::Error,
+    },
+    /// `stderr` is what QEMU printed, trimmed.
+    #[error("QEMU exited ({status}) before the firmware ran: {stderr}")]
+    Exited { status: ExitStatus, stderr: String },
+    #[error("QEMU did not open the UART socket within 10 s")]
+    NoUart,
+    #[error("QEMU did not exit within {seconds:.0} s; killed")]
+    Hung { seconds: f64 },
+}
 
 /// QEMU running the firmware, and the host's end of its UART.
 pub struct Qemu {
@@ -26,7 +49,7 @@ fn beside_exe(rel: &str) -> Option<PathBuf> {
 
 /// `explicit`, else `$GWN_FIRMWARE`, else the ELF `scripts/firmware
 /// mps2-an386` leaves in the same target folder as `gwn`.
-pub fn firmware(explicit: Option<&Path>) -> Result<PathBuf, String> {
+pub fn firmware(explicit: Option<&Path>) -> Result<PathBuf, QemuError> {
     let found = match explicit {
         Some(p) => Some(p.to_path_buf()).filter(|p| p.is_file()),
         None => first_existing(
@@ -36,15 +59,12 @@ pub fn firmware(explicit: Option<&Path>) -> Result<PathBuf, String> {
                 .chain(beside_exe("../firmware/gwn-mps2-an386.elf")),
         ),
     };
-    found.ok_or_else(|| {
-        "no mps2-an386 firmware: build it with `scripts/firmware mps2-an386`, or give --firmware ELF"
-            .into()
-    })
+    found.ok_or(QemuError::NoFirmware)
 }
 
 /// `explicit`, else `$GWN_QEMU`, else `qemu-system-arm` on the PATH, else
 /// the one `scripts/qemu-setup` unpacks.
-pub fn qemu(explicit: Option<&Path>) -> Result<PathBuf, String> {
+pub fn qemu(explicit: Option<&Path>) -> Result<PathBuf, QemuError> {
     if let Some(p) = explicit {
         return Ok(p.to_path_buf());
     }
@@ -62,19 +82,15 @@ pub fn qemu(explicit: Option<&Path>) -> Result<PathBuf, String> {
             .chain(on_path)
             .chain(beside_exe("../tools/bin/qemu-system-arm")),
     )
-    .ok_or_else(|| {
-        "no qemu-system-arm: run `scripts/qemu-setup` and put target/tools/bin on the PATH, or give --qemu PATH"
-            .into()
-    })
+    .ok_or(QemuError::NoQemu)
 }
 
 impl Qemu {
     /// Boots `elf` with `plan` at the PLAN address (nothing there if the
     /// file is empty, as in a blank region); returns once the UART is
     /// connected (QEMU holds the CPU until then).
-    pub fn start(qemu: &Path, elf: &Path, plan: &Path) -> Result<(Qemu, UnixStream), String> {
-        let dir =
-            tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
+    pub fn start(qemu: &Path, elf: &Path, plan: &Path) -> Result<(Qemu, UnixStream), QemuError> {
+        let dir = tempfile::tempdir().map_err(QemuError::TempDir)?;
         let sock = dir.path().join("uart0");
         let mut cmd = Command::new(qemu);
         cmd.args([
@@ -110,7 +126,10 @@ impl Qemu {
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
-            .map_err(|e| format!("{}: cannot start: {e}", qemu.display()))?;
+            .map_err(|error| QemuError::Start {
+                qemu: qemu.to_path_buf(),
+                error,
+            })?;
         let deadline = Instant::now() + Duration::from_secs(10);
         loop {
             if let Ok(s) = UnixStream::connect(&sock) {
@@ -121,14 +140,14 @@ impl Qemu {
                 if let Some(mut e) = child.stderr.take() {
                     let _ = std::io::Read::read_to_string(&mut e, &mut err);
                 }
-                return Err(format!(
-                    "QEMU exited ({status}) before the firmware ran: {}",
-                    err.trim()
-                ));
+                return Err(QemuError::Exited {
+                    status,
+                    stderr: err.trim().to_string(),
+                });
             }
             if Instant::now() > deadline {
                 let _ = child.kill();
-                return Err("QEMU did not open the UART socket within 10 s".into());
+                return Err(QemuError::NoUart);
             }
             std::thread::sleep(Duration::from_millis(5));
         }
@@ -136,7 +155,7 @@ impl Qemu {
 
     /// Waits (at most `limit`) for QEMU to exit; its status, or it is
     /// killed.
-    pub fn wait(mut self, limit: Duration) -> Result<i32, String> {
+    pub fn wait(mut self, limit: Duration) -> Result<i32, QemuError> {
         let deadline = Instant::now() + limit;
         loop {
             match self.child.try_wait() {
@@ -147,10 +166,9 @@ impl Qemu {
                 _ => {
                     let _ = self.child.kill();
                     let _ = self.child.wait();
-                    return Err(format!(
-                        "QEMU did not exit within {:.0} s; killed",
-                        limit.as_secs_f64()
-                    ));
+                    return Err(QemuError::Hung {
+                        seconds: limit.as_secs_f64(),
+                    });
                 }
             }
         }

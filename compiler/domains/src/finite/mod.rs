@@ -16,7 +16,7 @@ use crate::graph::Graph;
 use crate::render::Labels;
 use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
-use crate::task::Registration;
+use crate::task::{PlotError, Registration, ValidateError};
 use check::Resolution;
 use gwn_planner::belief::Wide;
 use gwn_planner::compile::{CompileError, Compiled};
@@ -149,16 +149,20 @@ impl crate::task::Task for FiniteTask {
         plot::task_graph(self, plan)
     }
 
-    fn plot(&self, _dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
-        Err("plot draws squeeze and tray tasks (use gwn dot for finite ones)".into())
+    fn plot(&self, _dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        Err(PlotError::Refused(
+            "plot draws squeeze and tray tasks (use gwn dot for finite ones)",
+        ))
     }
 
     fn validate(
         &self,
         _settings: &Settings,
         _progress: &mut dyn FnMut(&str, usize, usize),
-    ) -> Result<(Validation, &'static str), String> {
-        Err("physics validation is for squeeze and tray tasks".into())
+    ) -> Result<(Validation, &'static str), ValidateError> {
+        Err(ValidateError::Refused(
+            "physics validation is for squeeze and tray tasks",
+        ))
     }
 
     fn as_any(&self) -> &dyn std::any::Any {

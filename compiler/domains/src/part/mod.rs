@@ -59,7 +59,8 @@ impl Part {
         mut com: Option<Vec2>,
         at: impl Fn(String) -> TaskError,
     ) -> Result<Part, TaskError> {
-        let deadline = |doing: &str| crate::source::check_deadline(doing).map_err(&at);
+        let deadline =
+            |doing: &str| crate::source::check_deadline(doing).map_err(|e| at(e.to_string()));
         deadline("reading the part")?;
         if points.len() < 3 {
             return Err(at(format!(

@@ -65,7 +65,7 @@ pub use task::parse;
 use crate::part::Part;
 use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
-use crate::task::Registration;
+use crate::task::{PlotError, Registration, ValidateError};
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::{DomainKind, Plan};
@@ -139,15 +139,15 @@ impl crate::task::Task for SqueezeTask {
         )?))
     }
 
-    fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
-        plot::write_all(self, dir)
+    fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        plot::write_all(self, dir).map_err(PlotError::Write)
     }
 
     fn validate(
         &self,
         settings: &Settings,
         progress: &mut dyn FnMut(&str, usize, usize),
-    ) -> Result<(Validation, &'static str), String> {
+    ) -> Result<(Validation, &'static str), ValidateError> {
         Ok((
             validate::validate_squeeze(self, settings, progress),
             "squeezes",

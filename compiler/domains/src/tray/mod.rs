@@ -40,7 +40,7 @@ use crate::part::Part;
 use crate::render::Labels;
 use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
-use crate::task::Registration;
+use crate::task::{PlotError, Registration, ValidateError};
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
@@ -176,15 +176,15 @@ impl crate::task::Task for TrayTask {
         labels.with_reach(finite::check::check(&t, &r, plan, DomainKind::Tray).1)
     }
 
-    fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
-        plot::write_all(self, dir)
+    fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        plot::write_all(self, dir).map_err(PlotError::Write)
     }
 
     fn validate(
         &self,
         settings: &Settings,
         progress: &mut dyn FnMut(&str, usize, usize),
-    ) -> Result<(Validation, &'static str), String> {
+    ) -> Result<(Validation, &'static str), ValidateError> {
         Ok((validate::validate_tray(self, settings, progress), "tilts"))
     }
 
