@@ -1,7 +1,7 @@
 //! `gwn batch`: many random polygons planned in one tray, with and without
 //! its beams.
 
-use crate::io::{json, outln, task, Failure};
+use crate::io::{json, outln, Failure, Input};
 use gwn_domains::tray::{batch, TrayTask};
 use std::path::PathBuf;
 
@@ -25,9 +25,9 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let base = match &a.task {
-        Some(path) => match task(path)?.as_any().downcast_ref::<TrayTask>() {
+        Some(path) => match input.task(path)?.as_any().downcast_ref::<TrayTask>() {
             Some(t) => t.clone(),
             None => {
                 return Err(Failure::input(format!(

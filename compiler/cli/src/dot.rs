@@ -1,7 +1,7 @@
 //! `gwn dot`: a table as Graphviz, with the task graph where the domain
 //! draws one.
 
-use crate::io::{parse, task_verified, write, Failure};
+use crate::io::{parse, write, Failure, Input};
 use gwn_domains::render::{self, Labels};
 use std::path::{Path, PathBuf};
 
@@ -15,12 +15,12 @@ pub struct Args {
     output: Option<PathBuf>,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    let bytes = crate::image::read_plan(&a.plan)?.bytes;
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    let bytes = crate::image::read_plan(input, &a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
     let text = match &a.task {
         Some(t) => {
-            let t = task_verified(&a.plan, &p, t)?;
+            let t = input.task_verified(&a.plan, &p, t)?;
             render::dot(&p, &t.labels(&p), t.task_graph(&p))
         }
         None => render::dot(&p, &Labels::of_plan(&p), None),

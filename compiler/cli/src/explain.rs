@@ -1,6 +1,6 @@
 //! `gwn explain`: a table as text.
 
-use crate::io::{parse, task_verified, Failure};
+use crate::io::{parse, Failure, Input};
 use gwn_domains::render::{self, Labels};
 use std::path::PathBuf;
 
@@ -11,11 +11,11 @@ pub struct Args {
     task: Option<PathBuf>,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    let bytes = crate::image::read_plan(&a.plan)?.bytes;
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    let bytes = crate::image::read_plan(input, &a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
     let labels = match &a.task {
-        Some(t) => task_verified(&a.plan, &p, t)?.labels(&p),
+        Some(t) => input.task_verified(&a.plan, &p, t)?.labels(&p),
         None => Labels::of_plan(&p),
     };
     crate::io::stdout(render::explain(&p, &labels).as_bytes())?;

@@ -1,7 +1,7 @@
 //! Plans as flash images: the raw table (`bin`), or Intel HEX placed at a
 //! board's PLAN address (`hex`), for `gwn plan --format`.
 
-use crate::io::Failure;
+use crate::io::{Failure, Input};
 use gwn_firmware::board::{PlanRegion, PLAN_REGIONS};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -126,8 +126,8 @@ pub struct Table {
 
 /// Reads the plan at `path`: a file whose first character is `:` is Intel
 /// HEX, whose records must check out and hold one run of bytes.
-pub fn read_plan(path: &std::path::Path) -> Result<Table, Failure> {
-    let bytes = crate::io::read(path)?;
+pub fn read_plan(input: Input, path: &std::path::Path) -> Result<Table, Failure> {
+    let bytes = input.read(path)?;
     if bytes.first() != Some(&b':') {
         return Ok(Table {
             bytes,

@@ -1,7 +1,9 @@
 //! What every command shares: failures with their exit codes, reading
 //! plans and tasks, writing outputs and printing.
 
-use gwn_domains::{files, registry, source, task::Task};
+use gwn_domains::registry::{self, Registry};
+use gwn_domains::simulate::Script;
+use gwn_domains::{files, source, task::Task};
 use gwn_runtime::Plan;
 use std::io::Write;
 use std::path::Path;
@@ -127,58 +129,81 @@ pub fn input_failure(e: source::TaskError) -> Failure {
     Failure::of_task(kind, &e)
 }
 
-/// Reads an input file (a plan), bounded by the input limit.
-pub fn read(path: &Path) -> Result<Vec<u8>, Failure> {
-    source::read_bytes(path).map_err(input_failure)
-}
-
 pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
     Plan::parse(bytes).map_err(|e| {
         Failure::input(format!("{}: not a valid plan: {e}", path.display())).in_file(path)
     })
 }
 
-pub fn task(path: &Path) -> Result<Box<dyn Task>, Failure> {
-    registry::load(path).map_err(input_failure)
+/// How input files are read: within the input limit (`--max-input-mib`),
+/// which `main` passes to every command that reads one.
+#[derive(Clone, Copy, Debug)]
+pub struct Input {
+    /// In bytes.
+    pub limit: u64,
 }
 
-/// The task at `task_path`, refused unless `plan` is for its domain.
-pub fn task_of(plan_path: &Path, plan: &Plan, task_path: &Path) -> Result<Box<dyn Task>, Failure> {
-    let t = task(task_path)?;
-    if t.registration().kind != plan.domain() {
-        return Err(Failure::input(format!(
-            "{}: a plan for the {} domain, but {} is a {} task",
-            plan_path.display(),
-            registry::DOMAINS
-                .iter()
-                .find(|d| d.kind == plan.domain())
-                .map_or("unknown", |d| d.name),
-            task_path.display(),
-            t.domain()
-        ))
-        .in_file(plan_path));
+impl Input {
+    /// Reads an input file (a plan).
+    pub fn read(self, path: &Path) -> Result<Vec<u8>, Failure> {
+        source::read_bytes(path, self.limit).map_err(input_failure)
     }
-    Ok(t)
-}
 
-/// As [`task_of`], and refused unless `plan` passes `verify` against it:
-/// names and states from another task would be nonsense.
-pub fn task_verified(
-    plan_path: &Path,
-    plan: &Plan,
-    task_path: &Path,
-) -> Result<Box<dyn Task>, Failure> {
-    let t = task_of(plan_path, plan, task_path)?;
-    let (verdict, _) = t.verify(plan);
-    if let Some(problem) = verdict.problems.first() {
-        return Err(Failure::input(format!(
-            "{} is not a plan for {} ({problem}); without --task the table is shown alone",
-            plan_path.display(),
-            task_path.display()
-        ))
-        .in_file(plan_path));
+    pub fn task(self, path: &Path) -> Result<Box<dyn Task>, Failure> {
+        Registry::with_limit(self.limit)
+            .load(path)
+            .map_err(input_failure)
     }
-    Ok(t)
+
+    /// A nature script (`--nature script:FILE`).
+    pub fn script(self, path: &Path) -> Result<Script, Failure> {
+        Script::load(path, self.limit).map_err(input_failure)
+    }
+
+    /// The task at `task_path`, refused unless `plan` is for its domain.
+    pub fn task_of(
+        self,
+        plan_path: &Path,
+        plan: &Plan,
+        task_path: &Path,
+    ) -> Result<Box<dyn Task>, Failure> {
+        let t = self.task(task_path)?;
+        if t.registration().kind != plan.domain() {
+            return Err(Failure::input(format!(
+                "{}: a plan for the {} domain, but {} is a {} task",
+                plan_path.display(),
+                registry::DOMAINS
+                    .iter()
+                    .find(|d| d.kind == plan.domain())
+                    .map_or("unknown", |d| d.name),
+                task_path.display(),
+                t.domain()
+            ))
+            .in_file(plan_path));
+        }
+        Ok(t)
+    }
+
+    /// As [`Input::task_of`], and refused unless `plan` passes `verify`
+    /// against it: names and states from another task would be nonsense.
+    pub fn task_verified(
+        self,
+        plan_path: &Path,
+        plan: &Plan,
+        task_path: &Path,
+    ) -> Result<Box<dyn Task>, Failure> {
+        let t = self.task_of(plan_path, plan, task_path)?;
+        let (verdict, _) = t.verify(plan);
+        if let Some(problem) = verdict.problems.first() {
+            return Err(Failure::input(format!(
+                "{} is not a plan for {} ({problem}); without --task the table is shown alone",
+                plan_path.display(),
+                task_path.display()
+            ))
+            .in_file(plan_path));
+        }
+        Ok(t)
+    }
 }
 
 /// Writes an output: `-` is stdout; a device, pipe or socket (or a link to

@@ -11,6 +11,7 @@ mod emulate;
 mod explain;
 mod image;
 mod io;
+mod nature;
 mod plan;
 mod plot;
 mod simulate;
@@ -129,10 +130,9 @@ fn main() -> ExitCode {
             return ExitCode::from(Kind::Input.code());
         }
     };
-    gwn_domains::source::INPUT_LIMIT.store(
-        cli.max_input_mib.saturating_mul(1 << 20),
-        std::sync::atomic::Ordering::Relaxed,
-    );
+    let input = io::Input {
+        limit: cli.max_input_mib.saturating_mul(1 << 20),
+    };
     // An interrupt leaves no temporary file behind.
     let _ = ctrlc::set_handler(move || {
         gwn_domains::files::remove_unfinished();
@@ -143,20 +143,20 @@ fn main() -> ExitCode {
         std::process::exit(Kind::Interrupted.code().into());
     });
     let result = match cli.command {
-        Command::Plan(a) => plan::run(a),
-        Command::Explain(a) => explain::run(a),
-        Command::Verify(a) => verify::run(a),
-        Command::Simulate(a) => simulate::run(a),
-        Command::Validate(a) => validate::run(a),
-        Command::Plot(a) => plot::run(a),
-        Command::Batch(a) => batch::run(a),
+        Command::Plan(a) => plan::run(a, input),
+        Command::Explain(a) => explain::run(a, input),
+        Command::Verify(a) => verify::run(a, input),
+        Command::Simulate(a) => simulate::run(a, input),
+        Command::Validate(a) => validate::run(a, input),
+        Command::Plot(a) => plot::run(a, input),
+        Command::Batch(a) => batch::run(a, input),
         Command::Bench(a) => bench::run(a),
-        Command::Dot(a) => dot::run(a),
-        Command::Emulate(a) => emulate::run(a),
+        Command::Dot(a) => dot::run(a, input),
+        Command::Emulate(a) => emulate::run(a, input),
         #[cfg(feature = "can")]
-        Command::Run(a) => can::run::run(a),
+        Command::Run(a) => can::run::run(a, input),
         #[cfg(feature = "can")]
-        Command::GripperSim(a) => can::sim::run(a),
+        Command::GripperSim(a) => can::sim::run(a, input),
     };
     let report = io::take_report();
     let result = match (result, report) {

@@ -1,7 +1,7 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
 use crate::image::{self, Format};
-use crate::io::{json, note, outln, task, write, Failure};
+use crate::io::{json, note, outln, write, Failure, Input};
 use gwn_planner::compile::CompileError;
 use gwn_planner::encode::EncodeError;
 use gwn_planner::limits::Deadline;
@@ -45,7 +45,7 @@ pub struct Args {
     no_sensing: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let to_stdout = a.output.as_os_str() == "-";
     if to_stdout && a.json {
         return Err(Failure::input(
@@ -63,7 +63,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let deadline = Deadline::after(start, a.time_limit);
     // The limit covers reading and checking the task, too.
     gwn_domains::source::set_deadline(Some(deadline));
-    let t = task(&a.task)?;
+    let t = input.task(&a.task)?;
     let options = search::Options {
         max_nodes: a.max_nodes,
         sensing: !a.no_sensing,

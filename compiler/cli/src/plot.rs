@@ -1,6 +1,6 @@
 //! `gwn plot`: the domain's pictures of a task, as SVG files.
 
-use crate::io::{outln, task, Failure};
+use crate::io::{outln, Failure, Input};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -10,8 +10,8 @@ pub struct Args {
     output: PathBuf,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    let t = task(&a.task)?;
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    let t = input.task(&a.task)?;
     let written = t
         .plot(&a.output)
         .map_err(|e| Failure::input(format!("{}: {e}", a.task.display())))?;

@@ -1,9 +1,10 @@
 //! `gwn simulate`: the runtime's executor on a rig whose nature is the
 //! task's model.
 
-use crate::io::{json, outln, parse, task_of, Failure};
-use gwn_domains::simulate::{Nature, Script, SimError};
-use std::path::{Path, PathBuf};
+use crate::io::{json, outln, parse, Failure, Input};
+use crate::nature::NatureArg;
+use gwn_domains::simulate::SimError;
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -26,30 +27,25 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    let nature = match a.nature.as_str() {
-        "adversarial" => Nature::Adversarial,
-        "random" => Nature::Random,
-        "every" => Nature::Every,
-        s => match s.strip_prefix("script:") {
-            Some("") => {
-                return Err(Failure::input(
-                    "--nature script: names no file; give script:FILE".into(),
-                ))
-            }
-            Some(f) => {
-                Nature::Script(Script::load(Path::new(f)).map_err(crate::io::input_failure)?)
-            }
-            None => {
-                return Err(Failure::input(format!(
-                    "--nature {s}: expected adversarial, random, every or script:FILE"
-                )))
-            }
-        },
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    let nature = match NatureArg::parse(&a.nature) {
+        // (emulate reports the empty name as a file it cannot read.)
+        Some(NatureArg::Script(f)) if f.as_os_str().is_empty() => {
+            return Err(Failure::input(
+                "--nature script: names no file; give script:FILE".into(),
+            ))
+        }
+        Some(n) => n.nature(input)?,
+        None => {
+            return Err(Failure::input(format!(
+                "--nature {}: expected adversarial, random, every or script:FILE",
+                a.nature
+            )))
+        }
     };
-    let bytes = crate::image::read_plan(&a.plan)?.bytes;
+    let bytes = crate::image::read_plan(input, &a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
-    let t = task_of(&a.plan, &p, &a.task)?;
+    let t = input.task_of(&a.plan, &p, &a.task)?;
     let r = t
         .simulate(&p, &nature, a.trials, a.seed)
         .map_err(|e| match e {

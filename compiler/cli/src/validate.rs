@@ -1,7 +1,7 @@
 //! `gwn validate --physics`: the task's mechanics model and its compiled
 //! plan against the physics engine.
 
-use crate::io::{json, note, outln, task, Failure};
+use crate::io::{json, note, outln, Failure, Input};
 use gwn_domains::report::Settings;
 use std::path::PathBuf;
 
@@ -56,7 +56,7 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     if !a.physics {
         return Err(Failure::input(
             "validate needs --physics (the only validation there is)".into(),
@@ -92,7 +92,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             a.servo_deg_per_s
         )));
     }
-    let t = task(&a.task)?;
+    let t = input.task(&a.task)?;
     let settings = Settings {
         cases: a.cases,
         random_parts: a.random_parts,

@@ -1,6 +1,6 @@
 //! `gwn verify`: the independent check of a table against its task.
 
-use crate::io::{json, outln, parse, task, Failure};
+use crate::io::{json, outln, parse, Failure, Input};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -12,10 +12,10 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    let bytes = crate::image::read_plan(&a.plan)?.bytes;
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    let bytes = crate::image::read_plan(input, &a.plan)?.bytes;
     let p = parse(&a.plan, &bytes)?;
-    let t = task(&a.task)?;
+    let t = input.task(&a.task)?;
     let (v, _) = t.verify(&p);
     if a.json {
         json(&v)?;

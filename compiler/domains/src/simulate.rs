@@ -55,8 +55,8 @@ impl ScriptMove {
 }
 
 impl Script {
-    pub fn load(path: &Path) -> Result<Script, TaskError> {
-        Script::parse(path, &crate::source::read_text(path)?)
+    pub fn load(path: &Path, limit: u64) -> Result<Script, TaskError> {
+        Script::parse(path, &crate::source::read_text(path, limit)?)
     }
 
     pub fn parse(path: &Path, text: &str) -> Result<Script, TaskError> {

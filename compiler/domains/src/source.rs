@@ -6,7 +6,6 @@ use std::fmt;
 use std::io::Read;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -38,10 +37,12 @@ impl fmt::Display for TaskError {
 
 impl std::error::Error for TaskError {}
 
-/// Where a file's text is, for turning byte spans into lines.
+/// Where a file's text is, for turning byte spans into lines; `limit` is
+/// the input limit for the files it names (a part's SVG).
 pub struct Source<'a> {
     pub file: &'a Path,
     pub text: &'a str,
+    pub limit: u64,
 }
 
 impl Source<'_> {
@@ -70,11 +71,10 @@ impl Source<'_> {
     }
 }
 
-/// Input files are read up to this many bytes and refused beyond it:
-/// parsing takes tens of times a file's size in memory.
-pub static INPUT_LIMIT: AtomicU64 = AtomicU64::new(DEFAULT_INPUT_LIMIT);
-
-/// 16 MiB: forty times the largest task the benchmarks plan.
+/// The input limit when none is given (`--max-input-mib`): input files are
+/// read up to this many bytes and refused beyond it, as parsing takes tens
+/// of times a file's size in memory. 16 MiB: forty times the largest task
+/// the benchmarks plan.
 pub const DEFAULT_INPUT_LIMIT: u64 = 16 << 20;
 
 /// How a message about the input limit ends.
@@ -122,11 +122,11 @@ pub fn is_limit(e: &TaskError) -> bool {
     e.message.ends_with(LIMIT_NOTE) || e.message.ends_with(TIME_NOTE)
 }
 
-/// Reads an input file, at most the input limit: the one reader of outside
+/// Reads an input file, at most `limit` bytes: the one reader of outside
 /// input. The limit bounds what is read, so a device or a pipe that never
 /// ends is refused as a large file is; a regular file's size is checked
 /// first, so that it is refused unread. A failure names the file.
-pub fn read_bytes(path: &Path) -> Result<Vec<u8>, TaskError> {
+pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, TaskError> {
     let error = |message: String| TaskError {
         file: path.to_path_buf(),
         line: 0,
@@ -134,7 +134,6 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, TaskError> {
         message,
     };
     let cannot = |e: std::io::Error| error(format!("cannot read: {e}"));
-    let limit = INPUT_LIMIT.load(Ordering::Relaxed);
     let file = std::fs::File::open(path).map_err(cannot)?;
     if let Ok(meta) = file.metadata() {
         if meta.is_file() && meta.len() > limit {
@@ -159,8 +158,8 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, TaskError> {
 }
 
 /// Reads an input file as text, as [`read_bytes`].
-pub fn read_text(path: &Path) -> Result<String, TaskError> {
-    String::from_utf8(read_bytes(path)?).map_err(|e| TaskError {
+pub fn read_text(path: &Path, limit: u64) -> Result<String, TaskError> {
+    String::from_utf8(read_bytes(path, limit)?).map_err(|e| TaskError {
         file: path.to_path_buf(),
         line: 0,
         column: 0,

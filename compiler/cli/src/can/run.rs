@@ -3,7 +3,7 @@
 //! `embedded_can` implementation, a log line per step.
 
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
-use crate::io::{json, note, outln, parse, Failure};
+use crate::io::{json, note, outln, parse, Failure, Input};
 use gwn_firmware::text;
 use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
@@ -75,9 +75,9 @@ fn named(c: Code) -> Named {
     }
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let start = Instant::now();
-    let bytes = crate::image::read_plan(&a.plan)?.bytes;
+    let bytes = crate::image::read_plan(input, &a.plan)?.bytes;
     let plan = parse(&a.plan, &bytes)?;
     let gripper = node(a.node, "--node")?;
     let controller = node(a.controller, "--controller")?;

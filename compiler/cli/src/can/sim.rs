@@ -7,7 +7,7 @@
 //! purpose (`--fault`).
 
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
-use crate::io::{json, note, outln, task, Failure};
+use crate::io::{json, note, outln, Failure, Input};
 use embedded_can::Frame as _;
 use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::SqueezeTask;
@@ -167,8 +167,8 @@ fn describe(c: &Command) -> String {
     }
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    let t = task(&a.task)?;
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    let t = input.task(&a.task)?;
     let Some(t) = t.as_any().downcast_ref::<SqueezeTask>() else {
         return Err(Failure::input(format!(
             "{}: gripper-sim needs a squeeze task",

@@ -10,11 +10,12 @@ mod host;
 mod qemu;
 mod session;
 
-use crate::io::{json, outln, task, Failure};
-use gwn_domains::simulate::{Nature, Script};
+use crate::io::{json, outln, Failure, Input};
+use crate::nature::NatureArg;
+use gwn_domains::simulate::Nature;
 use gwn_runtime::Plan;
 use session::{EmulationReport, Inject, Session};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Runs that `every` (and so `adversarial`) nature plays at most, by default.
@@ -64,21 +65,15 @@ pub struct Args {
     json: bool,
 }
 
-fn nature(s: &str) -> Result<Nature, Failure> {
-    Ok(match s {
-        "adversarial" | "every" => Nature::Every,
-        "random" => Nature::Random,
-        s => match s.strip_prefix("script:") {
-            Some(f) => {
-                Nature::Script(Script::load(Path::new(f)).map_err(crate::io::input_failure)?)
-            }
-            None => {
-                return Err(Failure::input(format!(
-                    "--nature {s}: expected adversarial, every, random or script:FILE"
-                )))
-            }
-        },
-    })
+/// `adversarial` is `every` here, as the help says.
+fn nature(s: &str, input: Input) -> Result<Nature, Failure> {
+    match NatureArg::parse(s) {
+        Some(NatureArg::Adversarial) => Ok(Nature::Every),
+        Some(n) => n.nature(input),
+        None => Err(Failure::input(format!(
+            "--nature {s}: expected adversarial, every, random or script:FILE"
+        ))),
+    }
 }
 
 fn inject(specs: &[String]) -> Result<Inject, Failure> {
@@ -100,9 +95,9 @@ fn inject(specs: &[String]) -> Result<Inject, Failure> {
     Ok(inject)
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let start = Instant::now();
-    let nature = nature(&a.nature)?;
+    let nature = nature(&a.nature, input)?;
     let inject = inject(&a.fault)?;
     let runs = match (&nature, a.runs) {
         (_, Some(0)) => return Err(Failure::input("--runs 0: give at least one run".into())),
@@ -110,7 +105,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         (Nature::Every, None) => EVERY_RUNS,
         (_, None) => 100,
     };
-    let table = crate::image::read_plan(&a.plan)?;
+    let table = crate::image::read_plan(input, &a.plan)?;
     let region = gwn_firmware::board::PLAN_REGIONS[0];
     if let Some(at) = table.hex_at.filter(|at| *at != region.start) {
         return Err(Failure::input(format!(
@@ -124,7 +119,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         .in_file(&a.plan));
     }
     let bytes = table.bytes;
-    let t = task(&a.task)?;
+    let t = input.task(&a.task)?;
     // For nature only: the controller decides whether the plan is valid.
     let plan = Plan::parse(&bytes).ok();
     let world = match &plan {

@@ -205,11 +205,12 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
         }
         (None, Some(svg)) => {
             let path = dir.join(svg.get_ref());
-            let text = crate::source::read_text(&path)
+            let text = crate::source::read_text(&path, src.limit)
                 .map_err(|e| src.error(svg.span(), e.to_string()))?;
             let svg_src = Source {
                 file: &path,
                 text: &text,
+                limit: src.limit,
             };
             let (points, span) = svg::polygon(&svg_src)?;
             Part::new(points, com, |m| svg_src.error(span.clone(), m)).map_err(com_err)
