@@ -177,6 +177,35 @@ fn gwn(args: &[&Path], limit: Duration) -> Result<(f64, End, Vec<u8>), Failure> 
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    prepare(&a)?;
+    let modes: Vec<Option<u8>> = if a.bins > 0 {
+        vec![None, Some(a.bins)]
+    } else {
+        vec![None]
+    };
+    let total = a.sizes.len() * a.parts * modes.len();
+    let runs = plan_all(&a, &modes, total)?;
+    let report = BenchReport {
+        seed: a.seed,
+        bins: a.bins,
+        friction: a.friction,
+        rows: rows(&a, &modes, &runs.runs),
+        runs: runs.runs,
+    };
+    let file = a.out.join("bench.json");
+    let text = serde_json::to_string_pretty(&report).map_err(|e| Failure::input(e.to_string()))?;
+    std::fs::write(&file, text).map_err(|e| Failure::input(format!("{}: {e}", file.display())))?;
+    if a.json {
+        json(&report)?;
+    } else {
+        print(&a, &report)?;
+    }
+    outcome(&runs.failed, runs.planned, total)
+}
+
+/// Checks the arguments and makes the output folder (in this order, as
+/// the messages always came).
+fn prepare(a: &Args) -> Result<(), Failure> {
     if a.parts == 0 || a.sizes.is_empty() {
         return Err(Failure::input(
             "--parts and --sizes must not be empty".into(),
@@ -206,78 +235,107 @@ pub fn run(a: Args) -> Result<(), Failure> {
             "--bins 1: a sensor has 2 to 255 bins (0: sensorless only)".into(),
         ));
     }
-    let limit = Duration::from_secs_f64(a.timeout_secs.max(0.001));
-    let modes: Vec<Option<u8>> = if a.bins > 0 {
-        vec![None, Some(a.bins)]
-    } else {
-        vec![None]
-    };
-    let total = a.sizes.len() * a.parts * modes.len();
-    let mut runs = Vec::new();
-    // Runs that measured nothing (each task and why), and plans made.
-    let mut failed = Vec::new();
-    let mut planned = 0;
+    Ok(())
+}
+
+/// Every run, the runs that measured nothing (each task and why), and the
+/// number of plans made.
+#[derive(Default)]
+struct Runs {
+    runs: Vec<Run>,
+    failed: Vec<String>,
+    planned: usize,
+}
+
+/// Plans and verifies each part of each size in each mode.
+fn plan_all(a: &Args, modes: &[Option<u8>], total: usize) -> Result<Runs, Failure> {
+    let mut runs = Runs::default();
     for &n in &a.sizes {
         let mut rng =
             ChaCha8Rng::seed_from_u64(a.seed.wrapping_mul(1_000_003).wrapping_add(n as u64));
         for k in 0..a.parts {
             let p = part(n, &mut rng)?;
-            for bins in &modes {
+            for bins in modes {
                 let name = match bins {
                     None => format!("n{n}-p{k}"),
                     Some(b) => format!("n{n}-p{k}-b{b}"),
                 };
-                let task = a.out.join(format!("{name}.toml"));
-                let plan = a.out.join(format!("{name}.gwn"));
-                std::fs::write(&task, task_text(&name, &p, a.friction, *bins))
-                    .map_err(|e| Failure::input(format!("{}: {e}", task.display())))?;
-                let _ = std::fs::remove_file(&plan);
-                note!("gwn bench: [{}/{total}] planning {name}", runs.len() + 1);
-                let args = [
-                    Path::new("plan"),
-                    &task,
-                    Path::new("-o"),
-                    &plan,
-                    Path::new("--json"),
-                ];
-                let (wall, end, out) = gwn(&args, limit)?;
-                let summary: Option<serde_json::Value> = serde_json::from_slice(&out).ok();
-                let field = |k: &str| summary.as_ref().map(|s| s[k].clone());
-                let verified = if end == End::Exit(0) {
-                    let (_, v, _) = gwn(&[Path::new("verify"), &plan, &task], limit)?;
-                    Some(v == End::Exit(0))
-                } else {
-                    None
-                };
-                // No winning strategy and a timeout are results; the rest
-                // are failures.
-                match (end, verified) {
-                    (End::Exit(0), Some(true)) => planned += 1,
-                    (End::Exit(0), _) => failed.push(format!("{name}: its plan fails gwn verify")),
-                    (End::TimedOut, _) => {}
-                    (End::Exit(c), _) if c == i32::from(Kind::NoStrategy.code()) => {}
-                    (End::Exit(c), _) => failed.push(format!("{name}: gwn plan exited {c}")),
-                    (End::Signal, _) => failed.push(format!("{name}: gwn plan was killed")),
-                }
-                runs.push(Run {
-                    task: name,
-                    vertices: n,
-                    hull: p.hull.len(),
-                    sensing: bins.is_some(),
-                    wall_ms: wall,
-                    timed_out: end == End::TimedOut,
-                    steps: field("worst_case_steps").and_then(|v| v.as_u64()),
-                    plan_ms: field("plan_ms").and_then(|v| v.as_f64()),
-                    method: field("method").and_then(|v| v.as_str().map(String::from)),
-                    proven_shortest: field("proven_shortest").and_then(|v| v.as_bool()),
-                    verified,
-                });
+                plan_one(a, (n, name), &p, *bins, total, &mut runs)?;
             }
         }
     }
+    Ok(runs)
+}
+
+/// Writes the task `name` (a part of `n` vertices), plans it with `gwn
+/// plan` and verifies the plan with `gwn verify`; the run goes into `runs`,
+/// the `total`'s.
+fn plan_one(
+    a: &Args,
+    (n, name): (usize, String),
+    p: &Part,
+    bins: Option<u8>,
+    total: usize,
+    runs: &mut Runs,
+) -> Result<(), Failure> {
+    let limit = Duration::from_secs_f64(a.timeout_secs.max(0.001));
+    let task = a.out.join(format!("{name}.toml"));
+    let plan = a.out.join(format!("{name}.gwn"));
+    std::fs::write(&task, task_text(&name, p, a.friction, bins))
+        .map_err(|e| Failure::input(format!("{}: {e}", task.display())))?;
+    let _ = std::fs::remove_file(&plan);
+    note!(
+        "gwn bench: [{}/{total}] planning {name}",
+        runs.runs.len() + 1
+    );
+    let args = [
+        Path::new("plan"),
+        &task,
+        Path::new("-o"),
+        &plan,
+        Path::new("--json"),
+    ];
+    let (wall, end, out) = gwn(&args, limit)?;
+    let summary: Option<serde_json::Value> = serde_json::from_slice(&out).ok();
+    let field = |k: &str| summary.as_ref().map(|s| s[k].clone());
+    let verified = if end == End::Exit(0) {
+        let (_, v, _) = gwn(&[Path::new("verify"), &plan, &task], limit)?;
+        Some(v == End::Exit(0))
+    } else {
+        None
+    };
+    // No winning strategy and a timeout are results; the rest are failures.
+    match (end, verified) {
+        (End::Exit(0), Some(true)) => runs.planned += 1,
+        (End::Exit(0), _) => runs
+            .failed
+            .push(format!("{name}: its plan fails gwn verify")),
+        (End::TimedOut, _) => {}
+        (End::Exit(c), _) if c == i32::from(Kind::NoStrategy.code()) => {}
+        (End::Exit(c), _) => runs.failed.push(format!("{name}: gwn plan exited {c}")),
+        (End::Signal, _) => runs.failed.push(format!("{name}: gwn plan was killed")),
+    }
+    runs.runs.push(Run {
+        task: name,
+        vertices: n,
+        hull: p.hull.len(),
+        sensing: bins.is_some(),
+        wall_ms: wall,
+        timed_out: end == End::TimedOut,
+        steps: field("worst_case_steps").and_then(|v| v.as_u64()),
+        plan_ms: field("plan_ms").and_then(|v| v.as_f64()),
+        method: field("method").and_then(|v| v.as_str().map(String::from)),
+        proven_shortest: field("proven_shortest").and_then(|v| v.as_bool()),
+        verified,
+    });
+    Ok(())
+}
+
+/// The figures of each size and mode.
+fn rows(a: &Args, modes: &[Option<u8>], runs: &[Run]) -> Vec<Row> {
     let mut rows = Vec::new();
     for &n in &a.sizes {
-        for bins in &modes {
+        for bins in modes {
             let these: Vec<&Run> = runs
                 .iter()
                 .filter(|r| r.vertices == n && r.sensing == bins.is_some())
@@ -301,20 +359,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
             });
         }
     }
-    let report = BenchReport {
-        seed: a.seed,
-        bins: a.bins,
-        friction: a.friction,
-        rows,
-        runs,
-    };
-    let file = a.out.join("bench.json");
-    let text = serde_json::to_string_pretty(&report).map_err(|e| Failure::input(e.to_string()))?;
-    std::fs::write(&file, text).map_err(|e| Failure::input(format!("{}: {e}", file.display())))?;
-    if a.json {
-        json(&report)?;
-        return outcome(&failed, planned, total);
-    }
+    rows
+}
+
+/// The report as a table on stdout.
+fn print(a: &Args, report: &BenchReport) -> Result<(), Failure> {
     outln!("vertices  sensing  parts  median ms  worst ms  steps (median/worst)  proven  verified  timed out")?;
     for r in &report.rows {
         outln!(
@@ -341,8 +390,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     outln!(
         "(each figure the whole gwn plan process; tasks, plans and bench.json in {})",
         a.out.display()
-    )?;
-    outcome(&failed, planned, total)
+    )
 }
 
 /// Exit 3 when a plan run failed, 2 when no part was planned at all.

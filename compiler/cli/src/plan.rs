@@ -1,8 +1,9 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
-use crate::image::{self, Format};
+use crate::image::{self, Base, Format};
 use crate::io::{json, note, outln, write, Failure, Input};
-use gwn_planner::compile::CompileError;
+use gwn_domains::task::Task;
+use gwn_planner::compile::{CompileError, Compiled, Summary};
 use gwn_planner::encode::EncodeError;
 use gwn_planner::limits::Deadline;
 use gwn_planner::search;
@@ -64,38 +65,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     // The limit covers reading and checking the task, too.
     gwn_domains::source::set_deadline(Some(deadline));
     let t = input.task(&a.task)?;
-    let options = search::Options {
-        max_nodes: a.max_nodes,
-        sensing: !a.no_sensing,
-        time_limit: Some(deadline),
-        memory_limit: Some(
-            usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
-        ),
-        ..search::Options::default()
-    };
-    // A line a second at most.
-    let mut shown = start;
-    let compiled = t
-        .compile(&options, &mut |s| {
-            if shown.elapsed() >= Duration::from_secs(1) {
-                shown = Instant::now();
-                note!(
-                    "gwn: searching: {} belief nodes, {} expanded, {:.0} s",
-                    s.belief_nodes,
-                    s.expansions,
-                    start.elapsed().as_secs_f64()
-                );
-            }
-        })
-        .map_err(|e| match e {
-            CompileError::Search(e) => Failure::limit(format!("{}: {e}", a.task.display())),
-            e @ CompileError::Encode(EncodeError::TooLarge(_)) => Failure::limit(format!(
-                "{}: {e} (a smaller task, or fewer bins, plans smaller)",
-                a.task.display()
-            )),
-            e => Failure::input(format!("{}: {e}", a.task.display())),
-        })?;
-    let mut compiled = compiled;
+    let mut compiled = compile(&a, &*t, deadline, start)?;
     check(&*t, &mut compiled, &a.task)?;
     let s = &compiled.summary;
     if let Some(table) = &compiled.table {
@@ -108,51 +78,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     if a.json {
         json(s)?;
     } else if s.solvable {
-        let mut lines = Vec::new();
-        let placed = match a.format {
-            Format::Bin => String::new(),
-            Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
-        };
-        let proof = match (s.proven_shortest, s.lower_bound) {
-            (true, _) => String::new(),
-            (false, Some(l)) => format!(" (not proven shortest: at least {l})"),
-            (false, None) => " (not proven shortest)".into(),
-        };
-        lines.push(format!(
-            "{}: worst case {} steps{proof}; {} table nodes, {} bytes, plan id {} -> {}{placed}",
-            s.task,
-            s.worst_case_steps.unwrap_or(0),
-            s.table_nodes,
-            s.table_bytes,
-            s.plan_id.as_deref().unwrap_or("-"),
-            if to_stdout {
-                "stdout".into()
-            } else {
-                a.output.display().to_string()
-            }
-        ));
-        lines.push(format!(
-            "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
-{} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
-            s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
-        ));
-        for r in &s.rejected {
-            lines.push(format!(
-                "the {} plan was set aside ({}); {} planned it instead",
-                r.method,
-                summary_of(&r.problems),
-                s.method
-            ));
-        }
-        if !s.confusing.is_empty() {
-            let kinds: Vec<String> = s
-                .confusing
-                .iter()
-                .map(|(kind, n)| format!("{n} {}", kind.replace('_', "-")))
-                .collect();
-            lines.push(format!("confusing results pruned: {}", kinds.join(", ")));
-        }
-        let text = lines.join("\n");
+        let text = lines(&a, s, &base).join("\n");
         // With the table on stdout, the summary goes to stderr.
         if to_stdout {
             note!("{text}");
@@ -167,6 +93,94 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             s.task
         ))),
     }
+}
+
+/// The search, with a progress line a second at most; its failures as
+/// exit codes (the search's limits are resource limits).
+fn compile(
+    a: &Args,
+    t: &dyn Task,
+    deadline: Deadline,
+    start: Instant,
+) -> Result<Compiled, Failure> {
+    let options = search::Options {
+        max_nodes: a.max_nodes,
+        sensing: !a.no_sensing,
+        time_limit: Some(deadline),
+        memory_limit: Some(
+            usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
+        ),
+        ..search::Options::default()
+    };
+    let mut shown = start;
+    t.compile(&options, &mut |s| {
+        if shown.elapsed() >= Duration::from_secs(1) {
+            shown = Instant::now();
+            note!(
+                "gwn: searching: {} belief nodes, {} expanded, {:.0} s",
+                s.belief_nodes,
+                s.expansions,
+                start.elapsed().as_secs_f64()
+            );
+        }
+    })
+    .map_err(|e| match e {
+        CompileError::Search(e) => Failure::limit(format!("{}: {e}", a.task.display())),
+        e @ CompileError::Encode(EncodeError::TooLarge(_)) => Failure::limit(format!(
+            "{}: {e} (a smaller task, or fewer bins, plans smaller)",
+            a.task.display()
+        )),
+        e => Failure::input(format!("{}: {e}", a.task.display())),
+    })
+}
+
+/// The summary of a plan found, as printed.
+fn lines(a: &Args, s: &Summary, base: &Base) -> Vec<String> {
+    let mut lines = Vec::new();
+    let placed = match a.format {
+        Format::Bin => String::new(),
+        Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
+    };
+    let proof = match (s.proven_shortest, s.lower_bound) {
+        (true, _) => String::new(),
+        (false, Some(l)) => format!(" (not proven shortest: at least {l})"),
+        (false, None) => " (not proven shortest)".into(),
+    };
+    lines.push(format!(
+        "{}: worst case {} steps{proof}; {} table nodes, {} bytes, plan id {} -> {}{placed}",
+        s.task,
+        s.worst_case_steps.unwrap_or(0),
+        s.table_nodes,
+        s.table_bytes,
+        s.plan_id.as_deref().unwrap_or("-"),
+        if a.output.as_os_str() == "-" {
+            "stdout".into()
+        } else {
+            a.output.display().to_string()
+        }
+    ));
+    lines.push(format!(
+        "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
+{} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
+        s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
+    ));
+    for r in &s.rejected {
+        lines.push(format!(
+            "the {} plan was set aside ({}); {} planned it instead",
+            r.method,
+            summary_of(&r.problems),
+            s.method
+        ));
+    }
+    if !s.confusing.is_empty() {
+        let kinds: Vec<String> = s
+            .confusing
+            .iter()
+            .map(|(kind, n)| format!("{n} {}", kind.replace('_', "-")))
+            .collect();
+        lines.push(format!("confusing results pruned: {}", kinds.join(", ")));
+    }
+    lines
 }
 
 /// The rule of `gwn plan`: a table is written only once the domain's
