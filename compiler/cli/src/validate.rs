@@ -2,7 +2,7 @@
 //! plan against the physics engine.
 
 use crate::io::{json, note, outln, Failure, Input};
-use gwn_domains::report::Settings;
+use gwn_domains::report::{Settings, Validation};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -57,6 +57,34 @@ pub struct Args {
 }
 
 pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    check_args(&a)?;
+    let t = input.task(&a.task)?;
+    let settings = Settings {
+        cases: a.cases,
+        random_parts: a.random_parts,
+        plan_trials: a.plan_trials,
+        seed: a.seed,
+        governor: !a.no_governor,
+        whole_class: a.whole_class,
+        tilt_noise_deg: a.tilt_noise_deg,
+        tilt_magnitude_noise_deg: a.tilt_magnitude_noise_deg,
+        servo_deg_per_s: a.servo_deg_per_s,
+    };
+    let mut report = |what: &str, done: usize, total: usize| {
+        note!("gwn: validate: {done}/{total} {what}");
+    };
+    let (v, what) = t
+        .validate(&settings, &mut report)
+        .map_err(|e| Failure::input(format!("{}: {e}", a.task.display())))?;
+    if a.json {
+        json(&v)?;
+    } else {
+        print(t.name(), &v, what)?;
+    }
+    judge(&a, &v)
+}
+
+fn check_args(a: &Args) -> Result<(), Failure> {
     if !a.physics {
         return Err(Failure::input(
             "validate needs --physics (the only validation there is)".into(),
@@ -92,63 +120,51 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             a.servo_deg_per_s
         )));
     }
-    let t = input.task(&a.task)?;
-    let settings = Settings {
-        cases: a.cases,
-        random_parts: a.random_parts,
-        plan_trials: a.plan_trials,
-        seed: a.seed,
-        governor: !a.no_governor,
-        whole_class: a.whole_class,
-        tilt_noise_deg: a.tilt_noise_deg,
-        tilt_magnitude_noise_deg: a.tilt_magnitude_noise_deg,
-        servo_deg_per_s: a.servo_deg_per_s,
-    };
-    let mut report = |what: &str, done: usize, total: usize| {
-        note!("gwn: validate: {done}/{total} {what}");
-    };
-    let (v, what) = t
-        .validate(&settings, &mut report)
-        .map_err(|e| Failure::input(format!("{}: {e}", a.task.display())))?;
-    if a.json {
-        json(&v)?;
-    } else {
-        let [lo, hi] = v.agreement_interval;
-        outln!(
-            "{}: {:.1}% (95%: {:.1}-{:.1}%) of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {} more drawn the model calls confusing, not counted ({:.1}% abstained); {:.2} outcomes allowed per case on average; {:.1} s",
-            t.name(),
-            v.agreement * 100.0,
-            lo * 100.0,
-            hi * 100.0,
-            v.cases,
-            v.tolerance_deg,
-            v.friction,
-            v.unsettled,
-            v.abstained,
-            100.0 * v.abstained as f64 / (v.cases + v.abstained).max(1) as f64,
-            v.mean_predicted,
-            v.seconds
-        )?;
-        for d in &v.disagreements {
-            outln!("  disagrees: {d}")?;
-        }
-        match v.plan_success {
-            Some(p) => {
-                let [lo, hi] = v.plan_success_interval.unwrap_or([0.0, 1.0]);
-                outln!(
-                    "plan: {:.1}% (95%: {:.1}-{:.1}%) of {} physical runs ended as promised",
-                    p * 100.0,
-                    lo * 100.0,
-                    hi * 100.0,
-                    v.plan_trials
-                )?
-            }
-            None => outln!("plan: none (the task has no winning strategy)")?,
-        }
-        for f in &v.plan_failures {
-            outln!("  failed: {f}")?;
-        }
+    Ok(())
+}
+
+/// The report as text; `what` names the cases ("squeezes", "tilts").
+fn print(task: &str, v: &Validation, what: &str) -> Result<(), Failure> {
+    let [lo, hi] = v.agreement_interval;
+    outln!(
+        "{}: {:.1}% (95%: {:.1}-{:.1}%) of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {} more drawn the model calls confusing, not counted ({:.1}% abstained); {:.2} outcomes allowed per case on average; {:.1} s",
+        task,
+        v.agreement * 100.0,
+        lo * 100.0,
+        hi * 100.0,
+        v.cases,
+        v.tolerance_deg,
+        v.friction,
+        v.unsettled,
+        v.abstained,
+        100.0 * v.abstained as f64 / (v.cases + v.abstained).max(1) as f64,
+        v.mean_predicted,
+        v.seconds
+    )?;
+    for d in &v.disagreements {
+        outln!("  disagrees: {d}")?;
     }
+    match v.plan_success {
+        Some(p) => {
+            let [lo, hi] = v.plan_success_interval.unwrap_or([0.0, 1.0]);
+            outln!(
+                "plan: {:.1}% (95%: {:.1}-{:.1}%) of {} physical runs ended as promised",
+                p * 100.0,
+                lo * 100.0,
+                hi * 100.0,
+                v.plan_trials
+            )?
+        }
+        None => outln!("plan: none (the task has no winning strategy)")?,
+    }
+    for f in &v.plan_failures {
+        outln!("  failed: {f}")?;
+    }
+    Ok(())
+}
+
+/// Exit 3 below --min-agreement or --min-plan-success.
+fn judge(a: &Args, v: &Validation) -> Result<(), Failure> {
     if v.agreement < a.min_agreement {
         return Err(Failure::failed(format!(
             "agreement {:.3} is below --min-agreement {}",

@@ -213,6 +213,30 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         a.can,
         d.mechanism.theta.to_degrees()
     );
+    let commands = serve(&mut d, &a, f)?;
+    let s = Summary {
+        commands,
+        squeezes: d.mechanism.squeezes,
+        start_deg: start.to_degrees(),
+        end_deg: d.mechanism.theta.to_degrees(),
+        grasp_deg: d.mechanism.grasp().map(f64::to_degrees),
+        period_deg: t.period.to_degrees(),
+        fault: d.fault().map(Code::name),
+    };
+    if a.json {
+        json(&s)
+    } else {
+        print(&s)
+    }
+}
+
+/// The gripper, answering commands until none came for --idle-secs, with
+/// the faults asked for; the number of commands answered.
+fn serve(
+    d: &mut Device<Faulty, HostClock, SimGripper<'_>>,
+    a: &Args,
+    f: Faults,
+) -> Result<usize, Failure> {
     let (mut commands, mut last) = (0usize, Instant::now());
     while last.elapsed().as_secs_f64() < a.idle_secs {
         let c = d
@@ -240,34 +264,24 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         }
         if f.silent_after == Some(commands) {
             note!("gripper-sim: silent from now on");
-            set_silent(&mut d);
+            set_silent(d);
         }
     }
-    let s = Summary {
-        commands,
-        squeezes: d.mechanism.squeezes,
-        start_deg: start.to_degrees(),
-        end_deg: d.mechanism.theta.to_degrees(),
-        grasp_deg: d.mechanism.grasp().map(f64::to_degrees),
-        period_deg: t.period.to_degrees(),
-        fault: d.fault().map(Code::name),
-    };
-    if a.json {
-        json(&s)?;
-    } else {
-        outln!(
-            "gripper-sim: {} commands, {} squeezes; the part went from {:.3}° to {:.3}°{}{}",
-            s.commands,
-            s.squeezes,
-            s.start_deg,
-            s.end_deg,
-            s.grasp_deg
-                .map(|g| format!(", held with the jaws at {g:.2}° in its frame"))
-                .unwrap_or_default(),
-            s.fault.map(|f| format!("; fault {f}")).unwrap_or_default()
-        )?;
-    }
-    Ok(())
+    Ok(commands)
+}
+
+fn print(s: &Summary) -> Result<(), Failure> {
+    outln!(
+        "gripper-sim: {} commands, {} squeezes; the part went from {:.3}° to {:.3}°{}{}",
+        s.commands,
+        s.squeezes,
+        s.start_deg,
+        s.end_deg,
+        s.grasp_deg
+            .map(|g| format!(", held with the jaws at {g:.2}° in its frame"))
+            .unwrap_or_default(),
+        s.fault.map(|f| format!("; fault {f}")).unwrap_or_default()
+    )
 }
 
 fn set_silent<K: gwn_runtime::Clock, M: gwn_runtime::gripper::Mechanism>(

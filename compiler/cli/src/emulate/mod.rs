@@ -10,6 +10,7 @@ mod host;
 mod qemu;
 mod session;
 
+use crate::image::Table;
 use crate::io::{json, outln, Failure, Input};
 use crate::nature::NatureArg;
 use gwn_domains::simulate::Nature;
@@ -105,19 +106,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         (Nature::Every, None) => EVERY_RUNS,
         (_, None) => 100,
     };
-    let table = crate::image::read_plan(input, &a.plan)?;
-    let region = gwn_firmware::board::PLAN_REGIONS[0];
-    if let Some(at) = table.hex_at.filter(|at| *at != region.start) {
-        return Err(Failure::input(format!(
-                "{}: an Intel HEX image at {at:#010x}, not at {}'s PLAN region ({:#010x}): write it with --base {}",
-                a.plan.display(),
-                region.board,
-                region.start,
-                region.board
-            ),
-        )
-        .in_file(&a.plan));
-    }
+    let table = read_table(&a, input)?;
     let bytes = table.bytes;
     let t = input.task(&a.task)?;
     // For nature only: the controller decides whether the plan is valid.
@@ -173,6 +162,30 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     } else {
         print(&a, &report)?;
     }
+    judge(&report, unplayed)
+}
+
+/// The plan file; a HEX image must be at the PLAN address QEMU loads.
+fn read_table(a: &Args, input: Input) -> Result<Table, Failure> {
+    let table = crate::image::read_plan(input, &a.plan)?;
+    let region = gwn_firmware::board::PLAN_REGIONS[0];
+    if let Some(at) = table.hex_at.filter(|at| *at != region.start) {
+        return Err(Failure::input(format!(
+                "{}: an Intel HEX image at {at:#010x}, not at {}'s PLAN region ({:#010x}): write it with --base {}",
+                a.plan.display(),
+                region.board,
+                region.start,
+                region.board
+            ),
+        )
+        .in_file(&a.plan));
+    }
+    Ok(table)
+}
+
+/// Exit 3 on a refusal or a failed run; 1 when a fault asked for never
+/// came (`unplayed` says which).
+fn judge(report: &EmulationReport, unplayed: Option<String>) -> Result<(), Failure> {
     let failed = report.refused.is_some()
         || report.successes < report.runs
         || report.exit_status != Some(0)
