@@ -120,6 +120,9 @@ fn num(v: &Value, key: &str) -> Option<u64> {
     v.get(key).and_then(Value::as_u64)
 }
 
+/// Runs a `gwn` step, logging the command and its exit.
+type Step<'a> = dyn FnMut(&str, &[&str], f64) -> Run + 'a;
+
 /// Runs the checks on `dir/task.toml`; every command and its exit is
 /// logged in `log` (the reproducer's `commands.txt`). `optimum`: the
 /// fewest worst-case steps, where known (`Some(None)`: no plan exists).
@@ -142,6 +145,38 @@ pub fn check(
         );
         r
     };
+    match steps(&mut step, dir, emulate, optimum, lim) {
+        Ok(v) | Err(v) => v,
+    }
+}
+
+/// The checks in order; `Err` ends them early with the verdict.
+fn steps(
+    step: &mut Step<'_>,
+    dir: &Path,
+    emulate: bool,
+    optimum: Option<Option<u32>>,
+    lim: &Limits,
+) -> Result<Verdict, Verdict> {
+    let w = plan(step, dir, optimum, lim)?;
+    verify(step, lim, w)?;
+    let (sj, partial) = simulate(step, lim, w)?;
+    if !emulate {
+        return Ok(Verdict::Planned {
+            emulated: false,
+            partial,
+        });
+    }
+    emulate_host(step, lim, w, &sj, partial)
+}
+
+/// `gwn plan`, against the oracle and its own exit; the worst case.
+fn plan(
+    step: &mut Step<'_>,
+    dir: &Path,
+    optimum: Option<Option<u32>>,
+    lim: &Limits,
+) -> Result<u64, Verdict> {
     let t = format!("{}", lim.plan_secs);
     let plan = step(
         "plan",
@@ -162,81 +197,101 @@ pub fn check(
     let summary = json(&plan);
     let steps = summary.as_ref().and_then(|s| num(s, "worst_case_steps"));
     let written = dir.join("plan.gwn").exists();
+    against_oracle(&plan, summary.as_ref(), steps, optimum)?;
+    plan_exit(&plan, summary.as_ref(), written, lim)?;
+    let (Some(w), true) = (steps, written) else {
+        return Err(disagree(
+            "plan: exit 0 without steps or table",
+            &plan,
+            "expected worst_case_steps and plan.gwn".into(),
+        ));
+    };
+    Ok(w)
+}
+
+/// The plan's worst case against the oracle's optimum, where known.
+fn against_oracle(
+    plan: &Run,
+    summary: Option<&Value>,
+    steps: Option<u64>,
+    optimum: Option<Option<u32>>,
+) -> Result<(), Verdict> {
     match (plan.code, optimum.map(|o| o.map(u64::from))) {
         (Some(2), Some(Some(k))) => {
-            return disagree(
+            return Err(disagree(
                 "plan: no strategy, but the oracle finds one",
-                &plan,
+                plan,
                 format!("{k} steps suffice"),
-            )
+            ))
         }
         (Some(0), Some(None)) => {
-            return disagree(
+            return Err(disagree(
                 "plan: a plan where the oracle finds none",
-                &plan,
+                plan,
                 format!("{steps:?} steps claimed"),
-            )
+            ))
         }
         (Some(0), Some(Some(k)))
             if steps.is_some_and(|w| {
-                w < k
-                    || (w > k
-                        && summary
-                            .as_ref()
-                            .is_some_and(|s| s["proven_shortest"] == true))
+                w < k || (w > k && summary.is_some_and(|s| s["proven_shortest"] == true))
             }) =>
         {
-            return disagree(
+            return Err(disagree(
                 "plan: worst case differs from the oracle's optimum",
-                &plan,
+                plan,
                 format!("plan {steps:?}, optimum {k}"),
-            )
+            ))
         }
         _ => {}
     }
+    Ok(())
+}
+
+/// What the plan's exit says: go on (0), or the verdict.
+fn plan_exit(
+    plan: &Run,
+    summary: Option<&Value>,
+    written: bool,
+    lim: &Limits,
+) -> Result<(), Verdict> {
     match plan.code {
         Some(0) => {}
-        Some(2)
-            if summary.as_ref().and_then(|s| s["solvable"].as_bool()) == Some(false)
-                && !written =>
-        {
-            return Verdict::NoPlan
+        Some(2) if summary.and_then(|s| s["solvable"].as_bool()) == Some(false) && !written => {
+            return Err(Verdict::NoPlan)
         }
         Some(2) => {
-            return disagree(
+            return Err(disagree(
                 "plan: exit 2 but solvable or a table written",
-                &plan,
+                plan,
                 "expected solvable false and no table".into(),
-            )
+            ))
         }
-        Some(4) => return Verdict::Limit,
+        Some(4) => return Err(Verdict::Limit),
         _ if plan.timed_out => {
-            return disagree(
+            return Err(disagree(
                 "plan: past its --time-limit",
-                &plan,
+                plan,
                 format!("killed after {:.0} s", 2.0 * lim.plan_secs + 10.0),
-            )
+            ))
         }
         Some(c) => {
             let said = plan.stderr.lines().next().unwrap_or("");
             let said = said
                 .trim_start_matches("gwn: ")
                 .trim_start_matches("task.toml: ");
-            return disagree(
+            return Err(disagree(
                 &format!("plan: exit {c}: {}", kind(said)),
-                &plan,
+                plan,
                 "a valid task".into(),
-            );
+            ));
         }
-        None => return disagree("plan: crashed", &plan, "no exit code".into()),
+        None => return Err(disagree("plan: crashed", plan, "no exit code".into())),
     }
-    let (Some(w), true) = (steps, written) else {
-        return disagree(
-            "plan: exit 0 without steps or table",
-            &plan,
-            "expected worst_case_steps and plan.gwn".into(),
-        );
-    };
+    Ok(())
+}
+
+/// `gwn verify`: the plan passes, at the depth `gwn plan` gave (`w`).
+fn verify(step: &mut Step<'_>, lim: &Limits, w: u64) -> Result<(), Verdict> {
     let secs = lim.check_secs;
     let v = step(
         "verify",
@@ -248,11 +303,11 @@ pub fn check(
         (Some(0), Some(j)) if j["ok"] == true => {
             let (depth, worst) = (num(j, "stated_depth"), num(j, "worst_case_steps"));
             if depth != Some(w) || worst.is_none_or(|x| x > w) {
-                return disagree(
+                return Err(disagree(
                     "verify: depth differs from plan's worst case",
                     &v,
                     format!("plan says {w}, verify stated {depth:?}, worst {worst:?}"),
-                );
+                ));
             }
         }
         (Some(3), Some(j)) => {
@@ -267,16 +322,21 @@ pub fn check(
                 .filter(|c| !c.is_ascii_digit())
                 .take(60)
                 .collect();
-            return disagree(&format!("verify rejects: {kind}"), &v, first);
+            return Err(disagree(&format!("verify rejects: {kind}"), &v, first));
         }
         _ => {
-            return disagree(
+            return Err(disagree(
                 "verify: no verdict",
                 &v,
                 "expected exit 0 or 3 with JSON".into(),
-            )
+            ))
         }
     }
+    Ok(())
+}
+
+/// `gwn simulate --nature every`: its report, and whether it was partial.
+fn simulate(step: &mut Step<'_>, lim: &Limits, w: u64) -> Result<(Value, bool), Verdict> {
     let runs = lim.runs.to_string();
     let s = step(
         "simulate",
@@ -290,10 +350,10 @@ pub fn check(
             &runs,
             "--json",
         ],
-        secs,
+        lim.check_secs,
     );
     let Some(sj) = json(&s) else {
-        return disagree("simulate: no report", &s, "expected JSON".into());
+        return Err(disagree("simulate: no report", &s, "expected JSON".into()));
     };
     let failed = sj["first_failure"].as_str().unwrap_or("").to_string();
     if s.code != Some(0)
@@ -306,29 +366,36 @@ pub fn check(
         } else {
             "fault"
         };
-        return disagree(
+        return Err(disagree(
             &format!("simulate every: runs fail ({kind})"),
             &s,
             format!(
                 "{} of {} runs succeeded; {failed}",
                 sj["successes"], sj["trials"]
             ),
-        );
+        ));
     }
     if num(&sj, "max_steps").is_none_or(|x| x > w) {
-        return disagree(
+        return Err(disagree(
             "simulate every: longer than the worst case",
             &s,
             format!("max_steps {} > {w}", sj["max_steps"]),
-        );
+        ));
     }
     let partial = sj["exhaustive"] != true;
-    if !emulate {
-        return Verdict::Planned {
-            emulated: false,
-            partial,
-        };
-    }
+    Ok((sj, partial))
+}
+
+/// `gwn emulate --host --nature every`, which must cover the same runs as
+/// simulate's (`sj`, `partial`).
+fn emulate_host(
+    step: &mut Step<'_>,
+    lim: &Limits,
+    w: u64,
+    sj: &Value,
+    partial: bool,
+) -> Result<Verdict, Verdict> {
+    let runs = lim.runs.to_string();
     let e = step(
         "emulate",
         &[
@@ -342,10 +409,14 @@ pub fn check(
             &runs,
             "--json",
         ],
-        secs,
+        lim.check_secs,
     );
     let Some(ej) = json(&e) else {
-        return disagree("emulate --host: no report", &e, "expected JSON".into());
+        return Err(disagree(
+            "emulate --host: no report",
+            &e,
+            "expected JSON".into(),
+        ));
     };
     if e.code != Some(0)
         || !ej["refused"].is_null()
@@ -353,40 +424,40 @@ pub fn check(
         || ej["faults"].as_object().is_some_and(|f| !f.is_empty())
     {
         let failed = ej["first_failure"].as_str().unwrap_or("").to_string();
-        return disagree(
+        return Err(disagree(
             "emulate --host: runs fail or refused",
             &e,
             format!(
                 "{} of {} runs succeeded, refused {}, faults {}; {failed}",
                 ej["successes"], ej["runs"], ej["refused"], ej["faults"]
             ),
-        );
+        ));
     }
     if num(&ej, "max_steps").is_none_or(|x| x > w) {
-        return disagree(
+        return Err(disagree(
             "emulate --host: longer than the worst case",
             &e,
             format!("max_steps {} > {w}", ej["max_steps"]),
-        );
+        ));
     }
     // Both cover every combination of nature's choices: the same runs.
     if ej["exhaustive"] == true
         && !partial
         && (ej["runs"] != sj["trials"] || ej["max_steps"] != sj["max_steps"])
     {
-        return disagree(
+        return Err(disagree(
             "emulate and simulate cover different runs",
             &e,
             format!(
                 "emulate {} runs, max {}; simulate {} runs, max {}",
                 ej["runs"], ej["max_steps"], sj["trials"], sj["max_steps"]
             ),
-        );
+        ));
     }
-    Verdict::Planned {
+    Ok(Verdict::Planned {
         emulated: true,
         partial: partial || ej["exhaustive"] != true,
-    }
+    })
 }
 
 /// Keeps a disagreement's folder (task, plan, every command's output and

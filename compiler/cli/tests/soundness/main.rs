@@ -126,18 +126,7 @@ fn run(cfg: &Config) -> (BTreeMap<&'static str, Tally>, Vec<String>) {
                 let emulate = cfg.emulate_every > 0 && i.is_multiple_of(cfg.emulate_every);
                 let v = check::check(&bin, &dir, emulate, optimum, &cfg.limits, &mut log);
                 let mut t = tallies.lock().unwrap();
-                let tally = t.get_mut(domain).unwrap();
-                tally.tasks += 1;
-                match &v {
-                    Verdict::Planned { emulated, partial } => {
-                        tally.planned += 1;
-                        tally.emulated += usize::from(*emulated);
-                        tally.partial += usize::from(*partial);
-                    }
-                    Verdict::NoPlan => tally.no_plan += 1,
-                    Verdict::Limit => tally.limits += 1,
-                    Verdict::Disagree { .. } => tally.disagreements += 1,
-                }
+                t.get_mut(domain).unwrap().add(&v);
                 if let Verdict::Disagree { class, detail } = &v {
                     let kept = check::keep(&dir, &failures, &log, &v);
                     let line = format!("DISAGREE {id}: {class} -- {detail} -> {}", kept.display());
@@ -149,26 +138,54 @@ fn run(cfg: &Config) -> (BTreeMap<&'static str, Tally>, Vec<String>) {
                 let mut last = shown.lock().unwrap();
                 if last.elapsed() >= Duration::from_secs(10) {
                     *last = Instant::now();
-                    let done: Vec<String> = t
-                        .iter()
-                        .map(|(d, x)| {
-                            format!(
-                                "{d} {} ({} planned, {} disagree)",
-                                x.tasks, x.planned, x.disagreements
-                            )
-                        })
-                        .collect();
-                    eprintln!(
-                        "soundness: {:.0} s: {}",
-                        start.elapsed().as_secs_f64(),
-                        done.join("; ")
-                    );
+                    progress(&t, start);
                 }
             });
         }
     });
     let tallies = tallies.into_inner().unwrap();
     let lines = lines.into_inner().unwrap();
+    summary(cfg, start, &tallies, &lines);
+    (tallies, lines)
+}
+
+impl Tally {
+    fn add(&mut self, v: &Verdict) {
+        self.tasks += 1;
+        match v {
+            Verdict::Planned { emulated, partial } => {
+                self.planned += 1;
+                self.emulated += usize::from(*emulated);
+                self.partial += usize::from(*partial);
+            }
+            Verdict::NoPlan => self.no_plan += 1,
+            Verdict::Limit => self.limits += 1,
+            Verdict::Disagree { .. } => self.disagreements += 1,
+        }
+    }
+}
+
+/// A line on the tallies so far.
+fn progress(t: &BTreeMap<&str, Tally>, start: Instant) {
+    let done: Vec<String> = t
+        .iter()
+        .map(|(d, x)| {
+            format!(
+                "{d} {} ({} planned, {} disagree)",
+                x.tasks, x.planned, x.disagreements
+            )
+        })
+        .collect();
+    eprintln!(
+        "soundness: {:.0} s: {}",
+        start.elapsed().as_secs_f64(),
+        done.join("; ")
+    );
+}
+
+/// The tallies and the disagreements by class, on stderr and in
+/// summary.json.
+fn summary(cfg: &Config, start: Instant, tallies: &BTreeMap<&str, Tally>, lines: &[String]) {
     eprintln!(
         "soundness: seed {}, {:.0} s\n{:<8} {:>6} {:>7} {:>7} {:>6} {:>9} {:>8} {:>7}",
         cfg.seed,
@@ -182,7 +199,7 @@ fn run(cfg: &Config) -> (BTreeMap<&'static str, Tally>, Vec<String>) {
         "emulated",
         "partial"
     );
-    for (d, t) in &tallies {
+    for (d, t) in tallies {
         eprintln!(
             "{d:<8} {:>6} {:>7} {:>7} {:>6} {:>9} {:>8} {:>7}",
             t.tasks, t.planned, t.no_plan, t.limits, t.disagreements, t.emulated, t.partial
@@ -190,7 +207,7 @@ fn run(cfg: &Config) -> (BTreeMap<&'static str, Tally>, Vec<String>) {
     }
     // Disagreements by class (the words before " -- ").
     let mut classes: BTreeMap<&str, usize> = BTreeMap::new();
-    for l in &lines {
+    for l in lines {
         let class = l.split_once(": ").map_or("", |x| x.1);
         *classes
             .entry(class.split(" -- ").next().unwrap_or(""))
@@ -213,7 +230,6 @@ fn run(cfg: &Config) -> (BTreeMap<&'static str, Tally>, Vec<String>) {
         serde_json::to_string_pretty(&record).unwrap(),
     )
     .unwrap();
-    (tallies, lines)
 }
 
 /// The target directory `gwn` was built in (`target/debug/gwn`).
