@@ -1,7 +1,7 @@
 //! `gwn batch`: many random polygons planned in one tray, with and without
 //! its beams.
 
-use crate::io::{json, outln, task, Failure};
+use crate::io::{json, outln, Failure, Input};
 use gwn_domains::tray::{batch, TrayTask};
 use std::path::PathBuf;
 
@@ -25,22 +25,22 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let base = match &a.task {
-        Some(path) => match task(path)?.as_any().downcast_ref::<TrayTask>() {
+        Some(path) => match input.task(path)?.as_any().downcast_ref::<TrayTask>() {
             Some(t) => t.clone(),
             None => {
-                return Err(Failure(
-                    1,
-                    format!("{}: batch needs a tray task", path.display()),
-                ))
+                return Err(Failure::input(format!(
+                    "{}: batch needs a tray task",
+                    path.display()
+                )))
             }
         },
         None => batch::default_tray()?,
     };
     let ks: Vec<usize> = match a.vertices {
         Some(k) if !(3..=200).contains(&k) => {
-            return Err(Failure(1, format!("--vertices {k}: use 3 to 200")))
+            return Err(Failure::input(format!("--vertices {k}: use 3 to 200")))
         }
         Some(k) => vec![k],
         None => batch::DEFAULT_VERTICES.to_vec(),

@@ -11,6 +11,7 @@ mod emulate;
 mod explain;
 mod image;
 mod io;
+mod nature;
 mod plan;
 mod plot;
 mod simulate;
@@ -18,7 +19,7 @@ mod validate;
 mod verify;
 
 use clap::{Parser, Subcommand};
-use io::{note, Failure};
+use io::{note, Failure, Kind};
 use std::process::ExitCode;
 
 const EXIT_HELP: &str =
@@ -123,40 +124,39 @@ fn main() -> ExitCode {
                 let head = text.split("\n\nUsage:").next().unwrap_or("");
                 let words: Vec<&str> = head.split_whitespace().collect();
                 let message = words.join(" ").trim_start_matches("error: ").to_string();
-                print_error(None, &Failure(1, message));
+                print_error(None, &Failure::input(message));
             }
             let _ = e.print();
-            return ExitCode::from(1);
+            return ExitCode::from(Kind::Input.code());
         }
     };
-    gwn_domains::source::INPUT_LIMIT.store(
-        cli.max_input_mib.saturating_mul(1 << 20),
-        std::sync::atomic::Ordering::Relaxed,
-    );
+    let input = io::Input {
+        limit: cli.max_input_mib.saturating_mul(1 << 20),
+    };
     // An interrupt leaves no temporary file behind.
     let _ = ctrlc::set_handler(move || {
         gwn_domains::files::remove_unfinished();
         if json {
-            print_error(None, &Failure(130, "interrupted".into()));
+            print_error(None, &Failure::new(Kind::Interrupted, "interrupted".into()));
         }
         note!("gwn: interrupted");
-        std::process::exit(130);
+        std::process::exit(Kind::Interrupted.code().into());
     });
     let result = match cli.command {
-        Command::Plan(a) => plan::run(a),
-        Command::Explain(a) => explain::run(a),
-        Command::Verify(a) => verify::run(a),
-        Command::Simulate(a) => simulate::run(a),
-        Command::Validate(a) => validate::run(a),
-        Command::Plot(a) => plot::run(a),
-        Command::Batch(a) => batch::run(a),
+        Command::Plan(a) => plan::run(a, input),
+        Command::Explain(a) => explain::run(a, input),
+        Command::Verify(a) => verify::run(a, input),
+        Command::Simulate(a) => simulate::run(a, input),
+        Command::Validate(a) => validate::run(a, input),
+        Command::Plot(a) => plot::run(a, input),
+        Command::Batch(a) => batch::run(a, input),
         Command::Bench(a) => bench::run(a),
-        Command::Dot(a) => dot::run(a),
-        Command::Emulate(a) => emulate::run(a),
+        Command::Dot(a) => dot::run(a, input),
+        Command::Emulate(a) => emulate::run(a, input),
         #[cfg(feature = "can")]
-        Command::Run(a) => can::run::run(a),
+        Command::Run(a) => can::run::run(a, input),
         #[cfg(feature = "can")]
-        Command::GripperSim(a) => can::sim::run(a),
+        Command::GripperSim(a) => can::sim::run(a, input),
     };
     let report = io::take_report();
     let result = match (result, report) {
@@ -177,7 +177,7 @@ fn main() -> ExitCode {
             if !f.message.is_empty() {
                 note!("gwn: {}", f.message);
             }
-            ExitCode::from(f.code)
+            ExitCode::from(f.code())
         }
     }
 }
@@ -201,7 +201,7 @@ fn print_error(report: Option<&str>, f: &Failure) {
         "file": at.file,
         "line": at.line,
         "column": at.column,
-        "exit_code": f.code,
+        "exit_code": f.code(),
     }});
     let alone = serde_json::to_string_pretty(&error).unwrap_or_default();
     let text = match report.map(str::trim_end) {

@@ -1,9 +1,9 @@
 //! `gwn plan`: search for the optimal strategy and write it as a table.
 
-use crate::image::{self, Format};
-use crate::io::EXIT_LIMIT;
-use crate::io::{json, note, outln, task, write, Failure};
-use gwn_planner::compile::CompileError;
+use crate::image::{self, Base, Format};
+use crate::io::{json, note, outln, write, Failure, Input};
+use gwn_domains::task::Task;
+use gwn_planner::compile::{CompileError, Compiled, Summary};
 use gwn_planner::encode::EncodeError;
 use gwn_planner::limits::Deadline;
 use gwn_planner::search;
@@ -46,61 +46,26 @@ pub struct Args {
     no_sensing: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let to_stdout = a.output.as_os_str() == "-";
     if to_stdout && a.json {
-        return Err(Failure(
-            1,
+        return Err(Failure::input(
             "--json and -o - both write to stdout: give -o a file".into(),
         ));
     }
     let base = image::base(a.base.as_deref())?;
     if !(a.time_limit > 0.0 && a.time_limit <= 1e7) {
-        return Err(Failure(
-            1,
-            format!("--time-limit {}: give seconds, more than 0", a.time_limit),
-        ));
+        return Err(Failure::input(format!(
+            "--time-limit {}: give seconds, more than 0",
+            a.time_limit
+        )));
     }
     let start = Instant::now();
     let deadline = Deadline::after(start, a.time_limit);
     // The limit covers reading and checking the task, too.
     gwn_domains::source::set_deadline(Some(deadline));
-    let t = task(&a.task)?;
-    let options = search::Options {
-        max_nodes: a.max_nodes,
-        sensing: !a.no_sensing,
-        time_limit: Some(deadline),
-        memory_limit: Some(
-            usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
-        ),
-        ..search::Options::default()
-    };
-    // A line a second at most.
-    let mut shown = start;
-    let compiled = t
-        .compile(&options, &mut |s| {
-            if shown.elapsed() >= Duration::from_secs(1) {
-                shown = Instant::now();
-                note!(
-                    "gwn: searching: {} belief nodes, {} expanded, {:.0} s",
-                    s.belief_nodes,
-                    s.expansions,
-                    start.elapsed().as_secs_f64()
-                );
-            }
-        })
-        .map_err(|e| match e {
-            CompileError::Search(e) => Failure(EXIT_LIMIT, format!("{}: {e}", a.task.display())),
-            e @ CompileError::Encode(EncodeError::TooLarge(_)) => Failure(
-                EXIT_LIMIT,
-                format!(
-                    "{}: {e} (a smaller task, or fewer bins, plans smaller)",
-                    a.task.display()
-                ),
-            ),
-            e => Failure(1, format!("{}: {e}", a.task.display())),
-        })?;
-    let mut compiled = compiled;
+    let t = input.task(&a.task)?;
+    let mut compiled = compile(&a, &*t, deadline, start)?;
     check(&*t, &mut compiled, &a.task)?;
     let s = &compiled.summary;
     if let Some(table) = &compiled.table {
@@ -113,51 +78,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.json {
         json(s)?;
     } else if s.solvable {
-        let mut lines = Vec::new();
-        let placed = match a.format {
-            Format::Bin => String::new(),
-            Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
-        };
-        let proof = match (s.proven_shortest, s.lower_bound) {
-            (true, _) => String::new(),
-            (false, Some(l)) => format!(" (not proven shortest: at least {l})"),
-            (false, None) => " (not proven shortest)".into(),
-        };
-        lines.push(format!(
-            "{}: worst case {} steps{proof}; {} table nodes, {} bytes, plan id {} -> {}{placed}",
-            s.task,
-            s.worst_case_steps.unwrap_or(0),
-            s.table_nodes,
-            s.table_bytes,
-            s.plan_id.as_deref().unwrap_or("-"),
-            if to_stdout {
-                "stdout".into()
-            } else {
-                a.output.display().to_string()
-            }
-        ));
-        lines.push(format!(
-            "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
-{} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
-            s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
-        ));
-        for r in &s.rejected {
-            lines.push(format!(
-                "the {} plan was set aside ({}); {} planned it instead",
-                r.method,
-                summary_of(&r.problems),
-                s.method
-            ));
-        }
-        if !s.confusing.is_empty() {
-            let kinds: Vec<String> = s
-                .confusing
-                .iter()
-                .map(|(kind, n)| format!("{n} {}", kind.replace('_', "-")))
-                .collect();
-            lines.push(format!("confusing results pruned: {}", kinds.join(", ")));
-        }
-        let text = lines.join("\n");
+        let text = lines(&a, s, &base).join("\n");
         // With the table on stdout, the summary goes to stderr.
         if to_stdout {
             note!("{text}");
@@ -167,11 +88,99 @@ pub fn run(a: Args) -> Result<(), Failure> {
     }
     match &s.reason {
         None => Ok(()),
-        Some(why) => Err(Failure(
-            2,
-            format!("no winning strategy for {}: {why}", s.task),
-        )),
+        Some(why) => Err(Failure::no_strategy(format!(
+            "no winning strategy for {}: {why}",
+            s.task
+        ))),
     }
+}
+
+/// The search, with a progress line a second at most; its failures as
+/// exit codes (the search's limits are resource limits).
+fn compile(
+    a: &Args,
+    t: &dyn Task,
+    deadline: Deadline,
+    start: Instant,
+) -> Result<Compiled, Failure> {
+    let options = search::Options {
+        max_nodes: a.max_nodes,
+        sensing: !a.no_sensing,
+        time_limit: Some(deadline),
+        memory_limit: Some(
+            usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
+        ),
+        ..search::Options::default()
+    };
+    let mut shown = start;
+    t.compile(&options, &mut |s| {
+        if shown.elapsed() >= Duration::from_secs(1) {
+            shown = Instant::now();
+            note!(
+                "gwn: searching: {} belief nodes, {} expanded, {:.0} s",
+                s.belief_nodes,
+                s.expansions,
+                start.elapsed().as_secs_f64()
+            );
+        }
+    })
+    .map_err(|e| match e {
+        CompileError::Search(e) => Failure::limit(format!("{}: {e}", a.task.display())),
+        e @ CompileError::Encode(EncodeError::TooLarge(_)) => Failure::limit(format!(
+            "{}: {e} (a smaller task, or fewer bins, plans smaller)",
+            a.task.display()
+        )),
+        e => Failure::input(format!("{}: {e}", a.task.display())),
+    })
+}
+
+/// The summary of a plan found, as printed.
+fn lines(a: &Args, s: &Summary, base: &Base) -> Vec<String> {
+    let mut lines = Vec::new();
+    let placed = match a.format {
+        Format::Bin => String::new(),
+        Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
+    };
+    let proof = match (s.proven_shortest, s.lower_bound) {
+        (true, _) => String::new(),
+        (false, Some(l)) => format!(" (not proven shortest: at least {l})"),
+        (false, None) => " (not proven shortest)".into(),
+    };
+    lines.push(format!(
+        "{}: worst case {} steps{proof}; {} table nodes, {} bytes, plan id {} -> {}{placed}",
+        s.task,
+        s.worst_case_steps.unwrap_or(0),
+        s.table_nodes,
+        s.table_bytes,
+        s.plan_id.as_deref().unwrap_or("-"),
+        if a.output.as_os_str() == "-" {
+            "stdout".into()
+        } else {
+            a.output.display().to_string()
+        }
+    ));
+    lines.push(format!(
+        "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
+{} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
+        s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
+    ));
+    for r in &s.rejected {
+        lines.push(format!(
+            "the {} plan was set aside ({}); {} planned it instead",
+            r.method,
+            summary_of(&r.problems),
+            s.method
+        ));
+    }
+    if !s.confusing.is_empty() {
+        let kinds: Vec<String> = s
+            .confusing
+            .iter()
+            .map(|(kind, n)| format!("{n} {}", kind.replace('_', "-")))
+            .collect();
+        lines.push(format!("confusing results pruned: {}", kinds.join(", ")));
+    }
+    lines
 }
 
 /// The rule of `gwn plan`: a table is written only once the domain's
@@ -186,10 +195,7 @@ fn check(
     let Some(table) = &c.table else { return Ok(()) };
     if !c.summary.checked && c.summary.rejected.is_empty() {
         let plan = gwn_runtime::Plan::parse(table).map_err(|e| {
-            Failure(
-                3,
-                format!("{}: the table does not load: {e}", task.display()),
-            )
+            Failure::failed(format!("{}: the table does not load: {e}", task.display()))
         })?;
         let (v, _) = t.verify(&plan);
         if v.ok {
@@ -220,7 +226,7 @@ fn check(
             lines.push(format!("  and {} more problems", r.problems.len() - 10));
         }
     }
-    Err(Failure(3, lines.join("\n")))
+    Err(Failure::failed(lines.join("\n")))
 }
 
 /// "N problems: the first", for one line.
@@ -253,11 +259,11 @@ mod tests {
         let mut good = c.clone();
         assert!(check(&*short_tall, &mut good, Path::new("short-tall.toml")).is_ok());
         assert!(good.summary.checked);
-        let Err(Failure { code, message, .. }) = check(&*cam, &mut c, Path::new("cam-dial.toml"))
+        let Err(Failure { kind, message, .. }) = check(&*cam, &mut c, Path::new("cam-dial.toml"))
         else {
             panic!("a table for another task passed");
         };
-        assert_eq!(code, 3);
+        assert_eq!(kind.code(), 3);
         assert!(message.contains("no plan written"), "{message}");
         assert!(message.contains("problem: "), "{message}");
         assert!(!c.summary.checked);

@@ -1,8 +1,8 @@
 //! `gwn validate --physics`: the task's mechanics model and its compiled
 //! plan against the physics engine.
 
-use crate::io::{json, note, outln, task, Failure};
-use gwn_domains::report::Settings;
+use crate::io::{json, note, outln, Failure, Input};
+use gwn_domains::report::{Settings, Validation};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -56,50 +56,9 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    if !a.physics {
-        return Err(Failure(
-            1,
-            "validate needs --physics (the only validation there is)".into(),
-        ));
-    }
-    if !(0.0..=1.0).contains(&a.min_agreement) {
-        return Err(Failure(
-            1,
-            format!("--min-agreement {}: use 0 to 1", a.min_agreement),
-        ));
-    }
-    if !(0.0..=1.0).contains(&a.min_plan_success) {
-        return Err(Failure(
-            1,
-            format!("--min-plan-success {}: use 0 to 1", a.min_plan_success),
-        ));
-    }
-    if !(0.0..=10.0).contains(&a.tilt_noise_deg) {
-        return Err(Failure(
-            1,
-            format!("--tilt-noise-deg {}: use 0 to 10", a.tilt_noise_deg),
-        ));
-    }
-    if !(0.0..=5.0).contains(&a.tilt_magnitude_noise_deg) {
-        return Err(Failure(
-            1,
-            format!(
-                "--tilt-magnitude-noise-deg {}: use 0 to 5",
-                a.tilt_magnitude_noise_deg
-            ),
-        ));
-    }
-    if !(0.0..=1e6).contains(&a.servo_deg_per_s) {
-        return Err(Failure(
-            1,
-            format!(
-                "--servo-deg-per-s {}: use 0 (servos that jump) to 1e6",
-                a.servo_deg_per_s
-            ),
-        ));
-    }
-    let t = task(&a.task)?;
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    check_args(&a)?;
+    let t = input.task(&a.task)?;
     let settings = Settings {
         cases: a.cases,
         random_parts: a.random_parts,
@@ -116,60 +75,105 @@ pub fn run(a: Args) -> Result<(), Failure> {
     };
     let (v, what) = t
         .validate(&settings, &mut report)
-        .map_err(|e| Failure(1, format!("{}: {e}", a.task.display())))?;
+        .map_err(|e| Failure::input(format!("{}: {e}", a.task.display())))?;
     if a.json {
         json(&v)?;
     } else {
-        let [lo, hi] = v.agreement_interval;
-        outln!(
-            "{}: {:.1}% (95%: {:.1}-{:.1}%) of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {} more drawn the model calls confusing, not counted ({:.1}% abstained); {:.2} outcomes allowed per case on average; {:.1} s",
-            t.name(),
-            v.agreement * 100.0,
-            lo * 100.0,
-            hi * 100.0,
-            v.cases,
-            v.tolerance_deg,
-            v.friction,
-            v.unsettled,
-            v.abstained,
-            100.0 * v.abstained as f64 / (v.cases + v.abstained).max(1) as f64,
-            v.mean_predicted,
-            v.seconds
-        )?;
-        for d in &v.disagreements {
-            outln!("  disagrees: {d}")?;
-        }
-        match v.plan_success {
-            Some(p) => {
-                let [lo, hi] = v.plan_success_interval.unwrap_or([0.0, 1.0]);
-                outln!(
-                    "plan: {:.1}% (95%: {:.1}-{:.1}%) of {} physical runs ended as promised",
-                    p * 100.0,
-                    lo * 100.0,
-                    hi * 100.0,
-                    v.plan_trials
-                )?
-            }
-            None => outln!("plan: none (the task has no winning strategy)")?,
-        }
-        for f in &v.plan_failures {
-            outln!("  failed: {f}")?;
-        }
+        print(t.name(), &v, what)?;
     }
-    if v.agreement < a.min_agreement {
-        return Err(Failure(
-            3,
-            format!(
-                "agreement {:.3} is below --min-agreement {}",
-                v.agreement, a.min_agreement
-            ),
+    judge(&a, &v)
+}
+
+fn check_args(a: &Args) -> Result<(), Failure> {
+    if !a.physics {
+        return Err(Failure::input(
+            "validate needs --physics (the only validation there is)".into(),
         ));
+    }
+    if !(0.0..=1.0).contains(&a.min_agreement) {
+        return Err(Failure::input(format!(
+            "--min-agreement {}: use 0 to 1",
+            a.min_agreement
+        )));
+    }
+    if !(0.0..=1.0).contains(&a.min_plan_success) {
+        return Err(Failure::input(format!(
+            "--min-plan-success {}: use 0 to 1",
+            a.min_plan_success
+        )));
+    }
+    if !(0.0..=10.0).contains(&a.tilt_noise_deg) {
+        return Err(Failure::input(format!(
+            "--tilt-noise-deg {}: use 0 to 10",
+            a.tilt_noise_deg
+        )));
+    }
+    if !(0.0..=5.0).contains(&a.tilt_magnitude_noise_deg) {
+        return Err(Failure::input(format!(
+            "--tilt-magnitude-noise-deg {}: use 0 to 5",
+            a.tilt_magnitude_noise_deg
+        )));
+    }
+    if !(0.0..=1e6).contains(&a.servo_deg_per_s) {
+        return Err(Failure::input(format!(
+            "--servo-deg-per-s {}: use 0 (servos that jump) to 1e6",
+            a.servo_deg_per_s
+        )));
+    }
+    Ok(())
+}
+
+/// The report as text; `what` names the cases ("squeezes", "tilts").
+fn print(task: &str, v: &Validation, what: &str) -> Result<(), Failure> {
+    let [lo, hi] = v.agreement_interval;
+    outln!(
+        "{}: {:.1}% (95%: {:.1}-{:.1}%) of {} {what} agree with the model within {}° (μ = {}, {} unsettled); {} more drawn the model calls confusing, not counted ({:.1}% abstained); {:.2} outcomes allowed per case on average; {:.1} s",
+        task,
+        v.agreement * 100.0,
+        lo * 100.0,
+        hi * 100.0,
+        v.cases,
+        v.tolerance_deg,
+        v.friction,
+        v.unsettled,
+        v.abstained,
+        100.0 * v.abstained as f64 / (v.cases + v.abstained).max(1) as f64,
+        v.mean_predicted,
+        v.seconds
+    )?;
+    for d in &v.disagreements {
+        outln!("  disagrees: {d}")?;
+    }
+    match v.plan_success {
+        Some(p) => {
+            let [lo, hi] = v.plan_success_interval.unwrap_or([0.0, 1.0]);
+            outln!(
+                "plan: {:.1}% (95%: {:.1}-{:.1}%) of {} physical runs ended as promised",
+                p * 100.0,
+                lo * 100.0,
+                hi * 100.0,
+                v.plan_trials
+            )?
+        }
+        None => outln!("plan: none (the task has no winning strategy)")?,
+    }
+    for f in &v.plan_failures {
+        outln!("  failed: {f}")?;
+    }
+    Ok(())
+}
+
+/// Exit 3 below --min-agreement or --min-plan-success.
+fn judge(a: &Args, v: &Validation) -> Result<(), Failure> {
+    if v.agreement < a.min_agreement {
+        return Err(Failure::failed(format!(
+            "agreement {:.3} is below --min-agreement {}",
+            v.agreement, a.min_agreement
+        )));
     }
     if let Some(p) = v.plan_success.filter(|p| *p < a.min_plan_success) {
         let promised = (p * v.plan_trials as f64).round();
-        return Err(Failure(
-            3,
-            format!(
+        return Err(Failure::failed(format!(
                 "{promised} of {} plan runs in the physics engine ended as promised ({:.1}%), below --min-plan-success {}",
                 v.plan_trials,
                 p * 100.0,

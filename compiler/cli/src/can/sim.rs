@@ -7,7 +7,7 @@
 //! purpose (`--fault`).
 
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
-use crate::io::{json, note, outln, task, Failure};
+use crate::io::{json, note, outln, Failure, Input};
 use embedded_can::Frame as _;
 use gwn_domains::squeeze::gripper::SimGripper;
 use gwn_domains::squeeze::SqueezeTask;
@@ -80,9 +80,7 @@ fn faults(specs: &[String]) -> Result<Faults, Failure> {
     let mut f = Faults::default();
     for spec in specs {
         let bad = || {
-            Failure(
-                1,
-                format!("--fault {spec}: expected drop=K, delay=MS, corrupt=K, fault=K, silent-after=K or no-heartbeat=K"),
+            Failure::input(format!("--fault {spec}: expected drop=K, delay=MS, corrupt=K, fault=K, silent-after=K or no-heartbeat=K"),
             )
         };
         let (kind, k) = spec.split_once('=').ok_or_else(bad)?;
@@ -169,20 +167,20 @@ fn describe(c: &Command) -> String {
     }
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
-    let t = task(&a.task)?;
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
+    let t = input.task(&a.task)?;
     let Some(t) = t.as_any().downcast_ref::<SqueezeTask>() else {
-        return Err(Failure(
-            1,
-            format!("{}: gripper-sim needs a squeeze task", a.task.display()),
-        ));
+        return Err(Failure::input(format!(
+            "{}: gripper-sim needs a squeeze task",
+            a.task.display()
+        )));
     };
     let f = faults(&a.fault)?;
     let gripper = node(a.node, "--node")?;
     let controller = node(a.controller, "--controller")?;
     let start = match a.orientation {
         Some(d) if d.is_finite() => d.to_radians(),
-        Some(d) => return Err(Failure(1, format!("--orientation {d}: give degrees"))),
+        Some(d) => return Err(Failure::input(format!("--orientation {d}: give degrees"))),
         None => {
             use rand::{Rng, SeedableRng};
             rand_chacha::ChaCha8Rng::seed_from_u64(a.seed).random_range(0.0..t.period)
@@ -215,11 +213,35 @@ pub fn run(a: Args) -> Result<(), Failure> {
         a.can,
         d.mechanism.theta.to_degrees()
     );
+    let commands = serve(&mut d, &a, f)?;
+    let s = Summary {
+        commands,
+        squeezes: d.mechanism.squeezes,
+        start_deg: start.to_degrees(),
+        end_deg: d.mechanism.theta.to_degrees(),
+        grasp_deg: d.mechanism.grasp().map(f64::to_degrees),
+        period_deg: t.period.to_degrees(),
+        fault: d.fault().map(Code::name),
+    };
+    if a.json {
+        json(&s)
+    } else {
+        print(&s)
+    }
+}
+
+/// The gripper, answering commands until none came for --idle-secs, with
+/// the faults asked for; the number of commands answered.
+fn serve(
+    d: &mut Device<Faulty, HostClock, SimGripper<'_>>,
+    a: &Args,
+    f: Faults,
+) -> Result<usize, Failure> {
     let (mut commands, mut last) = (0usize, Instant::now());
     while last.elapsed().as_secs_f64() < a.idle_secs {
         let c = d
             .poll()
-            .map_err(|e| Failure(1, format!("--can {}: {e}", a.can)))?;
+            .map_err(|e| Failure::input(format!("--can {}: {e}", a.can)))?;
         let Some(c) = c else {
             std::thread::sleep(Duration::from_micros(200));
             continue;
@@ -234,7 +256,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         if f.fault == Some(commands) {
             note!("gripper-sim: raising a fault");
             d.raise(Code::RigFailed)
-                .map_err(|e| Failure(1, format!("--can {}: {e}", a.can)))?;
+                .map_err(|e| Failure::input(format!("--can {}: {e}", a.can)))?;
         }
         if f.no_heartbeat == Some(commands) {
             note!("gripper-sim: heartbeats stop");
@@ -242,34 +264,24 @@ pub fn run(a: Args) -> Result<(), Failure> {
         }
         if f.silent_after == Some(commands) {
             note!("gripper-sim: silent from now on");
-            set_silent(&mut d);
+            set_silent(d);
         }
     }
-    let s = Summary {
-        commands,
-        squeezes: d.mechanism.squeezes,
-        start_deg: start.to_degrees(),
-        end_deg: d.mechanism.theta.to_degrees(),
-        grasp_deg: d.mechanism.grasp().map(f64::to_degrees),
-        period_deg: t.period.to_degrees(),
-        fault: d.fault().map(Code::name),
-    };
-    if a.json {
-        json(&s)?;
-    } else {
-        outln!(
-            "gripper-sim: {} commands, {} squeezes; the part went from {:.3}° to {:.3}°{}{}",
-            s.commands,
-            s.squeezes,
-            s.start_deg,
-            s.end_deg,
-            s.grasp_deg
-                .map(|g| format!(", held with the jaws at {g:.2}° in its frame"))
-                .unwrap_or_default(),
-            s.fault.map(|f| format!("; fault {f}")).unwrap_or_default()
-        )?;
-    }
-    Ok(())
+    Ok(commands)
+}
+
+fn print(s: &Summary) -> Result<(), Failure> {
+    outln!(
+        "gripper-sim: {} commands, {} squeezes; the part went from {:.3}° to {:.3}°{}{}",
+        s.commands,
+        s.squeezes,
+        s.start_deg,
+        s.end_deg,
+        s.grasp_deg
+            .map(|g| format!(", held with the jaws at {g:.2}° in its frame"))
+            .unwrap_or_default(),
+        s.fault.map(|f| format!("; fault {f}")).unwrap_or_default()
+    )
 }
 
 fn set_silent<K: gwn_runtime::Clock, M: gwn_runtime::gripper::Mechanism>(

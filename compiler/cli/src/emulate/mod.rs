@@ -10,11 +10,13 @@ mod host;
 mod qemu;
 mod session;
 
-use crate::io::{json, outln, task, Failure};
-use gwn_domains::simulate::{Nature, Script};
+use crate::image::Table;
+use crate::io::{json, outln, Failure, Input};
+use crate::nature::NatureArg;
+use gwn_domains::simulate::Nature;
 use gwn_runtime::Plan;
 use session::{EmulationReport, Inject, Session};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Runs that `every` (and so `adversarial`) nature plays at most, by default.
@@ -64,34 +66,24 @@ pub struct Args {
     json: bool,
 }
 
-fn nature(s: &str) -> Result<Nature, Failure> {
-    Ok(match s {
-        "adversarial" | "every" => Nature::Every,
-        "random" => Nature::Random,
-        s => match s.strip_prefix("script:") {
-            Some(f) => {
-                Nature::Script(Script::load(Path::new(f)).map_err(crate::io::input_failure)?)
-            }
-            None => {
-                return Err(Failure(
-                    1,
-                    format!("--nature {s}: expected adversarial, every, random or script:FILE"),
-                ))
-            }
-        },
-    })
+/// `adversarial` is `every` here, as the help says.
+fn nature(s: &str, input: Input) -> Result<Nature, Failure> {
+    match NatureArg::parse(s) {
+        Some(NatureArg::Adversarial) => Ok(Nature::Every),
+        Some(n) => n.nature(input),
+        None => Err(Failure::input(format!(
+            "--nature {s}: expected adversarial, every, random or script:FILE"
+        ))),
+    }
 }
 
 fn inject(specs: &[String]) -> Result<Inject, Failure> {
     let mut inject = Inject::default();
     for spec in specs {
         let bad = || {
-            Failure(
-                1,
-                format!(
-                    "--fault {spec}: expected silent-after=K or bad-reading=K, K a count from 1"
-                ),
-            )
+            Failure::input(format!(
+                "--fault {spec}: expected silent-after=K or bad-reading=K, K a count from 1"
+            ))
         };
         let (kind, k) = spec.split_once('=').ok_or_else(bad)?;
         let k: usize = k.parse().ok().filter(|k| *k >= 1).ok_or_else(bad)?;
@@ -104,33 +96,19 @@ fn inject(specs: &[String]) -> Result<Inject, Failure> {
     Ok(inject)
 }
 
-pub fn run(a: Args) -> Result<(), Failure> {
+pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let start = Instant::now();
-    let nature = nature(&a.nature)?;
+    let nature = nature(&a.nature, input)?;
     let inject = inject(&a.fault)?;
     let runs = match (&nature, a.runs) {
-        (_, Some(0)) => return Err(Failure(1, "--runs 0: give at least one run".into())),
+        (_, Some(0)) => return Err(Failure::input("--runs 0: give at least one run".into())),
         (_, Some(n)) => n,
         (Nature::Every, None) => EVERY_RUNS,
         (_, None) => 100,
     };
-    let table = crate::image::read_plan(&a.plan)?;
-    let region = gwn_firmware::board::PLAN_REGIONS[0];
-    if let Some(at) = table.hex_at.filter(|at| *at != region.start) {
-        return Err(Failure(
-            1,
-            format!(
-                "{}: an Intel HEX image at {at:#010x}, not at {}'s PLAN region ({:#010x}): write it with --base {}",
-                a.plan.display(),
-                region.board,
-                region.start,
-                region.board
-            ),
-        )
-        .in_file(&a.plan));
-    }
+    let table = read_table(&a, input)?;
     let bytes = table.bytes;
-    let t = task(&a.task)?;
+    let t = input.task(&a.task)?;
     // For nature only: the controller decides whether the plan is valid.
     let plan = Plan::parse(&bytes).ok();
     let world = match &plan {
@@ -149,44 +127,65 @@ pub fn run(a: Args) -> Result<(), Failure> {
         drop(s);
         let status = thread
             .join()
-            .map_err(|_| Failure(1, "the host controller thread panicked".into()))?;
+            .map_err(|_| Failure::input("the host controller thread panicked".into()))?;
         report.exit_status = Some(status);
         r
     } else {
-        let elf = qemu::firmware(a.firmware.as_deref()).map_err(|e| Failure(1, e))?;
-        let bin = qemu::qemu(a.qemu.as_deref()).map_err(|e| Failure(1, e))?;
+        let elf = qemu::firmware(a.firmware.as_deref())?;
+        let bin = qemu::qemu(a.qemu.as_deref())?;
         // QEMU loads the table raw: a HEX image's data goes in a file.
         let raw = match table.hex_at {
             Some(_) => Some(raw_copy(&bytes)?),
             None => None,
         };
         let file = raw.as_ref().map_or(a.plan.as_path(), |f| f.path());
-        let (q, stream) = qemu::Qemu::start(&bin, &elf, file).map_err(|e| Failure(1, e))?;
+        let (q, stream) = qemu::Qemu::start(&bin, &elf, file)?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
         let r = s.play(plan.as_ref(), world, runs, &mut report);
         unplayed = s.unplayed();
         drop(s);
-        report.qemu_exit = Some(q.wait(Duration::from_secs(15)).map_err(|e| Failure(1, e))?);
+        report.qemu_exit = Some(q.wait(Duration::from_secs(15))?);
         r
     };
     report.seconds = start.elapsed().as_secs_f64();
     if let Err(e) = outcome {
-        return Err(Failure(
-            1,
-            format!(
-                "emulating {} against {}: {e}",
-                a.plan.display(),
-                a.task.display()
-            ),
-        ));
+        return Err(Failure::input(format!(
+            "emulating {} against {}: {e}",
+            a.plan.display(),
+            a.task.display()
+        )));
     }
     if a.json {
         json(&report)?;
     } else {
         print(&a, &report)?;
     }
+    judge(&report, unplayed)
+}
+
+/// The plan file; a HEX image must be at the PLAN address QEMU loads.
+fn read_table(a: &Args, input: Input) -> Result<Table, Failure> {
+    let table = crate::image::read_plan(input, &a.plan)?;
+    let region = gwn_firmware::board::PLAN_REGIONS[0];
+    if let Some(at) = table.hex_at.filter(|at| *at != region.start) {
+        return Err(Failure::input(format!(
+                "{}: an Intel HEX image at {at:#010x}, not at {}'s PLAN region ({:#010x}): write it with --base {}",
+                a.plan.display(),
+                region.board,
+                region.start,
+                region.board
+            ),
+        )
+        .in_file(&a.plan));
+    }
+    Ok(table)
+}
+
+/// Exit 3 on a refusal or a failed run; 1 when a fault asked for never
+/// came (`unplayed` says which).
+fn judge(report: &EmulationReport, unplayed: Option<String>) -> Result<(), Failure> {
     let failed = report.refused.is_some()
         || report.successes < report.runs
         || report.exit_status != Some(0)
@@ -200,18 +199,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 report.runs
             ),
         };
-        return Err(Failure(3, why));
+        return Err(Failure::failed(why));
     }
     // A fault test whose fault never came tested nothing.
     if let Some(why) = unplayed {
-        return Err(Failure(1, format!("--fault {why}: nothing was tested")));
+        return Err(Failure::input(format!("--fault {why}: nothing was tested")));
     }
     Ok(())
 }
 
 /// `bytes` in a temporary file.
 fn raw_copy(bytes: &[u8]) -> Result<tempfile::NamedTempFile, Failure> {
-    let cannot = |e: std::io::Error| Failure(1, format!("cannot write a temporary file: {e}"));
+    let cannot = |e: std::io::Error| Failure::input(format!("cannot write a temporary file: {e}"));
     let mut f = tempfile::NamedTempFile::new().map_err(cannot)?;
     std::io::Write::write_all(&mut f, bytes).map_err(cannot)?;
     Ok(f)

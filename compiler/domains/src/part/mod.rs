@@ -59,7 +59,8 @@ impl Part {
         mut com: Option<Vec2>,
         at: impl Fn(String) -> TaskError,
     ) -> Result<Part, TaskError> {
-        let deadline = |doing: &str| crate::source::check_deadline(doing).map_err(&at);
+        let deadline =
+            |doing: &str| crate::source::check_deadline(doing).map_err(|e| at(e.to_string()));
         deadline("reading the part")?;
         if points.len() < 3 {
             return Err(at(format!(
@@ -204,11 +205,12 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
         }
         (None, Some(svg)) => {
             let path = dir.join(svg.get_ref());
-            let text = crate::source::read_text(&path)
+            let text = crate::source::read_text(&path, src.limit)
                 .map_err(|e| src.error(svg.span(), e.to_string()))?;
             let svg_src = Source {
                 file: &path,
                 text: &text,
+                limit: src.limit,
             };
             let (points, span) = svg::polygon(&svg_src)?;
             Part::new(points, com, |m| svg_src.error(span.clone(), m)).map_err(com_err)
