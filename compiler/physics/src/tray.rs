@@ -141,139 +141,227 @@ pub fn tilt_through(setup: &TraySetup, start: PartPose, g: &Transit, p: &TiltPar
         touching: [false; 4],
         steps: 0,
     };
-    let Some(polygon) = ConvexPolygon::from_convex_polyline_unmodified(scaled.clone()) else {
+    let Some(mut world) = World::build(setup, &scaled, start, radius, p) else {
         return failed;
     };
-    let mut bodies = RigidBodySet::new();
-    let mut colliders = ColliderSet::new();
-    let friction = setup.friction as Real;
-    let inertia = polar_inertia(&scaled);
-    let part = bodies.insert(
-        RigidBodyBuilder::dynamic()
-            .translation(Vector::new(
-                (start.center[0] / radius) as Real,
-                (start.center[1] / radius) as Real,
-            ))
-            .rotation(start.theta as Real)
-            .linear_damping(p.linear_damping as Real)
-            .angular_damping(p.angular_damping as Real)
-            .can_sleep(false),
-    );
-    colliders.insert_with_parent(
-        wall_contact(
-            ColliderBuilder::new(SharedShape::new(polygon)).mass_properties(MassProperties::new(
-                Vector::ZERO,
-                1.0,
-                inertia,
-            )),
-            friction,
-        ),
-        part,
-        &mut bodies,
-    );
-    // Walls: half-planes whose normals point into the tray.
-    for (at, normal) in [
-        (Vector::new(0.0, h as Real), Vector::new(0.0, -1.0)),
-        (Vector::new(w as Real, 0.0), Vector::new(-1.0, 0.0)),
-        (Vector::new(0.0, 0.0), Vector::new(0.0, 1.0)),
-        (Vector::new(0.0, 0.0), Vector::new(1.0, 0.0)),
-    ] {
-        let body = bodies.insert(RigidBodyBuilder::fixed().translation(at));
-        colliders.insert_with_parent(
-            wall_contact(
-                ColliderBuilder::new(SharedShape::halfspace(normal)),
-                friction,
-            ),
-            body,
-            &mut bodies,
-        );
-    }
     // From mm/s² to the engine's units, and engine time to real seconds.
     let to_engine = p.gravity / g.reference.max(1e-12);
     let real_seconds = (radius * p.gravity / g.reference.max(1e-12)).sqrt();
     let engine = |v: [f64; 2]| Vector::new((v[0] * to_engine) as Real, (v[1] * to_engine) as Real);
     let held = engine(g.held);
-    let integration = IntegrationParameters {
-        dt: p.dt as Real,
-        length_unit: 1.0,
-        ..IntegrationParameters::default()
-    };
-    let mut pipeline = PhysicsPipeline::new();
-    let mut islands = IslandManager::new();
-    let mut broad = DefaultBroadPhase::default();
-    let mut narrow = NarrowPhase::new();
-    let mut joints = ImpulseJointSet::new();
-    let mut multibody = MultibodyJointSet::new();
-    let mut soft = SoftBodySet::new();
-    let mut ccd = CCDSolver::new();
-    let mut calm = 0;
+    let mut rest = Rest::new(start, radius);
     let mut steps = 0;
-    let mut turned = 0.0;
-    let mut last_angle = start.theta;
-    let mut window = (start.center[0] / radius, start.center[1] / radius, 0.0);
     while steps < p.max_steps {
         let moving = (g.transit)(steps as f64 * p.dt * real_seconds);
-        pipeline.step(
-            moving.map_or(held, engine),
-            &integration,
-            &mut islands,
-            &mut broad,
-            &mut narrow,
-            &mut bodies,
-            &mut colliders,
-            &mut joints,
-            &mut multibody,
-            &mut soft,
-            &mut ccd,
-            &(),
-            &(),
-        );
+        world.step(moving.map_or(held, engine));
         steps += 1;
-        let Some(body) = bodies.get_mut(part) else {
+        let Some(body) = world.bodies.get_mut(world.part) else {
             return failed;
         };
-        // A speed governor: the part moves as slowly as quasi-statics
-        // wants, without the drag that damping would add to a slow slide.
-        let v = body.linvel();
-        let w = body.angvel();
-        let speed = f64::from(v.length());
-        let scale = (p.max_speed / speed.max(1e-12))
-            .min(p.max_spin / f64::from(w.abs()).max(1e-12))
-            .min(1.0);
-        if scale < 1.0 {
-            body.set_linvel(v * scale as Real, true);
-            body.set_angvel(w * scale as Real, true);
-        }
-        let rot = body.rotation();
-        let angle = f64::from(rot.sin()).atan2(f64::from(rot.cos()));
-        let mut d = angle - last_angle;
-        d -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
-        turned += d;
-        last_angle = angle;
-        let t = body.translation();
-        let at = (f64::from(t.x), f64::from(t.y), turned);
-        if !at.0.is_finite() || !at.1.is_finite() || !turned.is_finite() {
+        govern(body, p);
+        if !rest.track(body, moving.is_some(), p) {
             return failed;
         }
-        // At rest: over the whole window it moved and turned less than
-        // `rest_speed` allows (a slow creep is not rest).
-        calm += 1;
-        let limit = p.rest_speed * calm as f64 * p.dt;
-        let moved = (at.0 - window.0).hypot(at.1 - window.1);
-        if moving.is_some() || moved > limit || (at.2 - window.2).abs() > limit {
-            window = at;
-            calm = 0;
-        }
-        if calm >= p.rest_steps {
+        if rest.calm >= p.rest_steps {
             break;
         }
     }
-    let Some(body) = bodies.get(part) else {
+    let Some(body) = world.bodies.get(world.part) else {
         return failed;
     };
+    let theta = start.theta + rest.turned;
+    let (center, touching) = at_rest(body, &scaled, theta, (w, h), p.touch_gap);
+    TiltResult {
+        pose: PartPose {
+            center: [center[0] * radius, center[1] * radius],
+            theta,
+        },
+        settled: rest.calm >= p.rest_steps,
+        touching,
+        steps,
+    }
+}
+
+/// The rapier world of one tilt: the part, the four walls and the solver.
+struct World {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    part: RigidBodyHandle,
+    integration: IntegrationParameters,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad: DefaultBroadPhase,
+    narrow: NarrowPhase,
+    joints: ImpulseJointSet,
+    multibody: MultibodyJointSet,
+    soft: SoftBodySet,
+    ccd: CCDSolver,
+}
+
+impl World {
+    /// The part at `start` (hull `scaled`, in radii) in a tray of
+    /// `setup`'s size; `None` if the hull is not convex.
+    fn build(
+        setup: &TraySetup,
+        scaled: &[Vector],
+        start: PartPose,
+        radius: f64,
+        p: &TiltParams,
+    ) -> Option<World> {
+        let (w, h) = (setup.width / radius, setup.height / radius);
+        let polygon = ConvexPolygon::from_convex_polyline_unmodified(scaled.to_vec())?;
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let friction = setup.friction as Real;
+        let inertia = polar_inertia(scaled);
+        let part = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(Vector::new(
+                    (start.center[0] / radius) as Real,
+                    (start.center[1] / radius) as Real,
+                ))
+                .rotation(start.theta as Real)
+                .linear_damping(p.linear_damping as Real)
+                .angular_damping(p.angular_damping as Real)
+                .can_sleep(false),
+        );
+        colliders.insert_with_parent(
+            wall_contact(
+                ColliderBuilder::new(SharedShape::new(polygon))
+                    .mass_properties(MassProperties::new(Vector::ZERO, 1.0, inertia)),
+                friction,
+            ),
+            part,
+            &mut bodies,
+        );
+        // Walls: half-planes whose normals point into the tray.
+        for (at, normal) in [
+            (Vector::new(0.0, h as Real), Vector::new(0.0, -1.0)),
+            (Vector::new(w as Real, 0.0), Vector::new(-1.0, 0.0)),
+            (Vector::new(0.0, 0.0), Vector::new(0.0, 1.0)),
+            (Vector::new(0.0, 0.0), Vector::new(1.0, 0.0)),
+        ] {
+            let body = bodies.insert(RigidBodyBuilder::fixed().translation(at));
+            colliders.insert_with_parent(
+                wall_contact(
+                    ColliderBuilder::new(SharedShape::halfspace(normal)),
+                    friction,
+                ),
+                body,
+                &mut bodies,
+            );
+        }
+        Some(World {
+            bodies,
+            colliders,
+            part,
+            integration: IntegrationParameters {
+                dt: p.dt as Real,
+                length_unit: 1.0,
+                ..IntegrationParameters::default()
+            },
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad: DefaultBroadPhase::default(),
+            narrow: NarrowPhase::new(),
+            joints: ImpulseJointSet::new(),
+            multibody: MultibodyJointSet::new(),
+            soft: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+        })
+    }
+
+    /// One step under `gravity` (engine units).
+    fn step(&mut self, gravity: Vector) {
+        self.pipeline.step(
+            gravity,
+            &self.integration,
+            &mut self.islands,
+            &mut self.broad,
+            &mut self.narrow,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.joints,
+            &mut self.multibody,
+            &mut self.soft,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+}
+
+/// A speed governor: the part moves as slowly as quasi-statics wants,
+/// without the drag that damping would add to a slow slide.
+fn govern(body: &mut RigidBody, p: &TiltParams) {
+    let v = body.linvel();
+    let w = body.angvel();
+    let speed = f64::from(v.length());
+    let scale = (p.max_speed / speed.max(1e-12))
+        .min(p.max_spin / f64::from(w.abs()).max(1e-12))
+        .min(1.0);
+    if scale < 1.0 {
+        body.set_linvel(v * scale as Real, true);
+        body.set_angvel(w * scale as Real, true);
+    }
+}
+
+/// The rest test's state: how far the part has turned since the start and
+/// how long it has stayed within the window it last left.
+struct Rest {
+    calm: usize,
+    turned: f64,
+    last_angle: f64,
+    window: (f64, f64, f64),
+}
+
+impl Rest {
+    fn new(start: PartPose, radius: f64) -> Rest {
+        Rest {
+            calm: 0,
+            turned: 0.0,
+            last_angle: start.theta,
+            window: (start.center[0] / radius, start.center[1] / radius, 0.0),
+        }
+    }
+
+    /// Follows the part one step on; false if its pose is no longer finite.
+    fn track(&mut self, body: &RigidBody, moving: bool, p: &TiltParams) -> bool {
+        let rot = body.rotation();
+        let angle = f64::from(rot.sin()).atan2(f64::from(rot.cos()));
+        let mut d = angle - self.last_angle;
+        d -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+        self.turned += d;
+        self.last_angle = angle;
+        let t = body.translation();
+        let at = (f64::from(t.x), f64::from(t.y), self.turned);
+        if !at.0.is_finite() || !at.1.is_finite() || !self.turned.is_finite() {
+            return false;
+        }
+        // At rest: over the whole window it moved and turned less than
+        // `rest_speed` allows (a slow creep is not rest).
+        self.calm += 1;
+        let limit = p.rest_speed * self.calm as f64 * p.dt;
+        let moved = (at.0 - self.window.0).hypot(at.1 - self.window.1);
+        if moving || moved > limit || (at.2 - self.window.2).abs() > limit {
+            self.window = at;
+            self.calm = 0;
+        }
+        true
+    }
+}
+
+/// The part's centre (in radii) and the walls it touches in a `w` × `h`
+/// tray, turned to `theta`.
+fn at_rest(
+    body: &RigidBody,
+    scaled: &[Vector],
+    theta: f64,
+    (w, h): (f64, f64),
+    gap: f64,
+) -> ([f64; 2], [bool; 4]) {
     let t = body.translation();
     let (cx, cy) = (f64::from(t.x), f64::from(t.y));
-    let theta = start.theta + turned;
     let (s, c) = theta.sin_cos();
     let pts: Vec<(f64, f64)> = scaled
         .iter()
@@ -286,16 +374,8 @@ pub fn tilt_through(setup: &TraySetup, start: PartPose, g: &Transit, p: &TiltPar
     let max_x = pts.iter().map(|q| q.0).fold(f64::MIN, f64::max);
     let min_y = pts.iter().map(|q| q.1).fold(f64::MAX, f64::min);
     let min_x = pts.iter().map(|q| q.0).fold(f64::MAX, f64::min);
-    let gap = p.touch_gap;
-    TiltResult {
-        pose: PartPose {
-            center: [cx * radius, cy * radius],
-            theta,
-        },
-        settled: calm >= p.rest_steps,
-        touching: [h - max_y < gap, w - max_x < gap, min_y < gap, min_x < gap],
-        steps,
-    }
+    let touching = [h - max_y < gap, w - max_x < gap, min_y < gap, min_x < gap];
+    ([cx, cy], touching)
 }
 
 /// The part's and the walls' contact: Coulomb friction `friction`, no

@@ -81,20 +81,23 @@ pub fn encode<D: Encode>(
             .copied()
             .ok_or_else(|| EncodeError::Format("internal: unplaced node".into()))
     };
-    let mut actions: IndexSet<(D::Action, D::Frame)> = IndexSet::new();
-    let mut sensors: IndexSet<D::Sensor> = IndexSet::new();
-    let mut sensor_records: Vec<gwn_runtime::Sensor> = Vec::new();
-    let mut data: Vec<u8> = Vec::new();
+    let mut sensing = Sensing::<D> {
+        sensors: IndexSet::new(),
+        records: Vec::new(),
+        data: Vec::new(),
+        edges: Vec::new(),
+    };
     let mut nodes = Vec::with_capacity(order.len() * 4);
-    let mut edges: Vec<u8> = Vec::new();
     // With a release action every Done becomes Act(release) to a Done
     // appended after all other nodes, so edges still point forward.
     let release = domain.release();
-    for (i, frame) in &order {
-        if let Choice::Act { action, .. } = &strategy.nodes[*i].choice {
-            actions.insert((action.clone(), frame.clone()));
-        }
-    }
+    let mut actions: IndexSet<(D::Action, D::Frame)> = order
+        .iter()
+        .filter_map(|(i, frame)| match &strategy.nodes[*i].choice {
+            Choice::Act { action, .. } => Some((action.clone(), frame.clone())),
+            _ => None,
+        })
+        .collect();
     // The release record follows every other action.
     let release_index = actions.len();
     let mut dones: Vec<Node> = Vec::new();
@@ -123,26 +126,7 @@ pub fn encode<D: Encode>(
                 }
             }
             Choice::Sense { sensor, branches } => {
-                let (s, new) = sensors.insert_full(sensor.clone());
-                if new {
-                    sensor_records.push(domain.sensor_record(sensor, &mut data));
-                }
-                let first = edges.len() / 2;
-                let count = sensor_records[s].branches() as usize;
-                let mut slots = vec![NO_BRANCH; count];
-                for (b, child) in branches {
-                    let slot = slots.get_mut(*b as usize).ok_or_else(|| {
-                        EncodeError::Format(format!(
-                            "branch {b} beyond the sensor's {count} readings"
-                        ))
-                    })?;
-                    *slot = index(at((*child, frame.clone()))?, "node")?;
-                }
-                edges.extend(slots.iter().flat_map(|e| e.to_le_bytes()));
-                Node::Sense {
-                    sensor: index(s, "sensor")?,
-                    first_edge: index(first, "edge")?,
-                }
+                sensing.node(domain, sensor, branches, |c| at((c, frame.clone())))?
             }
         };
         nodes.extend(node.encode());
@@ -156,7 +140,7 @@ pub fn encode<D: Encode>(
         .collect();
     records.extend(release);
     let actions: Vec<u8> = records.iter().flat_map(|a| a.encode()).collect();
-    let sensor_bytes: Vec<u8> = sensor_records.iter().flat_map(|s| s.encode()).collect();
+    let sensor_bytes: Vec<u8> = sensing.records.iter().flat_map(|s| s.encode()).collect();
     let rig = domain.rig_config();
     let parts = Parts {
         domain: kind,
@@ -166,14 +150,53 @@ pub fn encode<D: Encode>(
         actions: &actions,
         sensors: &sensor_bytes,
         nodes: &nodes,
-        edges: &edges,
-        data: &data,
+        edges: &sensing.edges,
+        data: &sensing.data,
         rig: &rig,
     };
-    let mut out = vec![0u8; table::encoded_len_bound(&parts)];
-    let len = table::write(&parts, &mut out)?;
-    out.truncate(len);
-    Ok(out)
+    write(&parts)
+}
+
+/// The sensor records as they are met, their data and the sense nodes'
+/// edges.
+struct Sensing<D: Encode> {
+    sensors: IndexSet<D::Sensor>,
+    records: Vec<gwn_runtime::Sensor>,
+    data: Vec<u8>,
+    edges: Vec<u8>,
+}
+
+impl<D: Encode> Sensing<D> {
+    /// A sense node, its edges to the table nodes that `at` places each
+    /// branch's strategy node at.
+    fn node(
+        &mut self,
+        domain: &D,
+        sensor: &D::Sensor,
+        branches: &[(u8, usize)],
+        at: impl Fn(usize) -> Result<usize, EncodeError>,
+    ) -> Result<Node, EncodeError> {
+        let (s, new) = self.sensors.insert_full(sensor.clone());
+        if new {
+            self.records
+                .push(domain.sensor_record(sensor, &mut self.data));
+        }
+        let first = self.edges.len() / 2;
+        let count = self.records[s].branches() as usize;
+        let mut slots = vec![NO_BRANCH; count];
+        for (b, child) in branches {
+            let slot = slots.get_mut(*b as usize).ok_or_else(|| {
+                EncodeError::Format(format!("branch {b} beyond the sensor's {count} readings"))
+            })?;
+            *slot = index(at(*child)?, "node")?;
+        }
+        self.edges
+            .extend(slots.iter().flat_map(|e| e.to_le_bytes()));
+        Ok(Node::Sense {
+            sensor: index(s, "sensor")?,
+            first_edge: index(first, "edge")?,
+        })
+    }
 }
 
 /// `table` again with each `Done` node's goal replaced by `goal_of(node,
@@ -236,8 +259,13 @@ pub fn regoal(
         data: plan.data(),
         rig,
     };
-    let mut out = vec![0u8; table::encoded_len_bound(&parts)];
-    let len = table::write(&parts, &mut out)?;
+    write(&parts)
+}
+
+/// The table of `parts`.
+fn write(parts: &Parts<'_>) -> Result<Vec<u8>, EncodeError> {
+    let mut out = vec![0u8; table::encoded_len_bound(parts)];
+    let len = table::write(parts, &mut out)?;
     out.truncate(len);
     Ok(out)
 }

@@ -85,7 +85,15 @@ pub fn planning(r: &Records) -> Result<String> {
         }
         out.push('\n');
     }
-    // Targets, judged on the worst part of each size, frictionless.
+    targets(&mut out, &all, &sizes)?;
+    plan_time(&mut out, r, &all, &sizes)?;
+    counts(&mut out, r, &all)?;
+    Ok(out)
+}
+
+/// The targets, judged on the worst part of each size, frictionless, and
+/// the steps by size.
+fn targets(out: &mut String, all: &[Vec<Value>], sizes: &[u64]) -> Result<()> {
     let blind: Vec<(u64, &Value)> = sizes
         .iter()
         .map(|v| Ok((*v, row(&all[0], *v, false)?)))
@@ -131,6 +139,11 @@ pub fn planning(r: &Records) -> Result<String> {
         by_size(false)?,
         by_size(true)?
     ));
+    Ok(())
+}
+
+/// Planning's own share of the process, at the largest size.
+fn plan_time(out: &mut String, r: &Records, all: &[Vec<Value>], sizes: &[u64]) -> Result<()> {
     let big = sizes.iter().max().copied().unwrap_or(0);
     let runs = get(r, "frictionless")?["result"]["runs"]
         .as_array()
@@ -149,7 +162,12 @@ pub fn planning(r: &Records) -> Result<String> {
             ms(num(row(&all[0], big, false)?, "median_wall_ms")?)
         ));
     }
-    for ((name, label), rows) in COLUMNS.iter().zip(&all) {
+    Ok(())
+}
+
+/// Per column: tasks planned and verified, and plans proven shortest.
+fn counts(out: &mut String, r: &Records, all: &[Vec<Value>]) -> Result<()> {
+    for ((name, label), rows) in COLUMNS.iter().zip(all) {
         let runs = get(r, name)?["result"]["runs"]
             .as_array()
             .ok_or("no runs")?
@@ -179,7 +197,7 @@ pub fn planning(r: &Records) -> Result<String> {
             share(proven, blind)
         ));
     }
-    Ok(out)
+    Ok(())
 }
 
 fn agreement(v: &Value) -> Result<String> {

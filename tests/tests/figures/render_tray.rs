@@ -45,6 +45,37 @@ pub fn physics(r: &Records) -> Result<String> {
     );
     out.push_str("\n\nRandom 3- to 10-gons in the 200 x 150 mm tray, a fresh orientable one planned for every plan run; a tilt agrees within 1°, a plan run succeeds if the part ends in the promised corner pose within 2°; plan runs tilt as the rig does (from level, each servo at 300°/s on its own); 95% intervals:\n\n");
     out.push_str("| wall friction | one beam: tilts agreeing | plan runs succeeding | four beams: tilts agreeing | plan runs succeeding |\n|---|---|---|---|---|\n");
+    friction_table(&mut out, r)?;
+    let transit = &get(r, "table-tray-four-beams-0.3")?["result"];
+    let jump = &get(r, "table-tray-four-beams-0.3-servos-jump")?["result"];
+    out.push_str(&format!(
+        "The servos' transit, with four beams at friction 0.3: plan runs {} with servos at 300°/s, {} with servos that jump to their angles (`--servo-deg-per-s 0`, the same parts and starts): the servos' motion, gravity turning and growing while they move, each at its own pace, costs the difference.\n\n",
+        runs(transit)?.0,
+        runs(jump)?.0
+    ));
+    let base = &get(r, "seed-7")?["result"];
+    out.push_str(&format!(
+        "On `plans/tray-triangle.toml` with `--random-parts --cases 200 --seed 7 --plan-trials 20` (friction 0.3), the model {}, allowed {:.2} outcomes per predicted case (`mean_predicted`), and agreed on {}; plans {}.",
+        abstained(base)?,
+        num(base, "mean_predicted")?,
+        tilts(base)?.0,
+        runs(base)?.0
+    ));
+    variants(&mut out, r)?;
+    out.pop();
+    out.push_str(".\n\nShipped tasks (`gwn validate TASK --physics --cases 300 --plan-trials 100 --seed 7`), tilts agreeing and plan runs as promised:");
+    let mut parts = Vec::new();
+    for (name, rec) in r.iter().filter(|(n, _)| n.starts_with("tray-")) {
+        let v = &rec["result"];
+        parts.push(format!(" {name} {} and {}", tilts(v)?.0, runs(v)?.0));
+    }
+    out.push_str(&parts.join(";"));
+    out.push('.');
+    Ok(out)
+}
+
+/// The table by wall friction and beams, and its targets.
+fn friction_table(out: &mut String, r: &Records) -> Result<()> {
     let mut low_agreement = Vec::new();
     let mut low_plans = Vec::new();
     for (f, one, four) in [
@@ -86,21 +117,11 @@ pub fn physics(r: &Records) -> Result<String> {
             format!(" with {}", low_plans.join(", "))
         }
     ));
-    let transit = &get(r, "table-tray-four-beams-0.3")?["result"];
-    let jump = &get(r, "table-tray-four-beams-0.3-servos-jump")?["result"];
-    out.push_str(&format!(
-        "The servos' transit, with four beams at friction 0.3: plan runs {} with servos at 300°/s, {} with servos that jump to their angles (`--servo-deg-per-s 0`, the same parts and starts): the servos' motion, gravity turning and growing while they move, each at its own pace, costs the difference.\n\n",
-        runs(transit)?.0,
-        runs(jump)?.0
-    ));
-    let base = &get(r, "seed-7")?["result"];
-    out.push_str(&format!(
-        "On `plans/tray-triangle.toml` with `--random-parts --cases 200 --seed 7 --plan-trials 20` (friction 0.3), the model {}, allowed {:.2} outcomes per predicted case (`mean_predicted`), and agreed on {}; plans {}.",
-        abstained(base)?,
-        num(base, "mean_predicted")?,
-        tilts(base)?.0,
-        runs(base)?.0
-    ));
+    Ok(())
+}
+
+/// The same command with one thing changed at a time.
+fn variants(out: &mut String, r: &Records) -> Result<()> {
     // Whether a variant changes the tilts drawn, or only the plan runs.
     let variants = [
         ("seed-1001", "held-out seed `--seed 1001`, never tuned on", true),
@@ -125,16 +146,7 @@ pub fn physics(r: &Records) -> Result<String> {
             out.push_str(&format!(" {what}: plans {};", runs(v)?.0));
         }
     }
-    out.pop();
-    out.push_str(".\n\nShipped tasks (`gwn validate TASK --physics --cases 300 --plan-trials 100 --seed 7`), tilts agreeing and plan runs as promised:");
-    let mut parts = Vec::new();
-    for (name, rec) in r.iter().filter(|(n, _)| n.starts_with("tray-")) {
-        let v = &rec["result"];
-        parts.push(format!(" {name} {} and {}", tilts(v)?.0, runs(v)?.0));
-    }
-    out.push_str(&parts.join(";"));
-    out.push('.');
-    Ok(out)
+    Ok(())
 }
 
 pub fn batch(r: &Records) -> Result<String> {

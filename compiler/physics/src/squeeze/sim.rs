@@ -264,9 +264,10 @@ impl Simulation {
         let mut high = start;
         let mut engaged = false;
         let engage_gap = params.hold_gap * 1.5 + 1.0e-9;
-        let mut calm_steps = 0usize;
-        let window = params.settle_steps as f64 * dt;
-        let mut window_start = (0.0, 0.0);
+        let mut calm = Calm {
+            steps: 0,
+            start: (0.0, 0.0),
+        };
         let mut settled = false;
         let mut steps = 0usize;
         let mut total_rotation = 0.0;
@@ -281,22 +282,8 @@ impl Simulation {
             if !engaged && gap_low <= engage_gap && gap_high <= engage_gap {
                 engaged = true;
             }
-            let (limit_low, limit_high) = if engaged {
-                // Each jaw may go `max_penetration` past its supporting line, and both together
-                // no more than twice that: if the part was pushed into one jaw, the other waits.
-                let depth = params.max_penetration;
-                let pen_low = (low - support_low).max(0.0);
-                let pen_high = (support_high - high).max(0.0);
-                (
-                    support_low + depth.min(2.0 * depth - pen_high),
-                    support_high - depth.min(2.0 * depth - pen_low),
-                )
-            } else {
-                (
-                    support_low - params.hold_gap,
-                    support_high + params.hold_gap,
-                )
-            };
+            let (limit_low, limit_high) =
+                jaw_limits(engaged, (support_low, support_high), (low, high), params);
             let speed = |gap: f64| {
                 if gap > params.slow_zone {
                     params.approach_speed
@@ -340,23 +327,8 @@ impl Simulation {
                 && held
                 && self.pressing(self.jaw_low_collider)
                 && self.pressing(self.jaw_high_collider);
-            if squeezed {
-                if calm_steps == 0 {
-                    window_start = (total_rotation, x);
-                }
-                calm_steps += 1;
-                let turned = (total_rotation - window_start.0).abs();
-                let moved = (x - window_start.1).abs();
-                if turned > params.angular_speed_tolerance * window
-                    || moved > params.linear_speed_tolerance * window
-                {
-                    window_start = (total_rotation, x);
-                    calm_steps = 1;
-                }
-            } else {
-                calm_steps = 0;
-            }
-            if calm_steps >= params.settle_steps {
+            calm.track(squeezed, (total_rotation, x), params);
+            if calm.steps >= params.settle_steps {
                 settled = true;
                 break;
             }
@@ -369,6 +341,61 @@ impl Simulation {
             settled,
             steps,
             width_mm: (support_high - support_low) * part.radius_mm,
+        }
+    }
+}
+
+/// How far each jaw may close this step: to `hold_gap` from the part
+/// before the squeeze engages, then into it.
+fn jaw_limits(
+    engaged: bool,
+    (support_low, support_high): (f64, f64),
+    (low, high): (f64, f64),
+    params: &SqueezeParams,
+) -> (f64, f64) {
+    if engaged {
+        // Each jaw may go `max_penetration` past its supporting line, and both together
+        // no more than twice that: if the part was pushed into one jaw, the other waits.
+        let depth = params.max_penetration;
+        let pen_low = (low - support_low).max(0.0);
+        let pen_high = (support_high - high).max(0.0);
+        (
+            support_low + depth.min(2.0 * depth - pen_high),
+            support_high - depth.min(2.0 * depth - pen_low),
+        )
+    } else {
+        (
+            support_low - params.hold_gap,
+            support_high + params.hold_gap,
+        )
+    }
+}
+
+/// The rest window: how many steps the part has stayed squeezed within the
+/// tolerances of its pose (rotation, x) at the window's start.
+struct Calm {
+    steps: usize,
+    start: (f64, f64),
+}
+
+impl Calm {
+    fn track(&mut self, squeezed: bool, (rotation, x): (f64, f64), params: &SqueezeParams) {
+        if !squeezed {
+            self.steps = 0;
+            return;
+        }
+        let window = params.settle_steps as f64 * params.dt;
+        if self.steps == 0 {
+            self.start = (rotation, x);
+        }
+        self.steps += 1;
+        let turned = (rotation - self.start.0).abs();
+        let moved = (x - self.start.1).abs();
+        if turned > params.angular_speed_tolerance * window
+            || moved > params.linear_speed_tolerance * window
+        {
+            self.start = (rotation, x);
+            self.steps = 1;
         }
     }
 }
