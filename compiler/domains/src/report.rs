@@ -17,9 +17,29 @@ pub struct Verdict {
 }
 
 impl Verdict {
-    /// Adds a problem found beside the runs (the rig section, say).
-    pub fn add(&mut self, problem: Option<String>) {
-        if let Some(p) = problem {
+    /// The verdict on a check's runs: `pairs` (node, state) pairs followed,
+    /// the longest run `worst` steps (held to the plan's stated depth), and
+    /// the problems met on the way.
+    pub fn of_runs(
+        plan: &gwn_runtime::Plan<'_>,
+        pairs: usize,
+        worst: u32,
+        mut problems: Vec<String>,
+    ) -> Verdict {
+        problems.extend(depth_problem(worst, plan.max_depth()));
+        Verdict {
+            ok: problems.is_empty(),
+            worst_case_steps: worst,
+            stated_depth: plan.max_depth(),
+            table_nodes: usize::from(plan.node_count()),
+            pairs_checked: pairs,
+            problems,
+        }
+    }
+
+    /// Adds problems found beside the runs (the rig section, say).
+    pub fn add(&mut self, problems: impl IntoIterator<Item = String>) {
+        for p in problems {
             self.problems.push(p);
             self.ok = false;
         }
@@ -160,6 +180,74 @@ pub struct Validation {
     pub plan_success_interval: Option<[f64; 2]>,
     pub plan_failures: Vec<String>,
     pub seconds: f64,
+}
+
+/// The agreement cases of `gwn validate --physics` as they are counted.
+#[derive(Default)]
+pub struct Tally {
+    pub done: usize,
+    pub agree: usize,
+    pub unsettled: usize,
+    pub abstained: usize,
+    /// Outcomes the model allowed, over all cases.
+    pub predictions: usize,
+    pub disagreements: Vec<String>,
+}
+
+impl Tally {
+    /// Counts a case that agreed (`ok`) or not; `describe` tells the first
+    /// ten that did not.
+    pub fn case(&mut self, ok: bool, settled: bool, describe: impl FnOnce() -> String) {
+        if ok {
+            self.agree += 1;
+        } else {
+            self.unsettled += usize::from(!settled);
+            if self.disagreements.len() < 10 {
+                self.disagreements.push(describe());
+            }
+        }
+        self.done += 1;
+    }
+
+    /// Calls `progress` every tenth of the cases.
+    pub fn progress(&self, s: &Settings, progress: &mut dyn FnMut(&str, usize, usize)) {
+        if self.done.is_multiple_of((s.cases / 10).max(1)) {
+            progress("cases", self.done, s.cases);
+        }
+    }
+
+    /// The report, with the plan runs' success and failures.
+    pub fn validation(
+        self,
+        s: &Settings,
+        (tolerance_deg, friction): (f64, f64),
+        (plan_success, plan_failures): (Option<f64>, Vec<String>),
+        start: std::time::Instant,
+    ) -> Validation {
+        let done = self.done;
+        Validation {
+            cases: done,
+            agreement: self.agree as f64 / done.max(1) as f64,
+            agreement_interval: wilson(self.agree, done),
+            abstained: self.abstained,
+            mean_predicted: self.predictions as f64 / done.max(1) as f64,
+            plan_success_interval: plan_success
+                .map(|p| wilson((p * s.plan_trials as f64).round() as usize, s.plan_trials)),
+            tolerance_deg,
+            friction,
+            random_parts: s.random_parts,
+            unsettled: self.unsettled,
+            disagreements: self.disagreements,
+            plan_trials: if plan_success.is_some() {
+                s.plan_trials
+            } else {
+                0
+            },
+            plan_success,
+            plan_failures,
+            seconds: start.elapsed().as_secs_f64(),
+        }
+    }
 }
 
 /// The 95% Wilson score interval of `k` successes in `n` trials.

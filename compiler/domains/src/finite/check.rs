@@ -70,7 +70,30 @@ pub fn check(
     plan: &Plan<'_>,
     kind: DomainKind,
 ) -> (Verdict, Reach) {
-    let n = usize::from(plan.node_count());
+    let mut problems = header_problems(t, plan, kind);
+    let (reach, pairs) = forward(t, r, plan, &mut problems);
+    let to_go = backward(t, r, plan, &reach);
+    let worst = to_go
+        .get(usize::from(plan.root()))
+        .and_then(|m| m.values().max().copied())
+        .unwrap_or(0);
+    let verdict = Verdict::of_runs(plan, pairs, worst, problems);
+    let reach = Reach {
+        labels: reach
+            .iter()
+            .map(|m| t.set_name(m.iter().copied()))
+            .collect(),
+        states: reach.into_iter().map(|m| m.into_iter().collect()).collect(),
+        steps_to_go: to_go
+            .iter()
+            .map(|m| m.values().max().copied().unwrap_or(0))
+            .collect(),
+    };
+    (verdict, reach)
+}
+
+/// Whether the plan is for `kind` and has the task's goals.
+fn header_problems(t: &FiniteTask, plan: &Plan<'_>, kind: DomainKind) -> Vec<String> {
     let mut problems = Vec::new();
     if plan.domain() != kind {
         problems.push(format!(
@@ -85,8 +108,18 @@ pub fn check(
             t.goals.len()
         ));
     }
-    let action = |i: u16| r.action(t, i);
-    let sensor = |i: u16| r.sensor(t, i);
+    problems
+}
+
+/// The states that reach each node from the initial ones, and the
+/// (node, state) pairs followed.
+fn forward(
+    t: &FiniteTask,
+    r: &Resolution,
+    plan: &Plan<'_>,
+    problems: &mut Vec<String>,
+) -> (Vec<BTreeSet<usize>>, usize) {
+    let n = usize::from(plan.node_count());
     let mut reach: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n];
     if let Some(r) = reach.get_mut(usize::from(plan.root())) {
         r.extend(t.initial.iter().copied());
@@ -98,60 +131,84 @@ pub fn check(
         if here.is_empty() {
             continue;
         }
-        let node = plan.node(i as u16);
-        match node {
-            Some(Node::Done { goal }) => match t.goals.get(usize::from(goal)) {
-                Some(g) => {
-                    let bad: Vec<usize> = here.iter().copied().filter(|x| !g.contains(x)).collect();
-                    if !bad.is_empty() {
-                        problems.push(format!(
-                            "node {i} claims goal {} but the state may be {}",
-                            t.set_name(g.iter().copied()),
-                            t.set_name(bad)
-                        ));
-                    }
-                }
-                None => problems.push(format!("node {i}: goal {goal} is not in the task")),
-            },
-            Some(Node::Act { action: a, next }) => match action(a) {
-                Some(act) => {
-                    for x in &here {
-                        reach[usize::from(next)].extend(act.effect[*x].iter().copied());
-                    }
-                }
-                None => problems.push(format!("node {i}: action {a} does not match the task")),
-            },
-            Some(Node::Sense {
-                sensor: s,
-                first_edge,
-            }) => match sensor(s) {
-                Some(sen) => {
-                    for x in &here {
-                        for &d in &sen.consistent[*x] {
-                            match plan.child(first_edge, d as u8) {
-                                Some(c) => {
-                                    reach[usize::from(c)].insert(*x);
-                                }
-                                None => problems.push(format!(
-                                    "node {i}: {} may read {} in state {}, and the plan has no branch for it",
-                                    sen.name, sen.readings[d], t.states[*x]
-                                )),
-                            }
-                        }
-                    }
-                }
-                None => problems.push(format!("node {i}: sensor {s} does not match the task")),
-            },
+        match plan.node(i as u16) {
+            Some(node) => visit(t, r, plan, (i, node), &here, &mut reach, problems),
             None => problems.push(format!("node {i} cannot be read")),
         }
     }
-    // Worst case, backwards: per (node, state), the longest run to a Done.
+    (reach, pairs)
+}
+
+/// Follows the states `here` through node `i`: into its successors'
+/// `reach`, or checked against its goal.
+fn visit(
+    t: &FiniteTask,
+    r: &Resolution,
+    plan: &Plan<'_>,
+    (i, node): (usize, Node),
+    here: &[usize],
+    reach: &mut [BTreeSet<usize>],
+    problems: &mut Vec<String>,
+) {
+    match node {
+        Node::Done { goal } => match t.goals.get(usize::from(goal)) {
+            Some(g) => {
+                let bad: Vec<usize> = here.iter().copied().filter(|x| !g.contains(x)).collect();
+                if !bad.is_empty() {
+                    problems.push(format!(
+                        "node {i} claims goal {} but the state may be {}",
+                        t.set_name(g.iter().copied()),
+                        t.set_name(bad)
+                    ));
+                }
+            }
+            None => problems.push(format!("node {i}: goal {goal} is not in the task")),
+        },
+        Node::Act { action: a, next } => match r.action(t, a) {
+            Some(act) => {
+                for x in here {
+                    reach[usize::from(next)].extend(act.effect[*x].iter().copied());
+                }
+            }
+            None => problems.push(format!("node {i}: action {a} does not match the task")),
+        },
+        Node::Sense {
+            sensor: s,
+            first_edge,
+        } => match r.sensor(t, s) {
+            Some(sen) => {
+                for x in here {
+                    for &d in &sen.consistent[*x] {
+                        match plan.child(first_edge, d as u8) {
+                            Some(c) => {
+                                reach[usize::from(c)].insert(*x);
+                            }
+                            None => problems.push(format!(
+                                "node {i}: {} may read {} in state {}, and the plan has no branch for it",
+                                sen.name, sen.readings[d], t.states[*x]
+                            )),
+                        }
+                    }
+                }
+            }
+            None => problems.push(format!("node {i}: sensor {s} does not match the task")),
+        },
+    }
+}
+
+/// Worst case, backwards: per (node, state), the longest run to a Done.
+fn backward(
+    t: &FiniteTask,
+    r: &Resolution,
+    plan: &Plan<'_>,
+    reach: &[BTreeSet<usize>],
+) -> Vec<BTreeMap<usize, u32>> {
+    let n = usize::from(plan.node_count());
     let mut to_go: Vec<BTreeMap<usize, u32>> = vec![BTreeMap::new(); n];
     for i in (0..n).rev() {
-        let here: Vec<usize> = reach[i].iter().copied().collect();
-        for x in here {
+        for &x in &reach[i] {
             let d = match plan.node(i as u16) {
-                Some(Node::Act { action: a, next }) => action(a).map_or(0, |act| {
+                Some(Node::Act { action: a, next }) => r.action(t, a).map_or(0, |act| {
                     1 + act.effect[x]
                         .iter()
                         .map(|y| to_go[usize::from(next)].get(y).copied().unwrap_or(0))
@@ -161,7 +218,7 @@ pub fn check(
                 Some(Node::Sense {
                     sensor: s,
                     first_edge,
-                }) => sensor(s).map_or(0, |sen| {
+                }) => r.sensor(t, s).map_or(0, |sen| {
                     1 + sen.consistent[x]
                         .iter()
                         .filter_map(|d| plan.child(first_edge, *d as u8))
@@ -174,32 +231,7 @@ pub fn check(
             to_go[i].insert(x, d);
         }
     }
-    let root = usize::from(plan.root());
-    let worst = to_go
-        .get(root)
-        .and_then(|m| m.values().max().copied())
-        .unwrap_or(0);
-    problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
-    let verdict = Verdict {
-        ok: problems.is_empty(),
-        worst_case_steps: worst,
-        stated_depth: plan.max_depth(),
-        table_nodes: n,
-        pairs_checked: pairs,
-        problems,
-    };
-    let reach = Reach {
-        labels: reach
-            .iter()
-            .map(|m| t.set_name(m.iter().copied()))
-            .collect(),
-        states: reach.into_iter().map(|m| m.into_iter().collect()).collect(),
-        steps_to_go: to_go
-            .iter()
-            .map(|m| m.values().max().copied().unwrap_or(0))
-            .collect(),
-    };
-    (verdict, reach)
+    to_go
 }
 
 /// Names a plan's records after `t`'s actions, sensors, readings and goals,

@@ -264,24 +264,15 @@ struct Walk {
 pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     let Walk {
         at,
-        mut problems,
+        problems,
         pairs,
         worst,
         labels,
     } = walk(t, plan);
-    let n = usize::from(plan.node_count());
-    problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
-    problems.extend(gripper_problems(t, plan, &at));
-    problems.extend(super::fields::problems(t, plan));
+    let mut verdict = Verdict::of_runs(plan, pairs, worst, problems);
+    verdict.add(gripper_problems(t, plan, &at));
+    verdict.add(super::fields::problems(t, plan));
     let steps_to_go = steps_to_go(plan, &at);
-    let verdict = Verdict {
-        ok: problems.is_empty(),
-        worst_case_steps: worst,
-        stated_depth: plan.max_depth(),
-        table_nodes: n,
-        pairs_checked: pairs,
-        problems,
-    };
     (
         verdict,
         Reach {
@@ -320,18 +311,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
     let mut labels = vec![String::new(); n];
     for i in 0..n {
         let mut items = std::mem::take(&mut at[i]);
-        // Equal items have one future.
-        let mut seen = std::collections::HashSet::new();
-        items.retain(|x| {
-            let b = |v: Option<f64>| v.map(f64::to_bits);
-            seen.insert((
-                x.theta.to_bits(),
-                x.span.to_bits(),
-                b(x.jaw),
-                b(x.held),
-                x.steps,
-            ))
-        });
+        dedup(&mut items);
         pairs += items.len();
         labels[i] = label(t, &items);
         let Some(node) = plan.node(i as u16) else {
@@ -339,27 +319,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
             continue;
         };
         if let Node::Done { .. } = node {
-            if let Some(first) = items.first() {
-                let spread = items
-                    .iter()
-                    .map(|x| {
-                        circular_gap(x.theta, first.theta, t.period)
-                            .max(circular_gap(x.theta + x.span, first.theta, t.period))
-                            .max(x.span)
-                    })
-                    .fold(0.0, f64::max);
-                if spread > SAME {
-                    problems.push(format!(
-                        "node {i} is a goal but the orientation may be any of {}",
-                        labels[i]
-                    ));
-                }
-            }
-            if t.release && items.iter().any(|x| x.jaw.is_some()) {
-                problems.push(format!(
-                    "node {i}: the task releases the part (goal.release), and runs end here with the jaws closed"
-                ));
-            }
+            problems.extend(goal_problems(t, i, &items, &labels[i]));
             worst = items.iter().map(|x| x.steps).fold(worst, u32::max);
             at[i] = items;
             continue;
@@ -388,6 +348,48 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
         worst,
         labels,
     }
+}
+
+/// Drops repeated items: equal items have one future.
+fn dedup(items: &mut Vec<Item>) {
+    let mut seen = std::collections::HashSet::new();
+    items.retain(|x| {
+        let b = |v: Option<f64>| v.map(f64::to_bits);
+        seen.insert((
+            x.theta.to_bits(),
+            x.span.to_bits(),
+            b(x.jaw),
+            b(x.held),
+            x.steps,
+        ))
+    });
+}
+
+/// Whether the runs that end at goal node `i` (`items`, named `label`)
+/// end in one orientation, released if the task says so.
+fn goal_problems(t: &SqueezeTask, i: usize, items: &[Item], label: &str) -> Vec<String> {
+    let mut problems = Vec::new();
+    if let Some(first) = items.first() {
+        let spread = items
+            .iter()
+            .map(|x| {
+                circular_gap(x.theta, first.theta, t.period)
+                    .max(circular_gap(x.theta + x.span, first.theta, t.period))
+                    .max(x.span)
+            })
+            .fold(0.0, f64::max);
+        if spread > SAME {
+            problems.push(format!(
+                "node {i} is a goal but the orientation may be any of {label}"
+            ));
+        }
+    }
+    if t.release && items.iter().any(|x| x.jaw.is_some()) {
+        problems.push(format!(
+            "node {i}: the task releases the part (goal.release), and runs end here with the jaws closed"
+        ));
+    }
+    problems
 }
 
 /// The gripper section against the task and the runs: it decodes, has the

@@ -14,7 +14,7 @@ use super::arcs::{self, Arcs, CircleArc};
 use super::mechanics::{self, wrap};
 use super::{check, SqueezeDomain, SqueezeTask};
 use crate::part::Part;
-use crate::report::{Settings, Validation};
+use crate::report::{Settings, Tally, Validation};
 use crate::simulate::RigFailure;
 use crate::task::Task;
 use gwn_physics::squeeze::{squeeze, SqueezeSetup};
@@ -57,10 +57,9 @@ pub fn validate_squeeze(
 ) -> Validation {
     let start = std::time::Instant::now();
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    let (mut agree, mut unsettled, mut done, mut predictions) = (0, 0, 0, 0);
-    let mut disagreements = Vec::new();
+    let mut tally = Tally::default();
     let own = SqueezeDomain::with_sensing(t, false);
-    while done < s.cases {
+    while tally.done < s.cases {
         let random = if s.random_parts {
             random_task(&mut rng, t.friction)
         } else {
@@ -77,68 +76,44 @@ pub fn validate_squeeze(
         } else {
             &own
         };
-        let theta = rng.random_range(0.0..std::f64::consts::TAU);
-        let alpha = rng.random_range(0.0..std::f64::consts::PI);
-        let d = &domain.diameter;
-        let x = Arcs::new(vec![CircleArc::point(d.tick(wrap(theta, task.period)))]);
-        let predicted = domain.squeeze.apply(&x, d.tick(wrap(alpha, task.period)));
-        predictions += predicted.arcs().len();
-        let r = squeeze(&setup(&task.part, task.friction), theta, alpha);
-        let got = d.tick(wrap(r.orientation, task.period));
-        let slack = (TOLERANCE_DEG.to_radians() / task.period * arcs::TICKS as f64) as u32;
-        let ok = r.settled && predicted.arcs().iter().any(|a| a.contains(got, slack));
-        if ok {
-            agree += 1;
-        } else {
-            unsettled += usize::from(!r.settled);
-            if disagreements.len() < 10 {
-                let names: Vec<String> = predicted
-                    .arcs()
-                    .iter()
-                    .map(|a| arc_degrees(domain, a))
-                    .collect();
-                disagreements.push(format!(
-                    "{}-gon, θ {:.3}°, α {:.3}°: physics ended at {:.3}° (mod {:.1}°){}, model predicts {{{}}}",
-                    task.part.hull.len(),
-                    theta.to_degrees(),
-                    alpha.to_degrees(),
-                    d.degrees_of(got),
-                    task.period.to_degrees(),
-                    if r.settled { "" } else { " without settling" },
-                    names.join(", ")
-                ));
-            }
-        }
-        done += 1;
-        if done % (s.cases / 10).max(1) == 0 {
-            progress("cases", done, s.cases);
-        }
+        one_case(task, domain, &mut rng, &mut tally);
+        tally.progress(s, progress);
     }
-    let (plan_success, plan_failures) = plans(t, s, &mut rng, progress);
-    Validation {
-        cases: s.cases,
-        agreement: agree as f64 / s.cases.max(1) as f64,
-        agreement_interval: crate::report::wilson(agree, s.cases),
-        // The squeeze model predicts every case.
-        abstained: 0,
-        mean_predicted: predictions as f64 / s.cases.max(1) as f64,
-        plan_success_interval: plan_success.map(|p| {
-            crate::report::wilson((p * s.plan_trials as f64).round() as usize, s.plan_trials)
-        }),
-        tolerance_deg: TOLERANCE_DEG,
-        friction: t.friction,
-        random_parts: s.random_parts,
-        unsettled,
-        disagreements,
-        plan_trials: if plan_success.is_some() {
-            s.plan_trials
-        } else {
-            0
-        },
-        plan_success,
-        plan_failures,
-        seconds: start.elapsed().as_secs_f64(),
-    }
+    let plans = plans(t, s, &mut rng, progress);
+    // The squeeze model predicts every case: none abstained.
+    tally.validation(s, (TOLERANCE_DEG, t.friction), plans, start)
+}
+
+/// Squeezes `task`'s part once from a random orientation at a random
+/// angle, in the physics and in `domain`'s model.
+fn one_case(task: &SqueezeTask, domain: &SqueezeDomain, rng: &mut ChaCha8Rng, tally: &mut Tally) {
+    let theta = rng.random_range(0.0..std::f64::consts::TAU);
+    let alpha = rng.random_range(0.0..std::f64::consts::PI);
+    let d = &domain.diameter;
+    let x = Arcs::new(vec![CircleArc::point(d.tick(wrap(theta, task.period)))]);
+    let predicted = domain.squeeze.apply(&x, d.tick(wrap(alpha, task.period)));
+    tally.predictions += predicted.arcs().len();
+    let r = squeeze(&setup(&task.part, task.friction), theta, alpha);
+    let got = d.tick(wrap(r.orientation, task.period));
+    let slack = (TOLERANCE_DEG.to_radians() / task.period * arcs::TICKS as f64) as u32;
+    let ok = r.settled && predicted.arcs().iter().any(|a| a.contains(got, slack));
+    tally.case(ok, r.settled, || {
+        let names: Vec<String> = predicted
+            .arcs()
+            .iter()
+            .map(|a| arc_degrees(domain, a))
+            .collect();
+        format!(
+            "{}-gon, θ {:.3}°, α {:.3}°: physics ended at {:.3}° (mod {:.1}°){}, model predicts {{{}}}",
+            task.part.hull.len(),
+            theta.to_degrees(),
+            alpha.to_degrees(),
+            d.degrees_of(got),
+            task.period.to_degrees(),
+            if r.settled { "" } else { " without settling" },
+            names.join(", ")
+        )
+    });
 }
 
 fn arc_degrees(domain: &SqueezeDomain, a: &CircleArc) -> String {

@@ -20,7 +20,7 @@ use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
 use super::servos::Servos;
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
-use crate::report::{Settings, Validation};
+use crate::report::{Settings, Tally, Validation};
 use crate::simulate::RigFailure;
 use crate::task::Task;
 use gwn_physics::tray::{tilt_through, tilt_with, PartPose, TiltParams, TraySetup};
@@ -145,10 +145,9 @@ pub fn validate_tray(
     let start = std::time::Instant::now();
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let own = TrayModel::new(t, false);
-    let (mut agree, mut unsettled, mut done, mut draws) = (0, 0, 0, 0);
-    let (mut abstained, mut predictions) = (0, 0);
-    let mut disagreements = Vec::new();
-    while done < s.cases && draws < 100 * s.cases.max(1) {
+    let mut tally = Tally::default();
+    let mut draws = 0;
+    while tally.done < s.cases && draws < 100 * s.cases.max(1) {
         draws += 1;
         let fresh;
         let (task, model) = if s.random_parts {
@@ -163,76 +162,61 @@ pub fn validate_tray(
         if model.poses.is_empty() || model.azimuths.is_empty() {
             continue;
         }
-        let pose = model.poses[rng.random_range(0..model.poses.len())];
-        let mut psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
-        if s.whole_class {
-            psi = anywhere_in_class(&model.tray.critical(&model.poses), psi, &mut rng);
-        }
-        let Ok(predicted) = model.tray.tilt(pose, gravity(psi)) else {
-            abstained += 1;
-            continue;
-        };
-        predictions += predicted.len();
-        let from = place(&model.tray, &pose, &mut rng);
-        let r = tilt_with(&setup(task, &model.tray), from, psi, &params(s));
-        let ok = r.settled
-            && predicted
-                .iter()
-                .any(|p| matches(&model.tray, r.touching, &r.pose, p, TOLERANCE_DEG));
-        if ok {
-            agree += 1;
-        } else {
-            unsettled += usize::from(!r.settled);
-            if disagreements.len() < 10 {
-                let names: Vec<String> = predicted.iter().map(describe).collect();
-                let walls: Vec<&str> = WALLS
-                    .into_iter()
-                    .filter(|w| r.touching[w.index()])
-                    .map(|w| w.name())
-                    .collect();
-                disagreements.push(format!(
-                    "{}-gon from {} at ({:.1}, {:.1}), tilt {:.2}°: physics ended at {:.2}° touching [{}]{}, model predicts {{{}}}",
-                    task.part.hull.len(),
-                    describe(&pose),
-                    from.center[0],
-                    from.center[1],
-                    psi.to_degrees(),
-                    r.pose.theta.rem_euclid(model.tray.period).to_degrees(),
-                    walls.join(" "),
-                    if r.settled { "" } else { " without settling" },
-                    names.join(", ")
-                ));
-            }
-        }
-        done += 1;
-        if done % (s.cases / 10).max(1) == 0 {
-            progress("cases", done, s.cases);
+        if one_case(task, model, s, &mut rng, &mut tally) {
+            tally.progress(s, progress);
         }
     }
-    let (plan_success, plan_failures) = plans(t, s, &mut rng, progress);
-    Validation {
-        cases: done,
-        agreement: agree as f64 / done.max(1) as f64,
-        agreement_interval: crate::report::wilson(agree, done),
-        abstained,
-        mean_predicted: predictions as f64 / done.max(1) as f64,
-        plan_success_interval: plan_success.map(|p| {
-            crate::report::wilson((p * s.plan_trials as f64).round() as usize, s.plan_trials)
-        }),
-        tolerance_deg: TOLERANCE_DEG,
-        friction: t.wall_friction,
-        random_parts: s.random_parts,
-        unsettled,
-        disagreements,
-        plan_trials: if plan_success.is_some() {
-            s.plan_trials
-        } else {
-            0
-        },
-        plan_success,
-        plan_failures,
-        seconds: start.elapsed().as_secs_f64(),
+    let plans = plans(t, s, &mut rng, progress);
+    tally.validation(s, (TOLERANCE_DEG, t.wall_friction), plans, start)
+}
+
+/// Tilts `task`'s part once from a random model pose toward one of the
+/// planner's azimuths, in the physics and in `model`; false if the model
+/// calls the case confusing (it abstains, and the case is drawn again).
+fn one_case(
+    task: &TrayTask,
+    model: &TrayModel,
+    s: &Settings,
+    rng: &mut ChaCha8Rng,
+    tally: &mut Tally,
+) -> bool {
+    let pose = model.poses[rng.random_range(0..model.poses.len())];
+    let mut psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
+    if s.whole_class {
+        psi = anywhere_in_class(&model.tray.critical(&model.poses), psi, rng);
     }
+    let Ok(predicted) = model.tray.tilt(pose, gravity(psi)) else {
+        tally.abstained += 1;
+        return false;
+    };
+    tally.predictions += predicted.len();
+    let from = place(&model.tray, &pose, rng);
+    let r = tilt_with(&setup(task, &model.tray), from, psi, &params(s));
+    let ok = r.settled
+        && predicted
+            .iter()
+            .any(|p| matches(&model.tray, r.touching, &r.pose, p, TOLERANCE_DEG));
+    tally.case(ok, r.settled, || {
+        let names: Vec<String> = predicted.iter().map(describe).collect();
+        let walls: Vec<&str> = WALLS
+            .into_iter()
+            .filter(|w| r.touching[w.index()])
+            .map(|w| w.name())
+            .collect();
+        format!(
+            "{}-gon from {} at ({:.1}, {:.1}), tilt {:.2}°: physics ended at {:.2}° touching [{}]{}, model predicts {{{}}}",
+            task.part.hull.len(),
+            describe(&pose),
+            from.center[0],
+            from.center[1],
+            psi.to_degrees(),
+            r.pose.theta.rem_euclid(model.tray.period).to_degrees(),
+            walls.join(" "),
+            if r.settled { "" } else { " without settling" },
+            names.join(", ")
+        )
+    });
+    true
 }
 
 fn plans(
