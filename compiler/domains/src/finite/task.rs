@@ -154,92 +154,15 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
         }
         None => Ok(()),
     };
-    let n = states.len();
     let mut actions = Vec::new();
     for a in &sec.action {
         unique(&a.name, "action")?;
-        let mut effect: Vec<Vec<usize>> = (0..n).map(|s| vec![s]).collect();
-        for (state, targets) in a.effect.get_ref() {
-            let Some(&s) = states.get(state.get_ref()) else {
-                return Err(src.error(
-                    state.span(),
-                    format!(
-                        "unknown state \"{}\" in the effect of {}",
-                        state.get_ref(),
-                        a.name.get_ref()
-                    ),
-                ));
-            };
-            let what = format!("the effect of {} on {}", a.name.get_ref(), state.get_ref());
-            effect[s] = resolve(src, &what, "state", &states, targets)?;
-        }
-        actions.push(FiniteAction {
-            name: a.name.get_ref().clone(),
-            effect,
-        });
+        actions.push(parse_action(src, &states, a)?);
     }
     let mut sensors = Vec::new();
     for d in &sec.sensor {
         unique(&d.name, "sensor")?;
-        let what = format!("the readings of {}", d.name.get_ref());
-        let readings = index_names(src, &what, &d.readings)?;
-        if readings.len() > MAX_READINGS {
-            return Err(src.error(
-                d.readings.span(),
-                format!(
-                    "{} readings; at most {MAX_READINGS} are supported",
-                    readings.len()
-                ),
-            ));
-        }
-        let mut consistent: Vec<Option<Vec<usize>>> = vec![None; n];
-        for (state, rs) in d.consistent.get_ref() {
-            let Some(&s) = states.get(state.get_ref()) else {
-                return Err(src.error(
-                    state.span(),
-                    format!(
-                        "unknown state \"{}\" in {}.consistent",
-                        state.get_ref(),
-                        d.name.get_ref()
-                    ),
-                ));
-            };
-            let what = format!("{}.consistent for {}", d.name.get_ref(), state.get_ref());
-            if rs.get_ref().is_empty() {
-                return Err(src.error(
-                    rs.span(),
-                    format!(
-                        "state {} has no consistent reading for sensor {}",
-                        state.get_ref(),
-                        d.name.get_ref()
-                    ),
-                ));
-            }
-            consistent[s] = Some(resolve(src, &what, "reading", &readings, rs)?);
-        }
-        let consistent = consistent
-            .into_iter()
-            .enumerate()
-            .map(|(s, c)| {
-                c.ok_or_else(|| {
-                    let state = &sec.states.get_ref()[s];
-                    src.error(
-                        d.consistent.span(),
-                        format!("state {} has no consistent reading for sensor {}: every state needs one", state.get_ref(), d.name.get_ref()),
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        sensors.push(FiniteSensor {
-            name: d.name.get_ref().clone(),
-            readings: d
-                .readings
-                .get_ref()
-                .iter()
-                .map(|r| r.get_ref().clone())
-                .collect(),
-            consistent,
-        });
+        sensors.push(parse_sensor(src, &states, &sec.states, d)?);
     }
     Ok(FiniteTask {
         name: file.name.into_inner(),
@@ -253,5 +176,104 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
         goals,
         actions,
         sensors,
+    })
+}
+
+/// An action: a state it does not name stays where it is.
+fn parse_action(
+    src: &Source,
+    states: &HashMap<String, usize>,
+    a: &ActionDef,
+) -> Result<FiniteAction, TaskError> {
+    let mut effect: Vec<Vec<usize>> = (0..states.len()).map(|s| vec![s]).collect();
+    for (state, targets) in a.effect.get_ref() {
+        let Some(&s) = states.get(state.get_ref()) else {
+            return Err(src.error(
+                state.span(),
+                format!(
+                    "unknown state \"{}\" in the effect of {}",
+                    state.get_ref(),
+                    a.name.get_ref()
+                ),
+            ));
+        };
+        let what = format!("the effect of {} on {}", a.name.get_ref(), state.get_ref());
+        effect[s] = resolve(src, &what, "state", states, targets)?;
+    }
+    Ok(FiniteAction {
+        name: a.name.get_ref().clone(),
+        effect,
+    })
+}
+
+/// A sensor: every state (named in `state_names`) needs a consistent reading.
+fn parse_sensor(
+    src: &Source,
+    states: &HashMap<String, usize>,
+    state_names: &Names,
+    d: &SensorDef,
+) -> Result<FiniteSensor, TaskError> {
+    let what = format!("the readings of {}", d.name.get_ref());
+    let readings = index_names(src, &what, &d.readings)?;
+    if readings.len() > MAX_READINGS {
+        return Err(src.error(
+            d.readings.span(),
+            format!(
+                "{} readings; at most {MAX_READINGS} are supported",
+                readings.len()
+            ),
+        ));
+    }
+    let mut consistent: Vec<Option<Vec<usize>>> = vec![None; states.len()];
+    for (state, rs) in d.consistent.get_ref() {
+        let Some(&s) = states.get(state.get_ref()) else {
+            return Err(src.error(
+                state.span(),
+                format!(
+                    "unknown state \"{}\" in {}.consistent",
+                    state.get_ref(),
+                    d.name.get_ref()
+                ),
+            ));
+        };
+        let what = format!("{}.consistent for {}", d.name.get_ref(), state.get_ref());
+        if rs.get_ref().is_empty() {
+            return Err(src.error(
+                rs.span(),
+                format!(
+                    "state {} has no consistent reading for sensor {}",
+                    state.get_ref(),
+                    d.name.get_ref()
+                ),
+            ));
+        }
+        consistent[s] = Some(resolve(src, &what, "reading", &readings, rs)?);
+    }
+    let consistent = consistent
+        .into_iter()
+        .enumerate()
+        .map(|(s, c)| {
+            c.ok_or_else(|| {
+                let state = &state_names.get_ref()[s];
+                src.error(
+                    d.consistent.span(),
+                    format!(
+                        "state {} has no consistent reading for sensor {}: every state needs one",
+                        state.get_ref(),
+                        d.name.get_ref()
+                    ),
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(FiniteSensor {
+        name: d.name.get_ref().clone(),
+        readings: d
+            .readings
+            .get_ref()
+            .iter()
+            .map(|r| r.get_ref().clone())
+            .collect(),
+        consistent,
     })
 }

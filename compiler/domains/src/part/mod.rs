@@ -50,17 +50,13 @@ pub struct Part {
 }
 
 impl Part {
-    /// Validates a polygon; `at` locates errors (vertex indexes are named in
-    /// the message). The part is kept relative to its first vertex, so that
-    /// a part drawn far from the origin is computed as accurately as one
-    /// drawn at it.
-    pub fn new(
-        mut points: Vec<Vec2>,
-        mut com: Option<Vec2>,
-        at: impl Fn(String) -> TaskError,
-    ) -> Result<Part, TaskError> {
-        let deadline = |doing: &str| crate::source::check_deadline(doing).map_err(&at);
-        deadline("reading the part")?;
+    /// The part's size across, once its coordinates are known to be
+    /// finite, few enough mm and near enough the origin to hold its shape.
+    fn extent(
+        points: &[Vec2],
+        com: Option<Vec2>,
+        at: &impl Fn(String) -> TaskError,
+    ) -> Result<f64, TaskError> {
         if points.len() < 3 {
             return Err(at(format!(
                 "a part needs at least 3 vertices, found {}",
@@ -88,16 +84,32 @@ impl Part {
         let size = (hi - lo).max();
         if size > MAX_SIZE_MM {
             return Err(at(format!(
-                "the part is {size:e} mm across; parts may be at most {MAX_SIZE_MM:e} mm across (are the coordinates in mm?)"
-            )));
+            "the part is {size:e} mm across; parts may be at most {MAX_SIZE_MM:e} mm across (are the coordinates in mm?)"
+        )));
         }
         let far = lo.abs().max().max(hi.abs().max());
         // (A part of no size is refused below, for its duplicate points.)
         if size > 0.0 && far > MAX_OFFSET_SIZES * size {
             return Err(at(format!(
-                "the part is {size:e} mm across but {far:e} mm from the origin: its coordinates cannot hold its shape accurately; draw it nearer the origin"
-            )));
+            "the part is {size:e} mm across but {far:e} mm from the origin: its coordinates cannot hold its shape accurately; draw it nearer the origin"
+        )));
         }
+        Ok(size)
+    }
+
+    /// Validates a polygon; `at` locates errors (vertex indexes are named in
+    /// the message). The part is kept relative to its first vertex, so that
+    /// a part drawn far from the origin is computed as accurately as one
+    /// drawn at it.
+    pub fn new(
+        mut points: Vec<Vec2>,
+        mut com: Option<Vec2>,
+        at: impl Fn(String) -> TaskError,
+    ) -> Result<Part, TaskError> {
+        let deadline = |doing: &str| crate::source::check_deadline(doing).map_err(&at);
+        deadline("reading the part")?;
+        let size = Part::extent(&points, com, &at)?;
+        let origin = points[0];
         for p in points.iter_mut() {
             *p -= origin;
         }

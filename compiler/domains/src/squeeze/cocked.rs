@@ -89,6 +89,22 @@ impl Piece {
     }
 }
 
+/// The least monotone relation holding `pieces`' outcomes: `hi` raised to
+/// the running maximum from below, `lo` lowered to the running minimum
+/// from above.
+fn monotone_hull(pieces: &mut [Piece]) {
+    let mut top = i64::MIN;
+    for p in pieces.iter_mut() {
+        p.hi = p.hi.max(top);
+        top = p.hi_at(p.end);
+    }
+    let mut bottom = i64::MAX;
+    for p in pieces.iter_mut().rev() {
+        p.lo = p.lo.min(bottom);
+        bottom = p.lo_at(p.start);
+    }
+}
+
 /// An arc `[start, start + len]` of the jaws' frame (unwrapped ticks).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Good {
@@ -121,7 +137,34 @@ impl Cocked {
     /// orientation is cocked) or the relation is not monotone. Sets are put
     /// `margin` ticks inside the arcs that take them.
     pub fn new(f: &SqueezeFn, relax: Relax, margin: u32) -> Option<Cocked> {
-        let more = relax != Relax::Inner;
+        let mut lap = Cocked::lap(f, relax != Relax::Inner)?;
+        lap.sort_by_key(|p| p.start);
+        let first = lap.first()?.start;
+        if f.gaps.is_empty() {
+            return None;
+        }
+        let mut pieces: Vec<Piece> = (-1..=2)
+            .flat_map(|k| lap.iter().map(move |p| p.shifted(k * T)))
+            .collect();
+        if relax == Relax::Outer {
+            monotone_hull(&mut pieces);
+        }
+        let monotone = pieces.windows(2).all(|w| {
+            w[0].end + 1 == w[1].start
+                && w[0].lo_at(w[0].end) <= w[1].lo_at(w[1].start)
+                && w[0].hi_at(w[0].end) <= w[1].hi_at(w[1].start)
+        });
+        monotone.then_some(Cocked {
+            pieces,
+            base: first,
+            margin: i64::from(margin),
+        })
+    }
+
+    /// One turn of pieces, unsorted: a stop's, and a gap's one to three
+    /// (`more`: with the outcomes past a shallow minimum). `None` if a stop
+    /// is the whole circle.
+    fn lap(f: &SqueezeFn, more: bool) -> Option<Vec<Piece>> {
         let down = |from: i64, t: u32| from - i64::from(arcs::sub(from.rem_euclid(T) as u32, t));
         let up = |from: i64, t: u32| from + i64::from(arcs::sub(t, from.rem_euclid(T) as u32));
         let mut lap = Vec::with_capacity(f.stops.len() + f.gaps.len() * 3);
@@ -175,36 +218,7 @@ impl Cocked {
                 }
             }
         }
-        lap.sort_by_key(|p| p.start);
-        let first = lap.first()?.start;
-        if f.gaps.is_empty() {
-            return None;
-        }
-        let mut pieces: Vec<Piece> = (-1..=2)
-            .flat_map(|k| lap.iter().map(move |p| p.shifted(k * T)))
-            .collect();
-        if relax == Relax::Outer {
-            let mut top = i64::MIN;
-            for p in pieces.iter_mut() {
-                p.hi = p.hi.max(top);
-                top = p.hi_at(p.end);
-            }
-            let mut bottom = i64::MAX;
-            for p in pieces.iter_mut().rev() {
-                p.lo = p.lo.min(bottom);
-                bottom = p.lo_at(p.start);
-            }
-        }
-        let monotone = pieces.windows(2).all(|w| {
-            w[0].end + 1 == w[1].start
-                && w[0].lo_at(w[0].end) <= w[1].lo_at(w[1].start)
-                && w[0].hi_at(w[0].end) <= w[1].hi_at(w[1].start)
-        });
-        monotone.then_some(Cocked {
-            pieces,
-            base: first,
-            margin: i64::from(margin),
-        })
+        Some(lap)
     }
 
     fn piece(&self, x: i64) -> &Piece {

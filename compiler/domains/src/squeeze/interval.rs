@@ -100,11 +100,52 @@ impl Intervals {
     /// piece's targets are not a run of neighbouring minima or the runs are
     /// out of order (then the method does not apply).
     pub fn new(f: &SqueezeFn, ps: &PointSqueeze, relax: Relax) -> Option<Intervals> {
-        let more = relax != Relax::Inner;
         let minima = ps.minima_ticks();
         let q = minima.len() as i64;
         let base = *minima.first()?;
         let rel: Vec<i64> = minima.iter().map(|m| arcs::sub(*m, base) as i64).collect();
+        let mut lap = Intervals::lap(f, &rel, base, relax != Relax::Inner)?;
+        lap.sort_by_key(|p| p.0);
+        let mut pieces = Vec::with_capacity(lap.len() * 4);
+        for k in -1..=2 {
+            for &(s, lo, hi) in &lap {
+                pieces.push(Piece {
+                    start: s + k * T,
+                    end: 0,
+                    lo: lo + k * q,
+                    hi: hi + k * q,
+                });
+            }
+        }
+        if relax == Relax::Outer {
+            // The least monotone relation containing the true one: every
+            // piece may also end where an earlier one may end above it, or a
+            // later one below it.
+            for i in 1..pieces.len() {
+                pieces[i].hi = pieces[i].hi.max(pieces[i - 1].hi);
+            }
+            for i in (0..pieces.len() - 1).rev() {
+                pieces[i].lo = pieces[i].lo.min(pieces[i + 1].lo);
+            }
+            // The laps at either end lack neighbours: use the middle two.
+        }
+        let n = pieces.len();
+        let last_end = pieces.first()?.start + 4 * T - 1;
+        for i in 0..n {
+            pieces[i].end = pieces.get(i + 1).map_or(last_end, |p| p.start - 1);
+        }
+        let ordered = pieces
+            .windows(2)
+            .all(|w| w[0].lo <= w[1].lo && w[0].hi <= w[1].hi && w[0].end >= w[0].start);
+        ordered.then_some(Intervals { q, rel, pieces })
+    }
+
+    /// One turn of pieces, unsorted, as (start tick, lowest and highest
+    /// minimum index it sends to), relative to the first minimum at `base`:
+    /// each minimum's, and a gap's one to three (`more`: with the outcomes
+    /// past a shallow minimum). `None` as for [`Intervals::new`].
+    fn lap(f: &SqueezeFn, rel: &[i64], base: u32, more: bool) -> Option<Vec<(i64, i64, i64)>> {
+        let q = rel.len() as i64;
         // An unwrapped tick (relative) of a minimum, to its unwrapped index.
         let index = |u: i64| -> Option<i64> {
             let k = rel.binary_search(&u.rem_euclid(T)).ok()? as i64;
@@ -168,39 +209,7 @@ impl Intervals {
                 }
             }
         }
-        lap.sort_by_key(|p| p.0);
-        let mut pieces = Vec::with_capacity(lap.len() * 4);
-        for k in -1..=2 {
-            for &(s, lo, hi) in &lap {
-                pieces.push(Piece {
-                    start: s + k * T,
-                    end: 0,
-                    lo: lo + k * q,
-                    hi: hi + k * q,
-                });
-            }
-        }
-        if relax == Relax::Outer {
-            // The least monotone relation containing the true one: every
-            // piece may also end where an earlier one may end above it, or a
-            // later one below it.
-            for i in 1..pieces.len() {
-                pieces[i].hi = pieces[i].hi.max(pieces[i - 1].hi);
-            }
-            for i in (0..pieces.len() - 1).rev() {
-                pieces[i].lo = pieces[i].lo.min(pieces[i + 1].lo);
-            }
-            // The laps at either end lack neighbours: use the middle two.
-        }
-        let n = pieces.len();
-        let last_end = pieces.first()?.start + 4 * T - 1;
-        for i in 0..n {
-            pieces[i].end = pieces.get(i + 1).map_or(last_end, |p| p.start - 1);
-        }
-        let ordered = pieces
-            .windows(2)
-            .all(|w| w[0].lo <= w[1].lo && w[0].hi <= w[1].hi && w[0].end >= w[0].start);
-        ordered.then_some(Intervals { q, rel, pieces })
+        Some(lap)
     }
 
     /// The tick of unwrapped minimum `u`, relative to the first minimum.

@@ -43,6 +43,10 @@ fn pose_name(p: &Pose) -> String {
     format!("{at}@{:.2}", p.theta.to_degrees())
 }
 
+/// A tilt's outcome from one pose: the poses it may end in (indexes), or
+/// why the model cannot tell.
+type Outcome = Result<Vec<usize>, Confusion>;
+
 impl TrayModel {
     pub fn new(task: &TrayTask, sensing: bool) -> TrayModel {
         let tray = task.mechanics();
@@ -56,73 +60,9 @@ impl TrayModel {
             }
         }
         let initial: Vec<usize> = (0..poses.len()).collect();
-        let find = |poses: &[Pose], p: &Pose| {
-            poses
-                .iter()
-                .position(|q| q.place == p.place && tray.same(q.theta, p.theta))
-        };
-        // Closure: corner poses add critical azimuths, so repeat until
-        // neither the poses nor the classes change.
-        let mut classes;
-        let mut azimuths: Vec<f64>;
-        let mut outcomes: Vec<Vec<Result<Vec<usize>, Confusion>>>;
-        // Most classes survive a round unchanged: keep their outcomes.
-        let mut memo: std::collections::HashMap<(u64, usize), Result<Vec<usize>, Confusion>> =
-            std::collections::HashMap::new();
-        loop {
-            // Every gap, however narrow, for widening; only classes of at
-            // least MIN_CLASS become actions.
-            classes = tray.classes(&poses, 0.0);
-            azimuths = classes.iter().map(|c| c.0).collect();
-            let before = poses.len();
-            outcomes = Vec::with_capacity(azimuths.len());
-            for psi in &azimuths {
-                let u = gravity(*psi);
-                let mut row = Vec::with_capacity(poses.len());
-                let mut k = 0;
-                while k < poses.len() {
-                    if let Some(r) = memo.get(&(psi.to_bits(), k)) {
-                        row.push(r.clone());
-                        k += 1;
-                        continue;
-                    }
-                    let r = tray.tilt(poses[k], u).and_then(|to| {
-                        if to.is_empty() {
-                            return Err(Confusion::Undecided);
-                        }
-                        Ok(to
-                            .iter()
-                            .map(|p| match find(&poses, p) {
-                                Some(i) => i,
-                                None => {
-                                    poses.push(*p);
-                                    poses.len() - 1
-                                }
-                            })
-                            .collect::<Vec<usize>>())
-                    });
-                    memo.insert((psi.to_bits(), k), r.clone());
-                    row.push(r);
-                    k += 1;
-                }
-                outcomes.push(row);
-            }
-            if poses.len() == before {
-                break;
-            }
-        }
-        let n = poses.len();
-        // Merge equal classes, then drop dominated ones: `b` dominates `a`
-        // if it is confusing only where `a` is and its outcomes are subsets.
-        // Widest classes first, so that of equal ones the widest stays: its
-        // midpoint is farthest from where outcomes change.
-        let mut order: Vec<usize> = (0..classes.len())
-            .filter(|k| classes[*k].1 >= MIN_CLASS)
-            .collect();
-        order.sort_by(|a, b| classes[*b].1.total_cmp(&classes[*a].1));
-        let class_count = classes.len();
-        let mut kept: Vec<usize> = Vec::new();
-        let sorted = |r: &Result<Vec<usize>, Confusion>| {
+        let (classes, outcomes) = close(&tray, &mut poses);
+        let azimuths: Vec<f64> = classes.iter().map(|c| c.0).collect();
+        let sorted = |r: &Outcome| {
             r.as_ref()
                 .map(|v| {
                     let mut v = v.clone();
@@ -132,40 +72,12 @@ impl TrayModel {
                 })
                 .map_err(|c| *c)
         };
-        let exact: Vec<Vec<Result<Vec<usize>, Confusion>>> = outcomes
+        let exact: Vec<Vec<Outcome>> = outcomes
             .iter()
             .map(|row| row.iter().map(sorted).collect())
             .collect();
         let rows = widen(&exact, &classes, TILT_SLACK);
-        let dominates = |b: usize, a: usize| {
-            (0..n).all(|x| match (&rows[b][x], &rows[a][x]) {
-                (_, Err(_)) => true,
-                (Err(_), Ok(_)) => false,
-                (Ok(rb), Ok(ra)) => rb.iter().all(|y| ra.binary_search(y).is_ok()),
-            })
-        };
-        for a in order {
-            if kept.iter().any(|b| dominates(*b, a)) {
-                continue;
-            }
-            kept.retain(|b| !dominates(a, *b));
-            kept.push(a);
-        }
-        kept.sort_unstable();
-        let names: Vec<String> = {
-            let mut names: Vec<String> = Vec::new();
-            for p in &poses {
-                let base = pose_name(p);
-                let mut name = base.clone();
-                let mut k = 2;
-                while names.contains(&name) {
-                    name = format!("{base}#{k}");
-                    k += 1;
-                }
-                names.push(name);
-            }
-            names
-        };
+        let kept = keep(&classes, &rows, poses.len());
         let actions: Vec<FiniteAction> = kept
             .iter()
             .map(|a| FiniteAction {
@@ -201,7 +113,7 @@ impl TrayModel {
         };
         let finite = FiniteTask {
             name: task.name.clone(),
-            states: names,
+            states: state_names(&poses),
             initial,
             goals: goals(&tray, &poses, task.goal),
             actions,
@@ -213,10 +125,112 @@ impl TrayModel {
             poses,
             finite,
             confusions,
-            classes: class_count,
+            classes: classes.len(),
             rig: task.rig,
         }
     }
+}
+
+/// Adds to `poses` every pose the tilts reach from them, and returns the
+/// tilt classes with each one's outcome from each pose. Corner poses add
+/// critical azimuths, so this repeats until neither the poses nor the
+/// classes change.
+fn close(tray: &Tray, poses: &mut Vec<Pose>) -> (Vec<(f64, f64)>, Vec<Vec<Outcome>>) {
+    let find = |poses: &[Pose], p: &Pose| {
+        poses
+            .iter()
+            .position(|q| q.place == p.place && tray.same(q.theta, p.theta))
+    };
+    // Most classes survive a round unchanged: keep their outcomes.
+    let mut memo: std::collections::HashMap<(u64, usize), Outcome> =
+        std::collections::HashMap::new();
+    loop {
+        // Every gap, however narrow, for widening; only classes of at
+        // least MIN_CLASS become actions.
+        let classes = tray.classes(poses, 0.0);
+        let azimuths: Vec<f64> = classes.iter().map(|c| c.0).collect();
+        let before = poses.len();
+        let mut outcomes = Vec::with_capacity(azimuths.len());
+        for psi in &azimuths {
+            let u = gravity(*psi);
+            let mut row = Vec::with_capacity(poses.len());
+            let mut k = 0;
+            while k < poses.len() {
+                if let Some(r) = memo.get(&(psi.to_bits(), k)) {
+                    row.push(r.clone());
+                    k += 1;
+                    continue;
+                }
+                let r = tray.tilt(poses[k], u).and_then(|to| {
+                    if to.is_empty() {
+                        return Err(Confusion::Undecided);
+                    }
+                    Ok(to
+                        .iter()
+                        .map(|p| match find(poses, p) {
+                            Some(i) => i,
+                            None => {
+                                poses.push(*p);
+                                poses.len() - 1
+                            }
+                        })
+                        .collect::<Vec<usize>>())
+                });
+                memo.insert((psi.to_bits(), k), r.clone());
+                row.push(r);
+                k += 1;
+            }
+            outcomes.push(row);
+        }
+        if poses.len() == before {
+            return (classes, outcomes);
+        }
+    }
+}
+
+/// The classes that become actions (ascending): equal classes merged, then
+/// dominated ones dropped. `b` dominates `a` if it is confusing only where
+/// `a` is and its outcomes (`rows`, over `n` states) are subsets. Widest
+/// classes first, so that of equal ones the widest stays: its midpoint is
+/// farthest from where outcomes change.
+fn keep(classes: &[(f64, f64)], rows: &[Vec<Outcome>], n: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..classes.len())
+        .filter(|k| classes[*k].1 >= MIN_CLASS)
+        .collect();
+    order.sort_by(|a, b| classes[*b].1.total_cmp(&classes[*a].1));
+    let dominates = |b: usize, a: usize| {
+        (0..n).all(|x| match (&rows[b][x], &rows[a][x]) {
+            (_, Err(_)) => true,
+            (Err(_), Ok(_)) => false,
+            (Ok(rb), Ok(ra)) => rb.iter().all(|y| ra.binary_search(y).is_ok()),
+        })
+    };
+    let mut kept: Vec<usize> = Vec::new();
+    for a in order {
+        if kept.iter().any(|b| dominates(*b, a)) {
+            continue;
+        }
+        kept.retain(|b| !dominates(a, *b));
+        kept.push(a);
+    }
+    kept.sort_unstable();
+    kept
+}
+
+/// The poses' names, unique (a repeated name gets `#2`, `#3`, ...).
+fn state_names(poses: &[Pose]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for p in poses {
+        let base = pose_name(p);
+        let mut name = base.clone();
+        let mut k = 2;
+        while names.contains(&name) {
+            name = format!("{base}#{k}");
+            k += 1;
+        }
+        names.push(name);
+    }
+    names
 }
 
 impl TrayModel {

@@ -85,6 +85,35 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
     let part = part::load(src, &file.part, dir)?;
     let size = part.diameter();
     let t = file.tray.get_ref();
+    let dims = dimensions(src, t, size)?;
+    let wall_friction = ranges::WALL_FRICTION.check_or(src, t.wall_friction.as_ref(), 0.0)?;
+    let tilt_deg = ranges::TILT_DEG.check_or(src, t.tilt_deg.as_ref(), 10.0)?;
+    let beams = beams(src, t, dims)?;
+    let start = start_walls(src, file.start)?;
+    let goal = goal_kind(src, file.goal.as_ref())?;
+    let rig = rig_config(
+        src,
+        file.rig.as_ref(),
+        tilt_deg,
+        t.tilt_deg.as_ref(),
+        file.tray.span(),
+    )?;
+    Ok(TrayTask {
+        name: file.name.into_inner(),
+        part,
+        width: dims[0],
+        height: dims[1],
+        wall_friction,
+        tilt_deg,
+        beams,
+        start,
+        goal,
+        rig,
+    })
+}
+
+/// The tray's width and height, each at least 3 part diameters (`size`).
+fn dimensions(src: &Source, t: &TraySection, size: f64) -> Result<[f64; 2], TaskError> {
     let mut dims = [0.0; 2];
     for (k, (v, range)) in [
         (&t.width_mm, ranges::TRAY_WIDTH_MM),
@@ -107,8 +136,11 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
         }
         dims[k] = x;
     }
-    let wall_friction = ranges::WALL_FRICTION.check_or(src, t.wall_friction.as_ref(), 0.0)?;
-    let tilt_deg = ranges::TILT_DEG.check_or(src, t.tilt_deg.as_ref(), 10.0)?;
+    Ok(dims)
+}
+
+/// The beams, each across the tray from its wall (`dims`: width, height).
+fn beams(src: &Source, t: &TraySection, dims: [f64; 2]) -> Result<Vec<Beam>, TaskError> {
     let mut beams = Vec::new();
     for b in &t.beam {
         let w = wall(src, &b.wall)?;
@@ -136,7 +168,12 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
         }
         beams.push(Beam { wall: w, near, far });
     }
-    let start = match file.start.and_then(|s| s.walls) {
+    Ok(beams)
+}
+
+/// The walls a part may start on: every wall unless the file names some.
+fn start_walls(src: &Source, start: Option<StartSection>) -> Result<Vec<Wall>, TaskError> {
+    Ok(match start.and_then(|s| s.walls) {
         None => WALLS.to_vec(),
         Some(ws) => {
             if ws.get_ref().is_empty() {
@@ -155,8 +192,11 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
             }
             out
         }
-    };
-    let goal = match &file.goal {
+    })
+}
+
+fn goal_kind(src: &Source, goal: Option<&GoalSection>) -> Result<GoalKind, TaskError> {
+    Ok(match goal {
         None => GoalKind::Pose,
         Some(g) => match g.kind.get_ref().as_str() {
             "pose" => GoalKind::Pose,
@@ -170,25 +210,6 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
                 ))
             }
         },
-    };
-    let rig = rig_config(
-        src,
-        file.rig.as_ref(),
-        tilt_deg,
-        t.tilt_deg.as_ref(),
-        file.tray.span(),
-    )?;
-    Ok(TrayTask {
-        name: file.name.into_inner(),
-        part,
-        width: dims[0],
-        height: dims[1],
-        wall_friction,
-        tilt_deg,
-        beams,
-        start,
-        goal,
-        rig,
     })
 }
 
@@ -252,8 +273,6 @@ fn rig_config(
         Some(s) => ranges::SETTLE_MS.check_int(src, s)? as u32,
         None => 500,
     };
-    // Each pair must be in order; the error points at the key of the pair
-    // that the file gives (the later one if both), else at the section.
     let tilt = Key {
         range: ranges::TILT_DEG,
         value: tilt_deg,
@@ -265,6 +284,36 @@ fn rig_config(
         (&limit, &max_deg, "at most"),
         (&tilt, &limit, "at most"),
     ];
+    in_order(src, pairs, section.clone())?;
+    let servo = Servo {
+        min_us: min.value as f32,
+        center_us: center.value as f32,
+        max_us: max.value as f32,
+        max_deg: max_deg.value as f32,
+        limit_deg: limit.value as f32,
+    };
+    let config = TrayConfig::new(tilt_deg as f32, settle_ms, servo);
+    if TrayConfig::decode(&config.encode()).is_some() {
+        return Ok(config);
+    }
+    // Only values too close to tell apart in f32 get here.
+    Err(src.error(
+        section,
+        format!(
+            "the rig calibration does not hold in the controller's 32-bit numbers: pulses {} < {} < {} µs, 0 < servo_limit_deg ({}) <= servo_max_deg ({}), tray.tilt_deg ({}) within the limit",
+            servo.min_us, servo.center_us, servo.max_us, servo.limit_deg, servo.max_deg, tilt_deg
+        ),
+    ))
+}
+
+/// Each pair of keys in order (`how`: "below" or "at most"); an error
+/// points at the key of the pair that the file gives (the later one if
+/// both), else at the `section`.
+fn in_order(
+    src: &Source,
+    pairs: [(&Key, &Key, &str); 4],
+    section: std::ops::Range<usize>,
+) -> Result<(), TaskError> {
     for (a, b, how) in pairs {
         let ok = if how == "below" {
             a.value < b.value
@@ -288,23 +337,5 @@ fn rig_config(
             ));
         }
     }
-    let servo = Servo {
-        min_us: min.value as f32,
-        center_us: center.value as f32,
-        max_us: max.value as f32,
-        max_deg: max_deg.value as f32,
-        limit_deg: limit.value as f32,
-    };
-    let config = TrayConfig::new(tilt_deg as f32, settle_ms, servo);
-    if TrayConfig::decode(&config.encode()).is_some() {
-        return Ok(config);
-    }
-    // Only values too close to tell apart in f32 get here.
-    Err(src.error(
-        section,
-        format!(
-            "the rig calibration does not hold in the controller's 32-bit numbers: pulses {} < {} < {} µs, 0 < servo_limit_deg ({}) <= servo_max_deg ({}), tray.tilt_deg ({}) within the limit",
-            servo.min_us, servo.center_us, servo.max_us, servo.limit_deg, servo.max_deg, tilt_deg
-        ),
-    ))
+    Ok(())
 }

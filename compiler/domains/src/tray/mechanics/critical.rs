@@ -11,6 +11,23 @@ impl Tray {
     /// directions from a corner pose to where two walls' landings tie.
     pub fn critical(&self, poses: &[Pose]) -> Vec<f64> {
         let mut out = Vec::new();
+        self.wall_critical(&mut out);
+        self.corner_critical(&mut out);
+        for pose in poses {
+            let Place::Corner(c) = pose.place else {
+                continue;
+            };
+            self.race_critical(c, pose.theta, &mut out);
+            self.landing_critical(c, pose.theta, &mut out);
+        }
+        let mut out: Vec<f64> = out.into_iter().map(|a| a.rem_euclid(TAU)).collect();
+        out.sort_by(f64::total_cmp);
+        out.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        out
+    }
+
+    /// The wall directions, the friction cones' edges and tipping.
+    fn wall_critical(&self, out: &mut Vec<f64>) {
         let cone = self.friction.atan();
         for w in WALLS {
             let d = w.out();
@@ -35,9 +52,13 @@ impl Tray {
                 }
             }
         }
+    }
+
+    /// Corner balance limits, for every pose a part may turn through in
+    /// a corner.
+    fn corner_critical(&self, out: &mut Vec<f64>) {
+        let n = self.hull.len();
         let dir = |v: Vec2| v.y.atan2(v.x);
-        // Corner balance limits, for every pose a part may turn through in
-        // a corner.
         for c in CORNERS {
             let [a, b] = c.walls();
             for i in 0..n {
@@ -60,69 +81,71 @@ impl Tray {
                 }
             }
         }
-        for pose in poses {
-            let Place::Corner(c) = pose.place else {
-                continue;
+    }
+
+    /// Where tipping stops winning its race with a slide, from corner
+    /// pose (`c`, `theta`), on each wall the part leaves along or lands on.
+    fn race_critical(&self, c: Corner, theta: f64, out: &mut Vec<f64>) {
+        let dir = |v: Vec2| v.y.atan2(v.x);
+        let points = self.points(theta);
+        let center = self.corner_center(c, theta);
+        for w in WALLS {
+            let (d, t) = (w.out(), w.along());
+            let [a, b] = c.walls();
+            // Leaving the corner along one of its walls, it slides away
+            // from the other; landing on another wall, either way.
+            let (gap, other) = if w == a || w == b {
+                (0.0, Some(if w == a { b } else { a }))
+            } else {
+                let gap = self.offset(w) - Self::support(&points, d) - center.dot(&d);
+                (gap, None)
             };
-            let points = self.points(pose.theta);
-            let center = self.corner_center(c, pose.theta);
-            // Where tipping stops winning its race with a slide, on each
-            // wall the part leaves along or lands on.
-            for w in WALLS {
-                let (d, t) = (w.out(), w.along());
-                let [a, b] = c.walls();
-                // Leaving the corner along one of its walls, it slides away
-                // from the other; landing on another wall, either way.
-                let (gap, other) = if w == a || w == b {
-                    (0.0, Some(if w == a { b } else { a }))
-                } else {
-                    let gap = self.offset(w) - Self::support(&points, d) - center.dot(&d);
-                    (gap, None)
-                };
-                for sigma in [1.0, -1.0] {
-                    if other.is_some_and(|o| (sigma * t).dot(&o.out()) > 0.0) {
-                        continue;
-                    }
-                    let line = d + self.friction * sigma * t;
-                    if let Ok((_, tips)) = self.tip_over(w, pose.theta, line) {
-                        if !tips.is_empty() {
-                            let x = self.race_limit(w, sigma, pose.theta, &tips, center, gap);
-                            // Below the cone it does not slide: no race.
-                            if x > self.friction {
-                                out.push(dir(d + x * sigma * t));
-                            }
+            for sigma in [1.0, -1.0] {
+                if other.is_some_and(|o| (sigma * t).dot(&o.out()) > 0.0) {
+                    continue;
+                }
+                let line = d + self.friction * sigma * t;
+                if let Ok((_, tips)) = self.tip_over(w, theta, line) {
+                    if !tips.is_empty() {
+                        let x = self.race_limit(w, sigma, theta, &tips, center, gap);
+                        // Below the cone it does not slide: no race.
+                        if x > self.friction {
+                            out.push(dir(d + x * sigma * t));
                         }
                     }
-                }
-            }
-            // Landings must be clear of the corners.
-            for x in WALLS {
-                let (_, _, lo, _) = self.contact(&points, x);
-                let base = (self.offset(x) - Self::support(&points, x.out())) * x.out();
-                for end in self.ends(x) {
-                    for a in [end - self.size, end + self.size] {
-                        let v = base + (a - points[lo].dot(&x.along())) * x.along() - center;
-                        if v.norm() > EPS {
-                            out.push(dir(v));
-                        }
-                    }
-                }
-            }
-            for k in CORNERS {
-                let [x, y] = k.walls();
-                let gap = |w: Wall| {
-                    self.offset(w) - Self::support(&points, w.out()) - center.dot(&w.out())
-                };
-                let v = gap(x) * x.out() + gap(y) * y.out();
-                if v.norm() > EPS {
-                    out.push(dir(v));
                 }
             }
         }
-        let mut out: Vec<f64> = out.into_iter().map(|a| a.rem_euclid(TAU)).collect();
-        out.sort_by(f64::total_cmp);
-        out.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        out
+    }
+
+    /// Landings from corner pose (`c`, `theta`) clear of the corners, and
+    /// the directions to where two walls' landings tie.
+    fn landing_critical(&self, c: Corner, theta: f64, out: &mut Vec<f64>) {
+        let dir = |v: Vec2| v.y.atan2(v.x);
+        let points = self.points(theta);
+        let center = self.corner_center(c, theta);
+        // Landings must be clear of the corners.
+        for x in WALLS {
+            let (_, _, lo, _) = self.contact(&points, x);
+            let base = (self.offset(x) - Self::support(&points, x.out())) * x.out();
+            for end in self.ends(x) {
+                for a in [end - self.size, end + self.size] {
+                    let v = base + (a - points[lo].dot(&x.along())) * x.along() - center;
+                    if v.norm() > EPS {
+                        out.push(dir(v));
+                    }
+                }
+            }
+        }
+        for k in CORNERS {
+            let [x, y] = k.walls();
+            let gap =
+                |w: Wall| self.offset(w) - Self::support(&points, w.out()) - center.dot(&w.out());
+            let v = gap(x) * x.out() + gap(y) * y.out();
+            if v.norm() > EPS {
+                out.push(dir(v));
+            }
+        }
     }
 
     /// The classes of azimuths: the middle of each gap between consecutive
