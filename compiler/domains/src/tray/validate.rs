@@ -16,16 +16,17 @@
 //!    level, at the servos' speed, after levelling between tilts, and off
 //!    in azimuth and magnitude by the errors asked for.
 
+mod rig;
+
 use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
 use super::servos::Servos;
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
 use crate::report::{Settings, Tally, Validation};
-use crate::simulate::RigFailure;
 use crate::task::Task;
-use gwn_physics::tray::{tilt_through, tilt_with, PartPose, TiltParams, TraySetup};
+use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
 use gwn_planner::search::Options;
-use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
+use gwn_runtime::{Execution, Plan, Step};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -324,7 +325,7 @@ impl Planned {
             .map(|_| [error(s.tilt_noise_deg), error(s.tilt_magnitude_noise_deg)])
             .collect();
         let tilt = f64::from(t.rig.tilt_deg).to_radians();
-        let mut rig = PhysicsRig {
+        let mut rig = rig::PhysicsRig {
             setup: setup(t, &model.tray),
             params,
             offsets,
@@ -382,114 +383,6 @@ impl Planned {
                 .map(|d| format!("; first off the model at {d}"))
                 .unwrap_or_default()
         ))
-    }
-}
-
-/// Nature is rapier2d: tilts are simulated, beams read the simulated pose.
-struct PhysicsRig<'a> {
-    setup: TraySetup,
-    params: TiltParams,
-    /// How far off (radians) each tilt in turn goes, in azimuth and in
-    /// magnitude.
-    offsets: Vec<[f64; 2]>,
-    servos: Servos,
-    task: &'a TrayTask,
-    tray: &'a Tray,
-    /// Each beam's true distance from its wall in this run.
-    beams: Vec<f64>,
-    pose: PartPose,
-    /// The model pose the part is in, while it follows the model.
-    at: Option<Pose>,
-    touching: [bool; 4],
-    unsettled: bool,
-    tilts: usize,
-    /// The first tilt whose physical end the model did not predict.
-    diverged: Option<String>,
-}
-
-impl PhysicsRig<'_> {
-    /// Follows the part through the model, and notes the first tilt that
-    /// leaves it: that is where a failed run went wrong.
-    fn follow(&mut self, psi: f64) {
-        self.tilts += 1;
-        let Some(from) = self.at.take() else {
-            return;
-        };
-        let predicted = self.tray.tilt(from, gravity(psi));
-        let end = predicted.as_ref().ok().and_then(|ps| {
-            ps.iter()
-                .copied()
-                .find(|p| matches(self.tray, self.touching, &self.pose, p, PLAN_TOLERANCE_DEG))
-        });
-        if end.is_some() {
-            self.at = end;
-            return;
-        }
-        let walls: Vec<&str> = WALLS
-            .into_iter()
-            .filter(|w| self.touching[w.index()])
-            .map(|w| w.name())
-            .collect();
-        let model = match &predicted {
-            Ok(ps) => ps.iter().map(describe).collect::<Vec<_>>().join(", "),
-            Err(c) => format!("{c:?}"),
-        };
-        self.diverged = Some(format!(
-            "tilt {} ({:.2}°) from {}: physics {:.2}° touching [{}], model {{{}}}",
-            self.tilts,
-            psi.to_degrees(),
-            describe(&from),
-            self.pose.theta.rem_euclid(self.tray.period).to_degrees(),
-            walls.join(" "),
-            model
-        ));
-    }
-}
-
-impl Rig for PhysicsRig<'_> {
-    type Error = RigFailure;
-
-    fn act(&mut self, action: Action) -> Result<(), RigFailure> {
-        let Action::Tilt { azimuth } = action else {
-            return Err(RigFailure(format!("{action:?} is not a tilt")));
-        };
-        let [da, dt] = self.offsets[self.tilts % self.offsets.len()];
-        let psi = f64::from(azimuth) + da;
-        let motion = self.servos.tilt_to(psi, self.servos.tilt + dt);
-        let r = motion.run(|g| tilt_through(&self.setup, self.pose, g, &self.params));
-        self.pose = r.pose;
-        self.touching = r.touching;
-        self.unsettled |= !r.settled;
-        self.follow(psi);
-        Ok(())
-    }
-
-    fn sense(&mut self, sensor: Sensor) -> Result<i32, RigFailure> {
-        let Sensor::Beam { index } = sensor else {
-            return Err(RigFailure(format!("{sensor:?} is not a beam")));
-        };
-        let k = usize::from(index);
-        let (b, d) = self
-            .task
-            .beams
-            .get(k)
-            .zip(self.beams.get(k))
-            .ok_or_else(|| RigFailure(format!("beam {k} is not in the task")))?;
-        let out = b.wall.out();
-        let c = crate::part::geometry::Vec2::new(self.pose.center[0], self.pose.center[1]);
-        let gaps: Vec<f64> = self
-            .tray
-            .points(self.pose.theta)
-            .iter()
-            .map(|p| self.tray.offset(b.wall) - (c + p).dot(&out))
-            .collect();
-        let near = gaps.iter().copied().fold(f64::MAX, f64::min);
-        let far = gaps.iter().copied().fold(f64::MIN, f64::max);
-        Ok(i32::from(!(near <= *d && *d <= far)))
-    }
-
-    fn safe_state(&mut self) -> Result<(), RigFailure> {
-        Ok(())
     }
 }
 
