@@ -3,7 +3,7 @@
 mod common;
 
 use common::compile;
-use gwn_domains::finite::{FiniteAction, FiniteSensor, FiniteTask};
+use gwn_domains::explicit::{FiniteAction, FiniteSensor, FiniteTask};
 use gwn_domains::simulate::Nature;
 use gwn_domains::task::Task;
 use gwn_planner::search::Options;

@@ -4,8 +4,8 @@
 //! search reaches with points removed (squeeze); and a game that breaks the
 //! contract, which the check must catch.
 
+use gwn_domains::explicit::FiniteDomain;
 use gwn_domains::finite::generate::{task, Shape};
-use gwn_domains::finite::FiniteDomain;
 use gwn_domains::part::Part;
 use gwn_domains::squeeze::arcs::{Arcs, CircleArc};
 use gwn_domains::squeeze::{Belief, SqueezeDomain, SqueezeTask};

@@ -7,8 +7,8 @@
 //! including identification tasks whose plans are large trees.
 
 use criterion::{criterion_group, Criterion, Throughput};
+use gwn_domains::explicit::FiniteTask;
 use gwn_domains::finite::generate::{identify, task, Shape};
-use gwn_domains::finite::FiniteTask;
 use gwn_domains::task::Task;
 use gwn_planner::compile::Compiled;
 use gwn_planner::search::Options;

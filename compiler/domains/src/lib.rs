@@ -1,7 +1,8 @@
 //! The task domains of gwn and everything the `gwn` commands do with a
 //! task: task files ([`source`], [`registry`]), the three domains (each in
 //! its folder: task file, model, game, checker, simulated rig, pictures,
-//! physics validation), the shared part geometry ([`part`]), reports
+//! physics validation), the explicit-state engine the finite and tray
+//! domains share ([`explicit`]), the shared part geometry ([`part`]), reports
 //! ([`report`]), simulation natures ([`simulate`]), text and Graphviz
 //! ([`render`]), graphs and SVG ([`graph`], [`svg`]) and atomic output
 //! ([`files`]).
@@ -11,6 +12,7 @@
 //! `gwn_planner`, and the physics engine its validation runs is
 //! `gwn_physics`.
 
+pub mod explicit;
 pub mod files;
 pub mod finite;
 pub mod graph;

@@ -7,7 +7,7 @@
 //! its threshold it reads `lo`, above the threshold plus a band it reads `hi`,
 //! and inside the band either.
 
-use super::{FiniteAction, FiniteSensor, FiniteTask};
+use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

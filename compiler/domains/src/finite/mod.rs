@@ -1,65 +1,26 @@
 //! The finite domain: states, actions and sensors listed by name in a task
 //! file, exactly as in the paper's section 3 (`a: U × X → P(X)`,
-//! `s: X → P(D)`).
+//! `s: X → P(D)`), planned, checked and simulated by the explicit-state
+//! engine ([`crate::explicit`]).
 
-pub mod check;
-pub mod domain;
 pub mod generate;
 pub mod plot;
-pub mod sim;
 mod task;
 
-pub use domain::FiniteDomain;
 pub use task::{parse, MAX_READINGS, MAX_STATES};
 
+use crate::explicit::check::{self, Resolution};
+use crate::explicit::{sim, FiniteDomain, FiniteTask};
 use crate::graph::Graph;
 use crate::render::Labels;
 use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
 use crate::task::Registration;
-use check::Resolution;
 use gwn_planner::belief::Wide;
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::{DomainKind, Plan};
 use std::borrow::Cow;
-
-/// A validated finite task; all indexes are in range and lists are sorted.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct FiniteTask {
-    pub name: String,
-    pub states: Vec<String>,
-    pub initial: Vec<usize>,
-    pub goals: Vec<Vec<usize>>,
-    pub actions: Vec<FiniteAction>,
-    pub sensors: Vec<FiniteSensor>,
-}
-
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct FiniteAction {
-    pub name: String,
-    /// For each state, the states it may end in (never empty).
-    pub effect: Vec<Vec<usize>>,
-}
-
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct FiniteSensor {
-    pub name: String,
-    pub readings: Vec<String>,
-    /// For each state, the readings nature may give in it (never empty).
-    pub consistent: Vec<Vec<usize>>,
-}
-
-impl FiniteTask {
-    /// `{A, B}` from state indexes.
-    pub fn set_name(&self, states: impl IntoIterator<Item = usize>) -> String {
-        let names: Vec<&str> = states
-            .into_iter()
-            .map(|s| self.states[s].as_str())
-            .collect();
-        format!("{{{}}}", names.join(", "))
-    }
-}
 
 pub const REGISTRATION: Registration = Registration {
     name: "finite",

@@ -1,8 +1,7 @@
 //! The finite domain's picture: its whole task graph (the paper's Figure
 //! 2), with the plan in bold over it, for `gwn dot --task`.
 
-use super::domain::FiniteDomain;
-use super::FiniteTask;
+use crate::explicit::{FiniteDomain, FiniteTask};
 use crate::graph::{Edge, Graph, Look, Vertex};
 use crate::render::arcs_of;
 use crate::task::Task;

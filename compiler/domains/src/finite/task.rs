@@ -1,6 +1,6 @@
 //! The `domain = "finite"` task file: schema and validation.
 
-use super::{FiniteAction, FiniteSensor, FiniteTask};
+use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
 use crate::source::{Source, TaskError};
 use serde::Deserialize;
 use std::collections::{BTreeMap, HashMap};

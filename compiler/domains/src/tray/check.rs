@@ -10,8 +10,8 @@
 
 use super::mechanics::{gravity, Pose};
 use super::{TrayModel, TrayTask, TILT_SLACK};
-use crate::finite::check::Resolution;
-use crate::finite::{FiniteAction, FiniteTask};
+use crate::explicit::check::Resolution;
+use crate::explicit::{FiniteAction, FiniteTask};
 use gwn_runtime::{Action, Plan, Sensor};
 
 /// A plan's tray records read back as a finite task over the model's

@@ -3,7 +3,7 @@
 
 use super::mechanics::{Confusion, WALLS};
 use super::TrayModel;
-use crate::finite::FiniteDomain;
+use crate::explicit::FiniteDomain;
 use gwn_planner::belief::StateSet;
 use gwn_planner::{Describe, Encode, Expansion, Game, SubsetPruning};
 use gwn_runtime::{Action, Sensor};

@@ -9,8 +9,8 @@
 //! midpoint, since no tilt is executed exactly. The
 //! states are the resting poses reachable from the start under those
 //! classes, found by closure. That makes the task finite: [`TrayModel`]
-//! holds it as a [`crate::finite::FiniteTask`], and [`TrayDomain`] plans it with the finite
-//! domain's bitsets, pruning confusing nodes (section 6) and writing `Tilt`
+//! holds it as a [`crate::explicit::FiniteTask`], and [`TrayDomain`] plans it with the
+//! explicit-state engine's bitsets, pruning confusing nodes (section 6) and writing `Tilt`
 //! and `Beam` records.
 //!
 //! # Beams
@@ -35,7 +35,7 @@ pub use domain::TrayDomain;
 pub use model::{beam_readings, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
 pub use task::parse;
 
-use crate::finite::{self, check::name_records};
+use crate::explicit::{self, check::name_records};
 use crate::part::Part;
 use crate::render::Labels;
 use crate::report::{Reach, Settings, Validation, Verdict};
@@ -146,7 +146,7 @@ impl crate::task::Task for TrayTask {
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
         let (t, r) = check::resolve(self, plan);
-        let (mut v, reach) = finite::check::check(&t, &r, plan, DomainKind::Tray);
+        let (mut v, reach) = explicit::check::check(&t, &r, plan, DomainKind::Tray);
         v.add(crate::report::rig_problem(plan, &self.rig.encode()));
         (v, reach)
     }
@@ -159,7 +159,7 @@ impl crate::task::Task for TrayTask {
         seed: u64,
     ) -> Result<Box<dyn World + 'a>, SimError> {
         let (t, r) = check::resolve(self, plan);
-        Ok(Box::new(finite::sim::FiniteWorld::new(
+        Ok(Box::new(explicit::sim::FiniteWorld::new(
             Cow::Owned(t),
             r,
             DomainKind::Tray,
@@ -173,7 +173,7 @@ impl crate::task::Task for TrayTask {
         let (t, r) = check::resolve(self, plan);
         let mut labels = Labels::of_plan(plan);
         name_records(&t, plan, &mut labels);
-        labels.with_reach(finite::check::check(&t, &r, plan, DomainKind::Tray).1)
+        labels.with_reach(explicit::check::check(&t, &r, plan, DomainKind::Tray).1)
     }
 
     fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {

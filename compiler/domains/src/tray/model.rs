@@ -4,7 +4,7 @@
 
 use super::mechanics::{gravity, Confusion, Place, Pose, Tray, WALLS};
 use super::{Beam, GoalKind, TrayTask};
-use crate::finite::{FiniteAction, FiniteSensor, FiniteTask};
+use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
 use gwn_runtime::tray::TrayConfig;
 
 /// Tilt classes narrower than this (radians, 0.001°) are not used: a servo
