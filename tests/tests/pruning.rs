@@ -1,8 +1,8 @@
 //! The subset-pruning contract (`gwn_planner::SubsetPruning`), checked by
 //! `gwn_planner::prune::check` on every domain that opts in, over pairs of
 //! beliefs `Z ⊆ X`: random sets of states (finite, tray) and the beliefs a
-//! search reaches with points removed (squeeze); and a game that breaks the
-//! contract, which the check must catch.
+//! search reaches with points removed (squeeze). (That the check catches a
+//! game that breaks the contract is `gwn_planner::prune`'s own test.)
 
 use gwn_domains::explicit::FiniteDomain;
 use gwn_domains::finite::generate::{task, Shape};
@@ -10,10 +10,9 @@ use gwn_domains::part::Part;
 use gwn_domains::squeeze::arcs::{Arcs, CircleArc};
 use gwn_domains::squeeze::{Belief, SqueezeDomain, SqueezeTask};
 use gwn_domains::tray::{TrayDomain, TrayModel};
-use gwn_planner::belief::StateSet;
 use gwn_planner::prune;
 use gwn_planner::search::{solve, Options};
-use gwn_planner::{Expansion, Game, SubsetPruning};
+use gwn_planner::Game;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -140,43 +139,4 @@ fn tray_without_beams_keeps_the_contract() {
         }
     }
     assert!(pairs > 100, "only {pairs} pairs checked");
-}
-
-/// States 0, 1, 2; the goal is {2}. Its one action takes a set of two or
-/// more states to {0} and a single state to {1}: not monotone.
-struct Broken;
-
-impl Game for Broken {
-    type Belief = u64;
-    type Action = u8;
-    type Sensor = u8;
-    fn initial(&self) -> u64 {
-        0b011
-    }
-    fn goal(&self, b: &u64) -> Option<usize> {
-        (*b == 0b100).then_some(0)
-    }
-    fn is_subset(&self, a: &u64, b: &u64) -> bool {
-        a.is_subset(b)
-    }
-    fn expand(&self, b: &u64, out: &mut Expansion<Self>) {
-        out.push_action(0, if b.len() >= 2 { 0b001 } else { 0b010 });
-    }
-    fn subset_pruning(&self) -> Option<&dyn SubsetPruning<Self>> {
-        Some(self)
-    }
-}
-
-impl SubsetPruning<Broken> for Broken {
-    fn signature(&self, b: &u64) -> u64 {
-        *b
-    }
-}
-
-#[test]
-fn a_game_that_breaks_the_contract_is_caught() {
-    let e = prune::check(&Broken, &0b001, &0b011).unwrap_err();
-    assert!(e.contains("not monotone"), "{e}");
-    // A pair that is not a subset is refused as input.
-    assert!(prune::check(&Broken, &0b100, &0b011).is_err());
 }
