@@ -247,6 +247,16 @@ fn label_rect(cx: f64, y: f64, width: f64) -> Rect {
     Rect::new(cx - width / 2.0, y - 10.0, width, 13.0)
 }
 
+/// Why a domain's plan picture cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanPictureError {
+    #[error(transparent)]
+    Search(#[from] gwn_planner::search::SearchError),
+    /// Nature wins: `what` has no winning strategy, planned `how`.
+    #[error("{what} has no winning strategy{how}")]
+    NoStrategy { what: String, how: &'static str },
+}
+
 /// The graph of a strategy as the table lays it out (see
 /// [`table_nodes`]), with the table node (strategy node and frame) of each
 /// vertex. Arcs are labelled by `act` (an action in the frame it is taken

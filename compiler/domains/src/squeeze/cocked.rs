@@ -39,7 +39,7 @@
 //! relation keeps none, so a plan that meets it is shortest all the same.
 
 use super::arcs::{self, Arcs, TICKS};
-use super::interval::{best_step, Relax};
+use super::interval::{best_step, NoPlan, Relax};
 use super::mechanics::{Flow, SqueezeFn};
 
 const T: i64 = TICKS as i64;
@@ -273,17 +273,15 @@ impl Cocked {
     }
 
     /// `L_0, L_1, …` up to the first at least `sigma`.
-    pub fn levels(&self, sigma: i64) -> Result<Vec<i64>, String> {
+    pub fn levels(&self, sigma: i64) -> Result<Vec<i64>, NoPlan> {
         let mut levels = vec![0];
         while let Some(&l) = levels.last().filter(|l| **l < sigma) {
             let next = self.preimages(l).first().map_or(-1, |g| g.len);
             if next <= l {
-                return Err(format!(
-                    "with friction, no squeeze brings the orientations closer together than \
-                     an arc of {:.3}° (after the first squeeze they span {:.3}°)",
-                    l as f64 * 360.0 / T as f64,
-                    sigma as f64 * 360.0 / T as f64
-                ));
+                return Err(NoPlan::WithFriction {
+                    closest: l as f64 * 360.0 / T as f64,
+                    span: sigma as f64 * 360.0 / T as f64,
+                });
             }
             levels.push(next);
         }
@@ -293,7 +291,7 @@ impl Cocked {
     /// A plan on this relation, its sets computed by `f.apply` (the true
     /// outcomes): sound when the relation holds them (exact or outer).
     /// At most `tries` arcs are tried per squeeze, longest first.
-    pub fn plan(&self, f: &SqueezeFn, tries: usize) -> Result<CockedPlan, String> {
+    pub fn plan(&self, f: &SqueezeFn, tries: usize) -> Result<CockedPlan, NoPlan> {
         let first = f.apply(&Arcs::full(), 0);
         let levels = self.levels(covering(&first).1)?;
         let squeezes = self.plan_from(f, &levels, first.clone(), tries)?;
@@ -326,7 +324,7 @@ impl Cocked {
         levels: &[i64],
         mut here: Arcs,
         tries: usize,
-    ) -> Result<Vec<(u32, Arcs)>, String> {
+    ) -> Result<Vec<(u32, Arcs)>, NoPlan> {
         let needs = |x: &Arcs| {
             let span = covering(x).1;
             (steps(levels, span).unwrap_or(levels.len()), span)
@@ -335,7 +333,7 @@ impl Cocked {
         while here.as_point().is_none() {
             let (r, sigma) = needs(&here);
             if r == 0 || r >= levels.len() {
-                return Err("internal: a set beyond the levels".into());
+                return Err(NoPlan::BeyondLevels);
             }
             let (c, _) = covering(&here);
             let tried = self

@@ -84,6 +84,35 @@ struct Good {
     start: i64,
 }
 
+/// Why the interval method has no plan.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NoPlan {
+    /// Frictionless: the longest good arc stops growing at `closest`
+    /// degrees, short of the `span` of the `stable` orientations.
+    #[error(
+        "no squeeze brings the {stable} stable orientations closer together than an arc of {closest:.3}° \
+         (they span {span:.3}° of the {ticks}-tick circle)",
+        ticks = TICKS
+    )]
+    Frictionless {
+        stable: i64,
+        closest: f64,
+        span: f64,
+    },
+    /// With friction, the same after the first squeeze ([`super::cocked`]).
+    #[error(
+        "with friction, no squeeze brings the orientations closer together than \
+         an arc of {closest:.3}° (after the first squeeze they span {span:.3}°)"
+    )]
+    WithFriction { closest: f64, span: f64 },
+    #[error("internal: a set beyond the levels")]
+    BeyondLevels,
+    #[error("internal: no arc holds the set")]
+    NoArc,
+    #[error("internal: a squeeze left a set needing {0} more")]
+    NoProgress(usize),
+}
+
 /// A sensorless plan: the squeezes after the first (angles relative to
 /// the last squeeze) and the minima each one leaves possible.
 #[derive(Clone, Debug)]
@@ -254,7 +283,7 @@ impl Intervals {
     }
 
     /// `L_0, L_1, …` up to the first that covers all the minima.
-    fn levels(&self) -> Result<Vec<Good>, String> {
+    fn levels(&self) -> Result<Vec<Good>, NoPlan> {
         let all: Vec<usize> = (0..self.q as usize).collect();
         let sigma = self.span(&all).0;
         let mut levels = vec![Good { len: 0, start: 0 }];
@@ -262,13 +291,11 @@ impl Intervals {
             let l = levels.last().map_or(0, |g| g.len);
             let next = self.grow(l);
             if next.len <= l {
-                return Err(format!(
-                    "no squeeze brings the {} stable orientations closer together than an arc of {:.3}° \
-                     (they span {:.3}° of the {TICKS}-tick circle)",
-                    self.q,
-                    l as f64 * 360.0 / T as f64,
-                    sigma as f64 * 360.0 / T as f64
-                ));
+                return Err(NoPlan::Frictionless {
+                    stable: self.q,
+                    closest: l as f64 * 360.0 / T as f64,
+                    span: sigma as f64 * 360.0 / T as f64,
+                });
             }
             levels.push(next);
         }
@@ -277,20 +304,20 @@ impl Intervals {
 
     /// The fewest squeezes that orient the part from any orientation, under
     /// this relation.
-    pub fn steps(&self) -> Result<usize, String> {
+    pub fn steps(&self) -> Result<usize, NoPlan> {
         Ok(self.levels()?.len())
     }
 
     /// `L_0, L_1, …` (ticks): a set of minima spanning `σ` needs the first
     /// `j` with `σ <= L_j` squeezes, under this relation.
-    pub fn good_lengths(&self) -> Result<Vec<i64>, String> {
+    pub fn good_lengths(&self) -> Result<Vec<i64>, NoPlan> {
         Ok(self.levels()?.iter().map(|g| g.len).collect())
     }
 
     /// A plan on this relation, its sets computed with the true outcomes
     /// (`ps`): sound when the relation has every true outcome (exact or
     /// outer).
-    pub fn plan(&self, ps: &PointSqueeze) -> Result<IntervalPlan, String> {
+    pub fn plan(&self, ps: &PointSqueeze) -> Result<IntervalPlan, NoPlan> {
         self.plan_from(ps, (0..self.q as usize).collect())
     }
 
@@ -300,7 +327,7 @@ impl Intervals {
         &self,
         ps: &PointSqueeze,
         mut set: Vec<usize>,
-    ) -> Result<IntervalPlan, String> {
+    ) -> Result<IntervalPlan, NoPlan> {
         let levels = self.levels()?;
         let needs = |span: i64| {
             levels
@@ -315,7 +342,7 @@ impl Intervals {
             let (sigma, first) = self.span(&set);
             let r = needs(sigma);
             if r == 0 || r >= levels.len() {
-                return Err("internal: a set beyond the levels".into());
+                return Err(NoPlan::BeyondLevels);
             }
             // Every arc that one squeeze sends into an (r-1)-good arc and
             // that can hold the set, with the set in the middle of it; of
@@ -358,14 +385,12 @@ impl Intervals {
 pub fn best_step<S>(
     tries: impl Iterator<Item = ((usize, i64), u32, S)>,
     r: usize,
-) -> Result<(u32, S), String> {
+) -> Result<(u32, S), NoPlan> {
     let Some(((r_next, _), alpha, next)) = tries.min_by_key(|(key, ..)| *key) else {
-        return Err("internal: no arc holds the set".into());
+        return Err(NoPlan::NoArc);
     };
     if r_next >= r {
-        return Err(format!(
-            "internal: a squeeze left a set needing {r_next} more"
-        ));
+        return Err(NoPlan::NoProgress(r_next));
     }
     Ok((alpha, next))
 }
@@ -392,4 +417,45 @@ fn covering(mut t: Vec<i64>) -> (i64, i64) {
 /// The length of the smallest arc covering the ticks `t`.
 pub fn span_of(t: impl IntoIterator<Item = u32>) -> i64 {
     covering(t.into_iter().map(i64::from).collect()).0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The messages are those the method wrote as text before it had a
+    /// type: `gwn plan` prints them as the reason nature wins.
+    #[test]
+    fn no_plan_reads_as_before() {
+        let (l, sigma) = (1.0f64 / 3.0, 120.25f64);
+        let stuck = NoPlan::Frictionless {
+            stable: 4,
+            closest: l,
+            span: sigma,
+        };
+        assert_eq!(
+            stuck.to_string(),
+            format!(
+                "no squeeze brings the {} stable orientations closer together than an arc of {:.3}° \
+                 (they span {:.3}° of the {TICKS}-tick circle)",
+                4, l, sigma
+            )
+        );
+        let cocked = NoPlan::WithFriction {
+            closest: l,
+            span: sigma,
+        };
+        assert_eq!(
+            cocked.to_string(),
+            format!(
+                "with friction, no squeeze brings the orientations closer together than \
+                 an arc of {:.3}° (after the first squeeze they span {:.3}°)",
+                l, sigma
+            )
+        );
+        assert_eq!(
+            NoPlan::NoProgress(2).to_string(),
+            "internal: a squeeze left a set needing 2 more"
+        );
+    }
 }

@@ -9,7 +9,7 @@
 use super::arcs::{self, Arcs};
 use super::mechanics::{Flow, SHALLOW};
 use super::{SqueezeDomain, SqueezeTask};
-use crate::graph::{self, Layout};
+use crate::graph::{self, Layout, PlanPictureError};
 use crate::svg::{escape, header, line_height, wrap, write_files};
 use gwn_planner::search::{self, Choice, Options};
 use gwn_planner::Describe;
@@ -341,10 +341,13 @@ fn dial(out: &mut String, cx: f64, cy: f64, r: f64, set: &Arcs) {
     }
 }
 
-pub fn plan_svg(d: &SqueezeDomain) -> Result<String, String> {
-    let solution = search::solve(d, &Options::default()).map_err(|e| e.to_string())?;
+pub fn plan_svg(d: &SqueezeDomain) -> Result<String, PlanPictureError> {
+    let solution = search::solve(d, &Options::default())?;
     let Some(strategy) = solution.strategy() else {
-        return Err("the task has no winning strategy".into());
+        return Err(PlanPictureError::NoStrategy {
+            what: "the task".into(),
+            how: "",
+        });
     };
     let (g, nodes) = graph::of_strategy(
         d,
@@ -387,7 +390,7 @@ pub fn write_all(t: &SqueezeTask, dir: &Path) -> Result<Vec<PathBuf>, String> {
         ("part.svg", part_svg(t)),
         ("diameter.svg", diameter_svg(&d)),
         ("squeeze.svg", squeeze_svg(&d)),
-        ("plan.svg", plan_svg(&d)?),
+        ("plan.svg", plan_svg(&d).map_err(|e| e.to_string())?),
     ];
     write_files(dir, files)
 }

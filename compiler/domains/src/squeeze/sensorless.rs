@@ -148,7 +148,7 @@ impl<'t> SqueezeDomain<'t> {
                 (Some(s), stats, None, lower)
             }
             // Not even with fewer outcomes: no plan at all.
-            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
+            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why.to_string()), None),
             (Err(_), _) => return None,
         };
         let found = by_intervals(strategy, stats, reason, lower);
@@ -201,7 +201,7 @@ impl<'t> SqueezeDomain<'t> {
                 let lower = inner.and_then(Result::ok).map(|l| l.len() as u32);
                 (Some(s), stats, None, lower)
             }
-            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why), None),
+            (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why.to_string()), None),
             (Err(_), _) => return None,
         };
         Some(by_intervals(strategy, stats, reason, lower))

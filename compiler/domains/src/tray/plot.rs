@@ -6,7 +6,7 @@
 
 use super::mechanics::{Place, Pose, Tray, Wall};
 use super::{TrayDomain, TrayModel, TrayTask};
-use crate::graph::{self, Layout};
+use crate::graph::{self, Layout, PlanPictureError};
 use crate::part::geometry::Vec2;
 use crate::svg::{header, write_files};
 use gwn_planner::belief::{StateSet, Wide};
@@ -95,20 +95,19 @@ pub fn tray_svg(t: &TrayTask, model: &TrayModel) -> String {
 }
 
 /// The plan graph, sensing or not.
-pub fn plan_svg(t: &TrayTask, sensing: bool) -> Result<String, String> {
+pub fn plan_svg(t: &TrayTask, sensing: bool) -> Result<String, PlanPictureError> {
     let model = TrayModel::new(t, sensing);
     let d = TrayDomain::<Wide>::new(&model);
-    let solution = search::solve(&d, &Options::default()).map_err(|e| e.to_string())?;
+    let solution = search::solve(&d, &Options::default())?;
     let Some(strategy) = solution.strategy() else {
-        return Err(format!(
-            "{} has no winning strategy {}",
-            t.name,
-            if sensing {
-                "with sensing"
+        return Err(PlanPictureError::NoStrategy {
+            what: t.name.clone(),
+            how: if sensing {
+                " with sensing"
             } else {
-                "without sensing"
-            }
-        ));
+                " without sensing"
+            },
+        });
     };
     let (g, nodes) = graph::of_strategy(
         &d,

@@ -23,6 +23,7 @@ use super::servos::Servos;
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
 use crate::report::{Settings, Tally, Validation};
+use crate::simulate::RigFailure;
 use crate::task::Task;
 use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
 use gwn_planner::search::Options;
@@ -300,8 +301,13 @@ impl Planned {
     }
 
     /// One run from a random start with random beam distances.
-    fn run(&self, rng: &mut ChaCha8Rng, params: TiltParams, s: &Settings) -> Result<(), String> {
-        let plan = Plan::parse(&self.bytes).map_err(|e| format!("the table does not load: {e}"))?;
+    fn run(
+        &self,
+        rng: &mut ChaCha8Rng,
+        params: TiltParams,
+        s: &Settings,
+    ) -> Result<(), PlanRunError> {
+        let plan = Plan::parse(&self.bytes)?;
         let (t, model) = (&self.task, &self.model);
         let starts: Vec<Pose> = model.starts();
         let first = starts[rng.random_range(0..starts.len())];
@@ -348,8 +354,17 @@ impl Planned {
                 Err(e) => break Err(e),
             }
         };
-        let o = outcome.map_err(|f| format!("from {}: fault {f:?}", describe(&first)))?;
-        let goal = model.finite.goals.get(usize::from(o.goal));
+        let o = outcome.map_err(|fault| PlanRunError::Fault {
+            from: describe(&first),
+            fault,
+        })?;
+        self.judge(&rig, &first, usize::from(o.goal))
+    }
+
+    /// Whether the run from `first` that `rig` followed ended in `goal`.
+    fn judge(&self, rig: &rig::PhysicsRig, first: &Pose, goal: usize) -> Result<(), PlanRunError> {
+        let model = &self.model;
+        let goal = model.finite.goals.get(goal);
         let hit = goal.is_some_and(|g| {
             g.iter().any(|i| {
                 matches(
@@ -367,23 +382,48 @@ impl Planned {
         let promised: Vec<String> = goal
             .map(|g| g.iter().map(|i| describe(&model.poses[*i])).collect())
             .unwrap_or_default();
-        Err(format!(
-            "from {}: ended at {:.2}° near ({:.1}, {:.1}){}, the plan promised {{{}}}{}",
-            describe(&first),
-            rig.pose.theta.rem_euclid(model.tray.period).to_degrees(),
-            rig.pose.center[0],
-            rig.pose.center[1],
-            if rig.unsettled {
+        Err(PlanRunError::Missed {
+            from: describe(first),
+            theta_deg: rig.pose.theta.rem_euclid(model.tray.period).to_degrees(),
+            x: rig.pose.center[0],
+            y: rig.pose.center[1],
+            unsettled: if rig.unsettled {
                 " (a tilt did not settle)"
             } else {
                 ""
             },
-            promised.join(", "),
-            rig.diverged
+            promised: promised.join(", "),
+            diverged: rig
+                .diverged
+                .as_ref()
                 .map(|d| format!("; first off the model at {d}"))
-                .unwrap_or_default()
-        ))
+                .unwrap_or_default(),
+        })
     }
+}
+
+/// How a plan run went wrong.
+#[derive(Debug, thiserror::Error)]
+enum PlanRunError {
+    #[error("the table does not load: {0}")]
+    Load(#[from] gwn_runtime::LoadError),
+    #[error("from {from}: fault {fault:?}")]
+    Fault {
+        from: String,
+        fault: gwn_runtime::Fault<RigFailure>,
+    },
+    /// The run ended elsewhere than promised; `unsettled` and `diverged`
+    /// are notes, empty or led by their separator.
+    #[error("from {from}: ended at {theta_deg:.2}° near ({x:.1}, {y:.1}){unsettled}, the plan promised {{{promised}}}{diverged}")]
+    Missed {
+        from: String,
+        theta_deg: f64,
+        x: f64,
+        y: f64,
+        unsettled: &'static str,
+        promised: String,
+        diverged: String,
+    },
 }
 
 #[cfg(test)]
