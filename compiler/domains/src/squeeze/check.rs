@@ -13,6 +13,8 @@
 //! host rig of `gwn simulate` ([`super::sim`]) follows orientations the
 //! same way.
 
+mod labels;
+
 use super::mechanics::{self, wrap};
 use super::settle::Settler;
 use super::{SqueezeTask, DEFAULT_COUNTS_PER_MM};
@@ -264,24 +266,15 @@ struct Walk {
 pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     let Walk {
         at,
-        mut problems,
+        problems,
         pairs,
         worst,
         labels,
     } = walk(t, plan);
-    let n = usize::from(plan.node_count());
-    problems.extend(crate::report::depth_problem(worst, plan.max_depth()));
-    problems.extend(gripper_problems(t, plan, &at));
-    problems.extend(super::fields::problems(t, plan));
+    let mut verdict = Verdict::of_runs(plan, pairs, worst, problems);
+    verdict.add(gripper_problems(t, plan, &at));
+    verdict.add(super::fields::problems(t, plan));
     let steps_to_go = steps_to_go(plan, &at);
-    let verdict = Verdict {
-        ok: problems.is_empty(),
-        worst_case_steps: worst,
-        stated_depth: plan.max_depth(),
-        table_nodes: n,
-        pairs_checked: pairs,
-        problems,
-    };
     (
         verdict,
         Reach {
@@ -320,46 +313,15 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
     let mut labels = vec![String::new(); n];
     for i in 0..n {
         let mut items = std::mem::take(&mut at[i]);
-        // Equal items have one future.
-        let mut seen = std::collections::HashSet::new();
-        items.retain(|x| {
-            let b = |v: Option<f64>| v.map(f64::to_bits);
-            seen.insert((
-                x.theta.to_bits(),
-                x.span.to_bits(),
-                b(x.jaw),
-                b(x.held),
-                x.steps,
-            ))
-        });
+        dedup(&mut items);
         pairs += items.len();
-        labels[i] = label(t, &items);
+        labels[i] = labels::label(t, &items);
         let Some(node) = plan.node(i as u16) else {
             problems.push(format!("node {i} cannot be read"));
             continue;
         };
         if let Node::Done { .. } = node {
-            if let Some(first) = items.first() {
-                let spread = items
-                    .iter()
-                    .map(|x| {
-                        circular_gap(x.theta, first.theta, t.period)
-                            .max(circular_gap(x.theta + x.span, first.theta, t.period))
-                            .max(x.span)
-                    })
-                    .fold(0.0, f64::max);
-                if spread > SAME {
-                    problems.push(format!(
-                        "node {i} is a goal but the orientation may be any of {}",
-                        labels[i]
-                    ));
-                }
-            }
-            if t.release && items.iter().any(|x| x.jaw.is_some()) {
-                problems.push(format!(
-                    "node {i}: the task releases the part (goal.release), and runs end here with the jaws closed"
-                ));
-            }
+            problems.extend(goal_problems(t, i, &items, &labels[i]));
             worst = items.iter().map(|x| x.steps).fold(worst, u32::max);
             at[i] = items;
             continue;
@@ -388,6 +350,48 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
         worst,
         labels,
     }
+}
+
+/// Drops repeated items: equal items have one future.
+fn dedup(items: &mut Vec<Item>) {
+    let mut seen = std::collections::HashSet::new();
+    items.retain(|x| {
+        let b = |v: Option<f64>| v.map(f64::to_bits);
+        seen.insert((
+            x.theta.to_bits(),
+            x.span.to_bits(),
+            b(x.jaw),
+            b(x.held),
+            x.steps,
+        ))
+    });
+}
+
+/// Whether the runs that end at goal node `i` (`items`, named `label`)
+/// end in one orientation, released if the task says so.
+fn goal_problems(t: &SqueezeTask, i: usize, items: &[Item], label: &str) -> Vec<String> {
+    let mut problems = Vec::new();
+    if let Some(first) = items.first() {
+        let spread = items
+            .iter()
+            .map(|x| {
+                circular_gap(x.theta, first.theta, t.period)
+                    .max(circular_gap(x.theta + x.span, first.theta, t.period))
+                    .max(x.span)
+            })
+            .fold(0.0, f64::max);
+        if spread > SAME {
+            problems.push(format!(
+                "node {i} is a goal but the orientation may be any of {label}"
+            ));
+        }
+    }
+    if t.release && items.iter().any(|x| x.jaw.is_some()) {
+        problems.push(format!(
+            "node {i}: the task releases the part (goal.release), and runs end here with the jaws closed"
+        ));
+    }
+    problems
 }
 
 /// The gripper section against the task and the runs: it decodes, has the
@@ -472,71 +476,6 @@ fn steps_to_go(plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<u32> {
         };
     }
     to_go
-}
-
-/// The sampled orientations as runs: points and ranges, in degrees.
-/// Degrees to two places, without the "-0.00" a wrapped run can give.
-fn degrees(rad: f64) -> String {
-    let text = format!("{:.2}", rad.to_degrees());
-    match text.as_str() {
-        "-0.00" => "0.00".into(),
-        _ => text,
-    }
-}
-
-fn label(t: &SqueezeTask, items: &[Item]) -> String {
-    if items.is_empty() {
-        return "{} (not reached)".into();
-    }
-    let mut th: Vec<f64> = items.iter().map(|x| x.theta).collect();
-    th.sort_by(f64::total_cmp);
-    let step = 2.5 * t.period / SAMPLES as f64;
-    let mut runs: Vec<(f64, f64)> = Vec::new();
-    for x in th {
-        match runs.last_mut() {
-            Some((_, hi)) if x - *hi <= step => *hi = x,
-            _ => runs.push((x, x)),
-        }
-    }
-    if runs.len() > 1 {
-        let (first, last) = (runs[0], runs[runs.len() - 1]);
-        if first.0 + t.period - last.1 <= step {
-            runs[0].0 = last.0 - t.period;
-            runs.pop();
-        }
-    }
-    if runs.len() == 1 && runs[0].1 - runs[0].0 >= t.period - step {
-        return "{any orientation}".into();
-    }
-    let text: Vec<String> = runs
-        .iter()
-        .take(12)
-        .map(|(a, b)| {
-            if b - a <= SAME {
-                format!("{}°", degrees(*a))
-            } else {
-                format!("[{}°, {}°]", degrees(*a), degrees(*b))
-            }
-        })
-        .collect();
-    let more = if runs.len() > 12 {
-        format!(", … {} more", runs.len() - 12)
-    } else {
-        String::new()
-    };
-    let grasp = match items.first().and_then(|x| x.jaw) {
-        Some(j) if runs.len() == 1 && runs[0].1 - runs[0].0 <= SAME => {
-            let rel = wrap(j - items[0].theta, t.period);
-            format!(
-                " grasped: jaws at {:.2}°, {:.2}° in the part's frame, separation {:.2} mm",
-                j.to_degrees(),
-                rel.to_degrees(),
-                mechanics::width(&t.part.hull, rel)
-            )
-        }
-        _ => String::new(),
-    };
-    format!("{{{}{more}}}{grasp}", text.join(", "))
 }
 
 /// Where each `Done` node leaves the part, as [`verify`] follows the

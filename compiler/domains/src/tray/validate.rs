@@ -16,16 +16,18 @@
 //!    level, at the servos' speed, after levelling between tilts, and off
 //!    in azimuth and magnitude by the errors asked for.
 
+mod rig;
+
 use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
 use super::servos::Servos;
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
-use crate::report::{Settings, Validation};
+use crate::report::{Settings, Tally, Validation};
 use crate::simulate::RigFailure;
 use crate::task::Task;
-use gwn_physics::tray::{tilt_through, tilt_with, PartPose, TiltParams, TraySetup};
+use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
 use gwn_planner::search::Options;
-use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
+use gwn_runtime::{Execution, Plan, Step};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -145,10 +147,9 @@ pub fn validate_tray(
     let start = std::time::Instant::now();
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let own = TrayModel::new(t, false);
-    let (mut agree, mut unsettled, mut done, mut draws) = (0, 0, 0, 0);
-    let (mut abstained, mut predictions) = (0, 0);
-    let mut disagreements = Vec::new();
-    while done < s.cases && draws < 100 * s.cases.max(1) {
+    let mut tally = Tally::default();
+    let mut draws = 0;
+    while tally.done < s.cases && draws < 100 * s.cases.max(1) {
         draws += 1;
         let fresh;
         let (task, model) = if s.random_parts {
@@ -163,76 +164,61 @@ pub fn validate_tray(
         if model.poses.is_empty() || model.azimuths.is_empty() {
             continue;
         }
-        let pose = model.poses[rng.random_range(0..model.poses.len())];
-        let mut psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
-        if s.whole_class {
-            psi = anywhere_in_class(&model.tray.critical(&model.poses), psi, &mut rng);
-        }
-        let Ok(predicted) = model.tray.tilt(pose, gravity(psi)) else {
-            abstained += 1;
-            continue;
-        };
-        predictions += predicted.len();
-        let from = place(&model.tray, &pose, &mut rng);
-        let r = tilt_with(&setup(task, &model.tray), from, psi, &params(s));
-        let ok = r.settled
-            && predicted
-                .iter()
-                .any(|p| matches(&model.tray, r.touching, &r.pose, p, TOLERANCE_DEG));
-        if ok {
-            agree += 1;
-        } else {
-            unsettled += usize::from(!r.settled);
-            if disagreements.len() < 10 {
-                let names: Vec<String> = predicted.iter().map(describe).collect();
-                let walls: Vec<&str> = WALLS
-                    .into_iter()
-                    .filter(|w| r.touching[w.index()])
-                    .map(|w| w.name())
-                    .collect();
-                disagreements.push(format!(
-                    "{}-gon from {} at ({:.1}, {:.1}), tilt {:.2}°: physics ended at {:.2}° touching [{}]{}, model predicts {{{}}}",
-                    task.part.hull.len(),
-                    describe(&pose),
-                    from.center[0],
-                    from.center[1],
-                    psi.to_degrees(),
-                    r.pose.theta.rem_euclid(model.tray.period).to_degrees(),
-                    walls.join(" "),
-                    if r.settled { "" } else { " without settling" },
-                    names.join(", ")
-                ));
-            }
-        }
-        done += 1;
-        if done % (s.cases / 10).max(1) == 0 {
-            progress("cases", done, s.cases);
+        if one_case(task, model, s, &mut rng, &mut tally) {
+            tally.progress(s, progress);
         }
     }
-    let (plan_success, plan_failures) = plans(t, s, &mut rng, progress);
-    Validation {
-        cases: done,
-        agreement: agree as f64 / done.max(1) as f64,
-        agreement_interval: crate::report::wilson(agree, done),
-        abstained,
-        mean_predicted: predictions as f64 / done.max(1) as f64,
-        plan_success_interval: plan_success.map(|p| {
-            crate::report::wilson((p * s.plan_trials as f64).round() as usize, s.plan_trials)
-        }),
-        tolerance_deg: TOLERANCE_DEG,
-        friction: t.wall_friction,
-        random_parts: s.random_parts,
-        unsettled,
-        disagreements,
-        plan_trials: if plan_success.is_some() {
-            s.plan_trials
-        } else {
-            0
-        },
-        plan_success,
-        plan_failures,
-        seconds: start.elapsed().as_secs_f64(),
+    let plans = plans(t, s, &mut rng, progress);
+    tally.validation(s, (TOLERANCE_DEG, t.wall_friction), plans, start)
+}
+
+/// Tilts `task`'s part once from a random model pose toward one of the
+/// planner's azimuths, in the physics and in `model`; false if the model
+/// calls the case confusing (it abstains, and the case is drawn again).
+fn one_case(
+    task: &TrayTask,
+    model: &TrayModel,
+    s: &Settings,
+    rng: &mut ChaCha8Rng,
+    tally: &mut Tally,
+) -> bool {
+    let pose = model.poses[rng.random_range(0..model.poses.len())];
+    let mut psi = model.azimuths[rng.random_range(0..model.azimuths.len())];
+    if s.whole_class {
+        psi = anywhere_in_class(&model.tray.critical(&model.poses), psi, rng);
     }
+    let Ok(predicted) = model.tray.tilt(pose, gravity(psi)) else {
+        tally.abstained += 1;
+        return false;
+    };
+    tally.predictions += predicted.len();
+    let from = place(&model.tray, &pose, rng);
+    let r = tilt_with(&setup(task, &model.tray), from, psi, &params(s));
+    let ok = r.settled
+        && predicted
+            .iter()
+            .any(|p| matches(&model.tray, r.touching, &r.pose, p, TOLERANCE_DEG));
+    tally.case(ok, r.settled, || {
+        let names: Vec<String> = predicted.iter().map(describe).collect();
+        let walls: Vec<&str> = WALLS
+            .into_iter()
+            .filter(|w| r.touching[w.index()])
+            .map(|w| w.name())
+            .collect();
+        format!(
+            "{}-gon from {} at ({:.1}, {:.1}), tilt {:.2}°: physics ended at {:.2}° touching [{}]{}, model predicts {{{}}}",
+            task.part.hull.len(),
+            describe(&pose),
+            from.center[0],
+            from.center[1],
+            psi.to_degrees(),
+            r.pose.theta.rem_euclid(model.tray.period).to_degrees(),
+            walls.join(" "),
+            if r.settled { "" } else { " without settling" },
+            names.join(", ")
+        )
+    });
+    true
 }
 
 fn plans(
@@ -315,8 +301,13 @@ impl Planned {
     }
 
     /// One run from a random start with random beam distances.
-    fn run(&self, rng: &mut ChaCha8Rng, params: TiltParams, s: &Settings) -> Result<(), String> {
-        let plan = Plan::parse(&self.bytes).map_err(|e| format!("the table does not load: {e}"))?;
+    fn run(
+        &self,
+        rng: &mut ChaCha8Rng,
+        params: TiltParams,
+        s: &Settings,
+    ) -> Result<(), PlanRunError> {
+        let plan = Plan::parse(&self.bytes)?;
         let (t, model) = (&self.task, &self.model);
         let starts: Vec<Pose> = model.starts();
         let first = starts[rng.random_range(0..starts.len())];
@@ -340,7 +331,7 @@ impl Planned {
             .map(|_| [error(s.tilt_noise_deg), error(s.tilt_magnitude_noise_deg)])
             .collect();
         let tilt = f64::from(t.rig.tilt_deg).to_radians();
-        let mut rig = PhysicsRig {
+        let mut rig = rig::PhysicsRig {
             setup: setup(t, &model.tray),
             params,
             offsets,
@@ -363,8 +354,17 @@ impl Planned {
                 Err(e) => break Err(e),
             }
         };
-        let o = outcome.map_err(|f| format!("from {}: fault {f:?}", describe(&first)))?;
-        let goal = model.finite.goals.get(usize::from(o.goal));
+        let o = outcome.map_err(|fault| PlanRunError::Fault {
+            from: describe(&first),
+            fault,
+        })?;
+        self.judge(&rig, &first, usize::from(o.goal))
+    }
+
+    /// Whether the run from `first` that `rig` followed ended in `goal`.
+    fn judge(&self, rig: &rig::PhysicsRig, first: &Pose, goal: usize) -> Result<(), PlanRunError> {
+        let model = &self.model;
+        let goal = model.finite.goals.get(goal);
         let hit = goal.is_some_and(|g| {
             g.iter().any(|i| {
                 matches(
@@ -382,131 +382,48 @@ impl Planned {
         let promised: Vec<String> = goal
             .map(|g| g.iter().map(|i| describe(&model.poses[*i])).collect())
             .unwrap_or_default();
-        Err(format!(
-            "from {}: ended at {:.2}° near ({:.1}, {:.1}){}, the plan promised {{{}}}{}",
-            describe(&first),
-            rig.pose.theta.rem_euclid(model.tray.period).to_degrees(),
-            rig.pose.center[0],
-            rig.pose.center[1],
-            if rig.unsettled {
+        Err(PlanRunError::Missed {
+            from: describe(first),
+            theta_deg: rig.pose.theta.rem_euclid(model.tray.period).to_degrees(),
+            x: rig.pose.center[0],
+            y: rig.pose.center[1],
+            unsettled: if rig.unsettled {
                 " (a tilt did not settle)"
             } else {
                 ""
             },
-            promised.join(", "),
-            rig.diverged
+            promised: promised.join(", "),
+            diverged: rig
+                .diverged
+                .as_ref()
                 .map(|d| format!("; first off the model at {d}"))
-                .unwrap_or_default()
-        ))
+                .unwrap_or_default(),
+        })
     }
 }
 
-/// Nature is rapier2d: tilts are simulated, beams read the simulated pose.
-struct PhysicsRig<'a> {
-    setup: TraySetup,
-    params: TiltParams,
-    /// How far off (radians) each tilt in turn goes, in azimuth and in
-    /// magnitude.
-    offsets: Vec<[f64; 2]>,
-    servos: Servos,
-    task: &'a TrayTask,
-    tray: &'a Tray,
-    /// Each beam's true distance from its wall in this run.
-    beams: Vec<f64>,
-    pose: PartPose,
-    /// The model pose the part is in, while it follows the model.
-    at: Option<Pose>,
-    touching: [bool; 4],
-    unsettled: bool,
-    tilts: usize,
-    /// The first tilt whose physical end the model did not predict.
-    diverged: Option<String>,
-}
-
-impl PhysicsRig<'_> {
-    /// Follows the part through the model, and notes the first tilt that
-    /// leaves it: that is where a failed run went wrong.
-    fn follow(&mut self, psi: f64) {
-        self.tilts += 1;
-        let Some(from) = self.at.take() else {
-            return;
-        };
-        let predicted = self.tray.tilt(from, gravity(psi));
-        let end = predicted.as_ref().ok().and_then(|ps| {
-            ps.iter()
-                .copied()
-                .find(|p| matches(self.tray, self.touching, &self.pose, p, PLAN_TOLERANCE_DEG))
-        });
-        if end.is_some() {
-            self.at = end;
-            return;
-        }
-        let walls: Vec<&str> = WALLS
-            .into_iter()
-            .filter(|w| self.touching[w.index()])
-            .map(|w| w.name())
-            .collect();
-        let model = match &predicted {
-            Ok(ps) => ps.iter().map(describe).collect::<Vec<_>>().join(", "),
-            Err(c) => format!("{c:?}"),
-        };
-        self.diverged = Some(format!(
-            "tilt {} ({:.2}°) from {}: physics {:.2}° touching [{}], model {{{}}}",
-            self.tilts,
-            psi.to_degrees(),
-            describe(&from),
-            self.pose.theta.rem_euclid(self.tray.period).to_degrees(),
-            walls.join(" "),
-            model
-        ));
-    }
-}
-
-impl Rig for PhysicsRig<'_> {
-    type Error = RigFailure;
-
-    fn act(&mut self, action: Action) -> Result<(), RigFailure> {
-        let Action::Tilt { azimuth } = action else {
-            return Err(RigFailure(format!("{action:?} is not a tilt")));
-        };
-        let [da, dt] = self.offsets[self.tilts % self.offsets.len()];
-        let psi = f64::from(azimuth) + da;
-        let motion = self.servos.tilt_to(psi, self.servos.tilt + dt);
-        let r = motion.run(|g| tilt_through(&self.setup, self.pose, g, &self.params));
-        self.pose = r.pose;
-        self.touching = r.touching;
-        self.unsettled |= !r.settled;
-        self.follow(psi);
-        Ok(())
-    }
-
-    fn sense(&mut self, sensor: Sensor) -> Result<i32, RigFailure> {
-        let Sensor::Beam { index } = sensor else {
-            return Err(RigFailure(format!("{sensor:?} is not a beam")));
-        };
-        let k = usize::from(index);
-        let (b, d) = self
-            .task
-            .beams
-            .get(k)
-            .zip(self.beams.get(k))
-            .ok_or_else(|| RigFailure(format!("beam {k} is not in the task")))?;
-        let out = b.wall.out();
-        let c = crate::part::geometry::Vec2::new(self.pose.center[0], self.pose.center[1]);
-        let gaps: Vec<f64> = self
-            .tray
-            .points(self.pose.theta)
-            .iter()
-            .map(|p| self.tray.offset(b.wall) - (c + p).dot(&out))
-            .collect();
-        let near = gaps.iter().copied().fold(f64::MAX, f64::min);
-        let far = gaps.iter().copied().fold(f64::MIN, f64::max);
-        Ok(i32::from(!(near <= *d && *d <= far)))
-    }
-
-    fn safe_state(&mut self) -> Result<(), RigFailure> {
-        Ok(())
-    }
+/// How a plan run went wrong.
+#[derive(Debug, thiserror::Error)]
+enum PlanRunError {
+    #[error("the table does not load: {0}")]
+    Load(#[from] gwn_runtime::LoadError),
+    #[error("from {from}: fault {fault:?}")]
+    Fault {
+        from: String,
+        fault: gwn_runtime::Fault<RigFailure>,
+    },
+    /// The run ended elsewhere than promised; `unsettled` and `diverged`
+    /// are notes, empty or led by their separator.
+    #[error("from {from}: ended at {theta_deg:.2}° near ({x:.1}, {y:.1}){unsettled}, the plan promised {{{promised}}}{diverged}")]
+    Missed {
+        from: String,
+        theta_deg: f64,
+        x: f64,
+        y: f64,
+        unsettled: &'static str,
+        promised: String,
+        diverged: String,
+    },
 }
 
 #[cfg(test)]
