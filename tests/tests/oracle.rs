@@ -175,7 +175,7 @@ fn random_tasks_are_varied() {
         let t = task().new_tree(&mut runner).unwrap().current();
         let has_sensor = !t.sensors.is_empty();
         let summary = compile(&t, &Options::default()).summary;
-        subsumed += usize::from(summary.subsumed_actions > 0);
+        subsumed += usize::from(summary.stats.subsumed > 0);
         if let Some(d) = brute_force(&t) {
             solvable += 1;
             deep += usize::from(d >= 3);

@@ -137,6 +137,7 @@ fn compile(
 /// The summary of a plan found, as printed.
 fn lines(a: &Args, s: &Summary, base: &Base) -> Vec<String> {
     let mut lines = Vec::new();
+    let st = &s.stats;
     let placed = match a.format {
         Format::Bin => String::new(),
         Format::Hex => format!(" (Intel HEX at {:#010x})", base.address),
@@ -162,7 +163,7 @@ fn lines(a: &Args, s: &Summary, base: &Base) -> Vec<String> {
     lines.push(format!(
         "{}: {} belief nodes ({} expanded, {} in a goal), {} action and {} sensing arcs kept, \
 {} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
-        s.method, s.belief_nodes, s.expansions, s.goal_nodes, s.action_arcs, s.sensing_arcs, s.pruned_actions, s.skipped_sensings, s.subsumed_actions, s.plan_ms
+        s.method, st.belief_nodes, st.expansions, st.goal_nodes, st.action_arcs, st.sensing_arcs, st.pruned_actions, st.skipped_sensings, st.subsumed, s.plan_ms
     ));
     for r in &s.rejected {
         lines.push(format!(
@@ -172,8 +173,8 @@ fn lines(a: &Args, s: &Summary, base: &Base) -> Vec<String> {
             s.method
         ));
     }
-    if !s.confusing.is_empty() {
-        let kinds: Vec<String> = s
+    if !st.confusing.is_empty() {
+        let kinds: Vec<String> = st
             .confusing
             .iter()
             .map(|(kind, n)| format!("{n} {}", kind.replace('_', "-")))

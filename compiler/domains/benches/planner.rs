@@ -53,7 +53,7 @@ fn planner(c: &mut Criterion) {
     let mut group = c.benchmark_group("plan_random");
     for states in [16, 64, 256, 1024] {
         let t = random(states);
-        let expansions = plan(&t).summary.expansions;
+        let expansions = plan(&t).summary.stats.expansions;
         group.throughput(Throughput::Elements(expansions as u64));
         if states >= 256 {
             group.sample_size(10);
@@ -79,7 +79,7 @@ fn figures() {
         PEAK.store(before, Relaxed);
         let c = plan(t);
         let peak = (PEAK.load(Relaxed) - before) as f64 / (1 << 20) as f64;
-        let runs = if c.summary.expansions > 100_000 {
+        let runs = if c.summary.stats.expansions > 100_000 {
             3
         } else {
             11
@@ -94,11 +94,11 @@ fn figures() {
             s.task,
             t.states.len(),
             s.worst_case_steps.map_or("-".into(), |d| d.to_string()),
-            s.belief_nodes,
-            s.expansions,
+            s.stats.belief_nodes,
+            s.stats.expansions,
             peak,
             median,
-            s.expansions as f64 / median / 1e3,
+            s.stats.expansions as f64 / median / 1e3,
             s.table_nodes,
             s.table_bytes as f64 / s.table_nodes.max(1) as f64
         );
@@ -106,13 +106,13 @@ fn figures() {
             "task": s.task,
             "states": t.states.len(),
             "depth": s.worst_case_steps,
-            "belief_nodes": s.belief_nodes,
-            "expansions": s.expansions,
+            "belief_nodes": s.stats.belief_nodes,
+            "expansions": s.stats.expansions,
             "peak_heap_mib": peak,
             "runs": runs,
             "median_ms": median,
             "worst_ms": ms[runs - 1],
-            "expansions_per_s": s.expansions as f64 / median * 1e3,
+            "expansions_per_s": s.stats.expansions as f64 / median * 1e3,
             "table_nodes": s.table_nodes,
             "table_bytes": s.table_bytes,
         }));

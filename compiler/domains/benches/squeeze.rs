@@ -56,7 +56,7 @@ fn squeeze(c: &mut Criterion) {
             "{name}: hull {} vertices, worst case {:?} steps, {} belief nodes",
             st.part.hull.len(),
             s.worst_case_steps,
-            s.belief_nodes
+            s.stats.belief_nodes
         );
         group.bench_function(*name, |b| {
             b.iter(|| t.compile(&Options::default(), &mut |_| {}))

@@ -69,7 +69,7 @@ fn figures(t: &TrayTask, runs: usize) -> serde_json::Value {
         "classes": model.classes,
         "kept": model.azimuths.len(),
         "steps": s.worst_case_steps,
-        "belief_nodes": s.belief_nodes,
+        "belief_nodes": s.stats.belief_nodes,
         "runs": runs,
         "median_ms": ms[runs / 2],
         "worst_ms": ms[runs - 1],

@@ -134,6 +134,6 @@ pub fn plan<D: Domain>(
     progress: &mut dyn FnMut(&Stats),
 ) -> Result<Compiled, CompileError> {
     let mut c = compile::run(domain, reg.kind, reg.name, name, goals, options, progress)?;
-    c.summary.confusing = c.summary.confusing.in_order(&CONFUSING_KINDS);
+    c.summary.stats.confusing = c.summary.stats.confusing.in_order(&CONFUSING_KINDS);
     Ok(c)
 }

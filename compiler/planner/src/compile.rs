@@ -2,7 +2,7 @@
 
 use crate::encode::{self, EncodeError};
 use crate::failure::explain_failure;
-use crate::game::{Confusing, Domain, Game};
+use crate::game::{Domain, Game};
 use crate::search::{self, Options, SearchError, Stats, Strategy};
 use gwn_runtime::DomainKind;
 use serde::Serialize;
@@ -15,17 +15,9 @@ pub struct Summary {
     pub domain: &'static str,
     pub solvable: bool,
     pub worst_case_steps: Option<u32>,
-    pub belief_nodes: usize,
-    pub expansions: usize,
-    pub goal_nodes: usize,
-    pub action_arcs: usize,
-    pub sensing_arcs: usize,
-    pub pruned_actions: usize,
-    pub skipped_sensings: usize,
-    /// Action results dropped because a subset was already reached.
-    pub subsumed_actions: usize,
-    /// Confusing nodes pruned (section 6), by kind.
-    pub confusing: Confusing,
+    /// The search's counts, in line (`subsumed` as `subsumed_actions`).
+    #[serde(flatten)]
+    pub stats: Stats,
     pub table_nodes: usize,
     pub table_bytes: usize,
     /// The table's identity, its CRC-32 as 8 hex digits (as `gwn explain`
@@ -131,7 +123,6 @@ pub fn finish<D: Domain>(
         .transpose()
         .map_err(|e| EncodeError::Format(format!("the encoded table does not load: {e}")))?;
     let plan_ms = start.elapsed().as_secs_f64() * 1e3;
-    let st = found.stats;
     Ok(Compiled {
         summary: Summary {
             task: name.to_string(),
@@ -141,15 +132,7 @@ pub fn finish<D: Domain>(
                 .strategy
                 .as_ref()
                 .map(|s| s.worst_case() + u32::from(domain.release().is_some())),
-            belief_nodes: st.belief_nodes,
-            expansions: st.expansions,
-            goal_nodes: st.goal_nodes,
-            action_arcs: st.action_arcs,
-            sensing_arcs: st.sensing_arcs,
-            pruned_actions: st.pruned_actions,
-            skipped_sensings: st.skipped_sensings,
-            subsumed_actions: st.subsumed,
-            confusing: st.confusing.clone(),
+            stats: found.stats,
             // From the table itself: a release adds nodes the strategy lacks.
             table_nodes: loaded.map_or(0, |p| usize::from(p.node_count())),
             table_bytes: table.as_ref().map_or(0, Vec::len),

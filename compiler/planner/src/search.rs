@@ -57,7 +57,9 @@ use std::ops::Range;
 pub const UNSOLVED: u32 = u32::MAX;
 const NO_MOVE: u32 = u32::MAX;
 
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+/// The search's counts; `gwn plan --json` writes them in its summary, so
+/// their names are a contract.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Stats {
     /// Distinct beliefs reached.
     pub belief_nodes: usize,
@@ -70,11 +72,13 @@ pub struct Stats {
     pub skipped_sensings: usize,
     /// Action results dropped because a subset of them was already reached
     /// (see [`Game::subset_pruning`]).
+    #[serde(rename = "subsumed_actions")]
     pub subsumed: usize,
     /// Action results the domain pruned as confusing, by kind.
     pub confusing: Confusing,
     /// Moves dropped because no strategy within [`Options::bound`] can use
     /// them.
+    #[serde(skip)]
     pub beyond_bound: usize,
 }
 
