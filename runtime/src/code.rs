@@ -48,8 +48,9 @@
 use core::fmt;
 
 /// A stable fault code; see the module doc for the table.
+/// Exhaustive on purpose: the workspace matches it without `_` arms, so a
+/// new variant makes the compiler list every place it touches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[non_exhaustive]
 #[repr(u8)]
 pub enum Code {
     NoPlan = 2,

@@ -32,7 +32,6 @@ pub fn action_name(a: Action) -> String {
         Action::Squeeze { angle } => format!("SQUEEZE {:.2}°", angle.to_degrees()),
         Action::Tilt { azimuth } => format!("TILT {:.2}°", azimuth.to_degrees()),
         Action::Open => "OPEN (release the part)".into(),
-        a => format!("{a:?}"),
     }
 }
 
@@ -42,7 +41,6 @@ pub fn sensor_name(s: Sensor) -> String {
         Sensor::Beam { index } => format!("BEAM{index}"),
         Sensor::Finite { index, .. } => format!("sensor#{index}"),
         Sensor::Separation { bins, .. } => format!("SEPARATION/{bins}"),
-        s => format!("{s:?}"),
     }
 }
 
@@ -66,7 +64,7 @@ impl Labels {
                             (None, None) => "any".into(),
                         }
                     }
-                    _ => branch.to_string(),
+                    Some(Sensor::Finite { .. } | Sensor::Beam { .. }) | None => branch.to_string(),
                 })
                 .collect()
         };

@@ -29,7 +29,6 @@ pub fn built_for(kind: DomainKind) -> bool {
         DomainKind::Finite => cfg!(feature = "finite"),
         DomainKind::Squeeze => cfg!(feature = "squeeze"),
         DomainKind::Tray => cfg!(feature = "tray"),
-        _ => false,
     }
 }
 
@@ -40,7 +39,7 @@ pub fn check_rig_section(kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
     let ok = match kind {
         DomainKind::Tray => gwn_runtime::tray::TrayConfig::decode(rig).is_some(),
         DomainKind::Squeeze => gwn_runtime::gripper::GripperConfig::decode(rig).is_some(),
-        _ => rig.is_empty(),
+        DomainKind::Finite => rig.is_empty(),
     };
     if ok {
         Ok(())

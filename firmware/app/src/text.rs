@@ -24,7 +24,6 @@ pub fn action(out: &mut impl Write, a: Action) -> fmt::Result {
         Action::Squeeze { angle } => write!(out, "squeeze {}°", Degrees(angle)),
         Action::Tilt { azimuth } => write!(out, "tilt {}°", Degrees(azimuth)),
         Action::Open => write!(out, "open"),
-        _ => write!(out, "action"),
     }
 }
 
@@ -33,7 +32,6 @@ pub fn sensor(out: &mut impl Write, s: Sensor) -> fmt::Result {
         Sensor::Finite { index, .. } => write!(out, "sense #{index}"),
         Sensor::Separation { bins, .. } => write!(out, "separation/{bins}"),
         Sensor::Beam { index } => write!(out, "beam {index}"),
-        _ => write!(out, "sensor"),
     }
 }
 

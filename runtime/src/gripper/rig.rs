@@ -376,7 +376,7 @@ impl<C: Can, K: Clock> Rig for GripperRig<C, K> {
                 let seq = self.next_seq();
                 self.motion(Command::Open { seq }).map(|_| ())
             }
-            _ => Err(GripperError::NotForRig),
+            Action::Finite { .. } | Action::Tilt { .. } => Err(GripperError::NotForRig),
         }
     }
 

@@ -437,10 +437,12 @@ impl<'a> Plan<'a> {
         match self.domain {
             DomainKind::Squeeze if !self.rig.is_empty() && !gripper => foreign(Section::Rig),
             DomainKind::Squeeze => Ok(()),
-            _ if !self.data.is_empty() => foreign(Section::Data),
+            DomainKind::Tray | DomainKind::Finite if !self.data.is_empty() => {
+                foreign(Section::Data)
+            }
             DomainKind::Tray if gripper => foreign(Section::Rig),
             DomainKind::Finite if !self.rig.is_empty() => foreign(Section::Rig),
-            _ => Ok(()),
+            DomainKind::Tray | DomainKind::Finite => Ok(()),
         }
     }
 

@@ -64,8 +64,9 @@ pub fn crc32(bytes: &[u8]) -> u32 {
 }
 
 /// Which task domain a plan was compiled for.
+/// Exhaustive on purpose: the workspace matches it without `_` arms, so a
+/// new variant makes the compiler list every place it touches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
 pub enum DomainKind {
     Finite,
     Squeeze,

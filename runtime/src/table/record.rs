@@ -4,8 +4,9 @@
 use super::{ACTION_BYTES, NODE_BYTES, SENSOR_BYTES};
 
 /// Something the robot does.
+/// Exhaustive on purpose: the workspace matches it without `_` arms, so a
+/// new variant makes the compiler list every place it touches.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
 pub enum Action {
     /// The task's action `index` (finite domain).
     Finite { index: u16 },
@@ -71,8 +72,9 @@ pub type Reading = i32;
 pub const THRESHOLD_BYTES: usize = 8;
 
 /// How a sensor's raw reading maps to one of a sense node's branches.
+/// Exhaustive on purpose: the workspace matches it without `_` arms, so a
+/// new variant makes the compiler list every place it touches.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
 pub enum Sensor {
     /// The task's sensor `index`; raw reading `r` in `0..readings` is branch `r`.
     Finite { index: u16, readings: u8 },

@@ -405,6 +405,6 @@ fn nature(e: gwn_domains::simulate::SimError) -> SessionError {
 fn outside(s: Sensor) -> i32 {
     match s {
         Sensor::Separation { .. } => i32::MIN,
-        _ => i32::from(s.branches()),
+        Sensor::Finite { .. } | Sensor::Beam { .. } => i32::from(s.branches()),
     }
 }

@@ -51,7 +51,7 @@ impl gwn_firmware::Board for Stm32f407 {
                 _ => Err(Code::BadRigConfig),
             },
             DomainKind::Squeeze => GRIPPER.check(rig),
-            _ => Err(Code::WrongDomain),
+            DomainKind::Finite => Err(Code::WrongDomain),
         }
     }
 }
@@ -160,7 +160,8 @@ fn main() -> ! {
         ms: Cell::new(0),
         rest: Cell::new(0),
     };
-    let (Some(gripper), Some(controller)) = (NodeId::new(GRIPPER_NODE), NodeId::new(CONTROLLER_NODE))
+    let (Some(gripper), Some(controller)) =
+        (NodeId::new(GRIPPER_NODE), NodeId::new(CONTROLLER_NODE))
     else {
         park()
     };
@@ -180,7 +181,7 @@ fn main() -> ! {
             GRIPPER,
             Timing::default(),
         ))),
-        _ => Err(Code::WrongDomain),
+        DomainKind::Finite => Err(Code::WrongDomain),
     };
     match dp.USART2.tx(gpioa.pa2, 115_200.bps(), &mut rcc) {
         Ok(mut log) => {
