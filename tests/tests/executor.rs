@@ -2,7 +2,7 @@
 
 mod common;
 
-use gwn_runtime::table::{self, Node, Parts};
+use gwn_runtime::table::{self, Node, Parts, Sections};
 use gwn_runtime::{
     run, Action, Code, Command, DomainKind, Either, Execution, Fault, Outcome, Plan, Rig, RigError,
     Sensor, Step,
@@ -130,16 +130,18 @@ fn missing_branch_is_an_unexpected_reading() {
         goals: 1,
         root: 0,
         max_depth: 1,
-        actions: &[],
-        sensors: &Sensor::Finite {
-            index: 0,
-            readings: 2,
-        }
-        .encode(),
-        nodes: &nodes,
-        edges: &edges,
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &[],
+            sensors: &Sensor::Finite {
+                index: 0,
+                readings: 2,
+            }
+            .encode(),
+            nodes: &nodes,
+            edges: &edges,
+            data: &[],
+            rig: &[],
+        },
     };
     let out = common::write(&parts);
     let plan = Plan::parse(&out).unwrap();
@@ -199,12 +201,14 @@ fn depth_is_enforced() {
         goals: 1,
         root: 0,
         max_depth: 1,
-        actions: &Action::Finite { index: 0 }.encode(),
-        sensors: &[],
-        nodes: &nodes,
-        edges: &[],
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &Action::Finite { index: 0 }.encode(),
+            sensors: &[],
+            nodes: &nodes,
+            edges: &[],
+            data: &[],
+            rig: &[],
+        },
     };
     let out = common::write(&parts);
     let plan = Plan::parse(&out).unwrap();

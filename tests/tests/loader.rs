@@ -4,7 +4,7 @@
 mod common;
 
 use gwn_runtime::table::{
-    self, crc32, Header, LoadError, Node, Parts, Section, Wire, MAGIC, NO_BRANCH, VERSION,
+    self, crc32, Header, LoadError, Node, Parts, Section, Sections, Wire, MAGIC, NO_BRANCH, VERSION,
 };
 use gwn_runtime::{Action, DomainKind, Plan, Sensor};
 use proptest::prelude::*;
@@ -55,16 +55,18 @@ fn build(nodes: &[Node], edges: &[u16]) -> Result<Plan<'static>, LoadError> {
         goals: 1,
         root: 0,
         max_depth: 8,
-        actions: &Action::Finite { index: 0 }.encode(),
-        sensors: &Sensor::Finite {
-            index: 0,
-            readings: 2,
-        }
-        .encode(),
-        nodes: &nodes,
-        edges: &edges,
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &Action::Finite { index: 0 }.encode(),
+            sensors: &Sensor::Finite {
+                index: 0,
+                readings: 2,
+            }
+            .encode(),
+            nodes: &nodes,
+            edges: &edges,
+            data: &[],
+            rig: &[],
+        },
     };
     let out = common::write(&parts);
     Plan::parse(Box::leak(out.into_boxed_slice()))
@@ -148,12 +150,14 @@ fn trailing_bytes() {
 fn oversize_counts() {
     let wire = Wire {
         header: header(100_000, 0, 0, 0),
-        actions: &[],
-        sensors: &[],
-        nodes: &[],
-        edges: &[],
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &[],
+            sensors: &[],
+            nodes: &[],
+            edges: &[],
+            data: &[],
+            rig: &[],
+        },
     };
     assert_eq!(
         Plan::parse(&forge_sized(wire)).unwrap_err(),
@@ -170,12 +174,14 @@ fn counts_must_match_sections() {
     let nodes = Node::Done { goal: 0 }.encode();
     let wire = Wire {
         header: header(2, 0, 0, 0),
-        actions: &[],
-        sensors: &[],
-        nodes: &nodes,
-        edges: &[],
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &[],
+            sensors: &[],
+            nodes: &nodes,
+            edges: &[],
+            data: &[],
+            rig: &[],
+        },
     };
     assert!(matches!(
         Plan::parse(&forge_sized(wire)),
@@ -192,12 +198,14 @@ fn unknown_records() {
     bad[1] |= 0xC0; // kind 3
     let wire = Wire {
         header: header(1, 0, 0, 0),
-        actions: &[],
-        sensors: &[],
-        nodes: &bad,
-        edges: &[],
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &[],
+            sensors: &[],
+            nodes: &bad,
+            edges: &[],
+            data: &[],
+            rig: &[],
+        },
     };
     assert!(matches!(
         Plan::parse(&forge_sized(wire)),

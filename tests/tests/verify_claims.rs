@@ -96,7 +96,7 @@ fn a_rig_section_not_the_task_s_fails() {
             if bad == rig.as_slice() {
                 continue;
             }
-            let t = resealed(&table, |w| w.rig = bad);
+            let t = resealed(&table, |w| w.sections.rig = bad);
             // A rig section of no domain's, or of another's, the loader
             // refuses before verify sees it.
             match Plan::parse(&t) {
@@ -157,7 +157,7 @@ fn tilts_are_checked_over_the_whole_slack() {
                         }
                     })
                     .collect();
-                let t = altered(&table, |w| w.actions = &actions);
+                let t = altered(&table, |w| w.sections.actions = &actions);
                 caught += usize::from(!problems(name, &t).is_empty());
             }
         }
@@ -195,7 +195,7 @@ fn a_squeeze_table_s_sensing_fields_are_checked() {
         ),
     ];
     for (d, needle) in &cases {
-        let t = altered(&table, |w| w.data = d);
+        let t = altered(&table, |w| w.sections.data = d);
         let p = problems(task, &t);
         assert!(p.iter().any(|p| p.contains(needle)), "{needle}: {p:?}");
     }
@@ -218,7 +218,7 @@ fn a_squeeze_table_s_sensing_fields_are_checked() {
                 raw.extend(r.encode());
             }
             assert_eq!(raw.len(), SENSOR_BYTES * usize::from(plan.sensor_count()));
-            let t = altered(&table, |w| w.sensors = &raw);
+            let t = altered(&table, |w| w.sections.sensors = &raw);
             let p = problems(task, &t);
             assert!(
                 p.iter()
@@ -241,7 +241,7 @@ fn a_squeeze_table_s_sensing_fields_are_checked() {
         raw.extend(a.encode());
     }
     assert_eq!(raw.len(), ACTION_BYTES * usize::from(plan.action_count()));
-    let t = altered(&table, |w| w.actions = &raw);
+    let t = altered(&table, |w| w.sections.actions = &raw);
     let p = problems(task, &t);
     assert!(p.iter().any(|p| p.contains("opens the jaws")), "{p:?}");
 }

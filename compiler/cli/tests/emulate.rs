@@ -175,7 +175,7 @@ fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
 
 /// `plan`'s table again, labelled `domain`, with another rig section.
 fn rebuilt(p: &gwn_runtime::Plan<'_>, domain: gwn_runtime::DomainKind, rig: &[u8]) -> Vec<u8> {
-    use gwn_runtime::table::{self, Parts};
+    use gwn_runtime::table::{self, Parts, Sections};
     let h = p.header();
     let bytes_of =
         |count: u16, f: &dyn Fn(u16) -> [u8; 8]| -> Vec<u8> { (0..count).flat_map(f).collect() };
@@ -203,12 +203,14 @@ fn rebuilt(p: &gwn_runtime::Plan<'_>, domain: gwn_runtime::DomainKind, rig: &[u8
         goals: h.goals,
         root: h.root,
         max_depth: h.max_depth,
-        actions: &actions,
-        sensors: &sensors,
-        nodes: &nodes,
-        edges: &edges,
-        data: p.data(),
-        rig,
+        sections: Sections {
+            actions: &actions,
+            sensors: &sensors,
+            nodes: &nodes,
+            edges: &edges,
+            data: p.data(),
+            rig,
+        },
     };
     let mut out = vec![0; table::encoded_len_bound(&parts)];
     let len = table::write(&parts, &mut out).unwrap();

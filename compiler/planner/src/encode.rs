@@ -6,7 +6,7 @@
 
 use crate::game::Encode;
 use crate::search::{Choice, Strategy};
-use gwn_runtime::table::{self, DomainKind, Node, Parts, WriteError, NO_BRANCH};
+use gwn_runtime::table::{self, DomainKind, Node, Parts, Sections, WriteError, NO_BRANCH};
 use indexmap::IndexSet;
 
 #[derive(Debug, thiserror::Error)]
@@ -163,12 +163,14 @@ pub fn encode<D: Encode>(
         goals: u32::try_from(goals).unwrap_or(u32::MAX),
         root: 0,
         max_depth: strategy.worst_case() + u32::from(release.is_some()),
-        actions: &actions,
-        sensors: &sensor_bytes,
-        nodes: &nodes,
-        edges: &edges,
-        data: &data,
-        rig: &rig,
+        sections: Sections {
+            actions: &actions,
+            sensors: &sensor_bytes,
+            nodes: &nodes,
+            edges: &edges,
+            data: &data,
+            rig: &rig,
+        },
     };
     let mut out = vec![0u8; table::encoded_len_bound(&parts)];
     let len = table::write(&parts, &mut out)?;
@@ -229,12 +231,14 @@ pub fn regoal(
         goals: u32::try_from(goals).unwrap_or(u32::MAX),
         root: h.root,
         max_depth: h.max_depth,
-        actions: &actions,
-        sensors: &sensors,
-        nodes: &nodes,
-        edges: &edges,
-        data: plan.data(),
-        rig,
+        sections: Sections {
+            actions: &actions,
+            sensors: &sensors,
+            nodes: &nodes,
+            edges: &edges,
+            data: plan.data(),
+            rig,
+        },
     };
     let mut out = vec![0u8; table::encoded_len_bound(&parts)];
     let len = table::write(&parts, &mut out)?;

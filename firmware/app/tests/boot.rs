@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
 
 use gwn_firmware::{boot, Board};
-use gwn_runtime::table::{encode_threshold, encoded_len_bound, write, Parts};
+use gwn_runtime::table::{encode_threshold, encoded_len_bound, write, Parts, Sections};
 use gwn_runtime::{Action, Code, DomainKind, Node, Sensor};
 
 /// A board that runs everything and takes any rig section.
@@ -32,12 +32,14 @@ fn table(domain: DomainKind, action: Action, sensor: Sensor, data: &[u8], rig: &
         goals: 1,
         root: 0,
         max_depth: 1,
-        actions: &action.encode(),
-        sensors: &sensor.encode(),
-        nodes: &nodes,
-        edges: &[],
-        data,
-        rig,
+        sections: Sections {
+            actions: &action.encode(),
+            sensors: &sensor.encode(),
+            nodes: &nodes,
+            edges: &[],
+            data,
+            rig,
+        },
     };
     let mut out = vec![0; encoded_len_bound(&parts)];
     let n = write(&parts, &mut out).unwrap();

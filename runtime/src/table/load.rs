@@ -181,12 +181,7 @@ pub struct Plan<'a> {
     /// The stored CRC-32: the plan's identity.
     crc: u32,
     domain: DomainKind,
-    actions: &'a [u8],
-    sensors: &'a [u8],
-    nodes: &'a [u8],
-    edges: &'a [u8],
-    data: &'a [u8],
-    rig: &'a [u8],
+    sections: Sections<'a>,
 }
 
 #[inline]
@@ -352,22 +347,18 @@ impl<'a> Plan<'a> {
         if wire.header != header {
             return Err(LoadError::Malformed);
         }
-        sized(Section::Actions, wire.actions, header.actions, ACTION_BYTES)?;
-        sized(Section::Sensors, wire.sensors, header.sensors, SENSOR_BYTES)?;
-        sized(Section::Nodes, wire.nodes, header.nodes, NODE_BYTES)?;
-        sized(Section::Edges, wire.edges, header.edges, EDGE_BYTES)?;
-        limit(Section::Data, wire.data.len() as u32, MAX_DATA)?;
-        limit(Section::Rig, wire.rig.len() as u32, MAX_RIG)?;
+        let s = wire.sections;
+        sized(Section::Actions, s.actions, header.actions, ACTION_BYTES)?;
+        sized(Section::Sensors, s.sensors, header.sensors, SENSOR_BYTES)?;
+        sized(Section::Nodes, s.nodes, header.nodes, NODE_BYTES)?;
+        sized(Section::Edges, s.edges, header.edges, EDGE_BYTES)?;
+        limit(Section::Data, s.data.len() as u32, MAX_DATA)?;
+        limit(Section::Rig, s.rig.len() as u32, MAX_RIG)?;
         let plan = Plan {
             header,
             crc: stored,
             domain,
-            actions: wire.actions,
-            sensors: wire.sensors,
-            nodes: wire.nodes,
-            edges: wire.edges,
-            data: wire.data,
-            rig: wire.rig,
+            sections: wire.sections,
         };
         plan.check_records()?;
         Ok(plan)
@@ -432,16 +423,18 @@ impl<'a> Plan<'a> {
     /// section; a gripper section (its magic) belongs to squeeze tables
     /// alone. Whether a rig section decodes is the controller's check.
     fn check_sections(&self) -> Result<(), LoadError> {
-        let gripper = self.rig.starts_with(&super::GRIPPER_MAGIC);
+        let gripper = self.sections.rig.starts_with(&super::GRIPPER_MAGIC);
         let foreign = |section| Err(LoadError::ForeignSection { section });
         match self.domain {
-            DomainKind::Squeeze if !self.rig.is_empty() && !gripper => foreign(Section::Rig),
+            DomainKind::Squeeze if !self.sections.rig.is_empty() && !gripper => {
+                foreign(Section::Rig)
+            }
             DomainKind::Squeeze => Ok(()),
-            DomainKind::Tray | DomainKind::Finite if !self.data.is_empty() => {
+            DomainKind::Tray | DomainKind::Finite if !self.sections.data.is_empty() => {
                 foreign(Section::Data)
             }
             DomainKind::Tray if gripper => foreign(Section::Rig),
-            DomainKind::Finite if !self.rig.is_empty() => foreign(Section::Rig),
+            DomainKind::Finite if !self.sections.rig.is_empty() => foreign(Section::Rig),
             DomainKind::Tray | DomainKind::Finite => Ok(()),
         }
     }
@@ -505,7 +498,7 @@ impl<'a> Plan<'a> {
     #[inline]
     fn edge(&self, first_edge: u16, branch: u8) -> Option<u16> {
         let i = usize::from(first_edge) + usize::from(branch);
-        record::<EDGE_BYTES>(self.edges, i).map(u16::from_le_bytes)
+        record::<EDGE_BYTES>(self.sections.edges, i).map(u16::from_le_bytes)
     }
 
     pub fn header(&self) -> &Header {
@@ -541,29 +534,30 @@ impl<'a> Plan<'a> {
     }
     /// Sensor parameters (thresholds); empty in finite plans.
     pub fn data(&self) -> &'a [u8] {
-        self.data
+        self.sections.data
     }
     /// Rig configuration (calibration); empty in finite plans.
     pub fn rig_config(&self) -> &'a [u8] {
-        self.rig
+        self.sections.rig
     }
 
     #[inline]
     pub fn node(&self, i: u16) -> Option<Node> {
-        record(self.nodes, i.into()).and_then(Node::decode)
+        record(self.sections.nodes, i.into()).and_then(Node::decode)
     }
     #[inline]
     pub fn action(&self, i: u16) -> Option<Action> {
-        record(self.actions, i.into()).and_then(Action::decode)
+        record(self.sections.actions, i.into()).and_then(Action::decode)
     }
     #[inline]
     pub fn sensor(&self, i: u16) -> Option<Sensor> {
-        record(self.sensors, i.into()).and_then(Sensor::decode)
+        record(self.sections.sensors, i.into()).and_then(Sensor::decode)
     }
     /// Threshold `k` of the data section: (encoder counts, millimetres).
     #[inline]
     pub fn threshold(&self, k: u16) -> Option<(i32, f32)> {
-        let [c0, c1, c2, c3, m0, m1, m2, m3] = record::<THRESHOLD_BYTES>(self.data, k.into())?;
+        let [c0, c1, c2, c3, m0, m1, m2, m3] =
+            record::<THRESHOLD_BYTES>(self.sections.data, k.into())?;
         Some((
             i32::from_le_bytes([c0, c1, c2, c3]),
             f32::from_le_bytes([m0, m1, m2, m3]),

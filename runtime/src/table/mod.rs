@@ -2,7 +2,7 @@
 //!
 //! A table is the postcard encoding of [`Wire`] followed by a little-endian
 //! CRC-32 (ISO-HDLC, as in zlib) of every byte before it. [`Wire`] is a
-//! [`Header`] and six byte sections:
+//! [`Header`] and six byte [`Sections`]:
 //!
 //! | section   | record                 | bytes |
 //! |-----------|------------------------|-------|
@@ -112,12 +112,34 @@ pub struct Header {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug)]
 pub struct Wire<'a> {
     pub header: Header,
+    #[serde(borrow)]
+    pub sections: Sections<'a>,
+}
+
+/// The six byte sections, in their order on the wire (postcard writes a
+/// nested struct's fields in line, so this is the only list of them).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default)]
+pub struct Sections<'a> {
     pub actions: &'a [u8],
     pub sensors: &'a [u8],
     pub nodes: &'a [u8],
     pub edges: &'a [u8],
     pub data: &'a [u8],
     pub rig: &'a [u8],
+}
+
+impl<'a> Sections<'a> {
+    /// Every section, in wire order.
+    pub fn all(&self) -> [&'a [u8]; 6] {
+        [
+            self.actions,
+            self.sensors,
+            self.nodes,
+            self.edges,
+            self.data,
+            self.rig,
+        ]
+    }
 }
 
 /// The table sections, for diagnostics.

@@ -19,12 +19,14 @@ fn table(domain: DomainKind, action: Action, sensor: Sensor, data: &[u8], rig: &
         goals: 1,
         root: 0,
         max_depth: 1,
-        actions: &action.encode(),
-        sensors: &sensor.encode(),
-        nodes: &nodes,
-        edges: &[],
-        data,
-        rig,
+        sections: Sections {
+            actions: &action.encode(),
+            sensors: &sensor.encode(),
+            nodes: &nodes,
+            edges: &[],
+            data,
+            rig,
+        },
     };
     let mut out = std::vec![0; encoded_len_bound(&parts)];
     let n = write(&parts, &mut out).unwrap();

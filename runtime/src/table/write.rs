@@ -10,12 +10,7 @@ pub struct Parts<'a> {
     pub goals: u32,
     pub root: u32,
     pub max_depth: u32,
-    pub actions: &'a [u8],
-    pub sensors: &'a [u8],
-    pub nodes: &'a [u8],
-    pub edges: &'a [u8],
-    pub data: &'a [u8],
-    pub rig: &'a [u8],
+    pub sections: Sections<'a>,
 }
 
 /// Why a table could not be written.
@@ -48,19 +43,13 @@ impl fmt::Display for WriteError {
 
 /// Upper bound on the size of the table for `parts`.
 pub fn encoded_len_bound(parts: &Parts<'_>) -> usize {
-    let sections = [
-        parts.actions,
-        parts.sensors,
-        parts.nodes,
-        parts.edges,
-        parts.data,
-        parts.rig,
-    ];
+    let sections = parts.sections.all();
     sections.iter().map(|s| s.len() + 5).sum::<usize>() + 64
 }
 
 /// Encodes a table into `out`, returning its length.
 pub fn write(parts: &Parts<'_>, out: &mut [u8]) -> Result<usize, WriteError> {
+    let s = parts.sections;
     let count = |section, len: usize, width: usize, max: u32| {
         let n = u32::try_from(len / width).unwrap_or(u32::MAX);
         if n > max {
@@ -79,33 +68,18 @@ pub fn write(parts: &Parts<'_>, out: &mut [u8]) -> Result<usize, WriteError> {
             version: VERSION,
             domain: parts.domain.code(),
             total_len: 0,
-            actions: count(
-                Section::Actions,
-                parts.actions.len(),
-                ACTION_BYTES,
-                MAX_ACTIONS,
-            )?,
-            sensors: count(
-                Section::Sensors,
-                parts.sensors.len(),
-                SENSOR_BYTES,
-                MAX_SENSORS,
-            )?,
-            nodes: count(Section::Nodes, parts.nodes.len(), NODE_BYTES, MAX_NODES)?,
-            edges: count(Section::Edges, parts.edges.len(), EDGE_BYTES, MAX_EDGES)?,
+            actions: count(Section::Actions, s.actions.len(), ACTION_BYTES, MAX_ACTIONS)?,
+            sensors: count(Section::Sensors, s.sensors.len(), SENSOR_BYTES, MAX_SENSORS)?,
+            nodes: count(Section::Nodes, s.nodes.len(), NODE_BYTES, MAX_NODES)?,
+            edges: count(Section::Edges, s.edges.len(), EDGE_BYTES, MAX_EDGES)?,
             goals: count(Section::Goals, parts.goals as usize, 1, MAX_GOALS)?,
             root: parts.root,
             max_depth: parts.max_depth,
         },
-        actions: parts.actions,
-        sensors: parts.sensors,
-        nodes: parts.nodes,
-        edges: parts.edges,
-        data: parts.data,
-        rig: parts.rig,
+        sections: s,
     };
-    count(Section::Data, parts.data.len(), 1, MAX_DATA)?;
-    count(Section::Rig, parts.rig.len(), 1, MAX_RIG)?;
+    count(Section::Data, s.data.len(), 1, MAX_DATA)?;
+    count(Section::Rig, s.rig.len(), 1, MAX_RIG)?;
     // total_len is a varint inside the header: iterate until it is stable.
     for _ in 0..4 {
         let body = postcard::to_slice(&wire, out)
