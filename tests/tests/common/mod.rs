@@ -1,6 +1,8 @@
 //! Shared helpers for the end-to-end tests.
 #![allow(dead_code)]
 
+// The runtime's tests own the CAN test frame; the gripper tests here share it.
+#[path = "../../../runtime/tests/common/can.rs"]
 pub mod can;
 
 use gwn_domains::registry;

@@ -1,5 +1,11 @@
 //! `Plan::parse` on untrusted bytes: every corruption is an `Err`, with its
 //! own variant, and never a panic.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 
@@ -10,7 +16,7 @@ use gwn_runtime::{Action, DomainKind, Plan, Sensor};
 use proptest::prelude::*;
 
 fn valid() -> Vec<u8> {
-    common::table("cam-dial.toml")
+    common::shipped("cam-dial.gwn")
 }
 
 /// Encodes a wire with a correct CRC, whatever its contents.
@@ -74,8 +80,8 @@ fn build(nodes: &[Node], edges: &[u16]) -> Result<Plan<'static>, LoadError> {
 
 #[test]
 fn valid_tables_parse() {
-    for name in ["short-tall.toml", "cam-dial.toml"] {
-        let bytes = common::table(name);
+    for name in ["short-tall.gwn", "cam-dial.gwn"] {
+        let bytes = common::shipped(name);
         let plan = Plan::parse(&bytes).unwrap();
         assert_eq!(plan.header().total_len as usize, bytes.len());
         assert_eq!(plan.domain(), DomainKind::Finite);
@@ -322,7 +328,7 @@ fn tray_records_round_trip_and_reject_bad_values() {
     let mut three = beam.encode();
     three[1] = 3;
     assert_eq!(Sensor::decode(three), None);
-    let bytes = common::table("tray-rectangle.toml");
+    let bytes = common::shipped("tray-rectangle.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     assert_eq!(plan.domain(), DomainKind::Tray);
     assert_eq!(plan.branch(beam, 1), Some(1));

@@ -1,5 +1,11 @@
 //! The tray rig on mock hardware (embedded-hal-mock): the duty cycles, the
 //! settle delay and the pin reads a shipped plan must produce.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 
@@ -26,7 +32,7 @@ fn angles(azimuth: f64, tilt_deg: f64) -> (f64, f64) {
 
 #[test]
 fn the_rectangle_plan_drives_servos_and_reads_the_west_beam() {
-    let bytes = std::fs::read(common::plans_dir().join("tray-rectangle.gwn")).unwrap();
+    let bytes = common::shipped("tray-rectangle.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let config = TrayConfig::decode(plan.rig_config()).expect("a tray plan carries its rig");
     assert_eq!(config, TrayConfig::new(10.0, 500, DEFAULT_SERVO));
@@ -69,7 +75,7 @@ fn the_rectangle_plan_drives_servos_and_reads_the_west_beam() {
 
 #[test]
 fn a_tilt_beyond_the_servo_limit_is_refused_and_the_tray_levelled() {
-    let bytes = std::fs::read(common::plans_dir().join("tray-rectangle.gwn")).unwrap();
+    let bytes = common::shipped("tray-rectangle.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut servo = DEFAULT_SERVO;
     servo.limit_deg = 3.0;
@@ -96,7 +102,7 @@ fn a_tilt_beyond_the_servo_limit_is_refused_and_the_tray_levelled() {
 /// from level. The trapezoid's sensorless plan tilts nine times.
 #[test]
 fn the_rig_levels_the_tray_between_tilts() {
-    let bytes = std::fs::read(common::plans_dir().join("tray-trapezoid.blind.gwn")).unwrap();
+    let bytes = common::shipped("tray-trapezoid.blind.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let config = TrayConfig::decode(plan.rig_config()).unwrap();
     let mut tilts = Vec::new();

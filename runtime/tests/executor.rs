@@ -1,4 +1,10 @@
 //! The runtime executor with hand-driven rigs.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 
@@ -44,7 +50,7 @@ impl Rig for Replay {
 
 #[test]
 fn short_tall_both_readings() {
-    let bytes = common::table("short-tall.toml");
+    let bytes = common::shipped("short-tall.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     // BEAM reads 0: TALL, so ROTATE.
     let mut rig = Replay {
@@ -67,7 +73,7 @@ fn short_tall_both_readings() {
 
 #[test]
 fn step_by_step() {
-    let bytes = common::table("short-tall.toml");
+    let bytes = common::shipped("short-tall.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut rig = Replay {
         readings: vec![0],
@@ -92,7 +98,7 @@ fn step_by_step() {
 
 #[test]
 fn unexpected_reading_faults_and_goes_safe() {
-    let bytes = common::table("cam-dial.toml");
+    let bytes = common::shipped("cam-dial.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     for bad in [2, -1, 1000] {
         let mut rig = Replay {
@@ -166,7 +172,7 @@ fn missing_branch_is_an_unexpected_reading() {
 
 #[test]
 fn rig_error_faults_and_goes_safe() {
-    let bytes = common::table("cam-dial.toml");
+    let bytes = common::shipped("cam-dial.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut rig = Replay {
         fail_on_act: true,
@@ -224,7 +230,7 @@ fn depth_is_enforced() {
 /// again until its result comes; a result nobody asked for is refused.
 #[test]
 fn commands_and_results_drive_the_core() {
-    let bytes = common::table("short-tall.toml");
+    let bytes = common::shipped("short-tall.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut exec = Execution::new(&plan);
     let first = exec.command::<()>().unwrap();
@@ -251,7 +257,7 @@ fn commands_and_results_drive_the_core() {
 
 #[test]
 fn abort_ends_the_run_in_the_safe_state() {
-    let bytes = common::table("cam-dial.toml");
+    let bytes = common::shipped("cam-dial.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut rig = Replay::default();
     let mut exec = Execution::new(&plan);
@@ -265,7 +271,7 @@ fn abort_ends_the_run_in_the_safe_state() {
 
 #[test]
 fn a_failing_safe_state_is_reported_with_the_fault_before_it() {
-    let bytes = common::table("cam-dial.toml");
+    let bytes = common::shipped("cam-dial.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut rig = Replay {
         fail_on_act: true,
@@ -311,7 +317,7 @@ impl Rig for Mute {
 
 #[test]
 fn a_timeout_is_a_typed_fault() {
-    let bytes = common::table("short-tall.toml");
+    let bytes = common::shipped("short-tall.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let f = run(&plan, &mut Mute).unwrap_err();
     assert_eq!(f.code(), Code::Timeout);
@@ -322,7 +328,7 @@ fn a_timeout_is_a_typed_fault() {
 /// keep their codes.
 #[test]
 fn either_rig_runs_the_side_it_holds() {
-    let bytes = common::table("short-tall.toml");
+    let bytes = common::shipped("short-tall.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut rig: Either<Mute, Replay> = Either::Right(Replay {
         readings: vec![0],
@@ -365,7 +371,7 @@ impl gwn_runtime::asynch::AsyncRig for Slow {
 
 #[test]
 fn the_async_wrapper_runs_the_same_plan() {
-    let bytes = common::table("short-tall.toml");
+    let bytes = common::shipped("short-tall.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     let mut rig = Slow(Replay {
         readings: vec![0],

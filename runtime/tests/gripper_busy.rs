@@ -3,6 +3,12 @@
 //! as on a loaded bus or a socket that has fallen behind. The rig must read
 //! a busy bus at full speed and idle only when it is empty; otherwise each
 //! frame ahead of the answer costs an idle period and the answer times out.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 use embedded_can::{Frame as _, StandardId};
 use gwn_runtime::gripper::frame::{self, Command, Message, NodeId, Reply};
