@@ -58,17 +58,5 @@ pub struct PlanRegion {
     pub len: u32,
 }
 
-/// The boards of `firmware/boards/`, as their `memory.x` lay them out (a
-/// test keeps the two in step).
-pub const PLAN_REGIONS: [PlanRegion; 2] = [
-    PlanRegion {
-        board: "mps2-an386",
-        start: 0x0003_0000,
-        len: 64 * 1024,
-    },
-    PlanRegion {
-        board: "stm32f407",
-        start: 0x080E_0000,
-        len: 128 * 1024,
-    },
-];
+// Each board's memory.x is the owner of its PLAN region: build.rs reads them.
+include!(concat!(env!("OUT_DIR"), "/plan_regions.rs"));

@@ -1,5 +1,5 @@
-//! The host's table of PLAN regions (`board::PLAN_REGIONS`) says what each
-//! board's `memory.x` says.
+//! The host's table of PLAN regions (`board::PLAN_REGIONS`), which build.rs
+//! reads from each board's `memory.x`.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -7,40 +7,41 @@
     clippy::indexing_slicing
 )]
 
-use gwn_firmware::board::PLAN_REGIONS;
-use std::path::PathBuf;
+#[path = "../build/memory_x.rs"]
+mod memory_x;
 
-/// `ORIGIN` and `LENGTH` of region `name` in a linker script.
-fn region(script: &str, name: &str) -> Option<(u32, u32)> {
-    let line = script
-        .lines()
-        .find(|l| l.trim_start().starts_with(&format!("{name} ")))?;
-    let field = |key: &str| -> Option<u32> {
-        let v = line.split(key).nth(1)?.trim_start_matches([' ', '=']);
-        let v = v.split([',', ' ']).next()?;
-        match v.strip_suffix('K') {
-            Some(k) => k.parse::<u32>().ok().map(|k| k * 1024),
-            None => u32::from_str_radix(v.trim_start_matches("0x"), 16).ok(),
-        }
-    };
-    Some((field("ORIGIN")?, field("LENGTH")?))
-}
+use gwn_firmware::board::PLAN_REGIONS;
 
 #[test]
-fn plan_regions_match_the_boards_memory_maps() {
-    let boards = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../boards");
-    let mut seen = 0;
-    for entry in std::fs::read_dir(&boards).unwrap() {
-        let dir = entry.unwrap().path();
-        let name = dir.file_name().unwrap().to_string_lossy().to_string();
-        let script = std::fs::read_to_string(dir.join("memory.x")).unwrap();
-        let (start, len) = region(&script, "PLAN").unwrap_or_else(|| panic!("{name}: no PLAN"));
-        let r = PLAN_REGIONS
-            .iter()
-            .find(|r| r.board == name)
-            .unwrap_or_else(|| panic!("{name} is missing from PLAN_REGIONS"));
-        assert_eq!((r.start, r.len), (start, len), "{name}");
-        seen += 1;
-    }
-    assert_eq!(seen, PLAN_REGIONS.len());
+fn linker_script_regions_parse() {
+    let script = "MEMORY\n{\n  FLASH : ORIGIN = 0x08000000, LENGTH = 896K\n  \
+                  PLAN  : ORIGIN = 0x080E0000, LENGTH = 128K\n  \
+                  PLANB : ORIGIN = 0x1000, LENGTH = 2M\n  RAM : ORIGIN = 0x20000000, LENGTH = 4096\n}\n\
+                  __plan_start = ORIGIN(PLAN);\n";
+    assert_eq!(
+        memory_x::region(script, "PLAN"),
+        Some((0x080E_0000, 128 * 1024))
+    );
+    assert_eq!(memory_x::region(script, "PLANB"), Some((0x1000, 2 << 20)));
+    assert_eq!(memory_x::region(script, "RAM"), Some((0x2000_0000, 4096)));
+    assert_eq!(memory_x::region(script, "BENCH"), None);
+    assert_eq!(
+        memory_x::region("PLAN : ORIGIN = zz, LENGTH = 1K", "PLAN"),
+        None
+    );
+}
+
+/// Every board, once; the first is the QEMU board that `gwn emulate` and
+/// `gwn image`'s default take.
+#[test]
+fn plan_regions_are_the_boards() {
+    let boards = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../boards");
+    let mut names: Vec<String> = std::fs::read_dir(boards)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let listed: Vec<&str> = PLAN_REGIONS.iter().map(|r| r.board).collect();
+    assert_eq!(listed, names);
+    assert_eq!(PLAN_REGIONS[0].board, "mps2-an386");
 }
