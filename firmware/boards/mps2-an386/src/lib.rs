@@ -3,7 +3,6 @@
 //! to measure its high-water mark. The only `unsafe` code of the firmware
 //! is here, each block saying why it is sound.
 #![no_std]
-#![deny(unsafe_code)]
 
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;

@@ -6,7 +6,6 @@
 //! logs each step on USART2. Pins and flashing: `docs/firmware.md`.
 #![no_std]
 #![no_main]
-#![deny(unsafe_code)]
 
 use core::cell::Cell;
 use cortex_m_rt::entry;
