@@ -9,16 +9,33 @@
     clippy::panic
 )]
 
-use gwn_runtime::bench::CycleRig;
-use gwn_runtime::{Execution, Plan, Step};
+use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
 use std::hint::black_box;
+
+/// Reads `k mod branches` on the k-th sensing, so runs take every branch.
+struct Cycle(u32);
+
+impl Rig for Cycle {
+    type Error = ();
+    fn act(&mut self, action: Action) -> Result<(), ()> {
+        black_box(action);
+        Ok(())
+    }
+    fn sense(&mut self, sensor: Sensor) -> Result<i32, ()> {
+        self.0 = self.0.wrapping_add(1);
+        Ok((self.0 % u32::from(sensor.branches())) as i32)
+    }
+    fn safe_state(&mut self) -> Result<(), ()> {
+        Ok(())
+    }
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let bytes = std::fs::read(&args[1]).expect("read plan");
     let runs: u64 = args[2].parse().expect("runs");
     let plan = Plan::parse(&bytes).expect("valid plan");
-    let mut rig = CycleRig::default();
+    let mut rig = Cycle(0);
     let mut steps = 0u64;
     for _ in 0..runs {
         let mut exec = Execution::new(black_box(&plan));

@@ -23,7 +23,6 @@ extern crate std;
 
 #[cfg(feature = "async")]
 pub mod asynch;
-pub mod bench;
 pub mod clock;
 pub mod code;
 pub mod either;

@@ -1,6 +1,7 @@
 //! Executor cost on the Cortex-M4: runs the plan at PLAN as many times as
-//! the word at BENCH says, against the runtime's `bench::CycleRig` (no I/O,
-//! the same rig as the host benchmark's), prints the steps taken over semihosting and exits. Counting the
+//! the word at BENCH says, against an in-firmware rig that does no I/O
+//! (reading `k mod branches` at the k-th sensing, as the host benchmark
+//! does), prints the steps taken over semihosting and exits. Counting the
 //! instructions of two run counts and dividing their difference by the
 //! difference in steps gives instructions per step
 //! (`scripts/firmware-bench`).
@@ -10,8 +11,24 @@
 use core::hint::black_box;
 use cortex_m_rt::entry;
 use gwn_mps2_an386 as board;
-use gwn_runtime::bench::CycleRig;
-use gwn_runtime::{Execution, Plan, Step};
+use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
+
+struct Cycle(u32);
+
+impl Rig for Cycle {
+    type Error = ();
+    fn act(&mut self, action: Action) -> Result<(), ()> {
+        black_box(action);
+        Ok(())
+    }
+    fn sense(&mut self, sensor: Sensor) -> Result<i32, ()> {
+        self.0 = self.0.wrapping_add(1);
+        Ok((self.0 % u32::from(sensor.branches().max(1))) as i32)
+    }
+    fn safe_state(&mut self) -> Result<(), ()> {
+        Ok(())
+    }
+}
 
 #[entry]
 fn main() -> ! {
@@ -19,7 +36,7 @@ fn main() -> ! {
         Ok(p) => p,
         Err(e) => board::exit(e.code().number()),
     };
-    let mut rig = CycleRig::default();
+    let mut rig = Cycle(0);
     let mut steps = 0u32;
     for _ in 0..board::bench_runs() {
         let mut exec = Execution::new(black_box(&plan));
