@@ -6,7 +6,7 @@
 
 use crate::game::Encode;
 use crate::search::{Choice, Strategy};
-use gwn_runtime::table::{self, DomainKind, Node, Parts, WriteError, NO_BRANCH};
+use gwn_runtime::table::{self, DomainKind, Node, Parts, Sections, WriteError, NO_BRANCH};
 use indexmap::IndexSet;
 
 #[derive(Debug, thiserror::Error)]
@@ -81,12 +81,7 @@ pub fn encode<D: Encode>(
             .copied()
             .ok_or_else(|| EncodeError::Format("internal: unplaced node".into()))
     };
-    let mut sensing = Sensing::<D> {
-        sensors: IndexSet::new(),
-        records: Vec::new(),
-        data: Vec::new(),
-        edges: Vec::new(),
-    };
+    let mut sensing = Sensing::<D>::new();
     let mut nodes = Vec::with_capacity(order.len() * 4);
     // With a release action every Done becomes Act(release) to a Done
     // appended after all other nodes, so edges still point forward.
@@ -134,12 +129,7 @@ pub fn encode<D: Encode>(
     for d in &dones {
         nodes.extend(d.encode());
     }
-    let mut records: Vec<gwn_runtime::Action> = actions
-        .iter()
-        .map(|(a, f)| domain.action_record(a, f))
-        .collect();
-    records.extend(release);
-    let actions: Vec<u8> = records.iter().flat_map(|a| a.encode()).collect();
+    let actions = action_bytes(domain, &actions, release);
     let sensor_bytes: Vec<u8> = sensing.records.iter().flat_map(|s| s.encode()).collect();
     let rig = domain.rig_config();
     let parts = Parts {
@@ -147,14 +137,26 @@ pub fn encode<D: Encode>(
         goals: u32::try_from(goals).unwrap_or(u32::MAX),
         root: 0,
         max_depth: strategy.worst_case() + u32::from(release.is_some()),
-        actions: &actions,
-        sensors: &sensor_bytes,
-        nodes: &nodes,
-        edges: &sensing.edges,
-        data: &sensing.data,
-        rig: &rig,
+        sections: Sections {
+            actions: &actions,
+            sensors: &sensor_bytes,
+            nodes: &nodes,
+            edges: &sensing.edges,
+            data: &sensing.data,
+            rig: &rig,
+        },
     };
     write(&parts)
+}
+
+/// The action records in table order, the release (if any) last.
+fn action_bytes<D: Encode>(
+    domain: &D,
+    actions: &IndexSet<(D::Action, D::Frame)>,
+    release: Option<gwn_runtime::Action>,
+) -> Vec<u8> {
+    let records = actions.iter().map(|(a, f)| domain.action_record(a, f));
+    records.chain(release).flat_map(|a| a.encode()).collect()
 }
 
 /// The sensor records as they are met, their data and the sense nodes'
@@ -167,6 +169,15 @@ struct Sensing<D: Encode> {
 }
 
 impl<D: Encode> Sensing<D> {
+    fn new() -> Self {
+        Sensing {
+            sensors: IndexSet::new(),
+            records: Vec::new(),
+            data: Vec::new(),
+            edges: Vec::new(),
+        }
+    }
+
     /// A sense node, its edges to the table nodes that `at` places each
     /// branch's strategy node at.
     fn node(
@@ -252,12 +263,14 @@ pub fn regoal(
         goals: u32::try_from(goals).unwrap_or(u32::MAX),
         root: h.root,
         max_depth: h.max_depth,
-        actions: &actions,
-        sensors: &sensors,
-        nodes: &nodes,
-        edges: &edges,
-        data: plan.data(),
-        rig,
+        sections: Sections {
+            actions: &actions,
+            sensors: &sensors,
+            nodes: &nodes,
+            edges: &edges,
+            data: plan.data(),
+            rig,
+        },
     };
     write(&parts)
 }

@@ -29,7 +29,6 @@ pub fn built_for(kind: DomainKind) -> bool {
         DomainKind::Finite => cfg!(feature = "finite"),
         DomainKind::Squeeze => cfg!(feature = "squeeze"),
         DomainKind::Tray => cfg!(feature = "tray"),
-        _ => false,
     }
 }
 
@@ -40,7 +39,7 @@ pub fn check_rig_section(kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
     let ok = match kind {
         DomainKind::Tray => gwn_runtime::tray::TrayConfig::decode(rig).is_some(),
         DomainKind::Squeeze => gwn_runtime::gripper::GripperConfig::decode(rig).is_some(),
-        _ => rig.is_empty(),
+        DomainKind::Finite => rig.is_empty(),
     };
     if ok {
         Ok(())
@@ -59,17 +58,5 @@ pub struct PlanRegion {
     pub len: u32,
 }
 
-/// The boards of `firmware/boards/`, as their `memory.x` lay them out (a
-/// test keeps the two in step).
-pub const PLAN_REGIONS: [PlanRegion; 2] = [
-    PlanRegion {
-        board: "mps2-an386",
-        start: 0x0003_0000,
-        len: 64 * 1024,
-    },
-    PlanRegion {
-        board: "stm32f407",
-        start: 0x080E_0000,
-        len: 128 * 1024,
-    },
-];
+// Each board's memory.x is the owner of its PLAN region: build.rs reads them.
+include!(concat!(env!("OUT_DIR"), "/plan_regions.rs"));

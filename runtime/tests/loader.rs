@@ -1,16 +1,22 @@
 //! `Plan::parse` on untrusted bytes: every corruption is an `Err`, with its
 //! own variant, and never a panic.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
 
 mod common;
 
 use gwn_runtime::table::{
-    self, crc32, Header, LoadError, Node, Parts, Section, Wire, MAGIC, NO_BRANCH, VERSION,
+    self, crc32, Header, LoadError, Node, Parts, Section, Sections, Wire, MAGIC, NO_BRANCH, VERSION,
 };
 use gwn_runtime::{Action, DomainKind, Plan, Sensor};
 use proptest::prelude::*;
 
 fn valid() -> Vec<u8> {
-    common::table("cam-dial.toml")
+    common::shipped("cam-dial.gwn")
 }
 
 /// Encodes a wire with a correct CRC, whatever its contents.
@@ -55,16 +61,18 @@ fn build(nodes: &[Node], edges: &[u16]) -> Result<Plan<'static>, LoadError> {
         goals: 1,
         root: 0,
         max_depth: 8,
-        actions: &Action::Finite { index: 0 }.encode(),
-        sensors: &Sensor::Finite {
-            index: 0,
-            readings: 2,
-        }
-        .encode(),
-        nodes: &nodes,
-        edges: &edges,
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &Action::Finite { index: 0 }.encode(),
+            sensors: &Sensor::Finite {
+                index: 0,
+                readings: 2,
+            }
+            .encode(),
+            nodes: &nodes,
+            edges: &edges,
+            data: &[],
+            rig: &[],
+        },
     };
     let out = common::write(&parts);
     Plan::parse(Box::leak(out.into_boxed_slice()))
@@ -72,8 +80,8 @@ fn build(nodes: &[Node], edges: &[u16]) -> Result<Plan<'static>, LoadError> {
 
 #[test]
 fn valid_tables_parse() {
-    for name in ["short-tall.toml", "cam-dial.toml"] {
-        let bytes = common::table(name);
+    for name in ["short-tall.gwn", "cam-dial.gwn"] {
+        let bytes = common::shipped(name);
         let plan = Plan::parse(&bytes).unwrap();
         assert_eq!(plan.header().total_len as usize, bytes.len());
         assert_eq!(plan.domain(), DomainKind::Finite);
@@ -148,12 +156,14 @@ fn trailing_bytes() {
 fn oversize_counts() {
     let wire = Wire {
         header: header(100_000, 0, 0, 0),
-        actions: &[],
-        sensors: &[],
-        nodes: &[],
-        edges: &[],
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &[],
+            sensors: &[],
+            nodes: &[],
+            edges: &[],
+            data: &[],
+            rig: &[],
+        },
     };
     assert_eq!(
         Plan::parse(&forge_sized(wire)).unwrap_err(),
@@ -170,12 +180,14 @@ fn counts_must_match_sections() {
     let nodes = Node::Done { goal: 0 }.encode();
     let wire = Wire {
         header: header(2, 0, 0, 0),
-        actions: &[],
-        sensors: &[],
-        nodes: &nodes,
-        edges: &[],
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &[],
+            sensors: &[],
+            nodes: &nodes,
+            edges: &[],
+            data: &[],
+            rig: &[],
+        },
     };
     assert!(matches!(
         Plan::parse(&forge_sized(wire)),
@@ -192,12 +204,14 @@ fn unknown_records() {
     bad[1] |= 0xC0; // kind 3
     let wire = Wire {
         header: header(1, 0, 0, 0),
-        actions: &[],
-        sensors: &[],
-        nodes: &bad,
-        edges: &[],
-        data: &[],
-        rig: &[],
+        sections: Sections {
+            actions: &[],
+            sensors: &[],
+            nodes: &bad,
+            edges: &[],
+            data: &[],
+            rig: &[],
+        },
     };
     assert!(matches!(
         Plan::parse(&forge_sized(wire)),
@@ -314,7 +328,7 @@ fn tray_records_round_trip_and_reject_bad_values() {
     let mut three = beam.encode();
     three[1] = 3;
     assert_eq!(Sensor::decode(three), None);
-    let bytes = common::table("tray-rectangle.toml");
+    let bytes = common::shipped("tray-rectangle.gwn");
     let plan = Plan::parse(&bytes).unwrap();
     assert_eq!(plan.domain(), DomainKind::Tray);
     assert_eq!(plan.branch(beam, 1), Some(1));
