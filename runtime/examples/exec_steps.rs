@@ -9,26 +9,12 @@
     clippy::panic
 )]
 
-use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
+#[path = "common/cycle.rs"]
+mod cycle;
+
+use cycle::Cycle;
+use gwn_runtime::{Execution, Plan, Step};
 use std::hint::black_box;
-
-/// Reads `k mod branches` on the k-th sensing, so runs take every branch.
-struct Cycle(u32);
-
-impl Rig for Cycle {
-    type Error = ();
-    fn act(&mut self, action: Action) -> Result<(), ()> {
-        black_box(action);
-        Ok(())
-    }
-    fn sense(&mut self, sensor: Sensor) -> Result<i32, ()> {
-        self.0 = self.0.wrapping_add(1);
-        Ok((self.0 % u32::from(sensor.branches())) as i32)
-    }
-    fn safe_state(&mut self) -> Result<(), ()> {
-        Ok(())
-    }
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

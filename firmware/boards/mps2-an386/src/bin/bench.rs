@@ -1,34 +1,21 @@
 //! Executor cost on the Cortex-M4: runs the plan at PLAN as many times as
 //! the word at BENCH says, against an in-firmware rig that does no I/O
-//! (reading `k mod branches` at the k-th sensing, as the host benchmark
-//! does), prints the steps taken over semihosting and exits. Counting the
-//! instructions of two run counts and dividing their difference by the
-//! difference in steps gives instructions per step
-//! (`scripts/firmware-bench`).
+//! (the host benchmark's, runtime/examples/common/cycle.rs), prints the
+//! steps taken over semihosting and exits. Counting the instructions of
+//! two run counts and dividing their difference by the difference in
+//! steps gives instructions per step (`scripts/firmware-bench`).
 #![no_std]
 #![no_main]
 
 use core::hint::black_box;
 use cortex_m_rt::entry;
 use gwn_mps2_an386 as board;
-use gwn_runtime::{Action, Execution, Plan, Rig, Sensor, Step};
+use gwn_runtime::{Execution, Plan, Step};
 
-struct Cycle(u32);
-
-impl Rig for Cycle {
-    type Error = ();
-    fn act(&mut self, action: Action) -> Result<(), ()> {
-        black_box(action);
-        Ok(())
-    }
-    fn sense(&mut self, sensor: Sensor) -> Result<i32, ()> {
-        self.0 = self.0.wrapping_add(1);
-        Ok((self.0 % u32::from(sensor.branches().max(1))) as i32)
-    }
-    fn safe_state(&mut self) -> Result<(), ()> {
-        Ok(())
-    }
-}
+// The host benchmark's rig, compiled here as this binary's own code.
+#[path = "../../../../../runtime/examples/common/cycle.rs"]
+mod cycle;
+use cycle::Cycle;
 
 #[entry]
 fn main() -> ! {
