@@ -212,7 +212,9 @@ impl Rig for PhysicsRig<'_> {
                 self.separation = None;
                 return Ok(());
             }
-            _ => return Err(RigFailure(format!("{action:?} is not a squeeze"))),
+            Action::Finite { .. } | Action::Tilt { .. } => {
+                return Err(RigFailure(format!("{action:?} is not a squeeze")))
+            }
         };
         let r = squeeze(&self.setup, self.theta, f64::from(angle));
         self.theta = r.orientation;
