@@ -78,7 +78,8 @@ fn generate(cfg: &Config, domain: &str, seed: u64, title: &str) -> (String, Opti
             (task.toml(&mut rng, title), task.optimum())
         }
         "squeeze" => (gen::squeeze(&mut rng, title, cfg.friction_sensing), None),
-        _ => (gen::tray(&mut rng, title), None),
+        "tray" => (gen::tray(&mut rng, title), None),
+        other => panic!("the campaign has no generator for the {other} domain"),
     }
 }
 
@@ -260,6 +261,20 @@ fn the_oracle_solves_the_paper_s_examples() {
     };
     assert_eq!(task(vec![1]).optimum(), Some(Some(2)));
     assert_eq!(task(vec![0, 1]).optimum(), Some(None));
+}
+
+/// The campaign covers every registered domain: a new one fails here until
+/// it has its generator (`generate`) and its name in `DOMAINS`.
+#[test]
+fn every_registered_domain_is_generated() {
+    let mut registered: Vec<&str> = gwn_domains::registry::DOMAINS
+        .iter()
+        .map(|d| d.name)
+        .collect();
+    registered.sort_unstable();
+    let mut ours = DOMAINS.to_vec();
+    ours.sort_unstable();
+    assert_eq!(ours, registered);
 }
 
 /// Task `i` is made again from the seed alone, and seeds differ by task
