@@ -26,6 +26,7 @@ fuzz_target!(|data: &[u8]| {
         file: &file,
         text: TASK,
         limit: gwn_domains::source::DEFAULT_INPUT_LIMIT,
+        deadline: None,
     };
     let parsed: File = toml::from_str(TASK).expect("the [part] section");
     let _ = part::load(&src, &parsed.part, dir);

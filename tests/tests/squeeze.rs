@@ -19,7 +19,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn task(points: Vec<Vec2>, friction: f64, sensor: Option<SensorSpec>) -> SqueezeTask {
-    let part = Part::new(points, None, |m| TaskError {
+    let part = Part::new(points, None, None, |m| TaskError {
         file: "test".into(),
         line: 0,
         column: 0,

@@ -32,7 +32,7 @@ fn random_friction_task(
     sensor: Option<SensorSpec>,
 ) -> Option<SqueezeTask> {
     let points = random_polygon(n, 40.0, &mut ChaCha8Rng::seed_from_u64(seed));
-    let part = Part::new(points, None, |m| TaskError {
+    let part = Part::new(points, None, None, |m| TaskError {
         file: "random".into(),
         line: 0,
         column: 0,

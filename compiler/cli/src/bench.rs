@@ -99,7 +99,7 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 fn part(n: usize, rng: &mut ChaCha8Rng) -> Result<Part, Failure> {
     for _ in 0..100 {
         let points = random_polygon(n, 40.0, rng);
-        let made = Part::new(points, None, |m| TaskError {
+        let made = Part::new(points, None, None, |m| TaskError {
             file: "bench".into(),
             line: 0,
             column: 0,

@@ -4,6 +4,7 @@
 use gwn_domains::registry::{self, Registry};
 use gwn_domains::simulate::Script;
 use gwn_domains::{files, source, task::Task};
+use gwn_planner::limits::Deadline;
 use gwn_runtime::Plan;
 use std::io::Write;
 use std::path::Path;
@@ -136,11 +137,13 @@ pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Plan<'a>, Failure> {
 }
 
 /// How input files are read: within the input limit (`--max-input-mib`),
-/// which `main` passes to every command that reads one.
+/// which `main` passes to every command that reads one, and, for a task,
+/// within the command's time limit (`gwn plan --time-limit`).
 #[derive(Clone, Copy, Debug)]
 pub struct Input {
     /// In bytes.
     pub limit: u64,
+    pub deadline: Option<Deadline>,
 }
 
 impl Input {
@@ -150,9 +153,11 @@ impl Input {
     }
 
     pub fn task(self, path: &Path) -> Result<Box<dyn Task>, Failure> {
-        Registry::with_limit(self.limit)
-            .load(path)
-            .map_err(input_failure)
+        let registry = Registry {
+            deadline: self.deadline,
+            ..Registry::with_limit(self.limit)
+        };
+        registry.load(path).map_err(input_failure)
     }
 
     /// A nature script (`--nature script:FILE`).

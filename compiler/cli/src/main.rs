@@ -132,6 +132,7 @@ fn main() -> ExitCode {
     };
     let input = io::Input {
         limit: cli.max_input_mib.saturating_mul(1 << 20),
+        deadline: None,
     };
     // An interrupt leaves no temporary file behind.
     let _ = ctrlc::set_handler(move || {

@@ -63,7 +63,10 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let start = Instant::now();
     let deadline = Deadline::after(start, a.time_limit);
     // The limit covers reading and checking the task, too.
-    gwn_domains::source::set_deadline(Some(deadline));
+    let input = Input {
+        deadline: Some(deadline),
+        ..input
+    };
     let t = input.task(&a.task)?;
     let mut compiled = compile(&a, &*t, deadline, start)?;
     check(&*t, &mut compiled, &a.task)?;

@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 
 fn task(n: usize, sensor: Option<SensorSpec>) -> SqueezeTask {
     let points = random_polygon(n, 40.0, &mut ChaCha8Rng::seed_from_u64(n as u64));
-    let part = Part::new(points, None, |m| TaskError {
+    let part = Part::new(points, None, None, |m| TaskError {
         file: "bench".into(),
         line: 0,
         column: 0,

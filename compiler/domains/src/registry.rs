@@ -3,6 +3,7 @@
 use crate::source::{self, Source, TaskError, DEFAULT_INPUT_LIMIT};
 use crate::task::{Registration, Task};
 use crate::{finite, squeeze, tray};
+use gwn_planner::limits::Deadline;
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
@@ -20,12 +21,16 @@ pub const DOMAINS: &[Registration] = &[
 pub struct Registry<'a> {
     pub domains: &'a [Registration],
     pub input_limit: u64,
+    /// The time limit that reading and checking a task honours (`None`:
+    /// none).
+    pub deadline: Option<Deadline>,
 }
 
 /// Every domain, with the default input limit.
 pub const REGISTRY: Registry<'static> = Registry {
     domains: DOMAINS,
     input_limit: DEFAULT_INPUT_LIMIT,
+    deadline: None,
 };
 
 #[derive(Deserialize)]
@@ -44,8 +49,13 @@ impl Registry<'_> {
 
     /// Parses task text; `file` is only used in error messages.
     pub fn parse(&self, file: &Path, text: &str) -> Result<Box<dyn Task>, TaskError> {
-        let limit = self.input_limit;
-        let src = Source { file, text, limit };
+        let (limit, deadline) = (self.input_limit, self.deadline);
+        let src = Source {
+            file,
+            text,
+            limit,
+            deadline,
+        };
         // Top-level keys come before the first table, so `domain` is in the
         // text before it: parse that alone when it parses (a large part is
         // then parsed once, not twice), else the whole file for its errors.
@@ -57,6 +67,7 @@ impl Registry<'_> {
             file,
             text: before,
             limit,
+            deadline,
         })
         .parse()
         {

@@ -6,7 +6,6 @@ use std::fmt;
 use std::io::Read;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::time::Instant;
 
 /// Bad input, located in its file.
@@ -38,11 +37,14 @@ impl fmt::Display for TaskError {
 impl std::error::Error for TaskError {}
 
 /// Where a file's text is, for turning byte spans into lines; `limit` is
-/// the input limit for the files it names (a part's SVG).
+/// the input limit for the files it names (a part's SVG), and `deadline`
+/// the time limit of the command reading it (`gwn plan --time-limit`),
+/// which checking a large part honours.
 pub struct Source<'a> {
     pub file: &'a Path,
     pub text: &'a str,
     pub limit: u64,
+    pub deadline: Option<Deadline>,
 }
 
 impl Source<'_> {
@@ -83,19 +85,8 @@ const LIMIT_NOTE: &str = "(raise it with --max-input-mib)";
 /// How a message about the time limit ends (as the planner's do).
 const TIME_NOTE: &str = "(--time-limit)";
 
-/// The deadline of the command that reads the input (`gwn plan
-/// --time-limit`), which the checks of a part honour; `None`: no limit.
-static DEADLINE: Mutex<Option<Deadline>> = Mutex::new(None);
-
-/// Sets the deadline the reading and checking of input honour.
-pub fn set_deadline(d: Option<Deadline>) {
-    if let Ok(mut g) = DEADLINE.lock() {
-        *g = d;
-    }
-}
-
-/// The deadline set with [`set_deadline`] passed while `doing` was under
-/// way; the message names --time-limit.
+/// A source's deadline passed while `doing` was under way; the message
+/// names --time-limit.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("the time limit of {seconds} s was reached while {doing} {TIME_NOTE}")]
 pub struct TimeLimit {
@@ -103,11 +94,10 @@ pub struct TimeLimit {
     pub doing: String,
 }
 
-/// `Err` once past the deadline set with [`set_deadline`]; `doing` says
-/// what was under way.
-pub fn check_deadline(doing: &str) -> Result<(), TimeLimit> {
-    let d = DEADLINE.lock().ok().and_then(|g| *g);
-    match d {
+/// `Err` once past `deadline` (`None`: no limit); `doing` says what was
+/// under way.
+pub fn check_deadline(deadline: Option<Deadline>, doing: &str) -> Result<(), TimeLimit> {
+    match deadline {
         Some(d) if Instant::now() >= d.at => Err(TimeLimit {
             seconds: d.seconds,
             doing: doing.to_string(),

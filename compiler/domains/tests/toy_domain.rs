@@ -316,6 +316,7 @@ fn registry() -> Registry<'static> {
     Registry {
         domains: WITH_TOY,
         input_limit: DEFAULT_INPUT_LIMIT,
+        deadline: None,
     }
 }
 

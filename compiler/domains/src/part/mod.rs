@@ -10,6 +10,7 @@ pub mod svg;
 
 use crate::source::{Pair, Source, TaskError};
 use geometry::Vec2;
+use gwn_planner::limits::Deadline;
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
@@ -100,14 +101,16 @@ impl Part {
     /// Validates a polygon; `at` locates errors (vertex indexes are named in
     /// the message). The part is kept relative to its first vertex, so that
     /// a part drawn far from the origin is computed as accurately as one
-    /// drawn at it.
+    /// drawn at it. Its checks stop once past `limit` (`--time-limit`).
     pub fn new(
         mut points: Vec<Vec2>,
         mut com: Option<Vec2>,
+        limit: Option<Deadline>,
         at: impl Fn(String) -> TaskError,
     ) -> Result<Part, TaskError> {
-        let deadline =
-            |doing: &str| crate::source::check_deadline(doing).map_err(|e| at(e.to_string()));
+        let deadline = |doing: &str| {
+            crate::source::check_deadline(limit, doing).map_err(|e| at(e.to_string()))
+        };
         deadline("reading the part")?;
         let size = Part::extent(&points, com, &at)?;
         let origin = points[0];
@@ -179,7 +182,7 @@ impl Part {
     /// `None` if the draw is not a valid part (it can be degenerate).
     pub fn random(n: usize, radius: f64, rng: &mut impl rand::Rng) -> Option<Part> {
         let points = geometry::random_polygon(n, radius, rng);
-        Part::new(points, None, |m| TaskError {
+        Part::new(points, None, None, |m| TaskError {
             file: "random".into(),
             line: 0,
             column: 0,
@@ -213,7 +216,7 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
                 .iter()
                 .map(|p| Vec2::new(p.0[0], p.0[1]))
                 .collect();
-            Part::new(points, com, |m| src.error(v.span(), m)).map_err(com_err)
+            Part::new(points, com, src.deadline, |m| src.error(v.span(), m)).map_err(com_err)
         }
         (None, Some(svg)) => {
             let path = dir.join(svg.get_ref());
@@ -223,9 +226,13 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
                 file: &path,
                 text: &text,
                 limit: src.limit,
+                deadline: src.deadline,
             };
             let (points, span) = svg::polygon(&svg_src)?;
-            Part::new(points, com, |m| svg_src.error(span.clone(), m)).map_err(com_err)
+            Part::new(points, com, svg_src.deadline, |m| {
+                svg_src.error(span.clone(), m)
+            })
+            .map_err(com_err)
         }
         (Some(v), Some(_)) => {
             Err(src.error(v.span(), "give either part.vertices or part.svg, not both"))
@@ -234,5 +241,44 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
             section.span(),
             "the part needs vertices = [[x, y], ...] or svg = \"file.svg\"",
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Instant;
+
+    fn triangle() -> Vec<Vec2> {
+        vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(40.0, 0.0),
+            Vec2::new(10.0, 25.0),
+        ]
+    }
+
+    fn error(m: String) -> TaskError {
+        TaskError {
+            file: "t.toml".into(),
+            line: 0,
+            column: 0,
+            message: m,
+        }
+    }
+
+    #[test]
+    fn checking_a_part_honours_the_deadline_it_is_given() {
+        let past = Deadline::after(Instant::now(), 1e-9);
+        std::thread::sleep(std::time::Duration::from_millis(1));
+        let e = Part::new(triangle(), None, Some(past), error).unwrap_err();
+        assert!(
+            e.message
+                .starts_with("the time limit of 0.000000001 s was reached while reading the part"),
+            "{e}"
+        );
+        assert!(crate::source::is_limit(&e), "{e}");
+        let later = Deadline::after(Instant::now(), 60.0);
+        assert!(Part::new(triangle(), None, Some(later), error).is_ok());
+        assert!(Part::new(triangle(), None, None, error).is_ok());
     }
 }

@@ -236,7 +236,7 @@ mod tests {
 
     fn task(points: &[(f64, f64)], sensor: Option<SensorSpec>) -> SqueezeTask {
         let points = points.iter().map(|(x, y)| Vec2::new(*x, *y)).collect();
-        let part = Part::new(points, None, |m| TaskError {
+        let part = Part::new(points, None, None, |m| TaskError {
             file: "test".into(),
             line: 0,
             column: 0,

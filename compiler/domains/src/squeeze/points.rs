@@ -182,7 +182,7 @@ mod tests {
         for n in [3, 5, 8, 20, 60] {
             for _ in 0..10 {
                 let pts = random_polygon(n, 30.0, &mut rng);
-                let Ok(part) = Part::new(pts, None, |m| crate::source::TaskError {
+                let Ok(part) = Part::new(pts, None, None, |m| crate::source::TaskError {
                     file: "test".into(),
                     line: 0,
                     column: 0,

@@ -28,14 +28,17 @@ pub fn default_tray() -> Result<TrayTask, TaskError> {
         far: 22.0,
     };
     let v = crate::part::geometry::Vec2::new;
-    let part = Part::new(vec![v(0.0, 0.0), v(40.0, 0.0), v(10.0, 25.0)], None, |m| {
-        TaskError {
+    let part = Part::new(
+        vec![v(0.0, 0.0), v(40.0, 0.0), v(10.0, 25.0)],
+        None,
+        None,
+        |m| TaskError {
             file: "batch".into(),
             line: 0,
             column: 0,
             message: m,
-        }
-    })?;
+        },
+    )?;
     Ok(TrayTask {
         name: "batch".into(),
         part,
