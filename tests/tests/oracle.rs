@@ -120,6 +120,7 @@ fn task() -> impl Strategy<Value = FiniteTask> {
                         consistent,
                     })
                     .collect(),
+                odds: Default::default(),
             })
     })
 }
@@ -226,6 +227,7 @@ fn padded(t: &FiniteTask, pad: usize) -> FiniteTask {
                     .collect(),
             })
             .collect(),
+        odds: Default::default(),
     }
 }
 

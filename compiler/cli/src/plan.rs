@@ -44,6 +44,19 @@ pub struct Args {
     /// paper's Figure 7, top).
     #[arg(long)]
     no_sensing: bool,
+    /// What the plan is judged by: worst (the fewest worst-case steps),
+    /// expected (the least expected steps among plans that always reach a
+    /// goal), within:K (the highest probability of ending in the claimed
+    /// goal in at most K steps) or chance:P (the fewest worst-case steps
+    /// among plans that end in their goal with probability P or more).
+    /// Probabilities come from the task, uniform where it gives none.
+    #[arg(long, value_name = "OBJ", default_value = "worst")]
+    objective: gwn_planner::objective::Objective,
+    /// Plans of at most D steps (worst case). For expected the default is
+    /// the worst-case optimum plus 2; for chance, 16 or the worst-case
+    /// optimum.
+    #[arg(long, value_name = "D")]
+    max_depth: Option<u32>,
 }
 
 pub fn run(a: Args, input: Input) -> Result<(), Failure> {
@@ -109,6 +122,8 @@ fn compile(
     let options = search::Options {
         max_nodes: a.max_nodes,
         sensing: !a.no_sensing,
+        objective: a.objective,
+        bound: a.max_depth,
         time_limit: Some(deadline),
         memory_limit: Some(
             usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
@@ -168,6 +183,19 @@ fn lines(a: &Args, s: &Summary, base: &Base) -> Vec<String> {
 {} dominated or idle actions pruned, {} uninformative sensings skipped, {} subsumed by a smaller node, {:.2} ms",
         s.method, st.belief_nodes, st.expansions, st.goal_nodes, st.action_arcs, st.sensing_arcs, st.pruned_actions, st.skipped_sensings, st.subsumed, s.plan_ms
     ));
+    if let (Some(p), Some(e)) = (s.success_probability, s.expected_steps) {
+        let within = s
+            .depth_bound
+            .map_or(String::new(), |d| format!(", optimal within {d} steps"));
+        lines.push(format!(
+            "objective {}: success probability {p:.6}, expected steps {e:.6}{within}; prior entropy {:.4} bits",
+            s.objective,
+            s.entropy_bits.unwrap_or(0.0)
+        ));
+    }
+    for d in &s.probability_defaults {
+        lines.push(format!("probabilities not given, {d}"));
+    }
     for r in &s.rejected {
         lines.push(format!(
             "the {} plan was set aside ({}); {} planned it instead",

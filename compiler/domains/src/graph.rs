@@ -306,7 +306,7 @@ pub fn of_strategy<D: Encode>(
                     }
                 }
             }
-            Choice::Done { .. } => {}
+            Choice::Done { .. } | Choice::Hope { .. } | Choice::GiveUp => {}
         }
     }
     (g, nodes)

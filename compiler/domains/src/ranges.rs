@@ -66,9 +66,12 @@ pub const SERVO_CENTER_US: Range = open("rig.servo_center_us", 0.0, PERIOD_US, "
 pub const SERVO_MAX_US: Range = open("rig.servo_max_us", 0.0, PERIOD_US, "µs");
 pub const SERVO_MAX_DEG: Range = positive("rig.servo_max_deg", 0.0, 180.0, "°");
 pub const SERVO_LIMIT_DEG: Range = positive("rig.servo_limit_deg", 0.0, 180.0, "°");
+pub const PRIOR: Range = closed("finite.prior", 0.0, 1.0, "");
+pub const ACTION_PROBABILITY: Range = closed("finite.action.probabilities", 0.0, 1.0, "");
+pub const SENSOR_PROBABILITY: Range = closed("finite.sensor.probabilities", 0.0, 1.0, "");
 
 /// Every row, in the README's order.
-pub const RANGES: [Range; 15] = [
+pub const RANGES: [Range; 18] = [
     FRICTION,
     TOLERANCE_MM,
     BINS,
@@ -84,6 +87,9 @@ pub const RANGES: [Range; 15] = [
     SERVO_MAX_US,
     SERVO_MAX_DEG,
     SERVO_LIMIT_DEG,
+    PRIOR,
+    ACTION_PROBABILITY,
+    SENSOR_PROBABILITY,
 ];
 
 /// A number as a message shows it: plain, or in exponent form when huge

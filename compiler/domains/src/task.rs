@@ -137,3 +137,18 @@ pub fn plan<D: Domain>(
     c.summary.stats.confusing = c.summary.stats.confusing.in_order(&CONFUSING_KINDS);
     Ok(c)
 }
+
+/// As [`plan`], for a domain with probabilities: any objective, and the
+/// plan's figures.
+pub fn plan_chance<D: Domain + gwn_planner::Chance>(
+    reg: &Registration,
+    domain: &D,
+    name: &str,
+    goals: usize,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    let mut c = compile::run_chance(domain, reg.kind, reg.name, name, goals, options, progress)?;
+    c.summary.stats.confusing = c.summary.stats.confusing.in_order(&CONFUSING_KINDS);
+    Ok(c)
+}

@@ -1,6 +1,9 @@
 //! From a domain to a table: search, encode, summarise.
 
+use crate::chance::Chance;
 use crate::encode::{self, EncodeError};
+use crate::objective::Objective;
+use crate::stochastic;
 use crate::failure::explain_failure;
 use crate::game::{Domain, Game};
 use crate::search::{self, Options, SearchError, Stats, Strategy};
@@ -41,6 +44,22 @@ pub struct Summary {
     /// Plans that failed that check, by the method that made them; a
     /// written plan then came from another method.
     pub rejected: Vec<Rejected>,
+    /// What the plan is judged by (`--objective`): `worst`, `expected`,
+    /// `within:K` or `chance:P`.
+    pub objective: String,
+    /// The plan's expected steps under the task's probabilities (given or
+    /// defaulted); null where the domain has none.
+    pub expected_steps: Option<f64>,
+    /// The probability that a run ends in the goal its end claims.
+    pub success_probability: Option<f64>,
+    /// The entropy of the prior over the initial states, in bits.
+    pub entropy_bits: Option<f64>,
+    /// For `expected`, `within` and `chance`: the most steps the search
+    /// allowed (`--max-depth`, or its default); the figures are the
+    /// optimum over every strategy within it.
+    pub depth_bound: Option<u32>,
+    /// Where the task gave no probabilities, the default taken.
+    pub probability_defaults: Vec<String>,
 }
 
 /// A plan that failed the independent check.
@@ -146,9 +165,94 @@ pub fn finish<D: Domain>(
                 .map(|l| l + u32::from(domain.release().is_some())),
             checked: false,
             rejected: Vec::new(),
+            objective: Objective::Worst.to_string(),
+            expected_steps: None,
+            success_probability: None,
+            entropy_bits: None,
+            depth_bound: None,
+            probability_defaults: Vec::new(),
         },
         table,
     })
+}
+
+/// Steps a `chance` search looks within at most when neither
+/// `--max-depth` nor a certain plan bounds it.
+pub const CHANCE_DEPTH: u32 = 16;
+/// Steps beyond the worst-case optimum an `expected` search looks within
+/// when `--max-depth` is not given.
+pub const EXPECTED_SLACK: u32 = 2;
+
+/// As [`run`], for a domain with probabilities: plans for
+/// `options.objective`, and states every plan's figures.
+pub fn run_chance<D: Domain + Chance>(
+    domain: &D,
+    kind: DomainKind,
+    kind_name: &'static str,
+    name: &str,
+    goals: usize,
+    options: &Options,
+    mut progress: impl FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    let start = Instant::now();
+    let worst = Options {
+        objective: Objective::Worst,
+        ..*options
+    };
+    let solution = search::solve_with_progress(domain, &worst, &mut progress)?;
+    let release = domain.release().is_some();
+    let mut found = Found {
+        strategy: solution.strategy(),
+        stats: solution.stats.clone(),
+        reason: (!solution.solvable()).then(|| explain_failure(domain, &solution).join("; ")),
+        method: "search",
+        proven_shortest: domain.exact(),
+        lower_bound: domain.exact().then(|| solution.worst_case()).flatten(),
+    };
+    let mut depth_bound = None;
+    let objective = options.objective;
+    if objective != Objective::Worst {
+        let bound = match (objective, options.bound, solution.worst_case()) {
+            (Objective::Within(k), b, _) => b.map_or(k, |b| b.min(k)),
+            (_, Some(b), _) => b,
+            (Objective::Expected, None, Some(v)) => v + EXPECTED_SLACK,
+            (Objective::Expected, None, None) => 0,
+            (_, None, Some(v)) => v.min(CHANCE_DEPTH),
+            (_, None, None) => CHANCE_DEPTH,
+        };
+        let mut search = stochastic::Search::new(domain, options);
+        let plan = search.solve(objective, bound)?;
+        found.stats.belief_nodes = found.stats.belief_nodes.max(search.nodes());
+        found.method = "expectimax";
+        found.proven_shortest = domain.exact() && matches!(objective, Objective::Chance(_));
+        found.lower_bound = None;
+        depth_bound = Some(bound);
+        found.reason = match (&plan, objective) {
+            (Some(_), _) => None,
+            (None, Objective::Chance(p)) => Some(format!(
+                "no plan of at most {bound} steps ends in its goal with probability {p} or more (--max-depth to look further)"
+            )),
+            (None, _) => Some(found.reason.unwrap_or_else(|| {
+                format!("no plan of at most {bound} steps reaches a goal on every run (--max-depth to look further)")
+            })),
+        };
+        found.strategy = plan.map(|f| f.strategy);
+    }
+    let figures = found
+        .strategy
+        .as_ref()
+        .map(|s| stochastic::evaluate(domain, s, release))
+        .transpose()
+        .map_err(|e| EncodeError::Format(format!("internal: the plan's figures: {e}")))?;
+    let mut c = finish(domain, kind, kind_name, name, goals, found, start)?;
+    let s = &mut c.summary;
+    s.objective = objective.to_string();
+    s.expected_steps = figures.map(|v| v.steps);
+    s.success_probability = figures.map(|v| v.success);
+    s.entropy_bits = Some(domain.prior().entropy_bits());
+    s.depth_bound = depth_bound;
+    s.probability_defaults = domain.defaults();
+    Ok(c)
 }
 
 impl Compiled {

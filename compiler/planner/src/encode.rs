@@ -47,7 +47,7 @@ pub fn table_nodes<D: Encode>(domain: &D, strategy: &Strategy<D>) -> Vec<(usize,
     while head < nodes.len() {
         let (i, frame) = nodes[head].clone();
         match &strategy.nodes[i].choice {
-            Choice::Done { .. } => {}
+            Choice::Done { .. } | Choice::Hope { .. } | Choice::GiveUp => {}
             Choice::Act { action, next } => {
                 nodes.insert((*next, domain.frame_after(&frame, action)));
             }
@@ -122,6 +122,11 @@ pub fn encode<D: Encode>(
             }
             Choice::Sense { sensor, branches } => {
                 sensing.node(domain, sensor, branches, |c| at((c, frame.clone())))?
+            }
+            Choice::Hope { .. } | Choice::GiveUp => {
+                return Err(EncodeError::Format(
+                    "hopeful and give-up ends need table format version 2".into(),
+                ))
             }
         };
         nodes.extend(node.encode());

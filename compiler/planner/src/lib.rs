@@ -10,13 +10,17 @@
 //! (strategy to table), [`compile`] (search, encode and summarise).
 
 pub mod belief;
+pub mod chance;
 pub mod compile;
 pub mod encode;
 pub mod failure;
 pub mod game;
 pub mod limits;
+pub mod objective;
 pub mod options;
 pub mod prune;
 pub mod search;
+pub mod stochastic;
 
+pub use chance::{Chance, Weighted};
 pub use game::{Confusing, Describe, Domain, Encode, Expansion, Game, SubsetPruning};

@@ -1,6 +1,7 @@
 //! How a search runs: its bounds and limits.
 
 use crate::limits::Deadline;
+use crate::objective::Objective;
 
 #[derive(Clone, Copy, Debug)]
 pub struct Options {
@@ -16,6 +17,8 @@ pub struct Options {
     pub time_limit: Option<Deadline>,
     /// Stop with `SearchError::Limit` beyond this many bytes resident.
     pub memory_limit: Option<usize>,
+    /// What the plan is judged by (`gwn plan --objective`).
+    pub objective: Objective,
 }
 
 impl Default for Options {
@@ -26,6 +29,7 @@ impl Default for Options {
             bound: None,
             time_limit: None,
             memory_limit: None,
+            objective: Objective::Worst,
         }
     }
 }

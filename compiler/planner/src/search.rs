@@ -143,6 +143,14 @@ pub enum Choice<D: Game> {
     Done {
         goal: usize,
     },
+    /// An end where goal `goal` holds with `probability` (stochastic
+    /// objectives only).
+    Hope {
+        goal: usize,
+        probability: f64,
+    },
+    /// An end where the plan knows no goal can be reached.
+    GiveUp,
     Act {
         action: D::Action,
         next: usize,

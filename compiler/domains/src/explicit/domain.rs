@@ -3,7 +3,7 @@
 
 use super::FiniteTask;
 use gwn_planner::belief::StateSet;
-use gwn_planner::{Describe, Encode, Expansion, Game, SubsetPruning};
+use gwn_planner::{Chance, Describe, Encode, Expansion, Game, SubsetPruning, Weighted};
 use gwn_runtime::{Action, Sensor};
 
 /// A finite task compiled to bitsets of type `B`.
@@ -136,4 +136,92 @@ impl<B: StateSet> Describe for FiniteDomain<'_, B> {
     fn reading_label(&self, s: &u16, branch: u8) -> String {
         self.task.sensors[*s as usize].readings[branch as usize].clone()
     }
+}
+
+impl<B: StateSet> Chance for FiniteDomain<'_, B> {
+    fn prior(&self) -> Weighted<B> {
+        let odds = &self.task.odds;
+        let n = self.task.initial.len();
+        Weighted {
+            support: self.initial.clone(),
+            weights: (0..n).map(|k| odds.prior(k, n)).collect(),
+        }
+    }
+
+    fn act(&self, w: &Weighted<B>, a: &u16) -> Weighted<B> {
+        let a = usize::from(*a);
+        let action = &self.task.actions[a];
+        let mut mass: Vec<(usize, f64)> = Vec::new();
+        let mut k = 0;
+        w.support.for_each(|x| {
+            let wx = w.weights[k];
+            k += 1;
+            let outcomes = &action.effect[x];
+            for (j, y) in outcomes.iter().enumerate() {
+                mass.push((*y, wx * self.task.odds.outcome(a, x, j, outcomes.len())));
+            }
+        });
+        weighted(self.n, mass)
+    }
+
+    fn sense(&self, w: &Weighted<B>, s: &u16, out: &mut Vec<(u8, Weighted<B>)>) {
+        let s = usize::from(*s);
+        let sensor = &self.task.sensors[s];
+        for d in 0..sensor.readings.len() {
+            let mut mass = Vec::new();
+            let mut k = 0;
+            w.support.for_each(|x| {
+                let wx = w.weights[k];
+                k += 1;
+                let readings = &sensor.consistent[x];
+                if let Some(j) = readings.iter().position(|r| *r == d) {
+                    mass.push((x, wx * self.task.odds.reading(s, x, j, readings.len())));
+                }
+            });
+            if !mass.is_empty() {
+                out.push((d as u8, weighted(self.n, mass)));
+            }
+        }
+    }
+
+    fn goal_mass(&self, w: &Weighted<B>, g: usize) -> f64 {
+        let goal = &self.goals[g];
+        let mut k = 0;
+        let mut m = 0.0;
+        w.support.for_each(|x| {
+            if goal.contains(x) {
+                m += w.weights[k];
+            }
+            k += 1;
+        });
+        m
+    }
+
+    fn goal_count(&self) -> usize {
+        self.goals.len()
+    }
+
+    fn defaults(&self) -> Vec<String> {
+        self.task.odds.defaults.clone()
+    }
+}
+
+/// The weighted belief of `(state, mass)` pairs, masses of a state added.
+fn weighted<B: StateSet>(n: usize, mut mass: Vec<(usize, f64)>) -> Weighted<B> {
+    mass.sort_by_key(|(x, _)| *x);
+    let mut support = B::empty(n);
+    let mut weights: Vec<f64> = Vec::with_capacity(mass.len());
+    let mut last = None;
+    for (x, m) in mass {
+        if last == Some(x) {
+            if let Some(w) = weights.last_mut() {
+                *w += m;
+            }
+        } else {
+            support.insert(x);
+            weights.push(m);
+            last = Some(x);
+        }
+    }
+    Weighted { support, weights }
 }

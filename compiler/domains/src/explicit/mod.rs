@@ -11,8 +11,12 @@ pub mod sim;
 
 pub use domain::FiniteDomain;
 
+pub mod odds;
+
+pub use odds::Odds;
+
 /// A validated finite task; all indexes are in range and lists are sorted.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FiniteTask {
     pub name: String,
     pub states: Vec<String>,
@@ -20,6 +24,8 @@ pub struct FiniteTask {
     pub goals: Vec<Vec<usize>>,
     pub actions: Vec<FiniteAction>,
     pub sensors: Vec<FiniteSensor>,
+    /// Nature's probabilities; uniform where the task gives none.
+    pub odds: Odds,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]

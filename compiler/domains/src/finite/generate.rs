@@ -7,7 +7,7 @@
 //! its threshold it reads `lo`, above the threshold plus a band it reads `hi`,
 //! and inside the band either.
 
-use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
+use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask, Odds};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -67,6 +67,7 @@ pub fn task(shape: Shape, seed: u64) -> FiniteTask {
         goals: vec![vec![0]],
         actions,
         sensors,
+        odds: Odds::default(),
     }
 }
 
@@ -88,5 +89,6 @@ pub fn identify(bits: u32) -> FiniteTask {
                 consistent: (0..n).map(|x| vec![x >> b & 1]).collect(),
             })
             .collect(),
+        odds: Odds::default(),
     }
 }

@@ -62,10 +62,10 @@ impl crate::task::Task for FiniteTask {
             .map_err(gwn_planner::search::SearchError::from)?;
         if self.states.len() <= 64 {
             let d = FiniteDomain::<u64>::new(self);
-            crate::task::plan(&REGISTRATION, &d, &self.name, goals, options, progress)
+            crate::task::plan_chance(&REGISTRATION, &d, &self.name, goals, options, progress)
         } else {
             let d = FiniteDomain::<Wide>::new(self);
-            crate::task::plan(&REGISTRATION, &d, &self.name, goals, options, progress)
+            crate::task::plan_chance(&REGISTRATION, &d, &self.name, goals, options, progress)
         }
     }
 

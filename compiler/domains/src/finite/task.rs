@@ -1,6 +1,7 @@
 //! The `domain = "finite"` task file: schema and validation.
 
-use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
+use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask, Odds};
+use crate::ranges;
 use crate::source::{Source, TaskError};
 use serde::Deserialize;
 use std::collections::{BTreeMap, HashMap};
@@ -15,6 +16,7 @@ pub const MAX_STATES: usize = 1 << 16;
 
 type Name = Spanned<String>;
 type Names = Spanned<Vec<Name>>;
+type Numbers = Spanned<Vec<Spanned<f64>>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,6 +32,7 @@ struct File {
 struct Section {
     states: Names,
     initial: Names,
+    prior: Option<Spanned<BTreeMap<Name, Spanned<f64>>>>,
     goals: Spanned<Vec<Names>>,
     #[serde(default)]
     action: Vec<ActionDef>,
@@ -42,6 +45,7 @@ struct Section {
 struct ActionDef {
     name: Name,
     effect: Spanned<BTreeMap<Name, Names>>,
+    probabilities: Option<Spanned<BTreeMap<Name, Numbers>>>,
 }
 
 #[derive(Deserialize)]
@@ -50,6 +54,7 @@ struct SensorDef {
     name: Name,
     readings: Names,
     consistent: Spanned<BTreeMap<Name, Names>>,
+    probabilities: Option<Spanned<BTreeMap<Name, Numbers>>>,
 }
 
 /// Interns names, rejecting empty lists and duplicates.
@@ -154,15 +159,39 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
         }
         None => Ok(()),
     };
+    let mut odds = Odds {
+        prior: parse_prior(src, &states, &initial, &sec)?,
+        ..Odds::default()
+    };
+    if sec.prior.is_none() {
+        odds.defaults.push(format!(
+            "prior: uniform over the {} initial states",
+            initial.len()
+        ));
+    }
     let mut actions = Vec::new();
     for a in &sec.action {
         unique(&a.name, "action")?;
-        actions.push(parse_action(src, &states, a)?);
+        let action = parse_action(src, &states, a)?;
+        let (p, default) = outcome_odds(src, &states, &a.name, &a.effect, &a.probabilities, &action.effect)?;
+        odds.actions.push(p);
+        odds.defaults.extend(default);
+        actions.push(action);
     }
     let mut sensors = Vec::new();
     for d in &sec.sensor {
         unique(&d.name, "sensor")?;
-        sensors.push(parse_sensor(src, &states, &sec.states, d)?);
+        let sensor = parse_sensor(src, &states, &sec.states, d)?;
+        let readings: HashMap<String, usize> = sensor
+            .readings
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (r.clone(), i))
+            .collect();
+        let (p, default) = reading_odds(src, &states, &readings, d, &sensor.consistent)?;
+        odds.sensors.push(p);
+        odds.defaults.extend(default);
+        sensors.push(sensor);
     }
     Ok(FiniteTask {
         name: file.name.into_inner(),
@@ -176,7 +205,214 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
         goals,
         actions,
         sensors,
+        odds,
     })
+}
+
+/// The prior over `initial` (sorted), or empty (uniform) when none is given.
+fn parse_prior(
+    src: &Source,
+    states: &HashMap<String, usize>,
+    initial: &[usize],
+    sec: &Section,
+) -> Result<Vec<f64>, TaskError> {
+    let Some(prior) = &sec.prior else {
+        return Ok(Vec::new());
+    };
+    let mut p = vec![None; initial.len()];
+    for (name, v) in prior.get_ref() {
+        let k = states
+            .get(name.get_ref())
+            .and_then(|s| initial.iter().position(|i| i == s))
+            .ok_or_else(|| {
+                src.error(
+                    name.span(),
+                    format!(
+                        "finite.prior: \"{}\" is not an initial state; the prior is over finite.initial",
+                        name.get_ref()
+                    ),
+                )
+            })?;
+        p[k] = Some(ranges::PRIOR.check(src, v)?);
+    }
+    let p = p
+        .into_iter()
+        .enumerate()
+        .map(|(k, v)| {
+            v.ok_or_else(|| {
+                let name = states.iter().find(|(_, i)| **i == initial[k]).map(|(n, _)| n);
+                src.error(
+                    prior.span(),
+                    format!(
+                        "finite.prior gives no probability for the initial state \"{}\"",
+                        name.map_or("?", |n| n.as_str())
+                    ),
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    sums_to_one(src, prior.span(), "finite.prior", &p)?;
+    Ok(p)
+}
+
+/// Probabilities must add up to 1 within this.
+pub const SUM_TOLERANCE: f64 = 1e-9;
+
+fn sums_to_one(
+    src: &Source,
+    span: std::ops::Range<usize>,
+    what: &str,
+    p: &[f64],
+) -> Result<(), TaskError> {
+    let sum: f64 = p.iter().sum();
+    if (sum - 1.0).abs() > SUM_TOLERANCE {
+        return Err(src.error(
+            span,
+            format!("{what}: the probabilities add up to {sum}, not 1"),
+        ));
+    }
+    Ok(())
+}
+
+/// One distribution given for a state: the values in the file's order of
+/// `listed` (indexes of outcomes), checked, and put in the order of
+/// `sorted`.
+fn distribution(
+    src: &Source,
+    range: &ranges::Range,
+    what: &str,
+    values: &Numbers,
+    listed: &[usize],
+    sorted: &[usize],
+) -> Result<Vec<f64>, TaskError> {
+    let v = values.get_ref();
+    if v.len() != listed.len() {
+        return Err(src.error(
+            values.span(),
+            format!(
+                "{what}: {} probabilities for {} listed outcomes; give one per outcome, in order",
+                v.len(),
+                listed.len()
+            ),
+        ));
+    }
+    let mut p = vec![0.0; sorted.len()];
+    for (x, value) in listed.iter().zip(v) {
+        let k = sorted.iter().position(|s| s == x).unwrap_or(0);
+        p[k] = range.check(src, value)?;
+    }
+    sums_to_one(src, values.span(), what, &p)?;
+    Ok(p)
+}
+
+/// The indexes of `names` in `index`, in the file's order (names already
+/// resolved once, so all known).
+fn listed(index: &HashMap<String, usize>, names: &Names) -> Vec<usize> {
+    names
+        .get_ref()
+        .iter()
+        .filter_map(|n| index.get(n.get_ref()).copied())
+        .collect()
+}
+
+/// A state named in a `probabilities` table, by index.
+fn state_of(
+    src: &Source,
+    states: &HashMap<String, usize>,
+    owner: &Name,
+    name: &Name,
+) -> Result<usize, TaskError> {
+    states.get(name.get_ref()).copied().ok_or_else(|| {
+        src.error(
+            name.span(),
+            format!(
+                "unknown state \"{}\" in the probabilities of {}",
+                name.get_ref(),
+                owner.get_ref()
+            ),
+        )
+    })
+}
+
+/// The names of the states in `xs`, for a default's note.
+fn state_list(states: &HashMap<String, usize>, xs: &[usize]) -> String {
+    let mut names: Vec<(&usize, &String)> = states.iter().map(|(n, i)| (i, n)).collect();
+    names.sort();
+    xs.iter()
+        .filter_map(|x| names.get(*x).map(|(_, n)| n.as_str()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// An action's outcome probabilities (`effect` as resolved, sorted), and
+/// the note for its states left uniform.
+fn outcome_odds(
+    src: &Source,
+    states: &HashMap<String, usize>,
+    name: &Name,
+    effect_def: &Spanned<BTreeMap<Name, Names>>,
+    given: &Option<Spanned<BTreeMap<Name, Numbers>>>,
+    effect: &[Vec<usize>],
+) -> Result<(Vec<Vec<f64>>, Option<String>), TaskError> {
+    let mut p: Vec<Vec<f64>> = vec![Vec::new(); effect.len()];
+    if let Some(given) = given {
+        for (state, values) in given.get_ref() {
+            let x = state_of(src, states, name, state)?;
+            let listed = effect_def
+                .get_ref()
+                .iter()
+                .find(|(s, _)| s.get_ref() == state.get_ref())
+                .map_or_else(|| vec![x], |(_, t)| listed(states, t));
+            let what = format!("the probabilities of {} in {}", name.get_ref(), state.get_ref());
+            p[x] = distribution(src, &ranges::ACTION_PROBABILITY, &what, values, &listed, &effect[x])?;
+        }
+    }
+    let uniform: Vec<usize> = (0..effect.len())
+        .filter(|x| effect[*x].len() > 1 && p[*x].is_empty())
+        .collect();
+    let note = (!uniform.is_empty()).then(|| {
+        format!(
+            "{}: uniform over the listed outcomes in {}",
+            name.get_ref(),
+            state_list(states, &uniform)
+        )
+    });
+    Ok((p, note))
+}
+
+/// A sensor's reading probabilities, as [`outcome_odds`].
+fn reading_odds(
+    src: &Source,
+    states: &HashMap<String, usize>,
+    readings: &HashMap<String, usize>,
+    d: &SensorDef,
+    consistent: &[Vec<usize>],
+) -> Result<(Vec<Vec<f64>>, Option<String>), TaskError> {
+    let mut p: Vec<Vec<f64>> = vec![Vec::new(); consistent.len()];
+    if let Some(given) = &d.probabilities {
+        for (state, values) in given.get_ref() {
+            let x = state_of(src, states, &d.name, state)?;
+            let listed = d
+                .consistent
+                .get_ref()
+                .iter()
+                .find(|(s, _)| s.get_ref() == state.get_ref())
+                .map_or_else(Vec::new, |(_, r)| listed(readings, r));
+            let what = format!("the probabilities of {} in {}", d.name.get_ref(), state.get_ref());
+            p[x] = distribution(src, &ranges::SENSOR_PROBABILITY, &what, values, &listed, &consistent[x])?;
+        }
+    }
+    let uniform: Vec<usize> = (0..consistent.len())
+        .filter(|x| consistent[*x].len() > 1 && p[*x].is_empty())
+        .collect();
+    let note = (!uniform.is_empty()).then(|| {
+        format!(
+            "{}: uniform over the consistent readings in {}",
+            d.name.get_ref(),
+            state_list(states, &uniform)
+        )
+    });
+    Ok((p, note))
 }
 
 /// An action: a state it does not name stays where it is.

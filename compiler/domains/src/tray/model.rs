@@ -118,6 +118,7 @@ impl TrayModel {
             goals: goals(&tray, &poses, task.goal),
             actions,
             sensors,
+            odds: crate::explicit::Odds::default(),
         };
         TrayModel {
             azimuths: kept.iter().map(|a| azimuths[*a]).collect(),
