@@ -10,7 +10,9 @@ use std::path::PathBuf;
 pub struct Args {
     plan: PathBuf,
     task: PathBuf,
-    /// adversarial (longest run, ties at random), random, every (every
+    /// adversarial (longest run, ties at random), random (drawn from the
+    /// task's probabilities, uniform where it gives none; the report adds
+    /// 95% intervals of the success rate and mean steps), every (every
     /// initial state and every choice of nature, each combination once, up
     /// to --trials runs), or script:FILE (lines `state NAME`, then `outcome
     /// NAME` / `reading NAME` per step).
@@ -63,6 +65,11 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             "{} nature: {}/{} runs reached their goal; steps: max {}, mean {:.2} (plan depth {}); {} faults, {} wrong goals",
             r.nature, r.successes, r.trials, r.max_steps, r.mean_steps, r.stated_depth, r.faults, r.wrong_goal
         )?;
+        if let (Some([p0, p1]), Some([m0, m1])) = (r.success_interval, r.mean_steps_interval) {
+            outln!(
+                "95% intervals: success rate {p0:.4} to {p1:.4}, mean steps {m0:.4} to {m1:.4}"
+            )?;
+        }
         if let Some(f) = &r.first_failure {
             outln!("first failure: {f}")?;
         }

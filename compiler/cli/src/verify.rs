@@ -24,6 +24,11 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             "ok: every run ends in a goal within {} steps (stated depth {}); {} (node, state) pairs checked",
             v.worst_case_steps, v.stated_depth, v.pairs_checked
         )?;
+        if let (Some(p), Some(e)) = (v.success_probability, v.expected_steps) {
+            outln!(
+                "under the task's probabilities: success probability {p:.9}, expected steps {e:.9}"
+            )?;
+        }
     } else {
         for problem in &v.problems {
             outln!("problem: {problem}")?;

@@ -14,6 +14,12 @@ pub struct Verdict {
     /// (node, state) pairs followed.
     pub pairs_checked: usize,
     pub problems: Vec<String>,
+    /// The probability that a run ends in the goal its end claims, from
+    /// the table and the task's probabilities; null where the domain has
+    /// none.
+    pub success_probability: Option<f64>,
+    /// The expected number of steps, likewise.
+    pub expected_steps: Option<f64>,
 }
 
 impl Verdict {
@@ -34,6 +40,8 @@ impl Verdict {
             table_nodes: usize::from(plan.node_count()),
             pairs_checked: pairs,
             problems,
+            success_probability: None,
+            expected_steps: None,
         }
     }
 
@@ -107,8 +115,16 @@ pub struct SimReport {
     /// The runs covered every initial state and every choice nature may
     /// make (nature `every`, within its run bound).
     pub exhaustive: bool,
+    /// With nature `random` (drawn from the task's probabilities): the 95%
+    /// interval (Wilson score) of the success rate `successes / trials`.
+    pub success_interval: Option<[f64; 2]>,
+    /// With nature `random`: the 95% interval of the mean steps (normal
+    /// approximation, the sample's own spread).
+    pub mean_steps_interval: Option<[f64; 2]>,
     #[serde(skip)]
     total_steps: u64,
+    #[serde(skip)]
+    total_squares: f64,
 }
 
 impl SimReport {
@@ -125,7 +141,10 @@ impl SimReport {
             stated_depth,
             first_failure: None,
             exhaustive: false,
+            success_interval: None,
+            mean_steps_interval: None,
             total_steps: 0,
+            total_squares: 0.0,
         }
     }
 
@@ -134,6 +153,7 @@ impl SimReport {
     pub fn record(&mut self, trial: usize, steps: u32, start: &str, failure: Option<String>) {
         self.max_steps = self.max_steps.max(steps);
         self.total_steps += u64::from(steps);
+        self.total_squares += f64::from(steps) * f64::from(steps);
         match failure {
             None => self.successes += 1,
             Some(why) if self.first_failure.is_none() => {
@@ -148,6 +168,17 @@ impl SimReport {
         self.trials = runs;
         self.mean_steps = self.total_steps as f64 / runs.max(1) as f64;
         self.exhaustive = exhaustive;
+        if self.nature == "random" && runs > 0 {
+            self.success_interval = Some(wilson(self.successes, runs));
+            let n = runs as f64;
+            let var = if runs > 1 {
+                ((self.total_squares - n * self.mean_steps * self.mean_steps) / (n - 1.0)).max(0.0)
+            } else {
+                0.0
+            };
+            let half = 1.96 * (var / n).sqrt();
+            self.mean_steps_interval = Some([self.mean_steps - half, self.mean_steps + half]);
+        }
     }
 }
 

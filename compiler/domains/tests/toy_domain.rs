@@ -259,6 +259,8 @@ fn check(t: &Corridor, plan: &Plan<'_>) -> (Verdict, Reach) {
         table_nodes: n,
         pairs_checked: pairs,
         problems,
+        success_probability: None,
+        expected_steps: None,
     };
     let labels = states.iter().map(|s| format!("{s:?}")).collect();
     let reach = Reach {

@@ -7,6 +7,7 @@
 
 pub mod check;
 pub mod domain;
+pub mod figures;
 pub mod sim;
 
 pub use domain::FiniteDomain;

@@ -160,21 +160,23 @@ impl<'a> FiniteWorld<'a> {
     }
 }
 
-/// Picks among `options` as `nature` does; `value` rates each for the
-/// adversary (`adversarial`).
+/// Picks among `options` as `nature` does: a random nature draws the
+/// `k`-th with probability `weight(k)` (the task's); `value` rates each for
+/// the adversary (`adversarial`).
 fn choose(
     rng: &mut ChaCha8Rng,
     choices: &mut Choices,
     nature: &Nature,
     adversarial: bool,
     options: &[usize],
+    weight: impl Fn(usize) -> f64,
     value: impl Fn(usize) -> u32,
 ) -> usize {
     if matches!(nature, Nature::Every) {
         return options[choices.pick(options.len())];
     }
     if !adversarial {
-        return options[rng.random_range(0..options.len())];
+        return options[draw(rng, options.len(), weight)];
     }
     let best = options.iter().map(|o| value(*o)).max().unwrap_or(0);
     let top: Vec<usize> = options
@@ -183,6 +185,19 @@ fn choose(
         .filter(|o| value(*o) == best)
         .collect();
     top[rng.random_range(0..top.len())]
+}
+
+/// An index below `n`, the `k`-th with probability `weight(k)` (weights
+/// that add up to 1; the last takes what rounding leaves).
+fn draw(rng: &mut ChaCha8Rng, n: usize, weight: impl Fn(usize) -> f64) -> usize {
+    let mut u: f64 = rng.random();
+    for k in 0..n.saturating_sub(1) {
+        u -= weight(k);
+        if u < 0.0 {
+            return k;
+        }
+    }
+    n.saturating_sub(1)
 }
 
 impl World for FiniteWorld<'_> {
@@ -233,12 +248,14 @@ impl World for FiniteWorld<'_> {
                 }
                 let root = self.plan.root();
                 let adv = &self.adversary;
+                let t = &self.task;
                 choose(
                     &mut self.rng,
                     &mut self.choices,
                     self.nature,
                     adv.is_some(),
-                    &self.task.initial,
+                    &t.initial,
+                    |k| t.odds.prior(k, t.initial.len()),
                     |x| adv.as_ref().map_or(0, |a| a.value(Some(root), x)),
                 )
             }
@@ -247,11 +264,17 @@ impl World for FiniteWorld<'_> {
     }
 
     fn act(&mut self, node: u16, action: Action) -> Result<(), SimError> {
-        let (a, next) = match self.plan.node(node) {
-            Some(gwn_runtime::Node::Act { action: i, next }) => {
-                (self.resolution.action(&self.task, i).cloned(), Some(next))
-            }
-            _ => (None, None),
+        let (a, index, next) = match self.plan.node(node) {
+            Some(gwn_runtime::Node::Act { action: i, next }) => (
+                self.resolution.action(&self.task, i).cloned(),
+                self.resolution
+                    .actions
+                    .get(usize::from(i))
+                    .copied()
+                    .flatten(),
+                Some(next),
+            ),
+            _ => (None, None, None),
         };
         let a = a.ok_or_else(|| {
             SimError::Mismatch(format!(
@@ -280,13 +303,14 @@ impl World for FiniteWorld<'_> {
                 }
             }
         } else {
-            let adv = &self.adversary;
+            let (adv, odds, x) = (&self.adversary, &self.task.odds, self.state);
             choose(
                 &mut self.rng,
                 &mut self.choices,
                 self.nature,
                 adv.is_some(),
                 options,
+                |k| odds.outcome(index.unwrap_or(0), x, k, options.len()),
                 |y| adv.as_ref().map_or(0, |a| a.value(next, y)),
             )
         };
@@ -294,15 +318,20 @@ impl World for FiniteWorld<'_> {
     }
 
     fn sense(&mut self, node: u16, sensor: Sensor) -> Result<Reading, SimError> {
-        let (s, first) = match self.plan.node(node) {
+        let (s, index, first) = match self.plan.node(node) {
             Some(gwn_runtime::Node::Sense {
                 sensor: i,
                 first_edge,
             }) => (
                 self.resolution.sensor(&self.task, i).cloned(),
+                self.resolution
+                    .sensors
+                    .get(usize::from(i))
+                    .copied()
+                    .flatten(),
                 Some(first_edge),
             ),
-            _ => (None, None),
+            _ => (None, None, None),
         };
         let s = s.ok_or_else(|| {
             SimError::Mismatch(format!(
@@ -333,12 +362,14 @@ impl World for FiniteWorld<'_> {
             }
         } else {
             let (plan, x, adv) = (self.plan, self.state, &self.adversary);
+            let odds = &self.task.odds;
             choose(
                 &mut self.rng,
                 &mut self.choices,
                 self.nature,
                 adv.is_some(),
                 options,
+                |k| odds.reading(index.unwrap_or(0), x, k, options.len()),
                 |d| match (adv, first) {
                     (Some(a), Some(f)) => {
                         plan.child(f, d as u8).map_or(FAIL, |c| a.value(Some(c), x))

@@ -70,14 +70,14 @@ impl crate::task::Task for FiniteTask {
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
-        let (mut v, reach) = check::check(
-            self,
-            &Resolution::finite(self, plan),
-            plan,
-            DomainKind::Finite,
-        );
+        let r = Resolution::finite(self, plan);
+        let (mut v, reach) = check::check(self, &r, plan, DomainKind::Finite);
         // Finite plans have no rig.
         v.add(crate::report::rig_problem(plan, &[]));
+        if let Some(f) = crate::explicit::figures::figures(self, &r, plan) {
+            v.success_probability = Some(f.success_probability);
+            v.expected_steps = Some(f.expected_steps);
+        }
         (v, reach)
     }
 
