@@ -10,6 +10,7 @@ mod dot;
 mod emulate;
 mod explain;
 mod image;
+mod info;
 mod io;
 mod nature;
 mod plan;
@@ -54,6 +55,11 @@ enum Command {
     /// Print a table as readable text; with --task, with names and the
     /// states possible at each node.
     Explain(explain::Args),
+    /// How many bits each sensor's reading and each action give about the
+    /// state (the paper's section 7), at the initial belief and after each
+    /// first action, under the task's probabilities (uniform where it
+    /// gives none).
+    Info(info::Args),
     /// Check independently that every initial state and every reading nature
     /// may give ends in a goal, within the table's stated depth.
     #[command(after_help = EXIT_HELP)]
@@ -146,6 +152,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan(a) => plan::run(a, input),
         Command::Explain(a) => explain::run(a, input),
+        Command::Info(a) => info::run(a, input),
         Command::Verify(a) => verify::run(a, input),
         Command::Simulate(a) => simulate::run(a, input),
         Command::Validate(a) => validate::run(a, input),

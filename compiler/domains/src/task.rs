@@ -118,6 +118,13 @@ pub trait Task: std::fmt::Debug {
         Err(ValidateError::NoPhysics(self.domain()))
     }
 
+    /// `gwn info`: the bits each sensor and action gives at the initial
+    /// belief and after each first action, where the domain has
+    /// probabilities.
+    fn info(&self) -> Option<gwn_planner::info::Info> {
+        None
+    }
+
     /// For commands that need one domain's task (`gwn batch`: a tray).
     fn as_any(&self) -> &dyn std::any::Any;
 }

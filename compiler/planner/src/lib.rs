@@ -15,6 +15,7 @@ pub mod compile;
 pub mod encode;
 pub mod failure;
 pub mod game;
+pub mod info;
 pub mod limits;
 pub mod objective;
 pub mod options;

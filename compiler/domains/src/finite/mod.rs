@@ -69,6 +69,14 @@ impl crate::task::Task for FiniteTask {
         }
     }
 
+    fn info(&self) -> Option<gwn_planner::info::Info> {
+        Some(if self.states.len() <= 64 {
+            gwn_planner::info::first_moves(&FiniteDomain::<u64>::new(self))
+        } else {
+            gwn_planner::info::first_moves(&FiniteDomain::<Wide>::new(self))
+        })
+    }
+
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
         let r = Resolution::finite(self, plan);
         let (mut v, reach) = check::check(self, &r, plan, DomainKind::Finite);
