@@ -21,6 +21,8 @@
 //! | 16 | `wrong-domain` | a valid plan for a domain this controller cannot run |
 //! | 17 | `bad-rig-config` | the plan's rig section does not suit this controller |
 //! | 18 | `wrong-calibration` | the plan was made for another encoder calibration |
+//! | 19 | `bad-promise` | a version-2 table's promise section is invalid |
+//! | 20 | `unsupported-leaf` | a hopeful or give-up leaf, in a controller built without them |
 //! | 32 | `unexpected-reading` | a reading the plan's model says cannot occur |
 //! | 33 | `depth-exceeded` | more steps than the plan's stated depth |
 //! | 34 | `corrupt` | a record could not be read (impossible after loading) |
@@ -70,6 +72,8 @@ pub enum Code {
     WrongDomain = 16,
     BadRigConfig = 17,
     WrongCalibration = 18,
+    BadPromise = 19,
+    UnsupportedLeaf = 20,
     UnexpectedReading = 32,
     DepthExceeded = 33,
     Corrupt = 34,
@@ -93,7 +97,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in increasing order.
-    pub const ALL: [Code; 36] = [
+    pub const ALL: [Code; 38] = [
         Code::NoPlan,
         Code::Truncated,
         Code::BadMagic,
@@ -111,6 +115,8 @@ impl Code {
         Code::WrongDomain,
         Code::BadRigConfig,
         Code::WrongCalibration,
+        Code::BadPromise,
+        Code::UnsupportedLeaf,
         Code::UnexpectedReading,
         Code::DepthExceeded,
         Code::Corrupt,
@@ -160,6 +166,8 @@ impl Code {
             Code::WrongDomain => "wrong-domain",
             Code::BadRigConfig => "bad-rig-config",
             Code::WrongCalibration => "wrong-calibration",
+            Code::BadPromise => "bad-promise",
+            Code::UnsupportedLeaf => "unsupported-leaf",
             Code::UnexpectedReading => "unexpected-reading",
             Code::DepthExceeded => "depth-exceeded",
             Code::Corrupt => "corrupt",

@@ -11,7 +11,11 @@
 //! from [`Plan::parse`] only link forward, so a run ends within
 //! `node_count` steps; the executor also enforces the header's `max_depth`.
 //! The core only reports faults; the wrappers send the rig to its safe
-//! state before a fault returns, and so must any other driver.
+//! state before a fault returns, and so must any other driver. A
+//! stochastic plan may also end at a hopeful leaf (finished, the goal
+//! holding with a probability) or a give-up leaf (finished, the goal out
+//! of reach): see [`End`]. A give-up is a finished run, not a fault, but
+//! the rig goes to its safe state after it as after a fault.
 
 use crate::code::{Code, RigError};
 use crate::table::{Action, Node, Plan, Reading, Sensor};
@@ -24,15 +28,42 @@ pub trait Rig {
     fn act(&mut self, action: Action) -> Result<(), Self::Error>;
     /// Reads a sensor's raw value.
     fn sense(&mut self, sensor: Sensor) -> Result<Reading, Self::Error>;
-    /// Brings the hardware to a safe state; called once after any fault.
+    /// Brings the hardware to a safe state; called once after any fault,
+    /// and once after a give-up.
     fn safe_state(&mut self) -> Result<(), Self::Error>;
 }
 
-/// A successful run: the goal reached and the steps it took.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A finished run: the goal claimed, the steps it took, and how sure the
+/// end is. After a give-up `goal` is `u16::MAX` (no goal is claimed).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
     pub goal: u16,
     pub steps: u32,
+    pub end: End,
+}
+
+impl Outcome {
+    /// A run ended at a `Done` node.
+    pub fn certain(goal: u16, steps: u32) -> Self {
+        Outcome {
+            goal,
+            steps,
+            end: End::Certain,
+        }
+    }
+}
+
+/// The kind of leaf a run ended at.
+/// Exhaustive on purpose: the workspace matches it without `_` arms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum End {
+    /// A `Done` node: the goal holds, as the planner proved.
+    Certain,
+    /// A `Hopeful` leaf: the goal holds with `probability` (from the
+    /// plan's promise section).
+    Hopeful { probability: f64 },
+    /// A `GiveUp` leaf: the goal is out of reach; the rig goes safe.
+    GiveUp,
 }
 
 /// Why a run stopped short of a goal. [`Fault::code`] gives its stable
@@ -128,7 +159,8 @@ pub enum Command {
     Act { node: u16, action: Action },
     /// Read `sensor`, then report with [`Execution::sensed`].
     Sense { node: u16, sensor: Sensor },
-    /// The run is over: the goal is reached.
+    /// The run is over (the outcome says how). After a give-up the
+    /// driver brings the rig to its safe state, as after a fault.
     Finished(Outcome),
 }
 
@@ -212,10 +244,20 @@ impl<'p, 'a> Execution<'p, 'a> {
         let Some(record) = self.plan.node(node) else {
             return Err(self.fault(Fault::Corrupt { node }));
         };
-        if let Node::Done { goal } = record {
+        let end = match record {
+            Node::Done { goal } => Some((goal, End::Certain)),
+            Node::Hopeful { goal, leaf } => match self.plan.leaf_probability(leaf) {
+                Some(probability) => Some((goal, End::Hopeful { probability })),
+                None => return Err(self.fault(Fault::Corrupt { node })),
+            },
+            Node::GiveUp => Some((u16::MAX, End::GiveUp)),
+            Node::Act { .. } | Node::Sense { .. } => None,
+        };
+        if let Some((goal, end)) = end {
             let o = Outcome {
                 goal,
                 steps: self.steps,
+                end,
             };
             self.state = State::Finished(o);
             return Ok(Command::Finished(o));
@@ -243,8 +285,22 @@ impl<'p, 'a> Execution<'p, 'a> {
                 }
                 None => Err(self.fault(Fault::Corrupt { node })),
             },
-            Node::Done { .. } => Err(self.fault(Fault::Corrupt { node })),
+            Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => {
+                Err(self.fault(Fault::Corrupt { node }))
+            }
         }
+    }
+
+    /// Whether the run is over: the next command is `Finished` again.
+    pub fn is_finished(&self) -> bool {
+        matches!(self.state, State::Finished(_))
+    }
+
+    /// The rig's safe state after a give-up failed: the run ends as the
+    /// rig's fault at the give-up node.
+    pub(crate) fn unsafe_give_up<E>(&mut self, error: E) -> Fault<E> {
+        let node = self.node;
+        self.fault(Fault::Rig { node, error })
     }
 
     /// The pending command, again.
@@ -322,12 +378,23 @@ impl<'p, 'a> Execution<'p, 'a> {
 
     /// Executes the current node on a blocking rig. After `Finished` it
     /// keeps returning the same outcome; after a fault it returns
-    /// [`Fault::Halted`]. Any fault sends the rig to its safe state first.
+    /// [`Fault::Halted`]. Any fault sends the rig to its safe state first,
+    /// and so does reaching a give-up leaf (once; if the safe state fails
+    /// there, the run ends in [`Fault::Rig`] at that node).
     pub fn step<R: Rig>(&mut self, rig: &mut R) -> Result<Step, Fault<R::Error>> {
+        let was_finished = self.is_finished();
         let result = match self.command() {
             Err(Fault::Halted) => return Err(Fault::Halted),
             Err(f) => Err(f),
-            Ok(Command::Finished(o)) => return Ok(Step::Finished(o)),
+            Ok(Command::Finished(o)) if was_finished || !matches!(o.end, End::GiveUp) => {
+                return Ok(Step::Finished(o))
+            }
+            Ok(Command::Finished(o)) => {
+                return match rig.safe_state() {
+                    Ok(()) => Ok(Step::Finished(o)),
+                    Err(e) => Err(self.unsafe_give_up(e)),
+                }
+            }
             Ok(Command::Act { node, action }) => match rig.act(action) {
                 Ok(()) => self.acted().map(|()| Step::Acted { node, action }),
                 Err(e) => Err(self.failed(e)),

@@ -2,7 +2,8 @@
 //!
 //! A plan is a decision table compiled on the host by `gwn-planner`: the
 //! robot's winning strategy against nature, as a DAG of `Act`, `Sense` and
-//! `Done` nodes. This crate owns the table format ([`table`]), validates a
+//! `Done` nodes (and, for stochastic plans, `Hopeful` and `GiveUp` leaves
+//! backed by a promise section). This crate owns the table format ([`table`]), validates a
 //! table from untrusted bytes or a flash region without allocating
 //! ([`Plan::parse`], [`Plan::from_region`]), gives every failure a stable
 //! fault code ([`code`]), and runs a plan through a sans-IO executor
@@ -34,5 +35,5 @@ pub mod tray;
 pub use clock::Clock;
 pub use code::{Code, RigError};
 pub use either::Either;
-pub use exec::{run, Command, Execution, Fault, Outcome, Rig, Step};
-pub use table::{Action, DomainKind, LoadError, Node, Plan, Sensor};
+pub use exec::{run, Command, End, Execution, Fault, Outcome, Rig, Step};
+pub use table::{Action, DomainKind, LoadError, Node, Objective, Plan, Promise, Sensor};

@@ -9,6 +9,8 @@
 mod common;
 
 use gwn_runtime::table::{self, Node, Parts, Sections};
+#[cfg(feature = "hopeful")]
+use gwn_runtime::End;
 use gwn_runtime::{
     run, Action, Code, Command, DomainKind, Either, Execution, Fault, Outcome, Plan, Rig, RigError,
     Sensor, Step,
@@ -57,7 +59,7 @@ fn short_tall_both_readings() {
         readings: vec![0],
         ..Default::default()
     };
-    assert_eq!(run(&plan, &mut rig), Ok(Outcome { goal: 0, steps: 2 }));
+    assert_eq!(run(&plan, &mut rig), Ok(Outcome::certain(0, 2)));
     assert_eq!(
         rig.log,
         ["Finite { index: 0, readings: 2 }", "Finite { index: 0 }"]
@@ -67,7 +69,7 @@ fn short_tall_both_readings() {
         readings: vec![1],
         ..Default::default()
     };
-    assert_eq!(run(&plan, &mut rig), Ok(Outcome { goal: 0, steps: 1 }));
+    assert_eq!(run(&plan, &mut rig), Ok(Outcome::certain(0, 1)));
     assert_eq!(rig.safe, 0);
 }
 
@@ -90,7 +92,7 @@ fn step_by_step() {
         })
     ));
     assert!(matches!(exec.step(&mut rig), Ok(Step::Acted { .. })));
-    let done = Step::Finished(Outcome { goal: 0, steps: 2 });
+    let done = Step::Finished(Outcome::certain(0, 2));
     assert_eq!(exec.step(&mut rig), Ok(done));
     assert_eq!(exec.step(&mut rig), Ok(done));
     assert_eq!(exec.steps(), 2);
@@ -147,6 +149,7 @@ fn missing_branch_is_an_unexpected_reading() {
             edges: &edges,
             data: &[],
             rig: &[],
+            promise: &[],
         },
     };
     let out = common::write(&parts);
@@ -167,7 +170,7 @@ fn missing_branch_is_an_unexpected_reading() {
         readings: vec![0],
         ..Default::default()
     };
-    assert_eq!(run(&plan, &mut rig), Ok(Outcome { goal: 0, steps: 1 }));
+    assert_eq!(run(&plan, &mut rig), Ok(Outcome::certain(0, 1)));
 }
 
 #[test]
@@ -214,6 +217,7 @@ fn depth_is_enforced() {
             edges: &[],
             data: &[],
             rig: &[],
+            promise: &[],
         },
     };
     let out = common::write(&parts);
@@ -246,7 +250,7 @@ fn commands_and_results_drive_the_core() {
     exec.acted::<()>().unwrap();
     assert_eq!(
         exec.command::<()>(),
-        Ok(Command::Finished(Outcome { goal: 0, steps: 2 }))
+        Ok(Command::Finished(Outcome::certain(0, 2)))
     );
     assert!(matches!(sensor, Sensor::Finite { .. }));
     // Reporting a reading while nothing is pending is a misuse.
@@ -334,7 +338,7 @@ fn either_rig_runs_the_side_it_holds() {
         readings: vec![0],
         ..Default::default()
     });
-    assert_eq!(run(&plan, &mut rig), Ok(Outcome { goal: 0, steps: 2 }));
+    assert_eq!(run(&plan, &mut rig), Ok(Outcome::certain(0, 2)));
     let Either::Right(replay) = &rig else {
         unreachable!()
     };
@@ -378,7 +382,7 @@ fn the_async_wrapper_runs_the_same_plan() {
         ..Default::default()
     });
     let o = embassy_futures::block_on(gwn_runtime::asynch::run(&plan, &mut rig));
-    assert_eq!(o, Ok(Outcome { goal: 0, steps: 2 }));
+    assert_eq!(o, Ok(Outcome::certain(0, 2)));
     assert_eq!(rig.0.log.len(), 2);
     let mut rig = Slow(Replay {
         readings: vec![7],
@@ -390,4 +394,100 @@ fn the_async_wrapper_runs_the_same_plan() {
         Err(Fault::UnexpectedReading { reading: 7, .. })
     ));
     assert_eq!(rig.0.safe, 1);
+}
+
+/// A stochastic plan's hopeful leaf finishes like `Done`, with the leaf's
+/// probability, and leaves the rig alone.
+#[cfg(feature = "hopeful")]
+#[test]
+fn a_hopeful_leaf_finishes_with_its_probability() {
+    let bytes = common::stochastic();
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut rig = Replay {
+        readings: vec![0],
+        ..Default::default()
+    };
+    let o = run(&plan, &mut rig).unwrap();
+    assert_eq!(
+        o,
+        Outcome {
+            goal: 0,
+            steps: 1,
+            end: End::Hopeful { probability: 0.95 }
+        }
+    );
+    assert_eq!(rig.safe, 0);
+}
+
+/// A give-up is a finished run, not a fault, and the rig goes to its safe
+/// state once, however often the finished run is stepped.
+#[cfg(feature = "hopeful")]
+#[test]
+fn a_give_up_finishes_in_the_safe_state() {
+    let bytes = common::stochastic();
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut rig = Replay {
+        readings: vec![1],
+        ..Default::default()
+    };
+    let gave_up = Outcome {
+        goal: u16::MAX,
+        steps: 1,
+        end: End::GiveUp,
+    };
+    let mut exec = Execution::new(&plan);
+    assert!(matches!(exec.step(&mut rig), Ok(Step::Sensed { .. })));
+    assert_eq!(rig.safe, 0);
+    assert_eq!(exec.step(&mut rig), Ok(Step::Finished(gave_up)));
+    assert_eq!(rig.safe, 1);
+    assert_eq!(exec.step(&mut rig), Ok(Step::Finished(gave_up)));
+    assert_eq!(rig.safe, 1);
+    // The sans-IO core only reports it; the driver sends the rig safe.
+    let mut exec = Execution::new(&plan);
+    exec.command::<()>().unwrap();
+    exec.sensed::<()>(1).unwrap();
+    assert_eq!(exec.command::<()>(), Ok(Command::Finished(gave_up)));
+    // `run` too, and a safe state that fails is the rig's fault there.
+    let mut rig = Replay {
+        readings: vec![1],
+        ..Default::default()
+    };
+    assert_eq!(run(&plan, &mut rig), Ok(gave_up));
+    assert_eq!(rig.safe, 1);
+    let mut rig = Replay {
+        readings: vec![1],
+        fail_safe: true,
+        ..Default::default()
+    };
+    let mut exec = Execution::new(&plan);
+    exec.step(&mut rig).unwrap();
+    assert_eq!(
+        exec.step(&mut rig),
+        Err(Fault::Rig {
+            node: 2,
+            error: "brake stuck"
+        })
+    );
+    assert_eq!(exec.step(&mut rig), Err(Fault::Halted));
+}
+
+#[cfg(feature = "hopeful")]
+#[test]
+fn the_async_wrapper_sends_a_give_up_safe() {
+    let bytes = common::stochastic();
+    let plan = Plan::parse(&bytes).unwrap();
+    let mut rig = Slow(Replay {
+        readings: vec![1],
+        ..Default::default()
+    });
+    let o = embassy_futures::block_on(gwn_runtime::asynch::run(&plan, &mut rig)).unwrap();
+    assert_eq!(o.end, End::GiveUp);
+    assert_eq!(rig.0.safe, 1);
+    let mut rig = Slow(Replay {
+        readings: vec![0],
+        ..Default::default()
+    });
+    let o = embassy_futures::block_on(gwn_runtime::asynch::run(&plan, &mut rig)).unwrap();
+    assert_eq!(o.end, End::Hopeful { probability: 0.95 });
+    assert_eq!(rig.0.safe, 0);
 }

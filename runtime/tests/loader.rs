@@ -10,7 +10,8 @@
 mod common;
 
 use gwn_runtime::table::{
-    self, crc32, Header, LoadError, Node, Parts, Section, Sections, Wire, MAGIC, NO_BRANCH, VERSION,
+    self, crc32, Header, LoadError, Node, Parts, Section, Sections, Wire, MAGIC, NO_BRANCH,
+    VERSION_1,
 };
 use gwn_runtime::{Action, DomainKind, Plan, Sensor};
 use proptest::prelude::*;
@@ -30,7 +31,7 @@ fn forge(wire: &Wire<'_>) -> Vec<u8> {
 fn header(nodes: u32, actions: u32, sensors: u32, edges: u32) -> Header {
     Header {
         magic: MAGIC,
-        version: VERSION,
+        version: VERSION_1,
         domain: 0,
         total_len: 0,
         actions,
@@ -72,6 +73,7 @@ fn build(nodes: &[Node], edges: &[u16]) -> Result<Plan<'static>, LoadError> {
             edges: &edges,
             data: &[],
             rig: &[],
+            promise: &[],
         },
     };
     let out = common::write(&parts);
@@ -120,14 +122,14 @@ fn wrong_magic() {
 fn unsupported_version() {
     let mut b = valid();
     // The version varint follows the 4 magic bytes.
-    assert_eq!(b[4], VERSION as u8);
-    b[4] = 2;
+    assert_eq!(b[4], VERSION_1 as u8);
+    b[4] = 3;
     let n = b.len() - 4;
     let crc = crc32(&b[..n]).to_le_bytes();
     b[n..].copy_from_slice(&crc);
     assert_eq!(
         Plan::parse(&b).unwrap_err(),
-        LoadError::UnsupportedVersion(2)
+        LoadError::UnsupportedVersion(3)
     );
 }
 
@@ -163,6 +165,7 @@ fn oversize_counts() {
             edges: &[],
             data: &[],
             rig: &[],
+            promise: &[],
         },
     };
     assert_eq!(
@@ -187,6 +190,7 @@ fn counts_must_match_sections() {
             edges: &[],
             data: &[],
             rig: &[],
+            promise: &[],
         },
     };
     assert!(matches!(
@@ -211,6 +215,7 @@ fn unknown_records() {
             edges: &[],
             data: &[],
             rig: &[],
+            promise: &[],
         },
     };
     assert!(matches!(
@@ -426,6 +431,8 @@ fn fault_codes_are_stable_and_unique() {
         (16, "wrong-domain"),
         (17, "bad-rig-config"),
         (18, "wrong-calibration"),
+        (19, "bad-promise"),
+        (20, "unsupported-leaf"),
         (32, "unexpected-reading"),
         (33, "depth-exceeded"),
         (34, "corrupt"),
@@ -475,6 +482,8 @@ fn fault_codes_are_stable_and_unique() {
         LoadError::UnknownDomain(7),
         LoadError::Malformed,
         LoadError::NonForwardEdge { from: 1, to: 0 },
+        LoadError::BadPromise,
+        LoadError::UnsupportedLeaf { node: 0 },
     ];
     let mut codes: Vec<u8> = errors.iter().map(|e| e.code().number()).collect();
     codes.sort_unstable();

@@ -71,6 +71,14 @@ pub enum LoadError {
     ForeignSection {
         section: Section,
     },
+    /// A version-2 table whose promise section does not decode, or has a
+    /// value out of range ([`super::promise`]).
+    BadPromise,
+    /// A hopeful or give-up node in a controller built without the feature
+    /// `hopeful`.
+    UnsupportedLeaf {
+        node: u32,
+    },
 }
 
 impl LoadError {
@@ -92,6 +100,8 @@ impl LoadError {
             LoadError::ForeignRecord { .. } | LoadError::ForeignSection { .. } => {
                 Code::ForeignRecord
             }
+            LoadError::BadPromise => Code::BadPromise,
+            LoadError::UnsupportedLeaf { .. } => Code::UnsupportedLeaf,
         }
     }
 }
@@ -116,7 +126,7 @@ impl fmt::Display for LoadError {
             LoadError::UnsupportedVersion(v) => {
                 write!(
                     f,
-                    "table format version {v} is not supported (this runtime reads {VERSION})"
+                    "table format version {v} is not supported (this runtime reads {VERSION_1} to {VERSION})"
                 )
             }
             LoadError::TrailingBytes { expected, got } => {
@@ -170,6 +180,11 @@ impl fmt::Display for LoadError {
                     "the {section:?} section belongs to another domain than the table's"
                 )
             }
+            LoadError::BadPromise => write!(f, "the promise section is invalid"),
+            LoadError::UnsupportedLeaf { node } => write!(
+                f,
+                "node {node} is a hopeful or give-up leaf, which this controller does not run"
+            ),
         }
     }
 }
@@ -182,6 +197,8 @@ pub struct Plan<'a> {
     crc: u32,
     domain: DomainKind,
     sections: Sections<'a>,
+    /// Hopeful leaves' probabilities in the promise section (0 in version 1).
+    leaves: u32,
 }
 
 #[inline]
@@ -260,7 +277,7 @@ fn header_of(bytes: &[u8]) -> Result<Header, LoadError> {
     }
     let prefix = postcard::take_from_bytes::<([u8; 4], u16)>(bytes);
     match prefix {
-        Ok(((_, VERSION), _)) => {}
+        Ok(((_, v), _)) if Sections::count(v).is_some() => {}
         Ok(((_, v), _)) => return Err(LoadError::UnsupportedVersion(v)),
         Err(_) => return Err(truncated),
     }
@@ -354,11 +371,16 @@ impl<'a> Plan<'a> {
         sized(Section::Edges, s.edges, header.edges, EDGE_BYTES)?;
         limit(Section::Data, s.data.len() as u32, MAX_DATA)?;
         limit(Section::Rig, s.rig.len() as u32, MAX_RIG)?;
+        let leaves = match header.version {
+            VERSION_1 => 0,
+            _ => Promise::decode(s.promise).ok_or(LoadError::BadPromise)?.1,
+        };
         let plan = Plan {
             header,
             crc: stored,
             domain,
             sections: wire.sections,
+            leaves,
         };
         plan.check_records()?;
         Ok(plan)
@@ -491,8 +513,33 @@ impl<'a> Plan<'a> {
                     }
                 }
             }
+            Node::Hopeful { goal, leaf } => {
+                self.stochastic_leaf(i)?;
+                if u32::from(goal) >= h.goals {
+                    return Err(out_of_range(Section::Goals, goal.into(), h.goals));
+                }
+                if u32::from(leaf) >= self.leaves {
+                    return Err(out_of_range(Section::Promise, leaf.into(), self.leaves));
+                }
+            }
+            Node::GiveUp => self.stochastic_leaf(i)?,
         }
         Ok(())
+    }
+
+    /// Hopeful and give-up nodes exist from version 2 on, and only in a
+    /// controller built to run them (feature `hopeful`).
+    fn stochastic_leaf(&self, i: u32) -> Result<(), LoadError> {
+        if self.header.version == VERSION_1 {
+            Err(LoadError::BadRecord {
+                section: Section::Nodes,
+                index: i,
+            })
+        } else if cfg!(feature = "hopeful") {
+            Ok(())
+        } else {
+            Err(LoadError::UnsupportedLeaf { node: i })
+        }
     }
 
     #[inline]
@@ -503,6 +550,30 @@ impl<'a> Plan<'a> {
 
     pub fn header(&self) -> &Header {
         &self.header
+    }
+    /// The table format's version: [`VERSION_1`] or [`VERSION_2`].
+    pub fn version(&self) -> u16 {
+        self.header.version
+    }
+    /// What a stochastic plan claims; `None` for a version-1 table.
+    pub fn promise(&self) -> Option<Promise> {
+        match self.header.version {
+            VERSION_1 => None,
+            _ => Promise::decode(self.sections.promise).map(|(p, _)| p),
+        }
+    }
+    /// Hopeful leaves in the promise section (0 in a version-1 table).
+    pub fn leaf_count(&self) -> u32 {
+        self.leaves
+    }
+    /// The probability that leaf `leaf`'s claimed goal holds once a run
+    /// reaches it.
+    pub fn leaf_probability(&self, leaf: u16) -> Option<f64> {
+        if u32::from(leaf) < self.leaves {
+            promise::leaf(self.sections.promise, leaf.into())
+        } else {
+            None
+        }
     }
     /// The plan's identity: its stored CRC-32, as `gwn plan`, `gwn explain`
     /// and the firmware print it (`{:08x}`).

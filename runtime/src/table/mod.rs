@@ -1,17 +1,20 @@
-//! The decision-table format (version 1) and its loader.
+//! The decision-table format (versions 1 and 2) and its loader.
 //!
 //! A table is the postcard encoding of [`Wire`] followed by a little-endian
 //! CRC-32 (ISO-HDLC, as in zlib) of every byte before it. [`Wire`] is a
-//! [`Header`] and six byte [`Sections`]:
+//! [`Header`] and byte [`Sections`]: six in a version-1 table, seven in a
+//! version-2 one. The writer writes version 1 (byte for byte as before
+//! version 2 existed) unless the plan has a promise; the loader reads both.
 //!
-//! | section   | record                 | bytes |
-//! |-----------|------------------------|-------|
-//! | `actions` | [`Action`]             | 8     |
-//! | `sensors` | [`Sensor`]             | 8     |
-//! | `nodes`   | [`Node`]               | 4     |
-//! | `edges`   | child index of a branch| 2     |
-//! | `data`    | separation thresholds: `i32` counts, `f32` mm | 8 |
-//! | `rig`     | rig configuration (calibration); empty in finite plans | - |
+//! | section   | record                 | bytes | versions |
+//! |-----------|------------------------|-------|----------|
+//! | `actions` | [`Action`]             | 8     | 1, 2 |
+//! | `sensors` | [`Sensor`]             | 8     | 1, 2 |
+//! | `nodes`   | [`Node`]               | 4     | 1, 2 |
+//! | `edges`   | child index of a branch| 2     | 1, 2 |
+//! | `data`    | separation thresholds: `i32` counts, `f32` mm | 8 | 1, 2 |
+//! | `rig`     | rig configuration (calibration); empty in finite plans | - | 1, 2 |
+//! | `promise` | [`Promise`] (32 bytes), then one `f64` per hopeful leaf ([`promise`]) | 32 + 8k | 2, never empty |
 //!
 //! Records inside a section have a fixed width, unlike postcard's varints, so
 //! that the executor reaches node `i` in O(1) with no index and no allocation.
@@ -20,23 +23,35 @@
 //! Node word: `kind << 14 | arg` then a `u16` link. Kinds: 0 `Done(goal=arg)`
 //! (link 0), 1 `Act(action=arg, next=link)`, 2 `Sense(sensor=arg,
 //! first_edge=link)`; a sense node owns `sensor.branches()` consecutive edges.
+//! Kind 3, in version-2 tables only, ends a stochastic plan:
+//! `Hopeful(goal=arg, leaf=link)` with `arg < 0x3FFF` claims the goal with
+//! the promise's probability number `leaf`, and `GiveUp` (`arg = 0x3FFF`,
+//! link `0xFFFF`) ends knowing the goal is out of reach. A controller built
+//! without the feature `hopeful` refuses both ([`LoadError::UnsupportedLeaf`]).
 //! An edge of [`NO_BRANCH`] marks a reading the model says cannot occur there.
 //! Every child index is greater than its parent's, so every run ends.
 
 mod load;
+pub mod promise;
 mod record;
 #[cfg(test)]
 mod tests;
+mod wire;
 mod write;
 
 pub use load::{LoadError, Plan};
+pub use promise::{Objective, Promise, LEAF_BYTES, MAX_LEAVES, PROMISE_BYTES};
 pub use record::{encode_threshold, Action, Node, Reading, Sensor, THRESHOLD_BYTES};
+pub use wire::{Header, Sections, Wire, SECTIONS};
 pub use write::{encoded_len_bound, write, Parts, WriteError};
 
-use serde::{Deserialize, Serialize};
-
 pub const MAGIC: [u8; 4] = *b"GWNP";
-pub const VERSION: u16 = 1;
+/// Six sections, certain leaves only.
+pub const VERSION_1: u16 = 1;
+/// Seven sections: the seventh, `promise`, backs hopeful leaves.
+pub const VERSION_2: u16 = 2;
+/// The newest version this runtime reads (it reads every older one too).
+pub const VERSION: u16 = VERSION_2;
 
 pub const NODE_BYTES: usize = 4;
 pub const EDGE_BYTES: usize = 2;
@@ -91,57 +106,6 @@ impl DomainKind {
     }
 }
 
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Header {
-    pub magic: [u8; 4],
-    pub version: u16,
-    pub domain: u8,
-    /// Length of the whole table, CRC included.
-    pub total_len: u32,
-    pub actions: u32,
-    pub sensors: u32,
-    pub nodes: u32,
-    pub edges: u32,
-    pub goals: u32,
-    pub root: u32,
-    /// Worst-case number of steps (actions plus sensings) from the root.
-    pub max_depth: u32,
-}
-
-/// The encoded layout; see the module doc.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug)]
-pub struct Wire<'a> {
-    pub header: Header,
-    #[serde(borrow)]
-    pub sections: Sections<'a>,
-}
-
-/// The six byte sections, in their order on the wire (postcard writes a
-/// nested struct's fields in line, so this is the only list of them).
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default)]
-pub struct Sections<'a> {
-    pub actions: &'a [u8],
-    pub sensors: &'a [u8],
-    pub nodes: &'a [u8],
-    pub edges: &'a [u8],
-    pub data: &'a [u8],
-    pub rig: &'a [u8],
-}
-
-impl<'a> Sections<'a> {
-    /// Every section, in wire order.
-    pub fn all(&self) -> [&'a [u8]; 6] {
-        [
-            self.actions,
-            self.sensors,
-            self.nodes,
-            self.edges,
-            self.data,
-            self.rig,
-        ]
-    }
-}
-
 /// The table sections, for diagnostics.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Section {
@@ -152,4 +116,6 @@ pub enum Section {
     Goals,
     Data,
     Rig,
+    /// The promise section (version 2), or one of its leaves.
+    Promise,
 }

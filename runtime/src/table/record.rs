@@ -140,27 +140,59 @@ pub fn encode_threshold(counts: i32, mm: f32) -> [u8; THRESHOLD_BYTES] {
 }
 
 /// One node of the strategy DAG.
+/// Exhaustive on purpose: the workspace matches it without `_` arms, so a
+/// new variant makes the compiler list every place it touches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Node {
-    Done { goal: u16 },
-    Act { action: u16, next: u16 },
-    Sense { sensor: u16, first_edge: u16 },
+    Done {
+        goal: u16,
+    },
+    Act {
+        action: u16,
+        next: u16,
+    },
+    Sense {
+        sensor: u16,
+        first_edge: u16,
+    },
+    /// The plan ends claiming `goal` (below 0x3FFF), which holds with the
+    /// probability number `leaf` of the promise section (version 2 only).
+    Hopeful {
+        goal: u16,
+        leaf: u16,
+    },
+    /// The plan ends knowing its goal is out of reach (version 2 only).
+    GiveUp,
 }
 
 impl Node {
     const ARG: u16 = 0x3FFF;
+    /// The link of a give-up node, which has none.
+    const NO_LINK: u16 = 0xFFFF;
+
+    /// Whether the node ends a run.
+    pub fn is_leaf(self) -> bool {
+        match self {
+            Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => true,
+            Node::Act { .. } | Node::Sense { .. } => false,
+        }
+    }
 
     pub fn encode(self) -> [u8; NODE_BYTES] {
         let (kind, arg, link) = match self {
             Node::Done { goal } => (0u16, goal, 0u16),
             Node::Act { action, next } => (1, action, next),
             Node::Sense { sensor, first_edge } => (2, sensor, first_edge),
+            Node::Hopeful { goal, leaf } => (3, goal, leaf),
+            Node::GiveUp => (3, Self::ARG, Self::NO_LINK),
         };
         let w = ((kind << 14) | (arg & Self::ARG)).to_le_bytes();
         let l = link.to_le_bytes();
         [w[0], w[1], l[0], l[1]]
     }
 
+    /// Decodes any kind; whether the table's version allows it is the
+    /// loader's check.
     #[inline]
     pub fn decode(b: [u8; NODE_BYTES]) -> Option<Self> {
         let [w0, w1, l0, l1] = b;
@@ -176,6 +208,11 @@ impl Node {
             2 => Some(Node::Sense {
                 sensor: arg,
                 first_edge: link,
+            }),
+            3 if arg == Self::ARG => (link == Self::NO_LINK).then_some(Node::GiveUp),
+            3 => Some(Node::Hopeful {
+                goal: arg,
+                leaf: link,
             }),
             _ => None,
         }

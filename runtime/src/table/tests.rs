@@ -26,6 +26,7 @@ fn table(domain: DomainKind, action: Action, sensor: Sensor, data: &[u8], rig: &
             edges: &[],
             data,
             rig,
+            promise: &[],
         },
     };
     let mut out = std::vec![0; encoded_len_bound(&parts)];

@@ -23,6 +23,8 @@ pub enum WriteError {
     },
     /// `out` is smaller than the table.
     BufferTooSmall,
+    /// A promise section the loader would refuse.
+    BadPromise,
 }
 
 impl fmt::Display for WriteError {
@@ -37,6 +39,7 @@ impl fmt::Display for WriteError {
                 "{section:?}: {count} exceeds the table format's limit of {max}"
             ),
             WriteError::BufferTooSmall => write!(f, "output buffer too small"),
+            WriteError::BadPromise => write!(f, "the promise section is invalid"),
         }
     }
 }
@@ -47,7 +50,8 @@ pub fn encoded_len_bound(parts: &Parts<'_>) -> usize {
     sections.iter().map(|s| s.len() + 5).sum::<usize>() + 64
 }
 
-/// Encodes a table into `out`, returning its length.
+/// Encodes a table into `out`, returning its length: version 1 when the
+/// promise section is empty, else version 2 (whose promise must decode).
 pub fn write(parts: &Parts<'_>, out: &mut [u8]) -> Result<usize, WriteError> {
     let s = parts.sections;
     let count = |section, len: usize, width: usize, max: u32| {
@@ -62,10 +66,16 @@ pub fn write(parts: &Parts<'_>, out: &mut [u8]) -> Result<usize, WriteError> {
             Ok(n)
         }
     };
+    let version = if s.promise.is_empty() {
+        VERSION_1
+    } else {
+        Promise::decode(s.promise).ok_or(WriteError::BadPromise)?;
+        VERSION_2
+    };
     let mut wire = Wire {
         header: Header {
             magic: MAGIC,
-            version: VERSION,
+            version,
             domain: parts.domain.code(),
             total_len: 0,
             actions: count(Section::Actions, s.actions.len(), ACTION_BYTES, MAX_ACTIONS)?,
