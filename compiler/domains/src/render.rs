@@ -7,7 +7,7 @@
 use crate::graph::{Edge, Graph, Look, Vertex};
 use crate::report::Reach;
 use gwn_runtime::gripper::GripperConfig;
-use gwn_runtime::{Action, Node, Plan, Sensor};
+use gwn_runtime::{Action, Node, Objective, Plan, Sensor};
 use std::fmt::Write;
 
 /// Names for a plan's records and nodes: from the plan alone
@@ -142,6 +142,38 @@ pub fn branches(plan: &Plan<'_>, sensor: u16, first_edge: u16) -> Vec<(u8, u16)>
         .collect()
 }
 
+/// A stochastic plan's objective as a task names it.
+pub fn objective_name(o: Objective) -> String {
+    match o {
+        Objective::Worst => "worst".into(),
+        Objective::Expected => "expected".into(),
+        Objective::Within { steps } => format!("within:{steps}"),
+        Objective::Chance { at_least } => format!("chance:{at_least}"),
+    }
+}
+
+/// The promise of a version-2 table and its leaves' probabilities; nothing
+/// for version 1.
+fn promise(out: &mut String, plan: &Plan<'_>) {
+    let Some(p) = plan.promise() else { return };
+    let _ = writeln!(
+        out,
+        "promise: objective {}; success probability {:.4}; expected steps {:.2}; {} hopeful leaves",
+        objective_name(p.objective),
+        p.success,
+        p.expected_steps,
+        plan.leaf_count()
+    );
+    for leaf in 0..plan.leaf_count() {
+        let q = u16::try_from(leaf)
+            .ok()
+            .and_then(|l| plan.leaf_probability(l));
+        if let Some(q) = q {
+            let _ = writeln!(out, "  leaf {leaf}: p {q:.4}");
+        }
+    }
+}
+
 pub fn explain(plan: &Plan<'_>, names: &Labels) -> String {
     let h = plan.header();
     let mut out = String::new();
@@ -157,6 +189,7 @@ pub fn explain(plan: &Plan<'_>, names: &Labels) -> String {
         h.goals,
         h.total_len
     );
+    promise(&mut out, plan);
     for i in 0..plan.node_count() {
         let at = names
             .belief(i.into())
@@ -171,6 +204,13 @@ pub fn explain(plan: &Plan<'_>, names: &Labels) -> String {
         match plan.node(i) {
             Some(Node::Done { goal }) => {
                 let _ = writeln!(out, "    DONE {}", names.goal(goal));
+            }
+            Some(Node::Hopeful { goal, leaf }) => {
+                let p = plan.leaf_probability(leaf).unwrap_or(f64::NAN);
+                let _ = writeln!(out, "    HOPE {} (p {p:.4}, leaf {leaf})", names.goal(goal));
+            }
+            Some(Node::GiveUp) => {
+                let _ = writeln!(out, "    GIVE UP");
             }
             Some(Node::Act { action, next }) => {
                 let _ = writeln!(out, "    {} -> n{next}", names.action(action));
@@ -198,7 +238,7 @@ pub fn plan_graph(plan: &Plan<'_>, names: &Labels) -> Graph {
         let node = plan.node(i);
         g.nodes.push(Vertex {
             label: names.belief(i.into()).unwrap_or_else(|| format!("n{i}")),
-            goal: matches!(node, Some(Node::Done { .. })),
+            goal: matches!(node, Some(Node::Done { .. } | Node::Hopeful { .. })),
             look: Look::Plain,
             row: 0,
         });
@@ -224,7 +264,7 @@ pub fn plan_graph(plan: &Plan<'_>, names: &Labels) -> Graph {
                     });
                 }
             }
-            _ => {}
+            Some(Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp) | None => {}
         }
     }
     g
@@ -244,7 +284,7 @@ pub fn arcs_of(plan: &Plan<'_>, names: &Labels, i: u16) -> Vec<(u16, String)> {
                 )
             })
             .collect(),
-        _ => Vec::new(),
+        Some(Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp) | None => Vec::new(),
     }
 }
 

@@ -14,6 +14,31 @@ pub struct Verdict {
     /// (node, state) pairs followed.
     pub pairs_checked: usize,
     pub problems: Vec<String>,
+    /// (leaf, state) pairs that end at a hopeful leaf: not failures, the
+    /// plan's promise covers them.
+    pub hopeful: usize,
+    /// Of those, the pairs whose state is in the leaf's claimed goal
+    /// (where the check knows the state; else 0).
+    pub hopeful_right: usize,
+    /// (leaf, state) pairs that end at a give-up leaf.
+    pub gave_up: usize,
+}
+
+/// How the runs a check or a simulation followed ended at stochastic
+/// leaves, counted apart from goals and faults.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Ends {
+    pub hopeful: usize,
+    pub hopeful_right: usize,
+    pub gave_up: usize,
+}
+
+impl std::ops::AddAssign for Ends {
+    fn add_assign(&mut self, o: Ends) {
+        self.hopeful += o.hopeful;
+        self.hopeful_right += o.hopeful_right;
+        self.gave_up += o.gave_up;
+    }
 }
 
 impl Verdict {
@@ -34,7 +59,18 @@ impl Verdict {
             table_nodes: usize::from(plan.node_count()),
             pairs_checked: pairs,
             problems,
+            hopeful: 0,
+            hopeful_right: 0,
+            gave_up: 0,
         }
+    }
+
+    /// Sets the counts of runs that ended at stochastic leaves.
+    pub fn with_ends(mut self, e: Ends) -> Verdict {
+        self.hopeful = e.hopeful;
+        self.hopeful_right = e.hopeful_right;
+        self.gave_up = e.gave_up;
+        self
     }
 
     /// Adds problems found beside the runs (the rig section, say).
@@ -99,6 +135,13 @@ pub struct SimReport {
     pub faults: usize,
     /// Runs that ended at `Done` with the true state outside that goal.
     pub wrong_goal: usize,
+    /// Runs that ended at a hopeful leaf (neither successes nor failures
+    /// unless the claimed goal held: then they are successes too).
+    pub hopeful: usize,
+    /// Hopeful ends whose claimed goal truly held.
+    pub hopeful_right: usize,
+    /// Runs that ended at a give-up leaf (not faults: the plan chose it).
+    pub gave_up: usize,
     pub max_steps: u32,
     pub mean_steps: f64,
     pub stated_depth: u32,
@@ -120,6 +163,9 @@ impl SimReport {
             successes: 0,
             faults: 0,
             wrong_goal: 0,
+            hopeful: 0,
+            hopeful_right: 0,
+            gave_up: 0,
             max_steps: 0,
             mean_steps: 0.0,
             stated_depth,
@@ -141,6 +187,13 @@ impl SimReport {
             }
             Some(_) => {}
         }
+    }
+
+    /// Counts one run of `steps` steps that neither succeeded nor failed: a
+    /// give-up, or a hopeful end whose goal did not hold.
+    pub fn record_unmet(&mut self, steps: u32) {
+        self.max_steps = self.max_steps.max(steps);
+        self.total_steps += u64::from(steps);
     }
 
     /// Closes the report after `runs` runs.

@@ -16,7 +16,7 @@
 use crate::report::SimReport;
 use crate::source::TaskError;
 use gwn_runtime::table::Reading;
-use gwn_runtime::{Action, Execution, Fault, Outcome, Plan, Rig, RigError, Sensor, Step};
+use gwn_runtime::{Action, End, Execution, Fault, Outcome, Plan, Rig, RigError, Sensor, Step};
 use std::path::Path;
 
 #[derive(Clone, Debug)]
@@ -144,10 +144,11 @@ pub trait World {
     fn act(&mut self, node: u16, action: Action) -> Result<(), SimError>;
     /// The executor reads `sensor` at table node `node`.
     fn sense(&mut self, node: u16, sensor: Sensor) -> Result<Reading, SimError>;
-    /// The run ended at `Done` node `node`: `None` if the true state is in
-    /// the goal the plan promises there, else why not.
+    /// The run ended at `Done` (or hopeful) node `node`: `None` if the
+    /// true state is in the goal the plan claims there, else why not.
     fn judge(&self, node: u16, outcome: &Outcome) -> Option<String>;
-    /// The executor faulted and asked for the safe state.
+    /// The executor faulted (or the plan gave up) and asked for the safe
+    /// state.
     fn safe(&mut self) {}
     /// Whether `every` covered every combination (false for other natures).
     fn exhausted(&self) -> bool {
@@ -201,11 +202,22 @@ pub fn simulate<W: World + ?Sized>(
             }
         };
         let failure = match result {
-            Ok(o) => {
-                let why = world.judge(exec.node(), &o);
-                report.wrong_goal += usize::from(why.is_some());
-                why
-            }
+            Ok(o) => match o.end {
+                End::Certain => {
+                    let why = world.judge(exec.node(), &o);
+                    report.wrong_goal += usize::from(why.is_some());
+                    why
+                }
+                End::Hopeful { .. } | End::GiveUp => {
+                    if stochastic_end(&mut report, &*world, exec.node(), &o) {
+                        report.record(runs, exec.steps(), &start, None);
+                    } else {
+                        report.record_unmet(exec.steps());
+                    }
+                    runs += 1;
+                    continue;
+                }
+            },
             Err(Fault::Rig { error, .. }) => return Err(error),
             Err(f) => {
                 report.faults += 1;
@@ -217,6 +229,29 @@ pub fn simulate<W: World + ?Sized>(
     }
     report.finish(runs, world.exhausted());
     Ok(report)
+}
+
+/// Counts a run that ended at a hopeful or give-up leaf; whether it is a
+/// success (a hopeful end whose claimed goal truly held).
+fn stochastic_end<W: World + ?Sized>(
+    report: &mut SimReport,
+    world: &W,
+    node: u16,
+    o: &Outcome,
+) -> bool {
+    match o.end {
+        End::Hopeful { .. } => {
+            let right = world.judge(node, o).is_none();
+            report.hopeful += 1;
+            report.hopeful_right += usize::from(right);
+            right
+        }
+        End::GiveUp => {
+            report.gave_up += 1;
+            false
+        }
+        End::Certain => false,
+    }
 }
 
 /// The `every` nature's odometer: the choices of the current run, each with

@@ -220,6 +220,10 @@ fn check(t: &Corridor, plan: &Plan<'_>) -> (Verdict, Reach) {
                 Some(Node::Done { .. }) => {
                     break Err(format!("from cell {start}: ends in cell {x}"))
                 }
+                // The corridor's goal is certain: its plans never hope.
+                Some(Node::Hopeful { .. } | Node::GiveUp) => {
+                    break Err(format!("from cell {start}: a stochastic leaf"))
+                }
                 Some(Node::Act { action, next }) => match plan.action(action) {
                     Some(Action::Finite { index }) if index <= RIGHT => {
                         x = t.step(x, index);
@@ -259,6 +263,9 @@ fn check(t: &Corridor, plan: &Plan<'_>) -> (Verdict, Reach) {
         table_nodes: n,
         pairs_checked: pairs,
         problems,
+        hopeful: 0,
+        hopeful_right: 0,
+        gave_up: 0,
     };
     let labels = states.iter().map(|s| format!("{s:?}")).collect();
     let reach = Reach {

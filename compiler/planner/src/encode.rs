@@ -144,6 +144,7 @@ pub fn encode<D: Encode>(
             edges: &sensing.edges,
             data: &sensing.data,
             rig: &rig,
+            promise: &[],
         },
     };
     write(&parts)
@@ -254,7 +255,11 @@ pub fn regoal(
                 }
                 Node::Sense { sensor, first_edge }
             }
-            n => n,
+            Node::Hopeful { goal, leaf } => Node::Hopeful {
+                goal: index(usize::from(goal_of(i, goal)), "goal")?,
+                leaf,
+            },
+            n @ (Node::Act { .. } | Node::GiveUp) => n,
         };
         nodes.extend(node.encode());
     }
@@ -270,6 +275,7 @@ pub fn regoal(
             edges: &edges,
             data: plan.data(),
             rig,
+            promise: plan.promise_section(),
         },
     };
     write(&parts)

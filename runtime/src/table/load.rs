@@ -611,6 +611,10 @@ impl<'a> Plan<'a> {
     pub fn rig_config(&self) -> &'a [u8] {
         self.sections.rig
     }
+    /// The promise section as stored (version 2); empty in version 1.
+    pub fn promise_section(&self) -> &'a [u8] {
+        self.sections.promise
+    }
 
     #[inline]
     pub fn node(&self, i: u16) -> Option<Node> {

@@ -4,12 +4,15 @@
 //! It follows every world state through the table, node by node (children
 //! always follow parents), taking every outcome an action may have and every
 //! reading a sensor may give in that state, and checks that each path ends at
-//! a `Done` whose goal holds the state, within the table's stated depth.
+//! a `Done` whose goal holds the state, within the table's stated depth. A
+//! stochastic plan's hopeful and give-up leaves end paths too: counted
+//! apart (hopeful ends, and of them those whose claimed goal holds the
+//! state; give-ups), never failures.
 //! Tray tasks are checked the same way over their states, each tilt's
 //! outcome recomputed by the mechanics ([`crate::tray::check`]).
 
 use super::{FiniteAction, FiniteSensor, FiniteTask};
-use crate::report::{Reach, Verdict};
+use crate::report::{Ends, Reach, Verdict};
 use gwn_runtime::{Action, DomainKind, Node, Plan, Sensor};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -71,13 +74,13 @@ pub fn check(
     kind: DomainKind,
 ) -> (Verdict, Reach) {
     let mut problems = header_problems(t, plan, kind);
-    let (reach, pairs) = forward(t, r, plan, &mut problems);
+    let (reach, pairs, ends) = forward(t, r, plan, &mut problems);
     let to_go = backward(t, r, plan, &reach);
     let worst = to_go
         .get(usize::from(plan.root()))
         .and_then(|m| m.values().max().copied())
         .unwrap_or(0);
-    let verdict = Verdict::of_runs(plan, pairs, worst, problems);
+    let verdict = Verdict::of_runs(plan, pairs, worst, problems).with_ends(ends);
     let reach = Reach {
         labels: reach
             .iter()
@@ -111,20 +114,21 @@ fn header_problems(t: &FiniteTask, plan: &Plan<'_>, kind: DomainKind) -> Vec<Str
     problems
 }
 
-/// The states that reach each node from the initial ones, and the
-/// (node, state) pairs followed.
+/// The states that reach each node from the initial ones, the (node,
+/// state) pairs followed, and how many ended at stochastic leaves.
 fn forward(
     t: &FiniteTask,
     r: &Resolution,
     plan: &Plan<'_>,
     problems: &mut Vec<String>,
-) -> (Vec<BTreeSet<usize>>, usize) {
+) -> (Vec<BTreeSet<usize>>, usize, Ends) {
     let n = usize::from(plan.node_count());
     let mut reach: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n];
     if let Some(r) = reach.get_mut(usize::from(plan.root())) {
         r.extend(t.initial.iter().copied());
     }
     let mut pairs = 0;
+    let mut ends = Ends::default();
     for i in 0..n {
         let here: Vec<usize> = reach[i].iter().copied().collect();
         pairs += here.len();
@@ -132,15 +136,16 @@ fn forward(
             continue;
         }
         match plan.node(i as u16) {
-            Some(node) => visit(t, r, plan, (i, node), &here, &mut reach, problems),
+            Some(node) => ends += visit(t, r, plan, (i, node), &here, &mut reach, problems),
             None => problems.push(format!("node {i} cannot be read")),
         }
     }
-    (reach, pairs)
+    (reach, pairs, ends)
 }
 
 /// Follows the states `here` through node `i`: into its successors'
-/// `reach`, or checked against its goal.
+/// `reach`, or checked against its goal; counts them if `i` is a
+/// stochastic leaf.
 fn visit(
     t: &FiniteTask,
     r: &Resolution,
@@ -149,8 +154,25 @@ fn visit(
     here: &[usize],
     reach: &mut [BTreeSet<usize>],
     problems: &mut Vec<String>,
-) {
+) -> Ends {
     match node {
+        Node::Hopeful { goal, .. } => {
+            let Some(g) = t.goals.get(usize::from(goal)) else {
+                problems.push(format!("node {i}: goal {goal} is not in the task"));
+                return Ends::default();
+            };
+            return Ends {
+                hopeful: here.len(),
+                hopeful_right: here.iter().filter(|x| g.contains(x)).count(),
+                gave_up: 0,
+            };
+        }
+        Node::GiveUp => {
+            return Ends {
+                gave_up: here.len(),
+                ..Ends::default()
+            }
+        }
         Node::Done { goal } => match t.goals.get(usize::from(goal)) {
             Some(g) => {
                 let bad: Vec<usize> = here.iter().copied().filter(|x| !g.contains(x)).collect();
@@ -194,6 +216,7 @@ fn visit(
             None => problems.push(format!("node {i}: sensor {s} does not match the task")),
         },
     }
+    Ends::default()
 }
 
 /// Worst case, backwards: per (node, state), the longest run to a Done.
@@ -226,7 +249,7 @@ fn backward(
                         .max()
                         .unwrap_or(0)
                 }),
-                _ => 0,
+                Some(Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp) | None => 0,
             };
             to_go[i].insert(x, d);
         }

@@ -60,6 +60,8 @@ impl Adversary {
                                 .saturating_add(1)
                         })
                     }
+                    // The run ends there as the plan chose, whatever holds.
+                    Some(gwn_runtime::Node::Hopeful { .. } | gwn_runtime::Node::GiveUp) => 0,
                     None => FAIL,
                 };
                 to_go[i].insert(x, v);

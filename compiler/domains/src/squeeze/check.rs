@@ -18,7 +18,7 @@ mod labels;
 use super::mechanics::{self, wrap};
 use super::settle::Settler;
 use super::{SqueezeTask, DEFAULT_COUNTS_PER_MM};
-use crate::report::{Reach, Verdict};
+use crate::report::{Ends, Reach, Verdict};
 use gwn_runtime::gripper::config;
 use gwn_runtime::{Action, Node, Plan, Sensor};
 
@@ -64,7 +64,7 @@ fn successors(
 ) -> Result<Vec<(u16, Item)>, String> {
     let hull = &t.part.hull;
     match node {
-        Node::Done { .. } => Ok(Vec::new()),
+        Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => Ok(Vec::new()),
         Node::Act { action, next } => match plan.action(action) {
             Some(Action::Squeeze { angle }) => {
                 let a = f64::from(angle);
@@ -221,7 +221,7 @@ fn expand(
             _ => return successors(t, settler, plan, node, it),
         },
         Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
-        Node::Done { .. } => return Ok(Vec::new()),
+        Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
     };
     let mut out = Vec::new();
     for (start, span) in pieces(&it, jaw, cut) {
@@ -261,6 +261,7 @@ struct Walk {
     pairs: usize,
     worst: u32,
     labels: Vec<String>,
+    ends: Ends,
 }
 
 pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
@@ -270,8 +271,9 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         pairs,
         worst,
         labels,
+        ends,
     } = walk(t, plan);
-    let mut verdict = Verdict::of_runs(plan, pairs, worst, problems);
+    let mut verdict = Verdict::of_runs(plan, pairs, worst, problems).with_ends(ends);
     verdict.add(gripper_problems(t, plan, &at));
     verdict.add(super::fields::problems(t, plan));
     let steps_to_go = steps_to_go(plan, &at);
@@ -311,6 +313,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
     let mut pairs = 0;
     let mut worst = 0;
     let mut labels = vec![String::new(); n];
+    let mut ends = Ends::default();
     for i in 0..n {
         let mut items = std::mem::take(&mut at[i]);
         dedup(&mut items);
@@ -320,8 +323,19 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
             problems.push(format!("node {i} cannot be read"));
             continue;
         };
-        if let Node::Done { .. } = node {
-            problems.extend(goal_problems(t, i, &items, &labels[i]));
+        if node.is_leaf() {
+            match node {
+                Node::Done { .. } => problems.extend(goal_problems(t, i, &items, &labels[i])),
+                // A hopeful leaf's goal holds where the orientation is
+                // known there, as a goal's must; not holding is no problem.
+                Node::Hopeful { .. } => {
+                    let right = goal_problems(t, i, &items, &labels[i]).is_empty();
+                    ends.hopeful += items.len();
+                    ends.hopeful_right += if right { items.len() } else { 0 };
+                }
+                Node::GiveUp => ends.gave_up += items.len(),
+                Node::Act { .. } | Node::Sense { .. } => {}
+            }
             worst = items.iter().map(|x| x.steps).fold(worst, u32::max);
             at[i] = items;
             continue;
@@ -349,6 +363,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
         pairs,
         worst,
         labels,
+        ends,
     }
 }
 
@@ -472,7 +487,7 @@ fn steps_to_go(plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<u32> {
                     .max()
                     .unwrap_or(0)
             }
-            _ => 0,
+            Some(Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp) | None => 0,
         };
     }
     to_go
@@ -490,7 +505,9 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
             Some(Node::Done { .. }) => items
                 .first()
                 .map(|x| (x.theta, x.held.map(|j| wrap(j - x.theta, t.period)))),
-            _ => None,
+            // Hopeful leaves claim no pose: nothing proves where they end.
+            Some(Node::Act { .. } | Node::Sense { .. } | Node::Hopeful { .. } | Node::GiveUp)
+            | None => None,
         })
         .collect()
 }

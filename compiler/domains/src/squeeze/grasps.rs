@@ -167,7 +167,8 @@ fn model_grasps(t: &SqueezeTask, plan: &Plan<'_>) -> (Vec<Option<f64>>, Vec<bool
                     }
                 }
             }
-            None => {}
+            // Stochastic leaves hold no grasp the section must name.
+            Some(Node::Hopeful { .. } | Node::GiveUp) | None => {}
         }
     }
     (out, reached)
