@@ -210,6 +210,7 @@ fn rebuilt(p: &gwn_runtime::Plan<'_>, domain: gwn_runtime::DomainKind, rig: &[u8
             edges: &edges,
             data: p.data(),
             rig,
+            promise: p.promise_section(),
         },
     };
     let mut out = vec![0; table::encoded_len_bound(&parts)];

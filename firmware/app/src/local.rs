@@ -10,8 +10,9 @@ use gwn_runtime::{Code, Execution, Plan, Rig, Step};
 
 /// Boots the plan in `region` on `board`, makes the rig for it (from its
 /// rig section, say) with `rig`, and runs it once, logging each step to
-/// `log`; returns 0 if it reached its goal, else the refusal or fault
-/// code. The rig is in its safe state after any fault.
+/// `log`; returns 0 if the run finished (its goal reached, a hopeful end,
+/// or a give-up: the log line tells which), else the refusal or fault
+/// code. The rig is in its safe state after any fault and any give-up.
 pub fn run_local<B: Board, R: Rig, W: Write>(
     region: &[u8],
     board: &B,

@@ -19,7 +19,12 @@
 //! - the controller's [`Up::Boot`], [`Up::Refused`], [`Up::Safe`] and
 //!   [`Up::Log`] answer nothing.
 //!
-//! Actions and sensors travel as their 8-byte table records.
+//! Actions and sensors travel as their 8-byte table records. A finished
+//! run says how it ended ([`Up::Finished`]'s `end`: [`END_CERTAIN`],
+//! [`END_HOPEFUL`] or [`END_GIVE_UP`]) and, for a hopeful end, the leaf's
+//! probability in parts per million (no floats on the wire). After a
+//! give-up the controller sends [`Up::Safe`] before [`Up::Finished`], as
+//! it does before a fault's [`Up::Fault`].
 
 use gwn_runtime::table::crc32;
 use gwn_runtime::Code;
@@ -63,15 +68,20 @@ pub enum Up {
     },
     /// After a fault the rig went to its safe state.
     Safe { run: u16 },
-    /// Run `run` reached `Done` node `node`, goal `goal`, in `steps`; for
-    /// a squeeze plan, how the part is held there (the jaws' angle in its
-    /// frame, radians).
+    /// Run `run` ended at leaf `node`, goal `goal`, in `steps`; for a
+    /// squeeze plan, how the part is held there (the jaws' angle in its
+    /// frame, radians). `end` is how it ended ([`END_CERTAIN`] at `Done`,
+    /// [`END_HOPEFUL`], [`END_GIVE_UP`] with goal 0xFFFF) and `ppm` the
+    /// probability that the goal holds, in millionths (1,000,000 when
+    /// certain, 0 after a give-up).
     Finished {
         run: u16,
         node: u16,
         goal: u16,
         steps: u32,
         grasp: Option<f32>,
+        end: u8,
+        ppm: u32,
     },
     /// Run `run` stopped at `node` with fault `code`; `safe` is whether the
     /// safe state was then reached.
@@ -86,6 +96,38 @@ pub enum Up {
     Log(heapless::String<LOG_LEN>),
     /// The controller stops with exit status `status`.
     Bye { status: u8, stack_used: Option<u32> },
+}
+
+/// [`Up::Finished`]'s `end` for a run that reached `Done`.
+pub const END_CERTAIN: u8 = 0;
+/// ... that reached a hopeful leaf.
+pub const END_HOPEFUL: u8 = 1;
+/// ... that reached a give-up leaf.
+pub const END_GIVE_UP: u8 = 2;
+
+/// A run's end as [`Up::Finished`] carries it: `(end, ppm)`.
+pub fn end_fields(end: gwn_runtime::End) -> (u8, u32) {
+    match end {
+        gwn_runtime::End::Certain => (END_CERTAIN, 1_000_000),
+        // Saturating cast; the loader keeps p in [0, 1].
+        gwn_runtime::End::Hopeful { probability } => {
+            (END_HOPEFUL, (probability * 1_000_000.0 + 0.5) as u32)
+        }
+        gwn_runtime::End::GiveUp => (END_GIVE_UP, 0),
+    }
+}
+
+/// The end [`Up::Finished`]'s `end` and `ppm` stand for; `None` for an
+/// unknown `end`.
+pub fn end_of(end: u8, ppm: u32) -> Option<gwn_runtime::End> {
+    match end {
+        END_CERTAIN => Some(gwn_runtime::End::Certain),
+        END_HOPEFUL => Some(gwn_runtime::End::Hopeful {
+            probability: f64::from(ppm) / 1_000_000.0,
+        }),
+        END_GIVE_UP => Some(gwn_runtime::End::GiveUp),
+        _ => None,
+    }
 }
 
 /// Host to controller.

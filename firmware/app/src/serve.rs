@@ -1,8 +1,9 @@
 //! The controller's whole life on a co-simulation link: boot, runs on the
 //! host's command, reports, and an exit status.
 //!
-//! The exit status is 0 if every run reached its goal, the fault code of
-//! the first run that did not, or the code that refused the plan. A run
+//! The exit status is 0 if every run finished (reached its goal, ended at
+//! a hopeful leaf, or gave up as the plan says), the fault code of the
+//! first run that faulted, or the code that refused the plan. A run
 //! whose act or sense gets no answer within [`Timeouts::reply_ms`] ends in
 //! a timeout fault, reported, and the controller stops; if the host says
 //! nothing for [`Timeouts::idle_ms`] between runs, it stops with
@@ -169,12 +170,15 @@ fn run_once<S: Read<u8> + Write<u8>, C: Clock>(
                     }
                 });
                 if let Step::Finished(o) = step {
+                    let (end, ppm) = crate::protocol::end_fields(o.end);
                     return Up::Finished {
                         run,
                         node,
                         goal: o.goal,
                         steps: o.steps,
                         grasp: text::grasp(plan, o.goal),
+                        end,
+                        ppm,
                     };
                 }
             }

@@ -1,9 +1,9 @@
 //! Log text for actions and sensors, without floating-point formatting
 //! (which would cost a controller several KiB of flash): angles as
-//! thousandths of a degree.
+//! thousandths of a degree, probabilities as ten-thousandths.
 
 use core::fmt::{self, Write};
-use gwn_runtime::{Action, Sensor};
+use gwn_runtime::{Action, End, Sensor};
 
 /// `rad` as degrees with three decimals.
 pub struct Degrees(pub f32);
@@ -15,6 +15,17 @@ impl fmt::Display for Degrees {
         let sign = if md < 0 { "-" } else { "" };
         let md = md.unsigned_abs();
         write!(f, "{sign}{}.{:03}", md / 1000, md % 1000)
+    }
+}
+
+/// A probability in `[0, 1]` with four decimals (`0.9500`).
+pub struct Probability(pub f64);
+
+impl fmt::Display for Probability {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Saturating cast: NaN prints as 0; the loader keeps p in [0, 1].
+        let t = (self.0 * 10_000.0 + 0.5) as u32;
+        write!(f, "{}.{:04}", t / 10_000, t % 10_000)
     }
 }
 
@@ -36,7 +47,9 @@ pub fn sensor(out: &mut impl Write, s: Sensor) -> fmt::Result {
 }
 
 /// The log line of one step of run `run` that ended at `steps` steps:
-/// `run R step S nN: act …`, `… sense … read V`, `run R: goal G in S steps`.
+/// `run R step S nN: act …`, `… sense … read V`, and at the end `run R:
+/// goal G in S steps`, `run R: hopes goal G (p 0.9500) in S steps` or `run
+/// R: gave up in S steps`.
 pub fn step(
     out: &mut impl Write,
     run: u16,
@@ -56,9 +69,17 @@ pub fn step(
             self::sensor(out, sensor)?;
             write!(out, " read {reading}")
         }
-        gwn_runtime::Step::Finished(o) => {
-            write!(out, "run {run}: goal {} in {} steps", o.goal, o.steps)
-        }
+        gwn_runtime::Step::Finished(o) => match o.end {
+            End::Certain => write!(out, "run {run}: goal {} in {} steps", o.goal, o.steps),
+            End::Hopeful { probability } => write!(
+                out,
+                "run {run}: hopes goal {} (p {}) in {} steps",
+                o.goal,
+                Probability(probability),
+                o.steps
+            ),
+            End::GiveUp => write!(out, "run {run}: gave up in {} steps", o.steps),
+        },
     }
 }
 

@@ -39,6 +39,7 @@ fn table(domain: DomainKind, action: Action, sensor: Sensor, data: &[u8], rig: &
             edges: &[],
             data,
             rig,
+            promise: &[],
         },
     };
     let mut out = vec![0; encoded_len_bound(&parts)];

@@ -7,7 +7,7 @@ use crate::io::{json, note, outln, parse, Failure, Input};
 use gwn_firmware::text;
 use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
-use gwn_runtime::{Code, DomainKind, Execution, Fault, Step};
+use gwn_runtime::{Code, DomainKind, End, Execution, Fault, Step};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -55,8 +55,13 @@ struct CanReport {
     plan_id: Option<String>,
     /// The code the plan was refused with, before anything moved.
     refused: Option<Named>,
-    /// The goal reached, if one was.
+    /// The goal reached (or hoped for), if one was.
     goal: Option<u16>,
+    /// How the run ended: `certain`, `hopeful` or `gave-up` (null after a
+    /// refusal or a fault).
+    end: Option<&'static str>,
+    /// A hopeful end's probability that the goal holds.
+    probability: Option<f64>,
     steps: u32,
     /// How the part is held at the goal: the jaws' angle in its frame.
     grasp_deg: Option<f64>,
@@ -124,7 +129,12 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
                 if let Step::Finished(o) = step {
                     let _ = text::held(&mut line, &plan, o.goal);
                     note!("gwn run: {line}");
-                    report.goal = Some(o.goal);
+                    (report.end, report.probability) = match o.end {
+                        End::Certain => (Some("certain"), None),
+                        End::Hopeful { probability } => (Some("hopeful"), Some(probability)),
+                        End::GiveUp => (Some("gave-up"), None),
+                    };
+                    report.goal = (!matches!(o.end, End::GiveUp)).then_some(o.goal);
                     report.steps = o.steps;
                     report.grasp_deg =
                         text::grasp(&plan, o.goal).map(|g| f64::from(g).to_degrees());
@@ -169,9 +179,19 @@ fn finish(a: &Args, mut report: CanReport, start: Instant) -> Result<(), Failure
                 "not confirmed"
             }
         )?;
-    } else {
+    } else if report.end == Some("gave-up") {
+        // The rig went to its safe state, as after a fault.
         outln!(
-            "goal {} in {} steps{}",
+            "gave up in {} steps; the gripper is in its safe state",
+            report.steps
+        )?;
+    } else {
+        let hopes = report
+            .probability
+            .map(|p| format!("hopes (p {p:.4}) "))
+            .unwrap_or_default();
+        outln!(
+            "{hopes}goal {} in {} steps{}",
             report.goal.unwrap_or(0),
             report.steps,
             report

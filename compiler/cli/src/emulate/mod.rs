@@ -244,6 +244,14 @@ fn print(a: &Args, r: &EmulationReport) -> Result<(), Failure> {
                         .join(", ")
                 }
             )?;
+            if r.hopeful + r.gave_up > 0 {
+                outln!(
+                    "{} hopeful ends ({} with the goal holding); {} give-ups",
+                    r.hopeful,
+                    r.hopeful_right,
+                    r.gave_up
+                )?;
+            }
             if r.exhaustive {
                 outln!("every initial state and every choice of nature was covered")?;
             }

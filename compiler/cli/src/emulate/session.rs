@@ -4,8 +4,8 @@
 
 use crate::io::note;
 use gwn_domains::simulate::World;
-use gwn_firmware::protocol::{encode, Down, Frame, Reader, Up, MAX_FRAME};
-use gwn_runtime::{Action, Code, Outcome, Plan, Sensor};
+use gwn_firmware::protocol::{encode, end_of, Down, Frame, Reader, Up, MAX_FRAME};
+use gwn_runtime::{Action, Code, End, Outcome, Plan, Sensor};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{ErrorKind, Read, Write};
@@ -29,6 +29,13 @@ pub struct EmulationReport {
     pub exit_status: Option<u8>,
     /// Runs that ended at `Done` with the true state outside that goal.
     pub wrong_goal: usize,
+    /// Runs that ended at a hopeful leaf (successes too where the claimed
+    /// goal held; never failures).
+    pub hopeful: usize,
+    /// Hopeful ends whose claimed goal truly held.
+    pub hopeful_right: usize,
+    /// Runs that ended at a give-up leaf (finished, not faults).
+    pub gave_up: usize,
     /// The runs covered every initial state and every choice of nature.
     pub exhaustive: bool,
     /// The controller's plan id (`{:08x}`), once it booted the plan.
@@ -42,6 +49,17 @@ pub struct EmulationReport {
     /// For squeeze plans: how the part is held at each goal reached (the
     /// jaws' angle in its frame, degrees), as the controller reports it.
     pub grasps: BTreeMap<u16, f64>,
+}
+
+/// How one run ended, for the report.
+enum RunEnd {
+    /// Its goal holds (a certain one, or a hopeful one that came true).
+    Success,
+    /// Neither success nor failure: a give-up, or a hopeful end whose
+    /// goal did not hold.
+    Unmet,
+    /// A fault or a wrong goal, described.
+    Failure(String),
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -252,14 +270,15 @@ impl<'a, S: Stream> Session<'a, S> {
             let run = report.runs as u16;
             report.runs += 1;
             let seq = self.request(Down::Run { run })?;
-            let (steps, failure) = self.serve_run(seq, report)?;
+            let (steps, end) = self.serve_run(seq, report)?;
             report.max_steps = report.max_steps.max(steps);
-            match failure {
-                None => report.successes += 1,
-                Some(why) if report.first_failure.is_none() => {
+            match end {
+                RunEnd::Success => report.successes += 1,
+                RunEnd::Unmet => {}
+                RunEnd::Failure(why) if report.first_failure.is_none() => {
                     report.first_failure = Some(format!("run {run}, starting {start}: {why}"));
                 }
-                Some(_) => {}
+                RunEnd::Failure(_) => {}
             }
             if self.silent {
                 // The controller gives up on a silent host by itself.
@@ -296,12 +315,12 @@ impl<'a, S: Stream> Session<'a, S> {
         }
     }
 
-    /// Answers one run's requests until its report; its steps and failure.
+    /// Answers one run's requests until its report; its steps and end.
     fn serve_run(
         &mut self,
         run_seq: u16,
         report: &mut EmulationReport,
-    ) -> Result<(u32, Option<String>), SessionError> {
+    ) -> Result<(u32, RunEnd), SessionError> {
         loop {
             let f = self.next()?;
             match f.body {
@@ -333,14 +352,18 @@ impl<'a, S: Stream> Session<'a, S> {
                     goal,
                     steps,
                     grasp,
+                    end,
+                    ppm,
                     ..
                 } if f.seq == run_seq => {
-                    if let Some(g) = grasp {
+                    let end = end_of(end, ppm).ok_or_else(|| {
+                        SessionError::Protocol(format!("a run's end of unknown kind {end}"))
+                    })?;
+                    if let (Some(g), End::Certain | End::Hopeful { .. }) = (grasp, end) {
                         report.grasps.insert(goal, f64::from(g).to_degrees());
                     }
-                    let why = self.world_mut()?.judge(node, &Outcome { goal, steps });
-                    report.wrong_goal += usize::from(why.is_some());
-                    return Ok((steps, why));
+                    let o = Outcome { goal, steps, end };
+                    return Ok((steps, self.finished(node, &o, report)?));
                 }
                 Up::Fault {
                     node,
@@ -359,7 +382,7 @@ impl<'a, S: Stream> Session<'a, S> {
                     };
                     return Ok((
                         steps,
-                        Some(format!("fault {name} ({code}) at node {node}{safe}")),
+                        RunEnd::Failure(format!("fault {name} ({code}) at node {node}{safe}")),
                     ));
                 }
                 other => {
@@ -369,6 +392,38 @@ impl<'a, S: Stream> Session<'a, S> {
                 }
             }
         }
+    }
+
+    /// Counts a finished run by how it ended, judged by nature where it
+    /// claims a goal.
+    fn finished(
+        &mut self,
+        node: u16,
+        o: &Outcome,
+        report: &mut EmulationReport,
+    ) -> Result<RunEnd, SessionError> {
+        Ok(match o.end {
+            End::Certain => match self.world_mut()?.judge(node, o) {
+                Some(why) => {
+                    report.wrong_goal += 1;
+                    RunEnd::Failure(why)
+                }
+                None => RunEnd::Success,
+            },
+            End::Hopeful { .. } => {
+                report.hopeful += 1;
+                if self.world_mut()?.judge(node, o).is_none() {
+                    report.hopeful_right += 1;
+                    RunEnd::Success
+                } else {
+                    RunEnd::Unmet
+                }
+            }
+            End::GiveUp => {
+                report.gave_up += 1;
+                RunEnd::Unmet
+            }
+        })
     }
 
     /// Answers a request, unless the host has been told to go silent.
