@@ -75,6 +75,11 @@ pub fn run() -> Result {
         ..Suite::default()
     };
     s.counted("cargo", &["test", "--workspace", "--no-fail-fast"]);
+    // The runtime as a controller without stochastic leaves (no `hopeful`).
+    s.counted(
+        "cargo",
+        &["test", "-p", "gwn-runtime", "--no-default-features"],
+    );
     if let Err(e) = planner_stays_small() {
         s.fail(&e);
     }

@@ -63,16 +63,26 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             "{} nature: {}/{} runs reached their goal; steps: max {}, mean {:.2} (plan depth {}); {} faults, {} wrong goals",
             r.nature, r.successes, r.trials, r.max_steps, r.mean_steps, r.stated_depth, r.faults, r.wrong_goal
         )?;
+        if r.hopeful + r.gave_up > 0 {
+            outln!(
+                "{} hopeful ends ({} with the goal holding); {} give-ups",
+                r.hopeful,
+                r.hopeful_right,
+                r.gave_up
+            )?;
+        }
         if let Some(f) = &r.first_failure {
             outln!("first failure: {f}")?;
         }
     }
-    if r.successes == r.trials {
+    // A give-up, or a hopeful end whose goal did not hold, is no failure.
+    let unmet = r.gave_up + r.hopeful - r.hopeful_right;
+    let failures = r.trials.saturating_sub(r.successes + unmet);
+    if failures == 0 {
         Ok(())
     } else {
         Err(Failure::failed(format!(
-            "{} of {} simulated runs failed",
-            r.trials - r.successes,
+            "{failures} of {} simulated runs failed",
             r.trials
         )))
     }

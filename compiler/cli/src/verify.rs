@@ -24,6 +24,14 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             "ok: every run ends in a goal within {} steps (stated depth {}); {} (node, state) pairs checked",
             v.worst_case_steps, v.stated_depth, v.pairs_checked
         )?;
+        if v.hopeful + v.gave_up > 0 {
+            outln!(
+                "stochastic leaves: {} pairs end hopeful ({} in the claimed goal), {} give up",
+                v.hopeful,
+                v.hopeful_right,
+                v.gave_up
+            )?;
+        }
     } else {
         for problem in &v.problems {
             outln!("problem: {problem}")?;

@@ -288,6 +288,85 @@ fn a_hex_plan_runs(on: On) {
     assert_eq!(r["exhaustive"], true, "{r}");
 }
 
+/// A stochastic short-tall plan (table version 2): sense BEAM; unbroken
+/// (SHORT) ends hopeful of goal SHORT with p 0.95, broken (TALL) gives up.
+/// Every run finishes: one hopeful end whose goal holds, one give-up, no
+/// fault and no wrong goal, and the controller exits 0.
+fn stochastic_table() -> Vec<u8> {
+    use gwn_runtime::table::{self, Node, Objective, Parts, Promise, Sections};
+    use gwn_runtime::{DomainKind, Sensor};
+    let nodes: Vec<u8> = [
+        Node::Sense {
+            sensor: 0,
+            first_edge: 0,
+        },
+        Node::GiveUp,
+        Node::Hopeful { goal: 0, leaf: 0 },
+    ]
+    .iter()
+    .flat_map(|n| n.encode())
+    .collect();
+    let edges: Vec<u8> = [1u16, 2].iter().flat_map(|e| e.to_le_bytes()).collect();
+    let sensor = Sensor::Finite {
+        index: 0,
+        readings: 2,
+    }
+    .encode();
+    let promise = Promise {
+        objective: Objective::Chance { at_least: 0.5 },
+        success: 0.475,
+        expected_steps: 1.0,
+    };
+    let mut section = vec![0; Promise::encoded_len(1)];
+    promise.encode_into(&[0.95], &mut section).unwrap();
+    let parts = Parts {
+        domain: DomainKind::Finite,
+        goals: 1,
+        root: 0,
+        max_depth: 1,
+        sections: Sections {
+            sensors: &sensor,
+            nodes: &nodes,
+            edges: &edges,
+            promise: &section,
+            ..Default::default()
+        },
+    };
+    let mut out = vec![0; table::encoded_len_bound(&parts)];
+    let n = table::write(&parts, &mut out).unwrap();
+    out.truncate(n);
+    out
+}
+
+fn a_stochastic_plan_finishes_hopeful_or_gives_up(on: On) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("short-tall-hopeful.gwn");
+    std::fs::write(&path, stochastic_table()).unwrap();
+    let (exit, r) = emulate(on, &path, "short-tall.toml", &[]);
+    assert_eq!(exit, 0, "{r}");
+    assert_eq!(r["runs"], 2, "{r}");
+    assert_eq!(r["exhaustive"], true, "{r}");
+    assert_eq!(r["hopeful"], 1, "{r}");
+    assert_eq!(r["hopeful_right"], 1, "{r}");
+    assert_eq!(r["gave_up"], 1, "{r}");
+    assert_eq!(r["successes"], 1, "{r}");
+    assert_eq!(r["wrong_goal"], 0, "{r}");
+    assert_eq!(r["faults"], serde_json::json!({}), "{r}");
+    assert_eq!(r["exit_status"], 0, "{r}");
+    assert_eq!(r["first_failure"], serde_json::Value::Null, "{r}");
+}
+
+#[test]
+fn host_stochastic_plan_finishes_hopeful_or_gives_up() {
+    a_stochastic_plan_finishes_hopeful_or_gives_up(On::Host);
+}
+
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_stochastic_plan_finishes_hopeful_or_gives_up() {
+    a_stochastic_plan_finishes_hopeful_or_gives_up(On::Qemu);
+}
+
 #[test]
 fn host_hex_plan_runs() {
     a_hex_plan_runs(On::Host);

@@ -183,21 +183,20 @@ fn read_table(a: &Args, input: Input) -> Result<Table, Failure> {
     Ok(table)
 }
 
-/// Exit 3 on a refusal or a failed run; 1 when a fault asked for never
+/// Exit 3 on a refusal or a failed run (a give-up, or a hopeful end
+/// whose goal did not hold, is no failure); 1 when a fault asked for never
 /// came (`unplayed` says which).
 fn judge(report: &EmulationReport, unplayed: Option<String>) -> Result<(), Failure> {
+    let unmet = report.gave_up + report.hopeful - report.hopeful_right;
+    let failures = report.runs.saturating_sub(report.successes + unmet);
     let failed = report.refused.is_some()
-        || report.successes < report.runs
+        || failures > 0
         || report.exit_status != Some(0)
         || report.qemu_exit.is_some_and(|q| q != 0);
     if failed {
         let why = match &report.refused {
             Some(r) => format!("the controller refused the plan: {} ({})", r.name, r.code),
-            None => format!(
-                "{} of {} emulated runs failed",
-                report.runs - report.successes,
-                report.runs
-            ),
+            None => format!("{failures} of {} emulated runs failed", report.runs),
         };
         return Err(Failure::failed(why));
     }
