@@ -70,16 +70,26 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
                 "95% intervals: success rate {p0:.4} to {p1:.4}, mean steps {m0:.4} to {m1:.4}"
             )?;
         }
+        if r.hopeful + r.gave_up > 0 {
+            outln!(
+                "{} hopeful ends ({} with the goal holding); {} give-ups",
+                r.hopeful,
+                r.hopeful_right,
+                r.gave_up
+            )?;
+        }
         if let Some(f) = &r.first_failure {
             outln!("first failure: {f}")?;
         }
     }
-    if r.successes == r.trials {
+    // A give-up, or a hopeful end whose goal did not hold, is no failure.
+    let unmet = r.gave_up + r.hopeful - r.hopeful_right;
+    let failures = r.trials.saturating_sub(r.successes + unmet);
+    if failures == 0 {
         Ok(())
     } else {
         Err(Failure::failed(format!(
-            "{} of {} simulated runs failed",
-            r.trials - r.successes,
+            "{failures} of {} simulated runs failed",
             r.trials
         )))
     }

@@ -29,6 +29,14 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
                 "under the task's probabilities: success probability {p:.9}, expected steps {e:.9}"
             )?;
         }
+        if v.hopeful + v.gave_up > 0 {
+            outln!(
+                "stochastic leaves: {} pairs end hopeful ({} in the claimed goal), {} give up",
+                v.hopeful,
+                v.hopeful_right,
+                v.gave_up
+            )?;
+        }
     } else {
         for problem in &v.problems {
             outln!("problem: {problem}")?;

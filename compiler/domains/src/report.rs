@@ -20,6 +20,31 @@ pub struct Verdict {
     pub success_probability: Option<f64>,
     /// The expected number of steps, likewise.
     pub expected_steps: Option<f64>,
+    /// (leaf, state) pairs that end at a hopeful leaf: not failures, the
+    /// plan's promise covers them.
+    pub hopeful: usize,
+    /// Of those, the pairs whose state is in the leaf's claimed goal
+    /// (where the check knows the state; else 0).
+    pub hopeful_right: usize,
+    /// (leaf, state) pairs that end at a give-up leaf.
+    pub gave_up: usize,
+}
+
+/// How the runs a check or a simulation followed ended at stochastic
+/// leaves, counted apart from goals and faults.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Ends {
+    pub hopeful: usize,
+    pub hopeful_right: usize,
+    pub gave_up: usize,
+}
+
+impl std::ops::AddAssign for Ends {
+    fn add_assign(&mut self, o: Ends) {
+        self.hopeful += o.hopeful;
+        self.hopeful_right += o.hopeful_right;
+        self.gave_up += o.gave_up;
+    }
 }
 
 impl Verdict {
@@ -42,7 +67,18 @@ impl Verdict {
             problems,
             success_probability: None,
             expected_steps: None,
+            hopeful: 0,
+            hopeful_right: 0,
+            gave_up: 0,
         }
+    }
+
+    /// Sets the counts of runs that ended at stochastic leaves.
+    pub fn with_ends(mut self, e: Ends) -> Verdict {
+        self.hopeful = e.hopeful;
+        self.hopeful_right = e.hopeful_right;
+        self.gave_up = e.gave_up;
+        self
     }
 
     /// Adds problems found beside the runs (the rig section, say).
@@ -107,6 +143,13 @@ pub struct SimReport {
     pub faults: usize,
     /// Runs that ended at `Done` with the true state outside that goal.
     pub wrong_goal: usize,
+    /// Runs that ended at a hopeful leaf (neither successes nor failures
+    /// unless the claimed goal held: then they are successes too).
+    pub hopeful: usize,
+    /// Hopeful ends whose claimed goal truly held.
+    pub hopeful_right: usize,
+    /// Runs that ended at a give-up leaf (not faults: the plan chose it).
+    pub gave_up: usize,
     pub max_steps: u32,
     pub mean_steps: f64,
     pub stated_depth: u32,
@@ -136,6 +179,9 @@ impl SimReport {
             successes: 0,
             faults: 0,
             wrong_goal: 0,
+            hopeful: 0,
+            hopeful_right: 0,
+            gave_up: 0,
             max_steps: 0,
             mean_steps: 0.0,
             stated_depth,
@@ -161,6 +207,14 @@ impl SimReport {
             }
             Some(_) => {}
         }
+    }
+
+    /// Counts one run of `steps` steps that neither succeeded nor failed: a
+    /// give-up, or a hopeful end whose goal did not hold.
+    pub fn record_unmet(&mut self, steps: u32) {
+        self.max_steps = self.max_steps.max(steps);
+        self.total_steps += u64::from(steps);
+        self.total_squares += f64::from(steps) * f64::from(steps);
     }
 
     /// Closes the report after `runs` runs.

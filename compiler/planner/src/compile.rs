@@ -7,6 +7,7 @@ use crate::game::{Domain, Game};
 use crate::objective::Objective;
 use crate::search::{self, Options, SearchError, Stats, Strategy};
 use crate::stochastic;
+use gwn_runtime::table::{Objective as TableObjective, Promise};
 use gwn_runtime::DomainKind;
 use serde::Serialize;
 use std::time::Instant;
@@ -130,10 +131,23 @@ pub fn finish<D: Domain>(
     found: Found<D>,
     start: Instant,
 ) -> Result<Compiled, CompileError> {
+    finish_promised(domain, (kind, kind_name), name, goals, found, start, None)
+}
+
+/// As [`finish`], writing `promise` in the table (version 2).
+fn finish_promised<D: Domain>(
+    domain: &D,
+    (kind, kind_name): (DomainKind, &'static str),
+    name: &str,
+    goals: usize,
+    found: Found<D>,
+    start: Instant,
+    promise: Option<Promise>,
+) -> Result<Compiled, CompileError> {
     let table = found
         .strategy
         .as_ref()
-        .map(|s| encode::encode(domain, kind, goals, s))
+        .map(|s| encode::encode_promised(domain, kind, goals, s, promise.as_ref()))
         .transpose()?;
     // The runtime's own loader must accept what was written.
     let loaded = table
@@ -244,7 +258,21 @@ pub fn run_chance<D: Domain + Chance>(
         .map(|s| stochastic::evaluate(domain, s, release))
         .transpose()
         .map_err(|e| EncodeError::Format(format!("internal: the plan's figures: {e}")))?;
-    let mut c = finish(domain, kind, kind_name, name, goals, found, start)?;
+    // `worst` tables stay version 1, byte for byte.
+    let promise = match (objective, figures) {
+        (Objective::Worst, _) | (_, None) => None,
+        (o, Some(v)) => Some(Promise {
+            objective: match o {
+                Objective::Worst => TableObjective::Worst,
+                Objective::Expected => TableObjective::Expected,
+                Objective::Within(steps) => TableObjective::Within { steps },
+                Objective::Chance(at_least) => TableObjective::Chance { at_least },
+            },
+            success: v.success.clamp(0.0, 1.0),
+            expected_steps: v.steps,
+        }),
+    };
+    let mut c = finish_promised(domain, (kind, kind_name), name, goals, found, start, promise)?;
     let s = &mut c.summary;
     s.objective = objective.to_string();
     s.expected_steps = figures.map(|v| v.steps);

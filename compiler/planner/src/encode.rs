@@ -6,7 +6,9 @@
 
 use crate::game::Encode;
 use crate::search::{Choice, Strategy};
-use gwn_runtime::table::{self, DomainKind, Node, Parts, Sections, WriteError, NO_BRANCH};
+use gwn_runtime::table::{
+    self, DomainKind, Node, Parts, Promise, Sections, WriteError, NO_BRANCH,
+};
 use indexmap::IndexSet;
 
 #[derive(Debug, thiserror::Error)]
@@ -72,6 +74,19 @@ pub fn encode<D: Encode>(
     goals: usize,
     strategy: &Strategy<D>,
 ) -> Result<Vec<u8>, EncodeError> {
+    encode_promised(domain, kind, goals, strategy, None)
+}
+
+/// As [`encode`], with the plan's promise (a version-2 table; without
+/// one, version 1, as every `worst` plan is written). Hopeful ends need a
+/// promise.
+pub fn encode_promised<D: Encode>(
+    domain: &D,
+    kind: DomainKind,
+    goals: usize,
+    strategy: &Strategy<D>,
+    promise: Option<&Promise>,
+) -> Result<Vec<u8>, EncodeError> {
     let order = table_nodes(domain, strategy);
     let position: std::collections::HashMap<&(usize, D::Frame), usize> =
         order.iter().enumerate().map(|(k, n)| (n, k)).collect();
@@ -96,21 +111,38 @@ pub fn encode<D: Encode>(
     // The release record follows every other action.
     let release_index = actions.len();
     let mut dones: Vec<Node> = Vec::new();
+    // Each hopeful end's probability, by its leaf number.
+    let mut leaves: Vec<f64> = Vec::new();
     for (i, frame) in &order {
-        let node = match &strategy.nodes[*i].choice {
-            Choice::Done { goal } if release.is_some() => {
-                dones.push(Node::Done {
+        let end = match &strategy.nodes[*i].choice {
+            Choice::Done { goal } => Some(Node::Done {
+                goal: index(*goal, "goal")?,
+            }),
+            Choice::Hope { goal, probability } => {
+                if promise.is_none() {
+                    return Err(EncodeError::Format(
+                        "internal: a hopeful end in a plan without a promise".into(),
+                    ));
+                }
+                leaves.push(*probability);
+                Some(Node::Hopeful {
                     goal: index(*goal, "goal")?,
-                });
+                    leaf: index(leaves.len() - 1, "leaf")?,
+                })
+            }
+            _ => None,
+        };
+        let node = match (&strategy.nodes[*i].choice, end) {
+            (_, Some(end)) if release.is_some() => {
+                dones.push(end);
                 Node::Act {
                     action: index(release_index, "action")?,
                     next: index(order.len() + dones.len() - 1, "node")?,
                 }
             }
-            Choice::Done { goal } => Node::Done {
-                goal: index(*goal, "goal")?,
-            },
-            Choice::Act { action, next } => {
+            (_, Some(end)) => end,
+            (Choice::GiveUp, None) => Node::GiveUp,
+            (Choice::Act { action, next }, None) => {
                 let child = at((*next, domain.frame_after(frame, action)))?;
                 Node::Act {
                     action: index(
@@ -120,13 +152,11 @@ pub fn encode<D: Encode>(
                     next: index(child, "node")?,
                 }
             }
-            Choice::Sense { sensor, branches } => {
+            (Choice::Sense { sensor, branches }, None) => {
                 sensing.node(domain, sensor, branches, |c| at((c, frame.clone())))?
             }
-            Choice::Hope { .. } | Choice::GiveUp => {
-                return Err(EncodeError::Format(
-                    "hopeful and give-up ends need table format version 2".into(),
-                ))
+            (Choice::Done { .. } | Choice::Hope { .. }, None) => {
+                return Err(EncodeError::Format("internal: an end without its node".into()))
             }
         };
         nodes.extend(node.encode());
@@ -136,6 +166,10 @@ pub fn encode<D: Encode>(
     }
     let actions = action_bytes(domain, &actions, release);
     let sensor_bytes: Vec<u8> = sensing.records.iter().flat_map(|s| s.encode()).collect();
+    let mut promise_bytes = vec![0u8; promise.map_or(0, |_| Promise::encoded_len(leaves.len()))];
+    if let Some(p) = promise {
+        p.encode_into(&leaves, &mut promise_bytes)?;
+    }
     let rig = domain.rig_config();
     let parts = Parts {
         domain: kind,
@@ -149,6 +183,7 @@ pub fn encode<D: Encode>(
             edges: &sensing.edges,
             data: &sensing.data,
             rig: &rig,
+            promise: &promise_bytes,
         },
     };
     write(&parts)
@@ -259,7 +294,11 @@ pub fn regoal(
                 }
                 Node::Sense { sensor, first_edge }
             }
-            n => n,
+            Node::Hopeful { goal, leaf } => Node::Hopeful {
+                goal: index(usize::from(goal_of(i, goal)), "goal")?,
+                leaf,
+            },
+            n @ (Node::Act { .. } | Node::GiveUp) => n,
         };
         nodes.extend(node.encode());
     }
@@ -275,6 +314,7 @@ pub fn regoal(
             edges: &edges,
             data: plan.data(),
             rig,
+            promise: plan.promise_section(),
         },
     };
     write(&parts)

@@ -49,7 +49,7 @@ fn forward(t: &FiniteTask, r: &Resolution, plan: &Plan<'_>) -> Option<Flow> {
         }
         let here: Vec<(usize, f64)> = mass[i].iter().map(|(x, p)| (*x, *p)).collect();
         match plan.node(i as u16)? {
-            Node::Done { .. } => {}
+            Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => {}
             Node::Act { action, next } => {
                 let a = r.actions.get(usize::from(action)).copied().flatten()?;
                 let act = &t.actions[a];
@@ -99,7 +99,8 @@ pub fn figures(t: &FiniteTask, r: &Resolution, plan: &Plan<'_>) -> Option<Figure
     for (i, here) in mass.iter().enumerate() {
         let total: f64 = here.values().sum();
         match plan.node(i as u16)? {
-            Node::Done { goal } => {
+            Node::GiveUp => {}
+            Node::Done { goal } | Node::Hopeful { goal, .. } => {
                 let g = t.goals.get(usize::from(goal))?;
                 f.success_probability += here
                     .iter()
@@ -142,4 +143,70 @@ pub fn node_info(t: &FiniteTask, r: &Resolution, plan: &Plan<'_>) -> Option<Vec<
             })
             .collect(),
     )
+}
+
+/// Figures stated and computed may differ by this much.
+pub const CLOSE: f64 = 1e-9;
+
+/// Where the plan's promise (a version-2 table) is not what the table and
+/// the task give: its success probability, its expected steps, a hopeful
+/// leaf's probability, or an uncertain end in a plan whose objective
+/// promises certain ends (`worst`, `expected`).
+pub fn promise_problems(t: &FiniteTask, r: &Resolution, plan: &Plan<'_>) -> Vec<String> {
+    let Some(promise) = plan.promise() else {
+        return Vec::new();
+    };
+    let (Some(f), Some((mass, _))) = (figures(t, r, plan), forward(t, r, plan)) else {
+        return Vec::new();
+    };
+    let mut problems = Vec::new();
+    let differs = |what: &str, stated: f64, got: f64| {
+        ((stated - got).abs() > CLOSE)
+            .then(|| format!("the plan states {what} {stated}, the table gives {got}"))
+    };
+    problems.extend(differs(
+        "a success probability of",
+        promise.success,
+        f.success_probability,
+    ));
+    problems.extend(differs(
+        "expected steps of",
+        promise.expected_steps,
+        f.expected_steps,
+    ));
+    let certain_only = matches!(
+        promise.objective,
+        gwn_runtime::Objective::Worst | gwn_runtime::Objective::Expected
+    );
+    for (i, here) in mass.iter().enumerate() {
+        let m: f64 = here.values().sum();
+        match plan.node(i as u16) {
+            Some(Node::Hopeful { .. } | Node::GiveUp) if certain_only && !here.is_empty() => {
+                problems.push(format!(
+                    "node {i} ends uncertain, but the plan's objective promises certain ends"
+                ));
+            }
+            Some(Node::Hopeful { goal, leaf }) if m > 0.0 => {
+                let in_goal: f64 = t.goals.get(usize::from(goal)).map_or(0.0, |g| {
+                    here.iter().filter(|(x, _)| g.contains(x)).map(|(_, p)| p).sum()
+                });
+                if let Some(stated) = plan.leaf_probability(leaf) {
+                    problems.extend(differs(
+                        &format!("at node {i} a goal probability of"),
+                        stated,
+                        in_goal / m,
+                    ));
+                }
+            }
+            Some(
+                Node::Done { .. }
+                | Node::Act { .. }
+                | Node::Sense { .. }
+                | Node::Hopeful { .. }
+                | Node::GiveUp,
+            )
+            | None => {}
+        }
+    }
+    problems
 }

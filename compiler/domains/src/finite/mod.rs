@@ -82,6 +82,7 @@ impl crate::task::Task for FiniteTask {
         let (mut v, reach) = check::check(self, &r, plan, DomainKind::Finite);
         // Finite plans have no rig.
         v.add(crate::report::rig_problem(plan, &[]));
+        v.add(crate::explicit::figures::promise_problems(self, &r, plan));
         if let Some(f) = crate::explicit::figures::figures(self, &r, plan) {
             v.success_probability = Some(f.success_probability);
             v.expected_steps = Some(f.expected_steps);
