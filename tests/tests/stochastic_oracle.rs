@@ -14,6 +14,7 @@ use gwn_domains::explicit::{FiniteAction, FiniteDomain, FiniteSensor, FiniteTask
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::objective::Objective;
 use gwn_planner::search::Options;
+use gwn_domains::task::Task;
 use gwn_planner::stochastic::{self, Search};
 use proptest::prelude::*;
 
@@ -320,6 +321,45 @@ fn check<B: StateSet>(
     Ok(())
 }
 
+/// The whole path, as `gwn plan --objective` and `gwn verify` take it: the
+/// table's promise and `verify`'s own figures are the oracle's.
+fn check_table(t: &FiniteTask, objective: Objective, depth: u32) -> Result<(), TestCaseError> {
+    let bound = match objective {
+        Objective::Within(_) => None,
+        _ => Some(depth),
+    };
+    let options = Options {
+        objective,
+        bound,
+        ..Options::default()
+    };
+    let c = t.compile(&options, &mut |_| {}).unwrap();
+    let root = prior(t);
+    let want = match objective {
+        Objective::Expected => expected(t, &root, depth).map(|e| (1.0, e)),
+        Objective::Within(k) => Some(within(t, &root, k)),
+        Objective::Chance(target) => (0..=depth)
+            .map(|k| within(t, &root, k))
+            .find(|(p, _)| *p >= target - 1e-12),
+        Objective::Worst => unreachable!("not a stochastic objective"),
+    };
+    prop_assert_eq!(c.table.is_some(), want.is_some(), "{:?}", c.summary.reason);
+    let (Some(table), Some((p, e))) = (c.table, want) else {
+        return Ok(());
+    };
+    let plan = gwn_runtime::Plan::parse(&table).unwrap();
+    let promise = plan.promise().expect("a stochastic plan states its promise");
+    prop_assert!((promise.success - p).abs() < CLOSE, "{} vs {p}", promise.success);
+    let v = t.verify(&plan).0;
+    prop_assert!(v.ok, "{:?}", v.problems);
+    prop_assert!((v.success_probability.unwrap() - p).abs() < CLOSE);
+    prop_assert!((v.expected_steps.unwrap() - promise.expected_steps).abs() < CLOSE);
+    if objective == Objective::Expected {
+        prop_assert!((promise.expected_steps - e).abs() < CLOSE);
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
@@ -328,6 +368,7 @@ proptest! {
         for objective in [Objective::Expected, Objective::Within(k), Objective::Chance(p)] {
             check::<u64>(&t, objective, depth)?;
             check::<Wide>(&t, objective, depth)?;
+            check_table(&t, objective, depth)?;
         }
     }
 }
