@@ -46,7 +46,8 @@ fn every_shipped_plan_verifies_against_its_task() {
             continue;
         }
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let task = format!("{}.toml", stem.trim_end_matches(".blind"));
+        // X.gwn, X.blind.gwn and stochastic plans X.OBJ.gwn are X.toml's.
+        let task = format!("{}.toml", stem.split('.').next().unwrap_or(&stem));
         let bytes = std::fs::read(&path).unwrap();
         let p = problems(&task, &bytes);
         assert!(p.is_empty(), "{}: {p:?}", path.display());

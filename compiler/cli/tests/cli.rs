@@ -337,6 +337,28 @@ fn shipped_tables_are_what_plan_writes_today() {
         checked += 1;
     }
     assert!(checked >= 11);
+    // Stochastic plans ship as X.OBJ.gwn, OBJ the objective with '-' for
+    // ':' (short-tall-noisy.chance-0.97.gwn).
+    let mut stochastic = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        let Some((task, objective)) = name
+            .strip_suffix(".gwn")
+            .and_then(|s| s.split_once('.'))
+            .filter(|(_, o)| *o != "blind")
+        else {
+            continue;
+        };
+        let objective = objective.replacen('-', ":", 1);
+        let suffix = format!(".{}", objective.replacen(':', "-", 1));
+        check_shipped(
+            &dir.join(format!("{task}.toml")),
+            &["--objective", &objective],
+            &suffix,
+        );
+        stochastic += 1;
+    }
+    assert!(stochastic >= 1);
 }
 
 /// `path`'s table (`X{suffix}.gwn`) and explanation, if shipped, are what
