@@ -61,7 +61,10 @@ fn verify_counts_hopeful_ends_and_give_ups_apart() {
     let v = task.verify(&Plan::parse(&right).unwrap()).0;
     assert!(v.ok, "{:?}", v.problems);
     assert_eq!((v.hopeful, v.hopeful_right, v.gave_up), (1, 1, 1));
-    assert_eq!((v.success_probability, v.expected_steps), (Some(0.5), Some(1.0)));
+    assert_eq!(
+        (v.success_probability, v.expected_steps),
+        (Some(0.5), Some(1.0))
+    );
     // TALL hopes for SHORT (wrong, yet no failure), SHORT gives up.
     let wrong = table(2, 1, 0.0, 0.0);
     let v = task.verify(&Plan::parse(&wrong).unwrap()).0;
@@ -74,10 +77,19 @@ fn verify_counts_hopeful_ends_and_give_ups_apart() {
 #[test]
 fn verify_refuses_a_promise_the_table_does_not_keep() {
     let task = common::load("short-tall.toml");
-    for (success, leaf, what) in [(0.475, 1.0, "success probability"), (0.5, 0.95, "goal probability")] {
-        let v = task.verify(&Plan::parse(&table(1, 2, success, leaf)).unwrap()).0;
+    for (success, leaf, what) in [
+        (0.475, 1.0, "success probability"),
+        (0.5, 0.95, "goal probability"),
+    ] {
+        let v = task
+            .verify(&Plan::parse(&table(1, 2, success, leaf)).unwrap())
+            .0;
         assert!(!v.ok);
-        assert!(v.problems.iter().any(|p| p.contains(what)), "{:?}", v.problems);
+        assert!(
+            v.problems.iter().any(|p| p.contains(what)),
+            "{:?}",
+            v.problems
+        );
     }
 }
 

@@ -11,10 +11,10 @@
 mod common;
 
 use gwn_domains::explicit::{FiniteAction, FiniteDomain, FiniteSensor, FiniteTask, Odds};
+use gwn_domains::task::Task;
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::objective::Objective;
 use gwn_planner::search::Options;
-use gwn_domains::task::Task;
 use gwn_planner::stochastic::{self, Search};
 use proptest::prelude::*;
 
@@ -172,8 +172,11 @@ fn outcomes(n: usize) -> impl Strategy<Value = Vec<usize>> {
     })
 }
 
+/// Per state, its outcome list; and per state, a distribution over it.
+type Lists = (Vec<Vec<usize>>, Vec<Vec<f64>>);
+
 /// Outcome lists for each state, with a distribution over each.
-fn weighted_lists(states: usize, n: usize) -> BoxedStrategy<(Vec<Vec<usize>>, Vec<Vec<f64>>)> {
+fn weighted_lists(states: usize, n: usize) -> BoxedStrategy<Lists> {
     prop::collection::vec(
         outcomes(n).prop_flat_map(|o| {
             let k = o.len();
@@ -348,8 +351,14 @@ fn check_table(t: &FiniteTask, objective: Objective, depth: u32) -> Result<(), T
         return Ok(());
     };
     let plan = gwn_runtime::Plan::parse(&table).unwrap();
-    let promise = plan.promise().expect("a stochastic plan states its promise");
-    prop_assert!((promise.success - p).abs() < CLOSE, "{} vs {p}", promise.success);
+    let promise = plan
+        .promise()
+        .expect("a stochastic plan states its promise");
+    prop_assert!(
+        (promise.success - p).abs() < CLOSE,
+        "{} vs {p}",
+        promise.success
+    );
     let v = t.verify(&plan).0;
     prop_assert!(v.ok, "{:?}", v.problems);
     prop_assert!((v.success_probability.unwrap() - p).abs() < CLOSE);

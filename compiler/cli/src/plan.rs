@@ -128,7 +128,6 @@ fn compile(
         memory_limit: Some(
             usize::try_from(a.memory_limit.saturating_mul(1 << 20)).unwrap_or(usize::MAX),
         ),
-        ..search::Options::default()
     };
     let mut shown = start;
     t.compile(&options, &mut |s| {

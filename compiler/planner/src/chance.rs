@@ -106,6 +106,14 @@ pub trait Chance: Game {
     /// The number of goal sets.
     fn goal_count(&self) -> usize;
 
+    /// A lower bound on the expected steps (given the node is reached) of
+    /// every plan from `w` that reaches a goal on every run: never more
+    /// than the least such. The expected search skips moves it shows
+    /// cannot be best; 0 is always sound.
+    fn steps_lower_bound(&self, _w: &Weighted<Self::Belief>) -> f64 {
+        0.0
+    }
+
     /// Where the task gave no probabilities, the default taken, in words
     /// (`gwn plan` prints them).
     fn defaults(&self) -> Vec<String> {

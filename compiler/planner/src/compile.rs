@@ -272,7 +272,15 @@ pub fn run_chance<D: Domain + Chance>(
             expected_steps: v.steps,
         }),
     };
-    let mut c = finish_promised(domain, (kind, kind_name), name, goals, found, start, promise)?;
+    let mut c = finish_promised(
+        domain,
+        (kind, kind_name),
+        name,
+        goals,
+        found,
+        start,
+        promise,
+    )?;
     let s = &mut c.summary;
     s.objective = objective.to_string();
     s.expected_steps = figures.map(|v| v.steps);

@@ -6,9 +6,7 @@
 
 use crate::game::Encode;
 use crate::search::{Choice, Strategy};
-use gwn_runtime::table::{
-    self, DomainKind, Node, Parts, Promise, Sections, WriteError, NO_BRANCH,
-};
+use gwn_runtime::table::{self, DomainKind, Node, Parts, Promise, Sections, WriteError, NO_BRANCH};
 use indexmap::IndexSet;
 
 #[derive(Debug, thiserror::Error)]
@@ -114,24 +112,7 @@ pub fn encode_promised<D: Encode>(
     // Each hopeful end's probability, by its leaf number.
     let mut leaves: Vec<f64> = Vec::new();
     for (i, frame) in &order {
-        let end = match &strategy.nodes[*i].choice {
-            Choice::Done { goal } => Some(Node::Done {
-                goal: index(*goal, "goal")?,
-            }),
-            Choice::Hope { goal, probability } => {
-                if promise.is_none() {
-                    return Err(EncodeError::Format(
-                        "internal: a hopeful end in a plan without a promise".into(),
-                    ));
-                }
-                leaves.push(*probability);
-                Some(Node::Hopeful {
-                    goal: index(*goal, "goal")?,
-                    leaf: index(leaves.len() - 1, "leaf")?,
-                })
-            }
-            _ => None,
-        };
+        let end = end_node(&strategy.nodes[*i].choice, promise.is_some(), &mut leaves)?;
         let node = match (&strategy.nodes[*i].choice, end) {
             (_, Some(end)) if release.is_some() => {
                 dones.push(end);
@@ -156,7 +137,9 @@ pub fn encode_promised<D: Encode>(
                 sensing.node(domain, sensor, branches, |c| at((c, frame.clone())))?
             }
             (Choice::Done { .. } | Choice::Hope { .. }, None) => {
-                return Err(EncodeError::Format("internal: an end without its node".into()))
+                return Err(EncodeError::Format(
+                    "internal: an end without its node".into(),
+                ))
             }
         };
         nodes.extend(node.encode());
@@ -166,10 +149,7 @@ pub fn encode_promised<D: Encode>(
     }
     let actions = action_bytes(domain, &actions, release);
     let sensor_bytes: Vec<u8> = sensing.records.iter().flat_map(|s| s.encode()).collect();
-    let mut promise_bytes = vec![0u8; promise.map_or(0, |_| Promise::encoded_len(leaves.len()))];
-    if let Some(p) = promise {
-        p.encode_into(&leaves, &mut promise_bytes)?;
-    }
+    let promise_bytes = promise_section(promise, &leaves)?;
     let rig = domain.rig_config();
     let parts = Parts {
         domain: kind,
@@ -187,6 +167,43 @@ pub fn encode_promised<D: Encode>(
         },
     };
     write(&parts)
+}
+
+/// The table node of an end that goes to a goal (`Done`, or `Hopeful`,
+/// its probability pushed to `leaves`); `None` for any other choice.
+fn end_node<D: Encode>(
+    choice: &Choice<D>,
+    promised: bool,
+    leaves: &mut Vec<f64>,
+) -> Result<Option<Node>, EncodeError> {
+    Ok(match choice {
+        Choice::Done { goal } => Some(Node::Done {
+            goal: index(*goal, "goal")?,
+        }),
+        Choice::Hope { goal, probability } => {
+            if !promised {
+                return Err(EncodeError::Format(
+                    "internal: a hopeful end in a plan without a promise".into(),
+                ));
+            }
+            leaves.push(*probability);
+            Some(Node::Hopeful {
+                goal: index(*goal, "goal")?,
+                leaf: index(leaves.len() - 1, "leaf")?,
+            })
+        }
+        Choice::GiveUp | Choice::Act { .. } | Choice::Sense { .. } => None,
+    })
+}
+
+/// The promise section (empty without a promise: a version-1 table).
+fn promise_section(promise: Option<&Promise>, leaves: &[f64]) -> Result<Vec<u8>, EncodeError> {
+    let Some(p) = promise else {
+        return Ok(Vec::new());
+    };
+    let mut out = vec![0u8; Promise::encoded_len(leaves.len())];
+    p.encode_into(leaves, &mut out)?;
+    Ok(out)
 }
 
 /// The action records in table order, the release (if any) last.

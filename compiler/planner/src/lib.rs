@@ -22,6 +22,7 @@ pub mod options;
 pub mod prune;
 pub mod search;
 pub mod stochastic;
+pub mod strategy;
 
 pub use chance::{Chance, Weighted};
 pub use game::{Confusing, Describe, Domain, Encode, Expansion, Game, SubsetPruning};

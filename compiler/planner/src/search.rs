@@ -50,6 +50,7 @@
 
 use crate::game::{Confusing, Expansion, Game};
 pub use crate::options::Options;
+pub use crate::strategy::{Choice, PlanNode, Strategy};
 use indexmap::IndexSet;
 use rustc_hash::FxBuildHasher;
 use std::ops::Range;
@@ -121,50 +122,6 @@ pub struct Solution<D: Game> {
     cost: Vec<u32>,
     best: Vec<u32>,
     pub stats: Stats,
-}
-
-/// A winning strategy as a DAG; node 0 is the root and every child has a
-/// larger index than its parent.
-#[derive(Debug)]
-pub struct Strategy<D: Game> {
-    pub nodes: Vec<PlanNode<D>>,
-}
-
-#[derive(Debug)]
-pub struct PlanNode<D: Game> {
-    pub belief: D::Belief,
-    /// Worst-case steps from here to a goal.
-    pub steps_to_go: u32,
-    pub choice: Choice<D>,
-}
-
-#[derive(Debug)]
-pub enum Choice<D: Game> {
-    Done {
-        goal: usize,
-    },
-    /// An end where goal `goal` holds with `probability` (stochastic
-    /// objectives only).
-    Hope {
-        goal: usize,
-        probability: f64,
-    },
-    /// An end where the plan knows no goal can be reached.
-    GiveUp,
-    Act {
-        action: D::Action,
-        next: usize,
-    },
-    Sense {
-        sensor: D::Sensor,
-        branches: Vec<(u8, usize)>,
-    },
-}
-
-impl<D: Game> Strategy<D> {
-    pub fn worst_case(&self) -> u32 {
-        self.nodes.first().map_or(0, |n| n.steps_to_go)
-    }
 }
 
 /// Solves the game from the domain's initial belief.

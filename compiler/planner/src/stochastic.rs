@@ -90,13 +90,20 @@ pub struct Found<D: Game> {
     pub depth_bound: u32,
 }
 
+/// Each node solved: its value (`None`: no plan allowed) and its move.
+type Memo<D> = FxHashMap<(Key<<D as Game>::Belief>, u32), (Option<Value>, Pick<D>)>;
+
+/// A move to try: a lower bound on its expected steps, the move, and the
+/// weighted beliefs it leads to.
+type Candidate<D> = (f64, Pick<D>, Vec<Weighted<<D as Game>::Belief>>);
+
 pub struct Search<'d, D: Chance> {
     domain: &'d D,
     options: Options,
     limiter: Limiter,
     moves: FxHashMap<D::Belief, Rc<Moves<D>>>,
     certain: FxHashMap<(D::Belief, u32), bool>,
-    memo: FxHashMap<(Key<D::Belief>, u32), (Option<Value>, Pick<D>)>,
+    memo: Memo<D>,
     exp: Expansion<D>,
     hope: bool,
 }
@@ -295,7 +302,12 @@ impl<'d, D: Chance> Search<'d, D> {
         Ok(v)
     }
 
-    /// Improves `best` with every move from `w`.
+    /// Improves `best` with every move from `w`. Moves are tried in the
+    /// order of a lower bound on their expected steps (one step, and for
+    /// each branch not yet in a goal, weighted, the larger of one step and
+    /// [`Chance::steps_lower_bound`], where ends must be certain), and a
+    /// move whose bound cannot beat the best so far is skipped: the node's value stays exact, as no bound from outside the
+    /// node is used.
     fn moves_value(
         &mut self,
         w: &Weighted<D::Belief>,
@@ -305,11 +317,8 @@ impl<'d, D: Chance> Search<'d, D> {
         let moves = self.moves(&w.support);
         let own = w.key();
         let m = w.mass();
-        let consider = |v: Value, pick: Pick<D>, best: &mut Option<(Value, Pick<D>)>| {
-            if best.as_ref().is_none_or(|(b, _)| v.better(*b)) {
-                *best = Some((v, pick));
-            }
-        };
+        let share = |b: &Weighted<D::Belief>| if m > 0.0 { b.mass() / m } else { 0.0 };
+        let mut candidates: Vec<Candidate<D>> = Vec::new();
         for (a, child) in &moves.actions {
             if !self.hope && !self.certain(child, r - 1)? {
                 continue;
@@ -318,13 +327,8 @@ impl<'d, D: Chance> Search<'d, D> {
             if next.key() == own {
                 continue;
             }
-            if let Some(v) = self.value(&next, r - 1)? {
-                let v = Value {
-                    success: v.success,
-                    steps: 1.0 + v.steps,
-                };
-                consider(v, Pick::Act(a.clone()), best);
-            }
+            let lb = 1.0 + self.unfinished(&next, 1.0);
+            candidates.push((lb, Pick::Act(a.clone()), vec![next]));
         }
         let mut branches = Vec::new();
         'sensing: for (s, children) in &moves.sensings {
@@ -340,21 +344,55 @@ impl<'d, D: Chance> Search<'d, D> {
             if branches.iter().all(|(_, b)| b.key() == own) {
                 continue;
             }
+            let lb = 1.0
+                + branches
+                    .iter()
+                    .map(|(_, b)| self.unfinished(b, share(b)))
+                    .sum::<f64>();
+            let parts = branches.drain(..).map(|(_, b)| b).collect();
+            candidates.push((lb, Pick::Sense(s.clone()), parts));
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (lb, pick, parts) in candidates {
+            if let Some((b, _)) = best {
+                if b.success >= 1.0 - TIE && lb >= b.steps - TIE {
+                    break;
+                }
+            }
             let mut v = Value {
                 success: 0.0,
                 steps: 1.0,
             };
-            for (_, b) in &branches {
-                let share = if m > 0.0 { b.mass() / m } else { 0.0 };
+            let mut allowed = true;
+            for b in &parts {
                 let Some(bv) = self.value(b, r - 1)? else {
-                    continue 'sensing;
+                    allowed = false;
+                    break;
                 };
-                v.success += share * bv.success;
-                v.steps += share * bv.steps;
+                let k = if matches!(pick, Pick::Act(_)) {
+                    1.0
+                } else {
+                    share(b)
+                };
+                v.success += k * bv.success;
+                v.steps += k * bv.steps;
             }
-            consider(v, Pick::Sense(s.clone()), best);
+            if allowed && best.as_ref().is_none_or(|(b, _)| v.better(*b)) {
+                *best = Some((v, pick));
+            }
         }
         Ok(())
+    }
+
+    /// A lower bound on `b`'s expected steps times `weight`, where its
+    /// ends must be certain: at least a step if it is not in a goal, and
+    /// the domain's own bound; 0 where it may stop.
+    fn unfinished(&self, b: &Weighted<D::Belief>, weight: f64) -> f64 {
+        if self.hope || self.domain.goal(&b.support).is_some() {
+            0.0
+        } else {
+            weight * self.domain.steps_lower_bound(b).max(1.0)
+        }
     }
 
     /// The plan the memo holds from `root`, as a strategy DAG.

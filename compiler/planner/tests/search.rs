@@ -80,7 +80,7 @@ fn solved(g: &Corridor) -> (Option<u32>, Option<Strategy<Corridor>>) {
 /// The longest path of `s` from node `at` to a `Done`.
 fn depth(s: &Strategy<Corridor>, at: usize) -> u32 {
     match &s.nodes[at].choice {
-        Choice::Done { .. } => 0,
+        Choice::Done { .. } | Choice::Hope { .. } | Choice::GiveUp => 0,
         Choice::Act { next, .. } => 1 + depth(s, *next),
         Choice::Sense { branches, .. } => {
             1 + branches

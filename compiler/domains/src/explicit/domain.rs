@@ -16,6 +16,10 @@ pub struct FiniteDomain<'t, B> {
     effects: Vec<Vec<B>>,
     /// `preimages[s][d]`: the states in which sensor `s` may read `d`.
     preimages: Vec<Vec<B>>,
+    /// Per state, the fewest actions to a goal state when every outcome
+    /// goes the robot's way (`u32::MAX`: none): no plan's run from that
+    /// state takes fewer steps.
+    optimistic: Vec<u32>,
 }
 
 impl<'t, B: StateSet> FiniteDomain<'t, B> {
@@ -32,6 +36,7 @@ impl<'t, B: StateSet> FiniteDomain<'t, B> {
             })
             .collect();
         FiniteDomain {
+            optimistic: optimistic(task),
             task,
             n,
             initial: set(&task.initial),
@@ -203,6 +208,52 @@ impl<B: StateSet> Chance for FiniteDomain<'_, B> {
 
     fn defaults(&self) -> Vec<String> {
         self.task.odds.defaults.clone()
+    }
+
+    /// Each state's optimistic distance to a goal state, weighted: a run
+    /// ends only once its true state is in the goal it claims.
+    fn steps_lower_bound(&self, w: &Weighted<B>) -> f64 {
+        let m = w.mass();
+        if m <= 0.0 {
+            return 0.0;
+        }
+        let mut k = 0;
+        let mut sum = 0.0;
+        w.support.for_each(|x| {
+            let d = self.optimistic[x];
+            if d != u32::MAX {
+                sum += w.weights[k] * f64::from(d);
+            }
+            k += 1;
+        });
+        sum / m
+    }
+}
+
+/// Per state, the fewest actions to a state of some goal set with every
+/// outcome chosen for the robot (Bellman-Ford on the effect lists).
+fn optimistic(task: &FiniteTask) -> Vec<u32> {
+    let n = task.states.len();
+    let mut d = vec![u32::MAX; n];
+    for g in &task.goals {
+        for x in g {
+            d[*x] = 0;
+        }
+    }
+    loop {
+        let mut changed = false;
+        for a in &task.actions {
+            for x in 0..n {
+                let best = a.effect[x].iter().map(|y| d[*y]).min().unwrap_or(u32::MAX);
+                if best != u32::MAX && best + 1 < d[x] {
+                    d[x] = best + 1;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return d;
+        }
     }
 }
 

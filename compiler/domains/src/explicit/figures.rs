@@ -188,7 +188,10 @@ pub fn promise_problems(t: &FiniteTask, r: &Resolution, plan: &Plan<'_>) -> Vec<
             }
             Some(Node::Hopeful { goal, leaf }) if m > 0.0 => {
                 let in_goal: f64 = t.goals.get(usize::from(goal)).map_or(0.0, |g| {
-                    here.iter().filter(|(x, _)| g.contains(x)).map(|(_, p)| p).sum()
+                    here.iter()
+                        .filter(|(x, _)| g.contains(x))
+                        .map(|(_, p)| p)
+                        .sum()
                 });
                 if let Some(stated) = plan.leaf_probability(leaf) {
                     problems.extend(differs(

@@ -145,20 +145,6 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
             format!("at most {MAX_MOVES} actions and {MAX_MOVES} sensors are supported"),
         ));
     }
-    let mut names: HashMap<String, &'static str> = HashMap::new();
-    let mut unique = |n: &Name, what: &'static str| match names.insert(n.get_ref().clone(), what) {
-        Some(prev) => Err(src.error(
-            n.span(),
-            format!(
-                "duplicate name \"{}\": already used by an {prev}",
-                n.get_ref()
-            ),
-        )),
-        None if n.get_ref().is_empty() => {
-            Err(src.error(n.span(), format!("{what} name must not be empty")))
-        }
-        None => Ok(()),
-    };
     let mut odds = Odds {
         prior: parse_prior(src, &states, &initial, &sec)?,
         ..Odds::default()
@@ -169,37 +155,7 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
             initial.len()
         ));
     }
-    let mut actions = Vec::new();
-    for a in &sec.action {
-        unique(&a.name, "action")?;
-        let action = parse_action(src, &states, a)?;
-        let (p, default) = outcome_odds(
-            src,
-            &states,
-            &a.name,
-            &a.effect,
-            &a.probabilities,
-            &action.effect,
-        )?;
-        odds.actions.push(p);
-        odds.defaults.extend(default);
-        actions.push(action);
-    }
-    let mut sensors = Vec::new();
-    for d in &sec.sensor {
-        unique(&d.name, "sensor")?;
-        let sensor = parse_sensor(src, &states, &sec.states, d)?;
-        let readings: HashMap<String, usize> = sensor
-            .readings
-            .iter()
-            .enumerate()
-            .map(|(i, r)| (r.clone(), i))
-            .collect();
-        let (p, default) = reading_odds(src, &states, &readings, d, &sensor.consistent)?;
-        odds.sensors.push(p);
-        odds.defaults.extend(default);
-        sensors.push(sensor);
-    }
+    let (actions, sensors) = parse_moves(src, &states, &sec, &mut odds)?;
     Ok(FiniteTask {
         name: file.name.into_inner(),
         states: sec
@@ -214,6 +170,62 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
         sensors,
         odds,
     })
+}
+
+/// The actions and sensors, each name used once, with their
+/// probabilities into `odds`.
+fn parse_moves(
+    src: &Source,
+    states: &HashMap<String, usize>,
+    sec: &Section,
+    odds: &mut Odds,
+) -> Result<(Vec<FiniteAction>, Vec<FiniteSensor>), TaskError> {
+    let mut names: HashMap<String, &'static str> = HashMap::new();
+    let mut unique = |n: &Name, what: &'static str| match names.insert(n.get_ref().clone(), what) {
+        Some(prev) => Err(src.error(
+            n.span(),
+            format!(
+                "duplicate name \"{}\": already used by an {prev}",
+                n.get_ref()
+            ),
+        )),
+        None if n.get_ref().is_empty() => {
+            Err(src.error(n.span(), format!("{what} name must not be empty")))
+        }
+        None => Ok(()),
+    };
+    let mut actions = Vec::new();
+    for a in &sec.action {
+        unique(&a.name, "action")?;
+        let action = parse_action(src, states, a)?;
+        let (p, default) = outcome_odds(
+            src,
+            states,
+            &a.name,
+            &a.effect,
+            &a.probabilities,
+            &action.effect,
+        )?;
+        odds.actions.push(p);
+        odds.defaults.extend(default);
+        actions.push(action);
+    }
+    let mut sensors = Vec::new();
+    for d in &sec.sensor {
+        unique(&d.name, "sensor")?;
+        let sensor = parse_sensor(src, states, &sec.states, d)?;
+        let readings: HashMap<String, usize> = sensor
+            .readings
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (r.clone(), i))
+            .collect();
+        let (p, default) = reading_odds(src, states, &readings, d, &sensor.consistent)?;
+        odds.sensors.push(p);
+        odds.defaults.extend(default);
+        sensors.push(sensor);
+    }
+    Ok((actions, sensors))
 }
 
 /// The prior over `initial` (sorted), or empty (uniform) when none is given.
