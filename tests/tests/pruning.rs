@@ -66,6 +66,7 @@ fn squeeze_task(seed: u64) -> Option<SqueezeTask> {
         part,
         friction: 0.0,
         sensor: None,
+        prior: Default::default(),
         release: false,
     })
 }

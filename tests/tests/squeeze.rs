@@ -32,6 +32,7 @@ fn task(points: Vec<Vec2>, friction: f64, sensor: Option<SensorSpec>) -> Squeeze
         part,
         friction,
         sensor,
+        prior: Default::default(),
         release: false,
     }
 }

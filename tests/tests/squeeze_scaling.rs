@@ -45,6 +45,7 @@ fn random_friction_task(
         part,
         friction,
         sensor,
+        prior: Default::default(),
         release: false,
     })
 }

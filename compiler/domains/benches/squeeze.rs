@@ -27,6 +27,7 @@ fn task(n: usize, sensor: Option<SensorSpec>) -> SqueezeTask {
         part,
         friction: 0.0,
         sensor,
+        prior: Default::default(),
         release: false,
     }
 }

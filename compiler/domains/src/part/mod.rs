@@ -38,6 +38,22 @@ pub struct PartSection {
     center_of_mass: Option<Spanned<Pair>>,
 }
 
+impl PartSection {
+    /// A section from its fields, for a domain whose `[part]` has more
+    /// keys of its own (the squeeze domain's `prior`).
+    pub(crate) fn new(
+        vertices: Option<Spanned<Vec<Pair>>>,
+        svg: Option<Spanned<String>>,
+        center_of_mass: Option<Spanned<Pair>>,
+    ) -> PartSection {
+        PartSection {
+            vertices,
+            svg,
+            center_of_mass,
+        }
+    }
+}
+
 /// A validated part.
 #[derive(Clone, Debug)]
 pub struct Part {

@@ -75,11 +75,25 @@ pub struct SqueezeDomain<'t> {
     pub(super) outer: Option<(Intervals, Vec<i64>)>,
     /// With friction: the sound monotone relation on arcs and its `L_j`.
     pub(super) cocked: Option<(Cocked, Vec<i64>)>,
+    /// Offer every distinct squeeze result, not only the minimal ones: a
+    /// larger set may hold its probability more concentrated, so the
+    /// stochastic objectives need them all ([`SqueezeDomain::for_chance`]).
+    every_result: bool,
 }
 
 impl<'t> SqueezeDomain<'t> {
     pub fn new(task: &'t SqueezeTask) -> Self {
         Self::with_sensing(task, task.sensor.is_some())
+    }
+
+    /// As [`SqueezeDomain::with_sensing`], offering every distinct
+    /// squeeze result: pruning results that contain another is sound for
+    /// the worst case only.
+    pub fn for_chance(task: &'t SqueezeTask, sensing: bool) -> Self {
+        SqueezeDomain {
+            every_result: true,
+            ..Self::with_sensing(task, sensing)
+        }
     }
 
     /// As `new`, optionally ignoring the task's sensor.
@@ -122,6 +136,7 @@ impl<'t> SqueezeDomain<'t> {
             inner,
             outer,
             cocked,
+            every_result: false,
         }
     }
 
@@ -238,15 +253,20 @@ impl<'t> SqueezeDomain<'t> {
         let jaw = self.sensing().then_some(0);
         // Minimal on bitsets is minimal under `is_subset` (it compares
         // these bitsets), sensing or not.
-        out.minimal = ps.minima() <= 64;
-        for (s, alpha) in points::minimal(results) {
+        out.minimal = !self.every_result && ps.minima() <= 64;
+        let kept = if self.every_result {
+            results
+        } else {
+            points::minimal(results)
+        };
+        for (s, alpha) in kept {
             let turn = arcs::sub(0, alpha);
             let arcs = ps.arcs(&s);
             out.push_action(Squeeze { angle: alpha, turn }, Belief { arcs, jaw });
         }
     }
 
-    fn sensings(&self, b: &Belief, out: &mut Expansion<Self>) {
+    pub(super) fn sensings(&self, b: &Belief, out: &mut Expansion<Self>) {
         let Some(jaw) = b.jaw else { return };
         for (k, level) in self.levels.iter().enumerate() {
             let branches = level

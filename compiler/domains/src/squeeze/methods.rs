@@ -7,12 +7,21 @@
 //! method without sensing ([`SqueezeDomain::by_intervals`]); with sensing,
 //! the exact search while it is small and then the bounded construction
 //! ([`super::sensing`]), or the shorter of the two with friction.
+//!
+//! The stochastic objectives (`--objective expected`, `within:K`,
+//! `chance:P`) plan by the expectimax on the game instead
+//! ([`gwn_planner::compile::run_chance`]), without friction only (see
+//! [`super::odds`]); `worst` plans keep their methods and tables, and gain
+//! their figures under the task's probabilities where the domain has them.
 
 use super::domain::SqueezeDomain;
 use super::{check, grasps, sensing, SqueezeTask, EXACT_NODES, REGISTRATION};
 use gwn_planner::compile::{self, CompileError, Compiled, Found, Rejected};
 use gwn_planner::encode::EncodeError;
+use gwn_planner::objective::Objective;
 use gwn_planner::search::{Options, Stats};
+use gwn_planner::stochastic::{self, Value};
+use gwn_planner::Chance;
 use gwn_runtime::Plan;
 use std::time::Instant;
 
@@ -24,6 +33,9 @@ pub fn compile(
     options: &Options,
     progress: &mut dyn FnMut(&Stats),
 ) -> Result<Compiled, CompileError> {
+    if options.objective != Objective::Worst {
+        return by_chance(t, options, progress);
+    }
     let start = Instant::now();
     let domain = SqueezeDomain::with_sensing(t, options.sensing);
     let mut rejected = Vec::new();
@@ -46,6 +58,55 @@ pub fn compile(
         Err(e) => return Err(e),
     };
     fallback(t, &domain, options, progress, start, first, rejected)
+}
+
+/// A plan for a stochastic objective: the expectimax over weighted
+/// beliefs, on a domain that offers every distinct squeeze result; refused
+/// (exit 1) where the probabilities are not computed (friction).
+fn by_chance(
+    t: &SqueezeTask,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    let domain = SqueezeDomain::for_chance(t, options.sensing);
+    if let Some(why) = domain.chance_refusal() {
+        return Err(CompileError::Encode(EncodeError::Format(format!(
+            "--objective {} needs outcome probabilities: {why}",
+            options.objective
+        ))));
+    }
+    let c = crate::task::plan_chance(&REGISTRATION, &domain, &t.name, 1, options, progress)?;
+    let mut c = held(t, c)?;
+    let mut rejected = Vec::new();
+    passes(t, &mut c, &mut rejected);
+    Ok(with_rejected(c, rejected))
+}
+
+/// A worst-case plan's figures under the task's probabilities (the
+/// default ones where it gives none); `None` where the domain has none.
+fn figures<'t>(
+    domain: &SqueezeDomain<'t>,
+    found: &Found<SqueezeDomain<'t>>,
+) -> Result<Option<Value>, CompileError> {
+    let Some(strategy) = found.strategy.as_ref() else {
+        return Ok(None);
+    };
+    if domain.chance_refusal().is_some() {
+        return Ok(None);
+    }
+    stochastic::evaluate(domain, strategy, domain.task.release)
+        .map(Some)
+        .map_err(|e| EncodeError::Format(format!("internal: the plan's figures: {e}")).into())
+}
+
+/// Puts `figures` in `c`'s summary.
+fn state_figures(c: &mut Compiled, domain: &SqueezeDomain<'_>, figures: Option<Value>) {
+    let Some(v) = figures else { return };
+    let s = &mut c.summary;
+    s.expected_steps = Some(v.steps);
+    s.success_probability = Some(v.success);
+    s.entropy_bits = Some(domain.prior().entropy_bits());
+    s.probability_defaults = domain.defaults();
 }
 
 /// Tries the methods the first choice did not use; the first plan that
@@ -160,7 +221,8 @@ fn finish<'t>(
     found: Found<SqueezeDomain<'t>>,
     start: Instant,
 ) -> Result<Compiled, CompileError> {
-    let c = compile::finish(
+    let v = figures(domain, &found)?;
+    let mut c = compile::finish(
         domain,
         REGISTRATION.kind,
         REGISTRATION.name,
@@ -169,6 +231,7 @@ fn finish<'t>(
         found,
         start,
     )?;
+    state_figures(&mut c, domain, v);
     held(t, c)
 }
 
@@ -219,6 +282,12 @@ fn first_choice(
     });
     match found {
         Some(found) => finish(t, domain, found, start),
+        // The search; with probabilities, the same search (the objective
+        // is worst) and the plan's figures.
+        None if domain.chance_refusal().is_none() => held(
+            t,
+            crate::task::plan_chance(&REGISTRATION, domain, &t.name, 1, options, progress)?,
+        ),
         None => held(
             t,
             crate::task::plan(&REGISTRATION, domain, &t.name, 1, options, progress)?,
@@ -249,6 +318,7 @@ mod tests {
             part,
             friction: 0.0,
             sensor,
+            prior: Default::default(),
             release: false,
         }
     }

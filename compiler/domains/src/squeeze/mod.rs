@@ -50,8 +50,10 @@ pub mod gripper;
 pub mod interval;
 pub mod mechanics;
 pub mod methods;
+pub mod odds;
 pub mod plot;
 pub mod points;
+pub mod prior;
 pub mod sensing;
 pub mod sensorless;
 pub mod settle;
@@ -79,6 +81,9 @@ pub struct SqueezeTask {
     pub sensor: Option<SensorSpec>,
     /// Period of the orientation circle (radians).
     pub period: f64,
+    /// The prior over the part's orientation (`[part] prior`, uniform
+    /// when not given).
+    pub prior: prior::Prior,
     /// End the plan by opening the jaws (`[goal] release = true`): the
     /// part is left oriented where it lies instead of grasped.
     pub release: bool,

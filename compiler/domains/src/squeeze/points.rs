@@ -110,7 +110,7 @@ impl PointSqueeze {
     }
 
     /// The minima a squeeze-frame orientation `phi` settles to.
-    fn targets(&self, phi: u32) -> &[u16] {
+    pub fn targets(&self, phi: u32) -> &[u16] {
         // The piece with the greatest start <= phi; before the first start,
         // the last piece (it wraps).
         let k = match self.starts.partition_point(|s| *s <= phi) {

@@ -1,10 +1,11 @@
 //! The `domain = "squeeze"` task file: schema and validation.
 
+use super::prior::{self, Prior};
 use super::{mechanics, SensorSpec, SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use crate::part;
 use crate::part::PartSection;
 use crate::ranges::{self, number};
-use crate::source::{Source, TaskError};
+use crate::source::{Pair, Source, TaskError};
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -14,10 +15,21 @@ struct File {
     #[allow(dead_code)]
     domain: String,
     name: Spanned<String>,
-    part: Spanned<PartSection>,
+    part: Spanned<SqueezePart>,
     gripper: Option<Gripper>,
     sensor: Option<Spanned<SensorSection>>,
     goal: Option<Goal>,
+}
+
+/// The shared `[part]` keys ([`PartSection`]) and the prior over the
+/// orientation ([`prior`]).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SqueezePart {
+    vertices: Option<Spanned<Vec<Pair>>>,
+    svg: Option<Spanned<String>>,
+    center_of_mass: Option<Spanned<Pair>>,
+    prior: Option<Spanned<Vec<Spanned<Vec<f64>>>>>,
 }
 
 #[derive(Deserialize)]
@@ -45,7 +57,16 @@ struct Goal {
 pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
     let file: File = src.parse()?;
     let dir = src.file.parent().unwrap_or(std::path::Path::new("."));
-    let part = part::load(src, &file.part, dir)?;
+    let span = file.part.span();
+    let p = file.part.into_inner();
+    let orientation = p
+        .prior
+        .as_ref()
+        .map(|pr| prior::parse(src, pr))
+        .transpose()?
+        .unwrap_or_else(Prior::uniform);
+    let section = Spanned::new(span, PartSection::new(p.vertices, p.svg, p.center_of_mass));
+    let part = part::load(src, &section, dir)?;
     let friction =
         ranges::FRICTION.check_or(src, file.gripper.and_then(|g| g.friction).as_ref(), 0.0)?;
     if let Some(g) = &file.goal {
@@ -65,6 +86,7 @@ pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
         part,
         friction,
         sensor,
+        prior: orientation,
         release: file.goal.as_ref().and_then(|g| g.release).unwrap_or(false),
     })
 }

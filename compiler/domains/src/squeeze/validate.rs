@@ -45,6 +45,7 @@ fn random_task(rng: &mut ChaCha8Rng, friction: f64) -> Option<SqueezeTask> {
         part,
         friction,
         sensor: None,
+        prior: Default::default(),
         release: false,
     })
 }
