@@ -216,6 +216,15 @@ impl<'t> SqueezeDomain<'t> {
     }
 
     fn squeezes(&self, b: &Belief, out: &mut Expansion<Self>) {
+        if self.every_result && self.task.prior.given && b.arcs.arcs()[..] == [CircleArc::FULL] {
+            // Every first squeeze leaves the same set, weighted by where
+            // the prior lies (see `root_angles`).
+            for alpha in self.root_angles() {
+                let (r, turn) = self.squeeze_result(&b.arcs, alpha);
+                out.push_action(Squeeze { angle: alpha, turn }, r);
+            }
+            return;
+        }
         let mut seen = std::collections::HashSet::new();
         let mut results = Vec::new();
         for alpha in self.candidate_angles(&b.arcs) {

@@ -62,6 +62,24 @@ impl SqueezeDomain<'_> {
         })
     }
 
+    /// The first squeezes worth weighing under a given prior. From the
+    /// whole circle every angle leaves the same minima, but the weights
+    /// slide with the angle, linearly between the angles where a basin's
+    /// end (a boundary of the squeeze function) meets a jump of the
+    /// density. A plan's chance of success is convex in the weights (a
+    /// maximum of linear functions) and its expected steps concave, so the
+    /// best first squeeze lies at one of those angles (rounded to a tick).
+    pub(super) fn root_angles(&self) -> Vec<u32> {
+        let mut out = vec![0];
+        for jump in self.task.prior.breaks() {
+            let at = self.diameter.tick(jump);
+            out.extend(self.squeeze.boundaries().iter().map(|b| arcs::add(at, *b)));
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
     /// The prior probability of the ticks `[start, start + len]` of the
     /// world frame, within `member` (the full circle, at the root).
     fn tick_mass(&self, member: CircleArc, start: u32, len: u64) -> f64 {
@@ -145,11 +163,8 @@ impl SqueezeDomain<'_> {
 fn member_of(x: &Arcs, t: u32) -> Option<usize> {
     let a = x.arcs();
     let i = a.partition_point(|m| m.start <= t);
-    let mut candidates = [i.checked_sub(1), a.len().checked_sub(1)];
-    if i == 0 {
-        candidates[0] = None;
-    }
-    candidates
+    // The last member starting at or before `t`, or the last (it wraps).
+    [i.checked_sub(1), a.len().checked_sub(1)]
         .into_iter()
         .flatten()
         .find(|k| a[*k].contains(t, 0))
@@ -292,3 +307,6 @@ impl Chance for SqueezeDomain<'_> {
         notes
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -101,6 +101,11 @@ impl Prior {
         })
     }
 
+    /// Where the density may jump (radians): the pieces' starts.
+    pub fn breaks(&self) -> impl Iterator<Item = f64> + '_ {
+        self.pieces.iter().map(|p| p.0)
+    }
+
     /// The probability of `[x, x + len]` (radians, `len <= 2π`), on the
     /// circle of `2π`.
     pub fn measure(&self, x: f64, len: f64) -> f64 {
