@@ -181,6 +181,39 @@ mod tests {
         assert!((u.folded(PI / 3.0, 0.1, PI / 6.0) - 0.5).abs() < 1e-15);
     }
 
+    fn parse_task(prior: &str) -> Result<crate::squeeze::SqueezeTask, TaskError> {
+        let text = format!(
+            "domain = \"squeeze\"\nname = \"p\"\n[part]\nvertices = [[0, 0], [50, 0], [12, 30]]\n{prior}\n"
+        );
+        let src = Source {
+            file: std::path::Path::new("p.toml"),
+            text: &text,
+            limit: crate::source::DEFAULT_INPUT_LIMIT,
+            deadline: None,
+        };
+        crate::squeeze::parse(&src)
+    }
+
+    /// In a task file: whole numbers and decimals read alike, a bad piece
+    /// is named with its line and column, and no prior is the uniform
+    /// default.
+    #[test]
+    fn the_task_file_prior_is_checked_where_it_is_written() {
+        let t = parse_task("prior = [[0, 90, 3.0], [90, 360, 1]]").unwrap();
+        assert!(t.prior.given);
+        assert!((t.prior.measure(0.0, PI / 2.0) - 0.5).abs() < 1e-15);
+        let e = parse_task("prior = [\n  [0, 90, 3.0],\n  [100, 360, 1.0],\n]").unwrap_err();
+        assert_eq!((e.line, e.column), (7, 3), "{e:?}");
+        assert!(
+            e.message.contains("nothing covers [90°, 100°)"),
+            "{}",
+            e.message
+        );
+        let e = parse_task("prior = [[0, 360]]").unwrap_err();
+        assert!(e.message.contains("three numbers"), "{}", e.message);
+        assert_eq!(parse_task("").unwrap().prior, Prior::uniform());
+    }
+
     #[test]
     fn gaps_overlaps_and_bad_numbers_are_refused() {
         for (bad, piece, says) in [

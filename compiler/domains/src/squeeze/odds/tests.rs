@@ -452,3 +452,101 @@ fn friction_is_refused_and_defaults_are_noted() {
     let d = SqueezeDomain::for_chance(&t, false);
     assert!(d.chance_refusal().unwrap().contains("friction"));
 }
+
+fn shipped(name: &str) -> SqueezeTask {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../plans")
+        .join(format!("{name}.toml"));
+    let t = crate::registry::load(&path).unwrap();
+    t.as_any().downcast_ref::<SqueezeTask>().unwrap().clone()
+}
+
+/// The orientation (world radians) a sensorless chain of squeezes claims
+/// at its end, and the world angles (radians) of its squeezes: the frames
+/// followed as the table encoder follows them.
+fn world_chain(
+    d: &SqueezeDomain<'_>,
+    s: &gwn_planner::search::Strategy<SqueezeDomain<'_>>,
+) -> (Vec<f64>, f64) {
+    use gwn_planner::search::Choice;
+    let (mut w, mut frame, mut i) = (d.prior(), 0u32, 0);
+    let mut angles = Vec::new();
+    loop {
+        match &s.nodes[i].choice {
+            Choice::Act { action, next } => {
+                angles.push(d.diameter.radians(arcs::add(action.angle, frame)));
+                w = d.act(&w, action);
+                frame = arcs::sub(frame, action.turn);
+                i = *next;
+            }
+            Choice::Hope { .. } | Choice::Done { .. } => {
+                let (k, _) = w
+                    .weights
+                    .iter()
+                    .enumerate()
+                    .fold(
+                        (0, f64::MIN),
+                        |b, (k, x)| if *x > b.1 { (k, *x) } else { b },
+                    );
+                let member = w.support.arcs.arcs()[k].start;
+                return (angles, d.diameter.radians(arcs::add(member, frame)));
+            }
+            _ => panic!("not a sensorless chain"),
+        }
+    }
+}
+
+/// The shipped T-bar, whose certain sensorless plan takes four squeezes:
+/// one squeeze leaves it in the orientation claimed with probability
+/// 0.4197, two with 0.6349, three with 0.7848, under the uniform prior.
+/// The figures hold against brute force and against 20,000 runs of the
+/// plans with orientations drawn uniformly and squeezed by
+/// [`crate::squeeze::settle`] (which shares no code with the squeeze
+/// function): four standard deviations of a binomial frequency, at most
+/// 0.014, bound the difference.
+#[test]
+fn the_t_bar_within_one_and_two_squeezes() {
+    let t = shipped("squeeze-t-bar");
+    let d = SqueezeDomain::for_chance(&t, false);
+    let settler = crate::squeeze::settle::Settler::new(&t.part.hull, 0.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for (k, p) in [(1, 0.419730), (2, 0.634889), (3, 0.784841), (4, 1.0)] {
+        let found = Search::new(&d, &Options::default())
+            .solve(Objective::Within(k), k)
+            .unwrap()
+            .unwrap();
+        let v = found.value.success;
+        assert!((v - p).abs() < 5e-7, "within:{k}: {v}");
+        assert!((v - brute_within(&d, &d.prior(), k)).abs() < 1e-12);
+        let (angles, claim) = world_chain(&d, &found.strategy);
+        assert!(angles.len() <= k as usize);
+        let runs = 20_000;
+        let mut hits = 0;
+        for _ in 0..runs {
+            let mut theta = rng.random_range(0.0..t.period);
+            for a in &angles {
+                let outs = settler.settle(a - theta);
+                let out = outs[rng.random_range(0..outs.len())];
+                theta = mechanics::wrap(a - out, t.period);
+            }
+            let off = mechanics::wrap(theta - claim, t.period);
+            hits += usize::from(off.min(t.period - off) < 1e-6);
+        }
+        let freq = hits as f64 / runs as f64;
+        let sigma = (v * (1.0 - v) / runs as f64).sqrt();
+        assert!(
+            (freq - v).abs() <= 4.0 * sigma + 1e-9,
+            "within:{k}: {freq} in {runs} runs vs {v}"
+        );
+    }
+    // The certain plan: four squeezes, its figures stated.
+    let c = crate::squeeze::methods::compile(&t, &Options::default(), &mut |_| {}).unwrap();
+    assert_eq!(c.summary.worst_case_steps, Some(4));
+    assert_eq!(c.summary.method, "intervals");
+    assert!((c.summary.success_probability.unwrap() - 1.0).abs() < 1e-12);
+    assert!((c.summary.expected_steps.unwrap() - 4.0).abs() < 1e-12);
+    assert_eq!(
+        c.summary.probability_defaults,
+        vec![UNIFORM_NOTE.to_string()]
+    );
+}
