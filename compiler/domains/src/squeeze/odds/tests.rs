@@ -457,8 +457,14 @@ fn shipped(name: &str) -> SqueezeTask {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../plans")
         .join(format!("{name}.toml"));
-    let t = crate::registry::load(&path).unwrap();
-    t.as_any().downcast_ref::<SqueezeTask>().unwrap().clone()
+    let text = std::fs::read_to_string(&path).unwrap();
+    let src = crate::source::Source {
+        file: &path,
+        text: &text,
+        limit: crate::source::DEFAULT_INPUT_LIMIT,
+        deadline: None,
+    };
+    crate::squeeze::parse(&src).unwrap()
 }
 
 /// The orientation (world radians) a sensorless chain of squeezes claims
