@@ -23,6 +23,29 @@ pub struct Info {
     pub sensors: Vec<SensorInfo>,
     /// Every action from the initial belief, with the sensors after it.
     pub actions: Vec<ActionInfo>,
+    /// Where the domain can vary its sensor (squeeze tasks): the most bits
+    /// a reading gives after one first action, by the sensor's bins and
+    /// tolerance.
+    pub sweep: Vec<SweepPoint>,
+}
+
+/// One setting of a sensor and the most bits it gives after a first
+/// action.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct SweepPoint {
+    pub bins: u8,
+    pub tolerance_mm: f64,
+    pub bits: f64,
+}
+
+impl Info {
+    /// The most bits any sensor gives after any first action.
+    pub fn best_sensing_bits(&self) -> f64 {
+        self.actions
+            .iter()
+            .flat_map(|a| a.sensors.iter().map(|s| s.bits))
+            .fold(0.0, f64::max)
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -107,6 +130,7 @@ pub fn first_moves<D: Chance + Describe>(domain: &D) -> Info {
         states: root.weights.len(),
         sensors: sensors(domain, &root),
         actions,
+        sweep: Vec::new(),
     }
 }
 

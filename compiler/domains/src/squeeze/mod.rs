@@ -40,6 +40,7 @@
 //! coarsest reading that wins.
 
 pub mod arcs;
+pub mod bits;
 pub mod check;
 pub mod cocked;
 pub mod diameter;
@@ -130,6 +131,10 @@ impl crate::task::Task for SqueezeTask {
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
         check::verify(self, plan)
+    }
+
+    fn info(&self) -> Option<gwn_planner::info::Info> {
+        bits::info(self)
     }
 
     fn world<'a>(
