@@ -22,17 +22,7 @@ const SAME_GRASP: f64 = 1e-3;
 pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, CompileError> {
     let format = |m: String| CompileError::Encode(EncodeError::Format(m));
     let plan = Plan::parse(table).map_err(|e| format(format!("the table does not load: {e}")))?;
-    // A goal here is a grasp, and a hopeful end would have to name the
-    // grasp of the orientation it hopes for: not built yet, so no such
-    // table is written rather than one that names a wrong grasp.
-    if (0..plan.node_count()).any(|i| matches!(plan.node(i), Some(Node::Hopeful { .. }))) {
-        return Err(format(
-            "a squeeze plan that ends hopeful (within:K, chance:P below certainty) cannot yet name \
-             the grasp it hopes for, so it is not written; plans whose every end is certain are \
-             (--objective expected, or a larger K or P)"
-                .into(),
-        ));
-    }
+    refuse_hopeful(&plan).map_err(format)?;
     let poses = goal_poses(t, &plan);
     // Goals the rigid sampler never reaches (only an overshoot past a
     // shallow minimum leads there): their grasp from the planner's model.
@@ -116,6 +106,21 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
         grasps.len(),
         &rig,
     )?)
+}
+
+/// A goal here is a grasp, and a hopeful end would have to name the grasp
+/// of the orientation it hopes for: not built yet, so no such table is
+/// written rather than one that names a wrong grasp.
+fn refuse_hopeful(plan: &Plan<'_>) -> Result<(), String> {
+    if (0..plan.node_count()).any(|i| matches!(plan.node(i), Some(Node::Hopeful { .. }))) {
+        return Err(
+            "a squeeze plan that ends hopeful (within:K, chance:P below certainty) cannot yet name \
+             the grasp it hopes for, so it is not written; plans whose every end is certain are \
+             (--objective expected, or a larger K or P)"
+                .into(),
+        );
+    }
+    Ok(())
 }
 
 /// The grasp at each goal node by the planner's own model: the squeeze
