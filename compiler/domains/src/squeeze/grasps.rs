@@ -66,19 +66,7 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
     if grasps.is_empty() {
         grasps.push(0.0);
     }
-    let angles: Vec<f64> = (0..plan.action_count())
-        .filter_map(|i| match plan.action(i) {
-            Some(Action::Squeeze { angle }) => Some(f64::from(angle).to_degrees()),
-            _ => None,
-        })
-        .collect();
-    let lo = angles.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = angles.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let wrist = if angles.is_empty() {
-        (0.0, 0.0)
-    } else {
-        (lo, hi)
-    };
+    let wrist = wrist_range(&plan);
     let counts = t
         .sensor
         .as_ref()
@@ -106,6 +94,23 @@ pub fn gripper_section(t: &SqueezeTask, table: &[u8]) -> Result<Vec<u8>, Compile
         grasps.len(),
         &rig,
     )?)
+}
+
+/// The range of squeeze angles the plan turns the wrist to (degrees).
+fn wrist_range(plan: &Plan<'_>) -> (f64, f64) {
+    let angles: Vec<f64> = (0..plan.action_count())
+        .filter_map(|i| match plan.action(i) {
+            Some(Action::Squeeze { angle }) => Some(f64::from(angle).to_degrees()),
+            _ => None,
+        })
+        .collect();
+    let lo = angles.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = angles.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if angles.is_empty() {
+        (0.0, 0.0)
+    } else {
+        (lo, hi)
+    }
 }
 
 /// A goal here is a grasp, and a hopeful end would have to name the grasp
