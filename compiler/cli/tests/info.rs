@@ -93,3 +93,36 @@ fn the_squeeze_sensor_sweep_grows_with_bins_and_falls_with_tolerance() {
     let svg = std::fs::read_to_string(dir.path().join("bits.svg")).unwrap();
     assert_eq!(svg.matches("<polyline").count(), 5);
 }
+
+/// `gwn explain --info` on the shipped chance plan: the root's sensing
+/// gains what `gwn info` says the beam gives, and the ends' probabilities
+/// add up to 1.
+#[test]
+fn explain_info_follows_the_probabilities_through_the_plan() {
+    let a = gwn()
+        .args([
+            "explain",
+            &task("short-tall-noisy.chance-0.97.gwn"),
+            "--task",
+            &task("short-tall-noisy.toml"),
+            "--info",
+        ])
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    let beam = info("short-tall-noisy.toml", &[])["sensors"][0]["bits"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        text.contains(&format!(
+            "n0  p 1.0000, entropy 1.0000 bits, gains {beam:.4} bits"
+        )),
+        "{text}"
+    );
+    let ends: f64 = text
+        .lines()
+        .filter(|l| l.starts_with('n') && l.contains("  p ") && !l.contains("gains"))
+        .map(|l| l.split("  p ").nth(1).unwrap()[..6].parse::<f64>().unwrap())
+        .sum();
+    assert!((ends - 1.0).abs() < 1e-3, "{ends}\n{text}");
+}

@@ -125,6 +125,13 @@ pub trait Task: std::fmt::Debug {
         None
     }
 
+    /// `gwn explain --info`: each node's probability of being reached,
+    /// the entropy of the state there and the bits its move gains, from
+    /// the table and the task's probabilities, where the domain has them.
+    fn node_info(&self, _plan: &Plan<'_>) -> Option<Vec<crate::explicit::figures::NodeInfo>> {
+        None
+    }
+
     /// For commands that need one domain's task (`gwn batch`: a tray).
     fn as_any(&self) -> &dyn std::any::Any;
 }

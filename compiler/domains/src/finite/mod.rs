@@ -77,6 +77,10 @@ impl crate::task::Task for FiniteTask {
         })
     }
 
+    fn node_info(&self, plan: &Plan<'_>) -> Option<Vec<crate::explicit::figures::NodeInfo>> {
+        crate::explicit::figures::node_info(self, &Resolution::finite(self, plan), plan)
+    }
+
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
         let r = Resolution::finite(self, plan);
         let (mut v, reach) = check::check(self, &r, plan, DomainKind::Finite);
