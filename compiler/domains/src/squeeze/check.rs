@@ -13,6 +13,7 @@
 //! host rig of `gwn simulate` ([`super::sim`]) follows orientations the
 //! same way.
 
+mod figures;
 mod labels;
 
 use super::mechanics::{self, wrap};
@@ -38,6 +39,9 @@ struct Item {
     /// The last squeeze's jaw angle, kept after the jaws open.
     held: Option<f64>,
     steps: u32,
+    /// The probability of the runs the item stands for, under the task's
+    /// prior (0 for the sampled orientations, which stand for none).
+    mass: f64,
 }
 
 pub(crate) fn circular_gap(a: f64, b: f64, p: f64) -> f64 {
@@ -68,8 +72,11 @@ fn successors(
         Node::Act { action, next } => match plan.action(action) {
             Some(Action::Squeeze { angle }) => {
                 let a = f64::from(angle);
-                Ok(settler
-                    .settle(a - it.theta)
+                let outcomes = settler.settle(a - it.theta);
+                // Where the part may end in either of two places, each is
+                // taken as equally likely (as the planner's model does).
+                let mass = it.mass / outcomes.len().max(1) as f64;
+                Ok(outcomes
                     .into_iter()
                     .map(|phi| {
                         let item = Item {
@@ -78,6 +85,7 @@ fn successors(
                             jaw: Some(a),
                             held: Some(a),
                             steps: it.steps + 1,
+                            mass,
                         };
                         (next, item)
                     })
@@ -108,6 +116,7 @@ fn successors(
                         c,
                         Item {
                             steps: it.steps + 1,
+                            mass: it.mass * figures::reading_share(t, plan, s, w, b),
                             ..it
                         },
                     )),
@@ -224,10 +233,19 @@ fn expand(
         Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
     };
     let mut out = Vec::new();
+    let whole = t.prior.folded(t.period, it.theta, it.span);
     for (start, span) in pieces(&it, jaw, cut) {
+        // A piece's share of the item's runs: its prior measure (arcs are
+        // orientations that have not moved since the start).
+        let mass = if whole > 0.0 {
+            it.mass * t.prior.folded(t.period, start, span) / whole
+        } else {
+            0.0
+        };
         let one = |theta: f64| Item {
             theta: wrap(theta, t.period),
             span: 0.0,
+            mass,
             ..it
         };
         if span == 0.0 {
@@ -274,6 +292,11 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         ends,
     } = walk(t, plan);
     let mut verdict = Verdict::of_runs(plan, pairs, worst, problems).with_ends(ends);
+    if let Some(f) = figures::figures(t, plan, &at) {
+        verdict.add(figures::promise_problems(t, plan, &at, &f));
+        verdict.success_probability = Some(f.success_probability);
+        verdict.expected_steps = Some(f.expected_steps);
+    }
     verdict.add(gripper_problems(t, plan, &at));
     verdict.add(super::fields::problems(t, plan));
     let steps_to_go = steps_to_go(plan, &at);
@@ -307,6 +330,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
             jaw: None,
             held: None,
             steps: 0,
+            mass: if i == SAMPLES { 1.0 } else { 0.0 },
         }));
     }
     let cuts = Cuts::new(t, plan, &settler);
@@ -367,19 +391,29 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
     }
 }
 
-/// Drops repeated items: equal items have one future.
+/// Merges repeated items, adding their masses: equal items have one
+/// future.
 fn dedup(items: &mut Vec<Item>) {
-    let mut seen = std::collections::HashSet::new();
-    items.retain(|x| {
+    let mut seen: std::collections::HashMap<_, usize> = std::collections::HashMap::new();
+    let mut out: Vec<Item> = Vec::with_capacity(items.len());
+    for x in items.drain(..) {
         let b = |v: Option<f64>| v.map(f64::to_bits);
-        seen.insert((
+        let key = (
             x.theta.to_bits(),
             x.span.to_bits(),
             b(x.jaw),
             b(x.held),
             x.steps,
-        ))
-    });
+        );
+        match seen.get(&key) {
+            Some(&k) => out[k].mass += x.mass,
+            None => {
+                seen.insert(key, out.len());
+                out.push(x);
+            }
+        }
+    }
+    *items = out;
 }
 
 /// Whether the runs that end at goal node `i` (`items`, named `label`)

@@ -101,6 +101,11 @@ impl Prior {
         })
     }
 
+    /// The largest density (per radian).
+    pub fn max_density(&self) -> f64 {
+        self.pieces.iter().map(|p| p.2).fold(0.0, f64::max)
+    }
+
     /// Where the density may jump (radians): the pieces' starts.
     pub fn breaks(&self) -> impl Iterator<Item = f64> + '_ {
         self.pieces.iter().map(|p| p.0)
