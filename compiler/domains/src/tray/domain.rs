@@ -5,7 +5,7 @@ use super::mechanics::{Confusion, WALLS};
 use super::TrayModel;
 use crate::explicit::FiniteDomain;
 use gwn_planner::belief::StateSet;
-use gwn_planner::{Describe, Encode, Expansion, Game, SubsetPruning};
+use gwn_planner::{Chance, Describe, Encode, Expansion, Game, SubsetPruning, Weighted};
 use gwn_runtime::{Action, Sensor};
 
 /// The tray domain: the finite model's bitsets, with confusing results
@@ -146,5 +146,34 @@ impl<B: StateSet> Describe for TrayDomain<'_, B> {
 
     fn reading_label(&self, s: &u16, branch: u8) -> String {
         self.inner.reading_label(s, branch)
+    }
+}
+
+/// The finite model's odds. Pruning only drops moves, never changes a
+/// result, so the inner domain's weighted results have the supports
+/// `expand` gives for every move it offers.
+impl<B: StateSet> Chance for TrayDomain<'_, B> {
+    fn prior(&self) -> Weighted<B> {
+        self.inner.prior()
+    }
+
+    fn act(&self, w: &Weighted<B>, a: &u16) -> Weighted<B> {
+        self.inner.act(w, a)
+    }
+
+    fn sense(&self, w: &Weighted<B>, s: &u16, out: &mut Vec<(u8, Weighted<B>)>) {
+        self.inner.sense(w, s, out)
+    }
+
+    fn goal_mass(&self, w: &Weighted<B>, g: usize) -> f64 {
+        self.inner.goal_mass(w, g)
+    }
+
+    fn goal_count(&self) -> usize {
+        self.inner.goal_count()
+    }
+
+    fn defaults(&self) -> Vec<String> {
+        self.inner.defaults()
     }
 }

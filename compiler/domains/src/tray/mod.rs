@@ -26,6 +26,7 @@ pub mod check;
 pub mod domain;
 pub mod mechanics;
 pub mod model;
+mod odds;
 pub mod plot;
 pub mod servos;
 mod task;
@@ -112,7 +113,7 @@ fn plan_model<B: StateSet>(
 ) -> Result<Compiled, CompileError> {
     let d = TrayDomain::<B>::new(model);
     let goals = model.finite.goals.len();
-    crate::task::plan(
+    crate::task::plan_chance(
         &REGISTRATION,
         &d,
         &model.finite.name,

@@ -3,6 +3,7 @@
 //! and the beams' readings in each pose.
 
 use super::mechanics::{gravity, Confusion, Place, Pose, Tray, WALLS};
+use super::odds::{self, window};
 use super::{Beam, GoalKind, TrayTask};
 use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
 use gwn_runtime::tray::TrayConfig;
@@ -45,7 +46,7 @@ fn pose_name(p: &Pose) -> String {
 
 /// A tilt's outcome from one pose: the poses it may end in (indexes), or
 /// why the model cannot tell.
-type Outcome = Result<Vec<usize>, Confusion>;
+pub(super) type Outcome = Result<Vec<usize>, Confusion>;
 
 impl TrayModel {
     pub fn new(task: &TrayTask, sensing: bool) -> TrayModel {
@@ -88,6 +89,7 @@ impl TrayModel {
                     .collect(),
             })
             .collect();
+        let beams: &[Beam] = if sensing { &task.beams } else { &[] };
         let confusions = kept
             .iter()
             .map(|a| {
@@ -98,19 +100,26 @@ impl TrayModel {
                     .collect()
             })
             .collect();
-        let sensors = if sensing {
-            task.beams
-                .iter()
-                .enumerate()
-                .map(|(k, b)| FiniteSensor {
-                    name: format!("BEAM{k}-{}", b.wall.name()),
-                    readings: READINGS.iter().map(|r| r.to_string()).collect(),
-                    consistent: poses.iter().map(|p| beam_readings(&tray, b, p)).collect(),
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let sensors = beams
+            .iter()
+            .enumerate()
+            .map(|(k, b)| FiniteSensor {
+                name: format!("BEAM{k}-{}", b.wall.name()),
+                readings: READINGS.iter().map(|r| r.to_string()).collect(),
+                consistent: poses.iter().map(|p| beam_readings(&tray, b, p)).collect(),
+            })
+            .collect();
+        let effects: Vec<Vec<Vec<usize>>> = actions.iter().map(|a| a.effect.clone()).collect();
+        let odds = odds::odds(&odds::Inputs {
+            tray: &tray,
+            poses: &poses,
+            starts: initial.len(),
+            classes: &classes,
+            exact: &exact,
+            kept: &kept,
+            effects: &effects,
+            beams,
+        });
         let finite = FiniteTask {
             name: task.name.clone(),
             states: state_names(&poses),
@@ -118,7 +127,7 @@ impl TrayModel {
             goals: goals(&tray, &poses, task.goal),
             actions,
             sensors,
-            odds: crate::explicit::Odds::default(),
+            odds,
         };
         TrayModel {
             azimuths: kept.iter().map(|a| azimuths[*a]).collect(),
@@ -250,21 +259,9 @@ fn widen(
     classes: &[(f64, f64)],
     slack: f64,
 ) -> Vec<Vec<Result<Vec<usize>, Confusion>>> {
-    let m = classes.len();
-    (0..m)
+    (0..classes.len())
         .map(|k| {
-            let mut near = vec![k];
-            // Walk out both ways while the neighbour's interval starts
-            // within the slack.
-            for dir in [1isize, -1] {
-                let mut reach = classes[k].1 / 2.0;
-                let mut j = k;
-                while reach < slack && near.len() < m {
-                    j = (j as isize + dir).rem_euclid(m as isize) as usize;
-                    near.push(j);
-                    reach += classes[j].1;
-                }
-            }
+            let near: Vec<usize> = window(classes, k, slack).iter().map(|c| c.0).collect();
             let row: Vec<Result<Vec<usize>, Confusion>> = (0..exact[k].len())
                 .map(|x| {
                     let mut out: Vec<usize> = Vec::new();

@@ -1,0 +1,191 @@
+//! The tray model's probabilities (the paper's section 7), from the
+//! physics: a tilt's servo error uniform within [`TILT_SLACK`] of its
+//! azimuth, so an outcome weighs the measure of the azimuths in that
+//! window leading to it; a beam's distance uniform over its interval.
+//!
+//! Measures are exact: the window is cut at the tilt classes' boundaries
+//! (the critical azimuths), within each of which every pose has one
+//! outcome. Two things the model does not know are taken as uniform and
+//! said so in `Odds::defaults`: where a part resting mid-wall lies along
+//! it (a crossing that may land on either wall ahead; a beam across such
+//! a part), and which start pose the part is in.
+
+use super::mechanics::{Pose, Tray};
+use super::model::{beam_readings, Outcome, TILT_SLACK};
+use super::Beam;
+use crate::explicit::Odds;
+
+/// The classes a window of `slack` each side of class `k`'s midpoint
+/// meets, each with the measure (radians) of its part in the window, `k`
+/// first, then walking up and down the circle. [`super::model`]'s
+/// widening takes its outcomes from exactly these classes, so a measure
+/// is never given to an outcome the widened effect lacks.
+pub fn window(classes: &[(f64, f64)], k: usize, slack: f64) -> Vec<(usize, f64)> {
+    let m = classes.len();
+    let half = classes[k].1 / 2.0;
+    let mut near = vec![(k, 2.0 * half.min(slack))];
+    for dir in [1isize, -1] {
+        let mut reach = half;
+        let mut j = k;
+        while reach < slack && near.len() < m {
+            j = (j as isize + dir).rem_euclid(m as isize) as usize;
+            near.push((j, classes[j].1.min(slack - reach)));
+            reach += classes[j].1;
+        }
+    }
+    near
+}
+
+/// What the tilts' odds needed, for the defaults.
+#[derive(Default)]
+struct Tally {
+    /// (action, state) pairs where one azimuth leaves several outcomes.
+    split: usize,
+    /// Listed outcomes (or readings) no azimuth (or distance) gives.
+    zero: usize,
+    /// (beam, pose) pairs where the beam's reading depends on where
+    /// along a wall the part lies.
+    unplaced: usize,
+}
+
+/// Action `a`'s (class `class`'s) probabilities from state `x` over its
+/// widened outcomes `effect` (sorted): each class in the window gives its
+/// measure to its exact outcomes, split evenly where there are several.
+fn tilt_row(
+    exact: &[Vec<Outcome>],
+    classes: &[(f64, f64)],
+    class: usize,
+    x: usize,
+    effect: &[usize],
+    tally: &mut Tally,
+) -> Vec<f64> {
+    let mut p = vec![0.0; effect.len()];
+    if effect.is_empty() {
+        return p;
+    }
+    let near = window(classes, class, TILT_SLACK);
+    let total: f64 = near.iter().map(|(_, m)| m).sum();
+    let mut split = false;
+    for (j, m) in near {
+        // The widened row is confusing, so empty, if any of these is.
+        let Ok(to) = &exact[j][x] else { continue };
+        split |= to.len() > 1 && m > 0.0;
+        for y in to {
+            if let Ok(k) = effect.binary_search(y) {
+                p[k] += m / to.len() as f64 / total;
+            }
+        }
+    }
+    tally.split += usize::from(split);
+    tally.zero += p.iter().filter(|v| **v == 0.0).count();
+    p
+}
+
+/// Beam `b`'s probabilities in pose `p` over `readings` (as
+/// [`beam_readings`] lists them): broken is the fraction of the beam's
+/// distance interval the part's extent covers.
+fn beam_row(tray: &Tray, b: &Beam, p: &Pose, tally: &mut Tally) -> Vec<f64> {
+    let readings = beam_readings(tray, b, p);
+    if readings.len() == 1 {
+        return vec![1.0];
+    }
+    let broken = match tray.extent(*p, b.wall) {
+        None => {
+            tally.unplaced += 1;
+            0.5
+        }
+        Some((near, far)) => {
+            let cover = (far.min(b.far) - near.max(b.near)).max(0.0);
+            if b.far > b.near {
+                (cover / (b.far - b.near)).min(1.0)
+            } else {
+                // A beam at one distance: broken or not.
+                f64::from(u8::from(near <= b.near && b.near <= far))
+            }
+        }
+    };
+    let p: Vec<f64> = readings
+        .iter()
+        .map(|r| if *r == 0 { broken } else { 1.0 - broken })
+        .collect();
+    tally.zero += p.iter().filter(|v| **v == 0.0).count();
+    p
+}
+
+/// What [`odds`] reads from the model being built.
+pub struct Inputs<'a> {
+    pub tray: &'a Tray,
+    pub poses: &'a [Pose],
+    pub starts: usize,
+    pub classes: &'a [(f64, f64)],
+    pub exact: &'a [Vec<Outcome>],
+    /// The classes kept as actions, and each one's widened effect rows.
+    pub kept: &'a [usize],
+    pub effects: &'a [Vec<Vec<usize>>],
+    /// The beams planned with (none without sensing).
+    pub beams: &'a [Beam],
+}
+
+/// The model's odds, every list in the order of the effect and reading
+/// lists it weighs, and the assumptions made, in words.
+pub fn odds(i: &Inputs<'_>) -> Odds {
+    let mut tally = Tally::default();
+    let actions = i
+        .kept
+        .iter()
+        .zip(i.effects)
+        .map(|(class, rows)| {
+            rows.iter()
+                .enumerate()
+                .map(|(x, effect)| tilt_row(i.exact, i.classes, *class, x, effect, &mut tally))
+                .collect()
+        })
+        .collect();
+    let sensors = i
+        .beams
+        .iter()
+        .map(|b| {
+            i.poses
+                .iter()
+                .map(|p| beam_row(i.tray, b, p, &mut tally))
+                .collect()
+        })
+        .collect();
+    let mut defaults = vec![
+        format!(
+            "start poses: uniform over the {} stable poses on the listed walls",
+            i.starts
+        ),
+        format!(
+            "tilts: the servo's error uniform within {}° of the azimuth; an outcome's probability is the measure of the azimuths there that lead to it",
+            TILT_SLACK.to_degrees()
+        ),
+    ];
+    if i.beams.iter().any(|b| b.far > b.near) {
+        defaults.push("beams: the beam's distance uniform over its interval".into());
+    }
+    if tally.split > 0 {
+        defaults.push(format!(
+            "where one azimuth has several outcomes (a part crossing the tray from an unknown place along a wall): uniform over them ({} tilt and pose pairs)",
+            tally.split
+        ));
+    }
+    if tally.unplaced > 0 {
+        defaults.push(format!(
+            "a beam across a part of unknown place along a perpendicular wall: either reading equally likely ({} beam and pose pairs)",
+            tally.unplaced
+        ));
+    }
+    if tally.zero > 0 {
+        defaults.push(format!(
+            "{} listed outcomes or readings have probability 0: only a window's edge or a beam's end leads to them",
+            tally.zero
+        ));
+    }
+    Odds {
+        prior: Vec::new(),
+        actions,
+        sensors,
+        defaults,
+    }
+}
