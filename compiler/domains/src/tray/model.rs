@@ -3,7 +3,7 @@
 //! and the beams' readings in each pose.
 
 use super::mechanics::{gravity, Confusion, Place, Pose, Tray, WALLS};
-use super::odds::{self, window};
+use super::odds::{self, window, Outcome};
 use super::{Beam, GoalKind, TrayTask};
 use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
 use gwn_runtime::tray::TrayConfig;
@@ -44,10 +44,6 @@ fn pose_name(p: &Pose) -> String {
     format!("{at}@{:.2}", p.theta.to_degrees())
 }
 
-/// A tilt's outcome from one pose: the poses it may end in (indexes), or
-/// why the model cannot tell.
-pub(super) type Outcome = Result<Vec<usize>, Confusion>;
-
 impl TrayModel {
     pub fn new(task: &TrayTask, sensing: bool) -> TrayModel {
         let tray = task.mechanics();
@@ -63,20 +59,7 @@ impl TrayModel {
         let initial: Vec<usize> = (0..poses.len()).collect();
         let (classes, outcomes) = close(&tray, &mut poses);
         let azimuths: Vec<f64> = classes.iter().map(|c| c.0).collect();
-        let sorted = |r: &Outcome| {
-            r.as_ref()
-                .map(|v| {
-                    let mut v = v.clone();
-                    v.sort_unstable();
-                    v.dedup();
-                    v
-                })
-                .map_err(|c| *c)
-        };
-        let exact: Vec<Vec<Outcome>> = outcomes
-            .iter()
-            .map(|row| row.iter().map(sorted).collect())
-            .collect();
+        let exact = sorted(&outcomes);
         let rows = widen(&exact, &classes, TILT_SLACK);
         let kept = keep(&classes, &rows, poses.len());
         let actions: Vec<FiniteAction> = kept
@@ -100,15 +83,7 @@ impl TrayModel {
                     .collect()
             })
             .collect();
-        let sensors = beams
-            .iter()
-            .enumerate()
-            .map(|(k, b)| FiniteSensor {
-                name: format!("BEAM{k}-{}", b.wall.name()),
-                readings: READINGS.iter().map(|r| r.to_string()).collect(),
-                consistent: poses.iter().map(|p| beam_readings(&tray, b, p)).collect(),
-            })
-            .collect();
+        let sensors = beam_sensors(&tray, beams, &poses);
         let effects: Vec<Vec<Vec<usize>>> = actions.iter().map(|a| a.effect.clone()).collect();
         let odds = odds::odds(&odds::Inputs {
             tray: &tray,
@@ -116,9 +91,14 @@ impl TrayModel {
             starts: initial.len(),
             classes: &classes,
             exact: &exact,
+            slack: TILT_SLACK,
             kept: &kept,
             effects: &effects,
             beams,
+            readings: &sensors
+                .iter()
+                .map(|s| s.consistent.clone())
+                .collect::<Vec<_>>(),
         });
         let finite = FiniteTask {
             name: task.name.clone(),
@@ -225,6 +205,37 @@ fn keep(classes: &[(f64, f64)], rows: &[Vec<Outcome>], n: usize) -> Vec<usize> {
     }
     kept.sort_unstable();
     kept
+}
+
+/// Each outcome's poses sorted, without repeats.
+fn sorted(outcomes: &[Vec<Outcome>]) -> Vec<Vec<Outcome>> {
+    let sort = |r: &Outcome| {
+        r.as_ref()
+            .map(|v| {
+                let mut v = v.clone();
+                v.sort_unstable();
+                v.dedup();
+                v
+            })
+            .map_err(|c| *c)
+    };
+    outcomes
+        .iter()
+        .map(|row| row.iter().map(sort).collect())
+        .collect()
+}
+
+/// One sensor per beam, its readings in each pose.
+fn beam_sensors(tray: &Tray, beams: &[Beam], poses: &[Pose]) -> Vec<FiniteSensor> {
+    beams
+        .iter()
+        .enumerate()
+        .map(|(k, b)| FiniteSensor {
+            name: format!("BEAM{k}-{}", b.wall.name()),
+            readings: READINGS.iter().map(|r| r.to_string()).collect(),
+            consistent: poses.iter().map(|p| beam_readings(tray, b, p)).collect(),
+        })
+        .collect()
 }
 
 /// The poses' names, unique (a repeated name gets `#2`, `#3`, ...).

@@ -1,5 +1,5 @@
 //! The tray model's probabilities (the paper's section 7), from the
-//! physics: a tilt's servo error uniform within [`TILT_SLACK`] of its
+//! physics: a tilt's servo error uniform within `TILT_SLACK` of its
 //! azimuth, so an outcome weighs the measure of the azimuths in that
 //! window leading to it; a beam's distance uniform over its interval.
 //!
@@ -10,14 +10,17 @@
 //! it (a crossing that may land on either wall ahead; a beam across such
 //! a part), and which start pose the part is in.
 
-use super::mechanics::{Pose, Tray};
-use super::model::{beam_readings, Outcome, TILT_SLACK};
+use super::mechanics::{Confusion, Pose, Tray};
 use super::Beam;
 use crate::explicit::Odds;
 
+/// A tilt's outcome from one pose: the poses it may end in (indexes), or
+/// why the model cannot tell.
+pub type Outcome = Result<Vec<usize>, Confusion>;
+
 /// The classes a window of `slack` each side of class `k`'s midpoint
 /// meets, each with the measure (radians) of its part in the window, `k`
-/// first, then walking up and down the circle. [`super::model`]'s
+/// first, then walking up and down the circle. The model's
 /// widening takes its outcomes from exactly these classes, so a measure
 /// is never given to an outcome the widened effect lacks.
 pub fn window(classes: &[(f64, f64)], k: usize, slack: f64) -> Vec<(usize, f64)> {
@@ -48,12 +51,11 @@ struct Tally {
     unplaced: usize,
 }
 
-/// Action `a`'s (class `class`'s) probabilities from state `x` over its
+/// The probabilities of the tilt of class `class` from state `x` over its
 /// widened outcomes `effect` (sorted): each class in the window gives its
 /// measure to its exact outcomes, split evenly where there are several.
 fn tilt_row(
-    exact: &[Vec<Outcome>],
-    classes: &[(f64, f64)],
+    i: &Inputs<'_>,
     class: usize,
     x: usize,
     effect: &[usize],
@@ -63,18 +65,23 @@ fn tilt_row(
     if effect.is_empty() {
         return p;
     }
-    let near = window(classes, class, TILT_SLACK);
-    let total: f64 = near.iter().map(|(_, m)| m).sum();
+    let near = window(i.classes, class, i.slack);
     let mut split = false;
     for (j, m) in near {
         // The widened row is confusing, so empty, if any of these is.
-        let Ok(to) = &exact[j][x] else { continue };
+        let Ok(to) = &i.exact[j][x] else { continue };
         split |= to.len() > 1 && m > 0.0;
         for y in to {
             if let Ok(k) = effect.binary_search(y) {
-                p[k] += m / to.len() as f64 / total;
+                p[k] += m / to.len() as f64;
             }
         }
+    }
+    // Over the window's whole measure (2 slack, bar rounding), so that a
+    // single outcome is exactly certain.
+    let total: f64 = p.iter().sum();
+    if total > 0.0 {
+        p.iter_mut().for_each(|v| *v /= total);
     }
     tally.split += usize::from(split);
     tally.zero += p.iter().filter(|v| **v == 0.0).count();
@@ -82,10 +89,9 @@ fn tilt_row(
 }
 
 /// Beam `b`'s probabilities in pose `p` over `readings` (as
-/// [`beam_readings`] lists them): broken is the fraction of the beam's
-/// distance interval the part's extent covers.
-fn beam_row(tray: &Tray, b: &Beam, p: &Pose, tally: &mut Tally) -> Vec<f64> {
-    let readings = beam_readings(tray, b, p);
+/// the model lists them): broken is the fraction of the beam's distance
+/// interval the part's extent covers.
+fn beam_row(tray: &Tray, b: &Beam, p: &Pose, readings: &[usize], tally: &mut Tally) -> Vec<f64> {
     if readings.len() == 1 {
         return vec![1.0];
     }
@@ -119,11 +125,15 @@ pub struct Inputs<'a> {
     pub starts: usize,
     pub classes: &'a [(f64, f64)],
     pub exact: &'a [Vec<Outcome>],
+    /// How far a tilt may be off (radians), each way.
+    pub slack: f64,
     /// The classes kept as actions, and each one's widened effect rows.
     pub kept: &'a [usize],
     pub effects: &'a [Vec<Vec<usize>>],
-    /// The beams planned with (none without sensing).
+    /// The beams planned with (none without sensing), and each one's
+    /// readings in each pose.
     pub beams: &'a [Beam],
+    pub readings: &'a [Vec<Vec<usize>>],
 }
 
 /// The model's odds, every list in the order of the effect and reading
@@ -137,17 +147,19 @@ pub fn odds(i: &Inputs<'_>) -> Odds {
         .map(|(class, rows)| {
             rows.iter()
                 .enumerate()
-                .map(|(x, effect)| tilt_row(i.exact, i.classes, *class, x, effect, &mut tally))
+                .map(|(x, effect)| tilt_row(i, *class, x, effect, &mut tally))
                 .collect()
         })
         .collect();
     let sensors = i
         .beams
         .iter()
-        .map(|b| {
+        .zip(i.readings)
+        .map(|(b, rs)| {
             i.poses
                 .iter()
-                .map(|p| beam_row(i.tray, b, p, &mut tally))
+                .zip(rs)
+                .map(|(p, r)| beam_row(i.tray, b, p, r, &mut tally))
                 .collect()
         })
         .collect();
@@ -158,7 +170,7 @@ pub fn odds(i: &Inputs<'_>) -> Odds {
         ),
         format!(
             "tilts: the servo's error uniform within {}° of the azimuth; an outcome's probability is the measure of the azimuths there that lead to it",
-            TILT_SLACK.to_degrees()
+            i.slack.to_degrees()
         ),
     ];
     if i.beams.iter().any(|b| b.far > b.near) {
@@ -189,3 +201,6 @@ pub fn odds(i: &Inputs<'_>) -> Odds {
         defaults,
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,122 @@
+use super::super::mechanics::gravity;
+use super::super::{TrayModel, TrayTask, TILT_SLACK};
+use crate::explicit::FiniteTask;
+use std::f64::consts::TAU;
+use std::path::Path;
+
+/// The shipped tray tasks and the generator's default (four beams).
+fn tasks() -> Vec<TrayTask> {
+    let plans = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../plans");
+    let mut out = vec![super::super::batch::default_tray().unwrap()];
+    for name in ["triangle", "rectangle", "allen-wrench", "trapezoid"] {
+        let path = plans.join(format!("tray-{name}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let src = crate::source::Source {
+            file: &path,
+            text: &text,
+            limit: 1 << 20,
+            deadline: None,
+        };
+        out.push(super::super::parse(&src).unwrap());
+    }
+    out
+}
+
+fn assert_distribution(p: &[f64], listed: usize, what: &str) {
+    assert_eq!(p.len(), listed, "{what}: one probability per outcome");
+    assert!(p.iter().all(|v| (0.0..=1.0).contains(v)), "{what}: {p:?}");
+    if listed > 0 {
+        let sum: f64 = p.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-9, "{what}: sums to {sum}");
+    }
+}
+
+fn check_sums(f: &FiniteTask) {
+    for (a, (odds, action)) in f.odds.actions.iter().zip(&f.actions).enumerate() {
+        for (x, (p, e)) in odds.iter().zip(&action.effect).enumerate() {
+            assert_distribution(p, e.len(), &format!("{}: action {a} in {x}", f.name));
+        }
+    }
+    for (s, (odds, sensor)) in f.odds.sensors.iter().zip(&f.sensors).enumerate() {
+        for (x, (p, c)) in odds.iter().zip(&sensor.consistent).enumerate() {
+            assert_eq!(c.is_empty(), p.is_empty());
+            assert_distribution(p, c.len(), &format!("{}: beam {s} in {x}", f.name));
+        }
+    }
+}
+
+#[test]
+fn every_action_and_beam_has_a_distribution_over_its_listed_outcomes() {
+    for t in tasks() {
+        for sensing in [true, false] {
+            let m = TrayModel::new(&t, sensing);
+            let f = &m.finite;
+            assert_eq!(f.odds.actions.len(), f.actions.len());
+            assert_eq!(f.odds.sensors.len(), f.sensors.len());
+            assert_eq!(f.sensors.is_empty(), !sensing || t.beams.is_empty());
+            check_sums(f);
+            assert!(f.odds.prior.is_empty(), "uniform, said so");
+            assert!(f.odds.defaults[0].contains(&format!("{} stable poses", f.initial.len())));
+        }
+    }
+}
+
+/// Cells of the grid over each tilt's window.
+const CELLS: usize = 2000;
+
+/// The odds against the mechanics itself, sampled: a midpoint grid of
+/// [`CELLS`] azimuths over each tilt's window, each run through
+/// `Tray::tilt` and tallied (several outcomes share a cell evenly, as the
+/// odds assume). Within a critical-free stretch the outcome is constant,
+/// so only a cell holding a critical azimuth can be misassigned, by at
+/// most its own width: an outcome's frequency is within `b / CELLS` of
+/// its measure, `b` the critical azimuths in the window.
+#[test]
+fn tilt_odds_match_the_frequencies_of_a_fine_grid_of_azimuths() {
+    let mut compared = 0;
+    for t in tasks() {
+        let m = TrayModel::new(&t, true);
+        let critical = m.tray.critical(&m.poses);
+        for (a, psi) in m.azimuths.iter().enumerate() {
+            let inside = critical
+                .iter()
+                .filter(|c| {
+                    let d = (*c - psi).rem_euclid(TAU);
+                    d.min(TAU - d) < TILT_SLACK
+                })
+                .count();
+            let tol = inside as f64 / CELLS as f64 + 1e-9;
+            for (x, effect) in m.finite.actions[a].effect.iter().enumerate() {
+                if effect.is_empty() {
+                    continue;
+                }
+                let mut freq = vec![0.0; effect.len()];
+                for k in 0..CELLS {
+                    let az = psi - TILT_SLACK + (k as f64 + 0.5) * 2.0 * TILT_SLACK / CELLS as f64;
+                    let Ok(to) = m.tray.tilt(m.poses[x], gravity(az)) else {
+                        continue;
+                    };
+                    for p in &to {
+                        let y = m
+                            .poses
+                            .iter()
+                            .position(|q| q.place == p.place && m.tray.same(q.theta, p.theta))
+                            .expect("the model's closure holds every outcome");
+                        let j = effect.binary_search(&y).expect("within the widened effect");
+                        freq[j] += 1.0 / to.len() as f64 / CELLS as f64;
+                    }
+                }
+                let odds = &m.finite.odds.actions[a][x];
+                for (f, p) in freq.iter().zip(odds) {
+                    assert!(
+                        (f - p).abs() <= tol,
+                        "{}: tilt {psi} from {x}: grid {freq:?}, odds {odds:?} (tolerance {tol})",
+                        t.name
+                    );
+                }
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 100, "{compared} rows compared");
+}
