@@ -204,3 +204,6 @@ pub fn odds(i: &Inputs<'_>) -> Odds {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod objectives;

@@ -120,3 +120,41 @@ fn tilt_odds_match_the_frequencies_of_a_fine_grid_of_azimuths() {
     }
     assert!(compared > 100, "{compared} rows compared");
 }
+
+/// Beams against their own definition, sampled: distances on a midpoint
+/// grid over the beam's interval, broken where the part's extent holds
+/// the distance. Only the two cells holding the extent's ends can be
+/// misassigned, so the frequency is within 2 / cells of the odds.
+#[test]
+fn beam_odds_match_the_frequencies_of_a_grid_of_distances() {
+    let cells = 4000;
+    let mut uncertain = 0;
+    for t in tasks() {
+        let m = TrayModel::new(&t, true);
+        for (s, b) in t.beams.iter().enumerate() {
+            for (x, p) in m.poses.iter().enumerate() {
+                let listed = &m.finite.sensors[s].consistent[x];
+                let odds = &m.finite.odds.sensors[s][x];
+                let Some((near, far)) = m.tray.extent(*p, b.wall) else {
+                    assert_eq!(odds, &[0.5, 0.5], "unknown place: said uniform");
+                    continue;
+                };
+                let broken = (0..cells)
+                    .map(|k| b.near + (k as f64 + 0.5) * (b.far - b.near) / cells as f64)
+                    .filter(|d| near <= *d && *d <= far)
+                    .count() as f64
+                    / cells as f64;
+                for (r, q) in listed.iter().zip(odds) {
+                    let f = if *r == 0 { broken } else { 1.0 - broken };
+                    assert!(
+                        (f - q).abs() <= 2.0 / cells as f64,
+                        "{}: {f} vs {q}",
+                        t.name
+                    );
+                }
+                uncertain += usize::from(listed.len() == 2);
+            }
+        }
+    }
+    assert!(uncertain > 0, "some pose leaves a beam uncertain");
+}
