@@ -153,7 +153,7 @@ fn the_readme_s_table_figures_are_the_shipped_plans() {
             }
         }
     }
-    assert_eq!(rows, 4, "the README's table of shipped tray plans");
+    assert_eq!(rows, 5, "the README's table of shipped tray plans");
     let trapezoid = std::fs::read_to_string(plans.join("tray-trapezoid.toml")).unwrap();
     let said = format!(
         "{} steps with the two # beams, {} blind",
