@@ -160,6 +160,40 @@ fn print(task: &str, v: &Validation, what: &str) -> Result<(), Failure> {
     for f in &v.plan_failures {
         outln!("  failed: {f}")?;
     }
+    if let (Some(p), Some(e), Some(m)) = (
+        v.plan_success_probability,
+        v.plan_expected_steps,
+        v.plan_mean_steps,
+    ) {
+        outln!(
+            "plan figures: the model gives success {:.3} in {e:.2} steps expected; the runs took {m:.2} on average",
+            p
+        )?;
+    }
+    print_calibration(v)
+}
+
+/// The model's probabilities beside the engine's frequencies.
+fn print_calibration(v: &Validation) -> Result<(), Failure> {
+    if v.calibration.is_empty() {
+        return Ok(());
+    }
+    outln!("calibration (tilts the model gives several outcomes; azimuth uniform within the slack): model probability vs engine frequency")?;
+    for c in &v.calibration {
+        let cells: Vec<String> = c
+            .outcomes
+            .iter()
+            .map(|o| format!("{} {:.3} vs {:.3}", o.pose, o.probability, o.frequency))
+            .collect();
+        outln!(
+            "  from {} tilt {:.2}°, {} runs: {}; elsewhere {}",
+            c.from,
+            c.tilt_deg,
+            c.runs,
+            cells.join(", "),
+            c.elsewhere
+        )?;
+    }
     Ok(())
 }
 

@@ -180,6 +180,38 @@ pub struct Validation {
     pub plan_success_interval: Option<[f64; 2]>,
     pub plan_failures: Vec<String>,
     pub seconds: f64,
+    /// Tray tasks: for tilts the model gives several outcomes, its
+    /// probability of each beside the engine's frequency (empty with
+    /// random parts, whose models differ).
+    pub calibration: Vec<Calibration>,
+    /// The plans' own figures under the model's probabilities, averaged
+    /// over the runs (each run's plan, with random parts), beside what the
+    /// runs did: their mean steps, sensings included.
+    pub plan_success_probability: Option<f64>,
+    pub plan_expected_steps: Option<f64>,
+    pub plan_mean_steps: Option<f64>,
+}
+
+/// One start pose and tilt of the model with several outcomes, tilted
+/// `runs` times in the engine with the azimuth uniform in the window the
+/// model assumes.
+#[derive(Clone, Debug, Serialize)]
+pub struct Calibration {
+    pub from: String,
+    pub tilt_deg: f64,
+    pub runs: usize,
+    pub outcomes: Vec<Calibrated>,
+    /// Runs that ended in none of the outcomes, or did not settle.
+    pub elsewhere: usize,
+}
+
+/// An outcome's probability in the model and how many runs ended there.
+#[derive(Clone, Debug, Serialize)]
+pub struct Calibrated {
+    pub pose: String,
+    pub probability: f64,
+    pub ended: usize,
+    pub frequency: f64,
 }
 
 /// The agreement cases of `gwn validate --physics` as they are counted.
@@ -246,6 +278,10 @@ impl Tally {
             plan_success,
             plan_failures,
             seconds: start.elapsed().as_secs_f64(),
+            calibration: Vec::new(),
+            plan_success_probability: None,
+            plan_expected_steps: None,
+            plan_mean_steps: None,
         }
     }
 }

@@ -14,8 +14,14 @@
 //!    random parts, every run plans a fresh orientable random polygon.
 //!    Each tilt is made as the rig makes it ([`super::servos`]): from
 //!    level, at the servos' speed, after levelling between tilts, and off
-//!    in azimuth and magnitude by the errors asked for.
+//!    in azimuth and magnitude by the errors asked for. Beside the runs'
+//!    success and mean steps, the plans' own figures under the model's
+//!    probabilities.
+//! 3. **Calibration.** For some start poses and tilts the model gives
+//!    several outcomes, the model's probability of each beside the
+//!    engine's frequency ([`calibrate`]).
 
+mod calibrate;
 mod rig;
 
 use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
@@ -168,8 +174,35 @@ pub fn validate_tray(
             tally.progress(s, progress);
         }
     }
-    let plans = plans(t, s, &mut rng, progress);
-    tally.validation(s, (TOLERANCE_DEG, t.wall_friction), plans, start)
+    let runs = plans(t, s, &mut rng, progress);
+    let calibration = if s.random_parts || own.poses.is_empty() {
+        Vec::new()
+    } else {
+        progress("calibration tilts", 0, calibrate::PAIRS);
+        calibrate::calibrate(t, &own, s, &mut rng)
+    };
+    let mut v = tally.validation(
+        s,
+        (TOLERANCE_DEG, t.wall_friction),
+        (runs.success, runs.failures),
+        start,
+    );
+    v.calibration = calibration;
+    (
+        v.plan_success_probability,
+        v.plan_expected_steps,
+        v.plan_mean_steps,
+    ) = (runs.model_success, runs.model_steps, runs.mean_steps);
+    v
+}
+
+/// What the plan runs did, and what their plans' figures say they should.
+struct Runs {
+    success: Option<f64>,
+    failures: Vec<String>,
+    mean_steps: Option<f64>,
+    model_success: Option<f64>,
+    model_steps: Option<f64>,
 }
 
 /// Tilts `task`'s part once from a random model pose toward one of the
@@ -226,12 +259,20 @@ fn plans(
     s: &Settings,
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(&str, usize, usize),
-) -> (Option<f64>, Vec<String>) {
+) -> Runs {
     let own = Planned::new(t);
     if !s.random_parts && own.is_none() {
-        return (None, Vec::new());
+        return Runs {
+            success: None,
+            failures: Vec::new(),
+            mean_steps: None,
+            model_success: None,
+            model_steps: None,
+        };
     }
     let (mut ok, mut runs, mut draws, mut failures) = (0, 0, 0, Vec::new());
+    // Sums over the runs: steps taken, and each plan's own figures.
+    let (mut steps, mut p_sum, mut e_sum) = (0usize, 0.0, 0.0);
     // With random parts, each run plans a fresh orientable polygon.
     while runs < s.plan_trials && draws < 100 * s.plan_trials.max(1) {
         draws += 1;
@@ -253,7 +294,11 @@ fn plans(
         };
         let trial = runs;
         runs += 1;
-        match p.run(rng, params(s), s) {
+        p_sum += p.success_probability;
+        e_sum += p.expected_steps;
+        let (taken, result) = p.run(rng, params(s), s);
+        steps += taken;
+        match result {
             Ok(()) => ok += 1,
             Err(w) if failures.len() < 10 => failures.push(format!(
                 "trial {trial} ({}-gon{}): {w}",
@@ -270,7 +315,14 @@ fn plans(
             progress("plan runs", runs, s.plan_trials);
         }
     }
-    (Some(ok as f64 / runs.max(1) as f64), failures)
+    let n = runs.max(1) as f64;
+    Runs {
+        success: Some(ok as f64 / n),
+        failures,
+        mean_steps: Some(steps as f64 / n),
+        model_success: Some(p_sum / n),
+        model_steps: Some(e_sum / n),
+    }
 }
 
 /// A part's vertices as a task file writes them, so a failure can be rerun.
@@ -288,6 +340,9 @@ struct Planned {
     task: TrayTask,
     model: TrayModel,
     bytes: Vec<u8>,
+    /// The plan's figures under the model's probabilities.
+    success_probability: f64,
+    expected_steps: f64,
 }
 
 impl Planned {
@@ -297,17 +352,23 @@ impl Planned {
             task: t.clone(),
             model: TrayModel::new(t, true),
             bytes: c.table?,
+            success_probability: c.summary.success_probability?,
+            expected_steps: c.summary.expected_steps?,
         })
     }
 
-    /// One run from a random start with random beam distances.
+    /// One run from a random start with random beam distances: the steps
+    /// it took (tilts and beam reads, up to a fault) and how it ended.
     fn run(
         &self,
         rng: &mut ChaCha8Rng,
         params: TiltParams,
         s: &Settings,
-    ) -> Result<(), PlanRunError> {
-        let plan = Plan::parse(&self.bytes)?;
+    ) -> (usize, Result<(), PlanRunError>) {
+        let plan = match Plan::parse(&self.bytes) {
+            Ok(p) => p,
+            Err(e) => return (0, Err(e.into())),
+        };
         let (t, model) = (&self.task, &self.model);
         let starts: Vec<Pose> = model.starts();
         let first = starts[rng.random_range(0..starts.len())];
@@ -347,18 +408,21 @@ impl Planned {
             diverged: None,
         };
         let mut exec = Execution::new(&plan);
+        let mut steps = 0;
         let outcome = loop {
             match exec.step(&mut rig) {
                 Ok(Step::Finished(o)) => break Ok(o),
-                Ok(_) => {}
+                Ok(_) => steps += 1,
                 Err(e) => break Err(e),
             }
         };
-        let o = outcome.map_err(|fault| PlanRunError::Fault {
-            from: describe(&first),
-            fault,
-        })?;
-        self.judge(&rig, &first, usize::from(o.goal))
+        let result = outcome
+            .map_err(|fault| PlanRunError::Fault {
+                from: describe(&first),
+                fault,
+            })
+            .and_then(|o| self.judge(&rig, &first, usize::from(o.goal)));
+        (steps, result)
     }
 
     /// Whether the run from `first` that `rig` followed ended in `goal`.
