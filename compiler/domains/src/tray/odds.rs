@@ -19,20 +19,23 @@ use crate::explicit::Odds;
 pub type Outcome = Result<Vec<usize>, Confusion>;
 
 /// The classes a window of `slack` each side of class `k`'s midpoint
-/// meets, each with the measure (radians) of its part in the window, `k`
-/// first, then walking up and down the circle. The model's
+/// meets, each with the stretch of azimuths (radians, not wrapped) it
+/// has in the window, `k` first, then walking up and down the circle. The model's
 /// widening takes its outcomes from exactly these classes, so a measure
 /// is never given to an outcome the widened effect lacks.
-pub fn window(classes: &[(f64, f64)], k: usize, slack: f64) -> Vec<(usize, f64)> {
+pub fn window(classes: &[(f64, f64)], k: usize, slack: f64) -> Vec<(usize, (f64, f64))> {
     let m = classes.len();
-    let half = classes[k].1 / 2.0;
-    let mut near = vec![(k, 2.0 * half.min(slack))];
+    let (mid, half) = (classes[k].0, classes[k].1 / 2.0);
+    let mut near = vec![(k, (mid - half.min(slack), mid + half.min(slack)))];
     for dir in [1isize, -1] {
         let mut reach = half;
         let mut j = k;
         while reach < slack && near.len() < m {
             j = (j as isize + dir).rem_euclid(m as isize) as usize;
-            near.push((j, classes[j].1.min(slack - reach)));
+            let far = (reach + classes[j].1).min(slack);
+            let d = dir as f64;
+            let (a, b) = (mid + d * reach, mid + d * far);
+            near.push((j, (a.min(b), a.max(b))));
             reach += classes[j].1;
         }
     }
@@ -42,7 +45,9 @@ pub fn window(classes: &[(f64, f64)], k: usize, slack: f64) -> Vec<(usize, f64)>
 /// What the tilts' odds needed, for the defaults.
 #[derive(Default)]
 struct Tally {
-    /// (action, state) pairs where one azimuth leaves several outcomes.
+    /// (action, state) pairs where one azimuth leaves several outcomes,
+    /// weighed by the share of places along a wall, or not.
+    crossed: usize,
     split: usize,
     /// Listed outcomes (or readings) no azimuth (or distance) gives.
     zero: usize,
@@ -53,7 +58,9 @@ struct Tally {
 
 /// The probabilities of the tilt of class `class` from state `x` over its
 /// widened outcomes `effect` (sorted): each class in the window gives its
-/// measure to its exact outcomes, split evenly where there are several.
+/// measure to its exact outcomes; where there are several (a crossing
+/// from an unknown place along a wall), by the share of the places that
+/// lead to each, or, where that cannot be had, evenly.
 fn tilt_row(
     i: &Inputs<'_>,
     class: usize,
@@ -66,10 +73,22 @@ fn tilt_row(
         return p;
     }
     let near = window(i.classes, class, i.slack);
-    let mut split = false;
-    for (j, m) in near {
+    let (mut split, mut crossed) = (false, false);
+    let mut shares = Vec::new();
+    for (j, stretch) in near {
         // The widened row is confusing, so empty, if any of these is.
         let Ok(to) = &i.exact[j][x] else { continue };
+        let m = stretch.1 - stretch.0;
+        shares.clear();
+        if to.len() > 1 && cross::measure(i.tray, i.poses, x, stretch, &mut shares) {
+            for (y, v) in &shares {
+                if let Ok(k) = effect.binary_search(y) {
+                    p[k] += v;
+                }
+            }
+            crossed = true;
+            continue;
+        }
         split |= to.len() > 1 && m > 0.0;
         for y in to {
             if let Ok(k) = effect.binary_search(y) {
@@ -84,6 +103,7 @@ fn tilt_row(
         p.iter_mut().for_each(|v| *v /= total);
     }
     tally.split += usize::from(split);
+    tally.crossed += usize::from(crossed);
     tally.zero += p.iter().filter(|v| **v == 0.0).count();
     p
 }
@@ -98,7 +118,8 @@ fn beam_row(tray: &Tray, b: &Beam, p: &Pose, readings: &[usize], tally: &mut Tal
     let broken = match tray.extent(*p, b.wall) {
         None => {
             tally.unplaced += 1;
-            0.5
+            tray.loose_extent(*p, b.wall)
+                .map_or(0.5, |(depth, room)| loose_broken(b, depth, room))
         }
         Some((near, far)) => {
             let cover = (far.min(b.far) - near.max(b.near)).max(0.0);
@@ -116,6 +137,34 @@ fn beam_row(tray: &Tray, b: &Beam, p: &Pose, readings: &[usize], tally: &mut Tal
         .collect();
     tally.zero += p.iter().filter(|v| **v == 0.0).count();
     p
+}
+
+/// The chance that beam `b` is broken by a part of `depth` whose near
+/// side lies uniformly in `[0, room]` (its place along its wall unknown),
+/// the beam's distance uniform over its interval: the mean over distances
+/// `d` of the share of places covering `d`, piecewise linear in `d`, so
+/// the trapezoid rule between its breakpoints is exact.
+fn loose_broken(b: &Beam, depth: f64, room: f64) -> f64 {
+    let cover = |d: f64| {
+        if room > 0.0 {
+            ((d.min(room) - (d - depth).max(0.0)) / room).clamp(0.0, 1.0)
+        } else {
+            f64::from(u8::from((0.0..=depth).contains(&d)))
+        }
+    };
+    if b.far <= b.near {
+        return cover(b.near);
+    }
+    let mut at: Vec<f64> = [b.near, b.far, 0.0, room, depth, room + depth]
+        .into_iter()
+        .filter(|d| (b.near..=b.far).contains(d))
+        .collect();
+    at.sort_by(f64::total_cmp);
+    let area: f64 = at
+        .windows(2)
+        .map(|s| (s[1] - s[0]) * (cover(s[0]) + cover(s[1])) / 2.0)
+        .sum();
+    (area / (b.far - b.near)).clamp(0.0, 1.0)
 }
 
 /// What [`odds`] reads from the model being built.
@@ -176,21 +225,27 @@ pub fn odds(i: &Inputs<'_>) -> Odds {
     if i.beams.iter().any(|b| b.far > b.near) {
         defaults.push("beams: the beam's distance uniform over its interval".into());
     }
+    if tally.crossed > 0 {
+        defaults.push(format!(
+            "a part crossing the tray from an unknown place along a wall: the place uniform over where the part fits, each wall ahead weighed by the share of places from which it is reached first ({} tilt and pose pairs)",
+            tally.crossed
+        ));
+    }
     if tally.split > 0 {
         defaults.push(format!(
-            "where one azimuth has several outcomes (a part crossing the tray from an unknown place along a wall): uniform over them ({} tilt and pose pairs)",
+            "where one azimuth has several outcomes the shares of the places along a wall do not settle: uniform over them ({} tilt and pose pairs)",
             tally.split
         ));
     }
     if tally.unplaced > 0 {
         defaults.push(format!(
-            "a beam across a part of unknown place along a perpendicular wall: either reading equally likely ({} beam and pose pairs)",
+            "a beam across a part of unknown place along a perpendicular wall: the place uniform over where the part fits ({} beam and pose pairs)",
             tally.unplaced
         ));
     }
     if tally.zero > 0 {
         defaults.push(format!(
-            "{} listed outcomes or readings have probability 0: only a window's edge or a beam's end leads to them",
+            "{} listed outcomes or readings have probability 0: the worst-case model keeps them, but no place along the wall reaches that wall first, or only a beam's end gives that reading",
             tally.zero
         ));
     }
@@ -202,6 +257,7 @@ pub fn odds(i: &Inputs<'_>) -> Odds {
     }
 }
 
+mod cross;
 #[cfg(test)]
 mod tests;
 

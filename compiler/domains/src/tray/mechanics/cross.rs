@@ -41,3 +41,82 @@ impl Tray {
         self.after(w, &settled, u, None)
     }
 }
+
+impl Tray {
+    /// Across the tray from an unknown place on wall `w` (gravity `u`
+    /// pulls the part off it): each wall ahead with the share of the
+    /// places along `w` from which the part reaches it first (the place
+    /// uniform over where the part fits) and where it ends from there.
+    pub fn crossing(
+        &self,
+        w: Wall,
+        theta: f64,
+        u: Vec2,
+    ) -> Result<Vec<(f64, Vec<Pose>)>, Confusion> {
+        let points = self.points(theta);
+        let base = (self.offset(w) - Self::support(&points, w.out())) * w.out();
+        // Wall `x`'s gap is g - s a at place `a` along `w`.
+        let gap = |x: Wall| {
+            let g = self.offset(x) - Self::support(&points, x.out()) - base.dot(&x.out());
+            (g, x.out().dot(&w.along()))
+        };
+        let (lo, hi) = WALLS
+            .into_iter()
+            .filter(|x| x.out().dot(&w.along()).abs() > 0.5)
+            .map(gap)
+            .fold((f64::NEG_INFINITY, f64::INFINITY), |(lo, hi), (g, s)| {
+                if s > 0.0 {
+                    (lo, hi.min(g))
+                } else {
+                    (lo.max(-g), hi)
+                }
+            });
+        let mut ahead = Vec::new();
+        for x in WALLS {
+            let p = u.dot(&x.out());
+            if p.abs() < EPS {
+                return Err(Confusion::Undecided);
+            }
+            if p < 0.0 {
+                continue;
+            }
+            let s = self.roll(x, theta, u)?;
+            if s.slide.is_none() {
+                return Err(Confusion::NoContact);
+            }
+            let (g, slope) = gap(x);
+            // The time to reach `x` from place `a`: (g - slope a) / p.
+            ahead.push((x, g / p, -slope / p, self.after(x, &s, u, None)?));
+        }
+        let share = |k: usize| {
+            let (_, t0, t1, _) = &ahead[k];
+            let (mut a, mut b) = (lo, hi);
+            for (j, (_, s0, s1, _)) in ahead.iter().enumerate() {
+                // Wall k first where (t0 - s0) + (t1 - s1) a < 0.
+                let (c0, c1) = (t0 - s0, t1 - s1);
+                if j == k || c1.abs() < 1e-12 {
+                    if j != k && c0 > 0.0 {
+                        return 0.0;
+                    }
+                    continue;
+                }
+                if c1 > 0.0 {
+                    b = b.min(-c0 / c1);
+                } else {
+                    a = a.max(-c0 / c1);
+                }
+            }
+            if hi - lo > 1e-9 {
+                ((b - a) / (hi - lo)).clamp(0.0, 1.0)
+            } else {
+                f64::from(u8::from(a <= lo + 1e-9 && lo <= b + 1e-9))
+            }
+        };
+        let shares: Vec<f64> = (0..ahead.len()).map(share).collect();
+        Ok(ahead
+            .into_iter()
+            .zip(shares)
+            .map(|((_, _, _, to), s)| (s, to))
+            .collect())
+    }
+}

@@ -434,6 +434,23 @@ impl Tray {
             }
         }
     }
+
+    /// Where [`Tray::extent`] is `None` (a part mid-wall on a wall
+    /// perpendicular to `w`): the part's depth from `w` and the room its
+    /// near side has, `[0, room]`, along its own wall.
+    pub fn loose_extent(&self, pose: Pose, w: Wall) -> Option<(f64, f64)> {
+        if self.extent(pose, w).is_some() {
+            return None;
+        }
+        let points = self.points(pose.theta);
+        let d = w.out();
+        let depth = Self::support(&points, d) + Self::support(&points, -d);
+        let across = match w {
+            Wall::North | Wall::South => self.height,
+            Wall::East | Wall::West => self.width,
+        };
+        Some((depth, (across - depth).max(0.0)))
+    }
 }
 
 /// Unit gravity direction at azimuth `psi`.

@@ -118,21 +118,7 @@ impl Tray {
             return self.after(w, &s, u, None);
         }
         // Across the tray from an unknown position: any wall ahead.
-        let mut out = Vec::new();
-        for ahead in WALLS {
-            let p = u.dot(&ahead.out());
-            if p.abs() < EPS {
-                return Err(Confusion::Undecided);
-            }
-            if p < 0.0 {
-                continue;
-            }
-            let s = self.roll(ahead, theta, u)?;
-            if s.slide.is_none() {
-                return Err(Confusion::NoContact);
-            }
-            out.extend(self.after(ahead, &s, u, None)?);
-        }
-        Ok(out)
+        let ahead = self.crossing(w, theta, u)?;
+        Ok(ahead.into_iter().flat_map(|(_, to)| to).collect())
     }
 }

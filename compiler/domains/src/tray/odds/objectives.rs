@@ -73,10 +73,10 @@ fn the_expected_objective_shortens_tray_expected_on_average() {
     let worst = run(Objective::Worst);
     let expected = run(Objective::Expected);
     assert_eq!(worst.worst_case_steps, Some(7));
-    assert_eq!(worst.expected_steps, Some(7.0));
+    assert!((worst.expected_steps.unwrap() - 7.0).abs() < 1e-9);
     assert_eq!(expected.worst_case_steps, Some(8));
     let e = expected.expected_steps.unwrap();
-    assert!((e - 6.463706).abs() < 1e-6, "{e}");
+    assert!((e - 6.451317).abs() < 1e-6, "{e}");
     assert!((expected.success_probability.unwrap() - 1.0).abs() < 1e-9);
     assert_eq!(expected.depth_bound, Some(9));
     assert_eq!(expected.method, "expectimax");

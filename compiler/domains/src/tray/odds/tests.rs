@@ -1,4 +1,4 @@
-use super::super::mechanics::gravity;
+use super::super::mechanics::{gravity, Place, Pose};
 use super::super::{TrayModel, TrayTask, TILT_SLACK};
 use crate::explicit::FiniteTask;
 use std::f64::consts::TAU;
@@ -61,16 +61,55 @@ fn every_action_and_beam_has_a_distribution_over_its_listed_outcomes() {
     }
 }
 
+/// The index of model pose `p`.
+fn index(m: &TrayModel, p: &Pose) -> usize {
+    let theta = m.tray.normalize(p.theta);
+    m.poses
+        .iter()
+        .position(|q| q.place == p.place && m.tray.same(q.theta, theta))
+        .expect("the model's closure holds every outcome")
+}
+
+/// Where a tilt at `az` takes state `x`, weighed as the odds assume: a
+/// crossing from a wall by the share of places reaching each wall ahead,
+/// several outcomes otherwise evenly; nothing where the model cannot tell.
+fn weights(m: &TrayModel, x: usize, az: f64) -> Vec<(usize, f64)> {
+    let (p, u) = (m.poses[x], gravity(az));
+    if let Place::Mid(w) = p.place {
+        if u.dot(&w.out()) < 0.0 {
+            let Ok(ahead) = m.tray.crossing(w, p.theta, u) else {
+                return Vec::new();
+            };
+            let mut out = Vec::new();
+            for (share, to) in ahead {
+                for q in &to {
+                    out.push((index(m, q), share / to.len() as f64));
+                }
+            }
+            return out;
+        }
+    }
+    let Ok(to) = m.tray.tilt(p, u) else {
+        return Vec::new();
+    };
+    to.iter()
+        .map(|q| (index(m, q), 1.0 / to.len() as f64))
+        .collect()
+}
+
 /// Cells of the grid over each tilt's window.
 const CELLS: usize = 2000;
 
 /// The odds against the mechanics itself, sampled: a midpoint grid of
 /// [`CELLS`] azimuths over each tilt's window, each run through
-/// `Tray::tilt` and tallied (several outcomes share a cell evenly, as the
-/// odds assume). Within a critical-free stretch the outcome is constant,
-/// so only a cell holding a critical azimuth can be misassigned, by at
-/// most its own width: an outcome's frequency is within `b / CELLS` of
-/// its measure, `b` the critical azimuths in the window.
+/// `Tray::tilt` and tallied (a crossing's outcomes by their shares, as
+/// the odds weigh them). Within a critical-free stretch the outcome is
+/// constant, so only a cell holding a critical azimuth can be misassigned,
+/// by at most its own width: an outcome's frequency is within `b / CELLS`
+/// of its measure, `b` the critical azimuths in the window. A crossing's
+/// shares vary smoothly over a cell, by less than the cell's width times
+/// their slope, the tolerance's `1e-4` (the model's quadrature is far
+/// closer).
 #[test]
 fn tilt_odds_match_the_frequencies_of_a_fine_grid_of_azimuths() {
     let mut compared = 0;
@@ -85,7 +124,7 @@ fn tilt_odds_match_the_frequencies_of_a_fine_grid_of_azimuths() {
                     d.min(TAU - d) < TILT_SLACK
                 })
                 .count();
-            let tol = inside as f64 / CELLS as f64 + 1e-9;
+            let tol = inside as f64 / CELLS as f64 + 1e-4;
             for (x, effect) in m.finite.actions[a].effect.iter().enumerate() {
                 if effect.is_empty() {
                     continue;
@@ -93,17 +132,9 @@ fn tilt_odds_match_the_frequencies_of_a_fine_grid_of_azimuths() {
                 let mut freq = vec![0.0; effect.len()];
                 for k in 0..CELLS {
                     let az = psi - TILT_SLACK + (k as f64 + 0.5) * 2.0 * TILT_SLACK / CELLS as f64;
-                    let Ok(to) = m.tray.tilt(m.poses[x], gravity(az)) else {
-                        continue;
-                    };
-                    for p in &to {
-                        let y = m
-                            .poses
-                            .iter()
-                            .position(|q| q.place == p.place && m.tray.same(q.theta, p.theta))
-                            .expect("the model's closure holds every outcome");
+                    for (y, w) in weights(&m, x, az) {
                         let j = effect.binary_search(&y).expect("within the widened effect");
-                        freq[j] += 1.0 / to.len() as f64 / CELLS as f64;
+                        freq[j] += w / CELLS as f64;
                     }
                 }
                 let odds = &m.finite.odds.actions[a][x];
@@ -124,11 +155,13 @@ fn tilt_odds_match_the_frequencies_of_a_fine_grid_of_azimuths() {
 /// Beams against their own definition, sampled: distances on a midpoint
 /// grid over the beam's interval, broken where the part's extent holds
 /// the distance. Only the two cells holding the extent's ends can be
-/// misassigned, so the frequency is within 2 / cells of the odds.
+/// misassigned, so the frequency is within 2 / cells of the odds. A part
+/// at an unknown place along a perpendicular wall: a grid over places too
+/// ([`loose_grid`]).
 #[test]
 fn beam_odds_match_the_frequencies_of_a_grid_of_distances() {
     let cells = 4000;
-    let mut uncertain = 0;
+    let (mut uncertain, mut loose) = (0, 0);
     for t in tasks() {
         let m = TrayModel::new(&t, true);
         for (s, b) in t.beams.iter().enumerate() {
@@ -136,7 +169,13 @@ fn beam_odds_match_the_frequencies_of_a_grid_of_distances() {
                 let listed = &m.finite.sensors[s].consistent[x];
                 let odds = &m.finite.odds.sensors[s][x];
                 let Some((near, far)) = m.tray.extent(*p, b.wall) else {
-                    assert_eq!(odds, &[0.5, 0.5], "unknown place: said uniform");
+                    let (depth, room) = m.tray.loose_extent(*p, b.wall).unwrap();
+                    let broken = loose_grid(b, depth, room);
+                    assert!(
+                        (broken - odds[0]).abs() <= 4.0 / LOOSE as f64,
+                        "{broken} vs {odds:?}"
+                    );
+                    loose += 1;
                     continue;
                 };
                 let broken = (0..cells)
@@ -157,4 +196,29 @@ fn beam_odds_match_the_frequencies_of_a_grid_of_distances() {
         }
     }
     assert!(uncertain > 0, "some pose leaves a beam uncertain");
+    assert!(
+        loose > 0,
+        "some part lies across a beam at an unknown place"
+    );
+}
+
+/// Cells each way of the grid over places and beam distances.
+const LOOSE: usize = 600;
+
+/// The broken share of a `LOOSE` x `LOOSE` midpoint grid of the part's
+/// near side over `[0, room]` and the beam's distance over its interval.
+/// A cell is misassigned only where one of the two edges `d = t` and
+/// `d = t + depth` crosses it, at most `2 LOOSE` cells each, so the
+/// share is within `4 / LOOSE` of the exact one.
+fn loose_grid(b: &super::super::Beam, depth: f64, room: f64) -> f64 {
+    let at = |lo: f64, hi: f64, k: usize| lo + (k as f64 + 0.5) * (hi - lo) / LOOSE as f64;
+    let mut hits = 0;
+    for i in 0..LOOSE {
+        let t = at(0.0, room, i);
+        for j in 0..LOOSE {
+            let d = at(b.near, b.far, j);
+            hits += usize::from(t <= d && d <= t + depth);
+        }
+    }
+    hits as f64 / (LOOSE * LOOSE) as f64
 }
