@@ -43,6 +43,20 @@ impl Tray {
 }
 
 impl Tray {
+    /// Where along wall `w` (`Wall::along`, as [`Tray::wall_center`] takes
+    /// it) the centre of a part resting on it at `theta` may lie: the
+    /// places where it fits between the walls at the ends.
+    pub fn wall_range(&self, w: Wall, theta: f64) -> (f64, f64) {
+        let points = self.points(theta);
+        let t = w.along();
+        let ends = self.ends(w);
+        let (lo, hi) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+        (
+            lo + Self::support(&points, -t),
+            hi - Self::support(&points, t),
+        )
+    }
+
     /// Across the tray from an unknown place on wall `w` (gravity `u`
     /// pulls the part off it): each wall ahead with the share of the
     /// places along `w` from which the part reaches it first (the place
@@ -60,17 +74,7 @@ impl Tray {
             let g = self.offset(x) - Self::support(&points, x.out()) - base.dot(&x.out());
             (g, x.out().dot(&w.along()))
         };
-        let (lo, hi) = WALLS
-            .into_iter()
-            .filter(|x| x.out().dot(&w.along()).abs() > 0.5)
-            .map(gap)
-            .fold((f64::NEG_INFINITY, f64::INFINITY), |(lo, hi), (g, s)| {
-                if s > 0.0 {
-                    (lo, hi.min(g))
-                } else {
-                    (lo.max(-g), hi)
-                }
-            });
+        let (lo, hi) = self.wall_range(w, theta);
         let mut ahead = Vec::new();
         for x in WALLS {
             let p = u.dot(&x.out());

@@ -1,13 +1,15 @@
 //! The model's probabilities against the engine: for start poses and
 //! tilts the model gives several outcomes, how often the engine ends in
 //! each, the azimuth drawn uniform within `TILT_SLACK` of the tilt's (the
-//! servo error the odds assume) and a mid-wall start placed at random
-//! along its wall (the place the odds take as unknown).
+//! servo error the odds assume) and a mid-wall start placed uniformly
+//! over where it fits along its wall (the place the odds take as unknown;
+//! the agreement cases keep clear of the corners instead).
 
+use super::super::mechanics::{Place, Pose, Tray};
 use super::super::{TrayModel, TrayTask, TILT_SLACK};
 use super::{describe, matches, params, place, setup, TOLERANCE_DEG};
 use crate::report::{Calibrated, Calibration, Settings};
-use gwn_physics::tray::tilt_with;
+use gwn_physics::tray::{tilt_with, PartPose};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -69,7 +71,7 @@ fn pair(
     let mut elsewhere = 0;
     for _ in 0..runs {
         let az = psi + rng.random_range(-TILT_SLACK..=TILT_SLACK);
-        let start = place(&model.tray, &from, rng);
+        let start = anywhere(&model.tray, &from, rng);
         let r = tilt_with(&setup(t, &model.tray), start, az, &params(s));
         let hit = effect.iter().position(|y| {
             r.settled
@@ -103,6 +105,21 @@ fn pair(
         runs,
         outcomes,
         elsewhere,
+    }
+}
+
+/// A model pose placed in the tray; mid-wall, uniformly over where the
+/// part fits along its wall, 0.01 mm clear of everything.
+fn anywhere(tray: &Tray, p: &Pose, rng: &mut ChaCha8Rng) -> PartPose {
+    let Place::Mid(w) = p.place else {
+        return place(tray, p, rng);
+    };
+    let (lo, hi) = tray.wall_range(w, p.theta);
+    let along = rng.random_range(lo + 0.01..=(hi - 0.01).max(lo + 0.01));
+    let center = tray.wall_center(w, p.theta, along) - 0.01 * w.out();
+    PartPose {
+        center: [center.x, center.y],
+        theta: p.theta,
     }
 }
 
