@@ -223,3 +223,67 @@ fn outcomes_are_constant_between_critical_azimuths() {
     }
     assert!(checked > 5000, "{checked}");
 }
+
+/// A crossing's shares against a grid of places along the wall, each
+/// place's first wall found vertex by vertex: every midpoint place is
+/// assigned by the wall it reaches first, so a share is within one cell
+/// (1 / places) of the grid's fraction, bar the cell the tie falls in.
+#[test]
+fn crossing_shares_are_the_fractions_of_places_reaching_each_wall_first() {
+    let places = 2000;
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut compared, mut mixed) = (0, 0);
+    for _ in 0..200 {
+        let hull = random_polygon(rng.random_range(3..8), 20.0, &mut rng);
+        let tray = Tray::new(hull, 200.0, 150.0, 0.3, 1);
+        let w = WALLS[rng.random_range(0..4)];
+        let Some(theta) = tray.stable(w).first().copied() else {
+            continue;
+        };
+        let psi = rng.random_range(0.0..std::f64::consts::TAU);
+        let u = gravity(psi);
+        if u.dot(&w.out()) >= 0.0 {
+            continue;
+        }
+        let Ok(ahead) = tray.crossing(w, theta, u) else {
+            continue;
+        };
+        let walls: Vec<Wall> = WALLS
+            .into_iter()
+            .filter(|x| u.dot(&x.out()) > 0.0)
+            .collect();
+        assert_eq!(walls.len(), ahead.len());
+        let (lo, hi) = tray.wall_range(w, theta);
+        let points = tray.points(theta);
+        let mut first = vec![0usize; walls.len()];
+        for k in 0..places {
+            let a = lo + (k as f64 + 0.5) * (hi - lo) / places as f64;
+            let c = tray.wall_center(w, theta, a);
+            let time = |x: &Wall| {
+                points
+                    .iter()
+                    .map(|p| (tray.offset(*x) - (c + p).dot(&x.out())) / u.dot(&x.out()))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let k = (0..walls.len())
+                .min_by(|i, j| time(&walls[*i]).total_cmp(&time(&walls[*j])))
+                .unwrap();
+            first[k] += 1;
+        }
+        let total: f64 = ahead.iter().map(|s| s.0).sum();
+        assert!((total - 1.0).abs() < 1e-9, "shares add up to {total}");
+        for ((share, _), n) in ahead.iter().zip(&first) {
+            let f = *n as f64 / places as f64;
+            assert!(
+                (share - f).abs() <= 1.0 / places as f64 + 1e-9,
+                "{share} vs {f}"
+            );
+        }
+        compared += 1;
+        mixed += usize::from(ahead.iter().any(|s| s.0 > 0.05 && s.0 < 0.95));
+    }
+    assert!(
+        compared >= 20 && mixed >= 5,
+        "{compared} crossings compared, {mixed} mixed"
+    );
+}
