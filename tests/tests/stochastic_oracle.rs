@@ -139,10 +139,9 @@ fn within(t: &FiniteTask, b: &Belief, r: u32) -> (f64, f64) {
     }
     for s in 0..t.sensors.len() {
         let parts = sense(t, b, s);
-        let (p, e) = parts
-            .iter()
-            .map(|p| within(t, p, r - 1))
-            .fold((0.0, m), |acc, v| (acc.0 + v.0, acc.1 + v.1));
+        let (p, e) = parts.iter().map(|p| within(t, p, r - 1)).fold((0.0, m), |acc, v| {
+            (acc.0 + v.0, acc.1 + v.1)
+        });
         offer((p, e));
     }
     best
@@ -239,9 +238,7 @@ fn task() -> impl Strategy<Value = FiniteTask> {
 
 const CLOSE: f64 = 1e-9;
 
-fn show<D: gwn_planner::Game<Action = u16, Sensor = u16>>(
-    c: &gwn_planner::search::Choice<D>,
-) -> String {
+fn show<D: gwn_planner::Game<Action = u16, Sensor = u16>>(c: &gwn_planner::search::Choice<D>) -> String {
     use gwn_planner::search::Choice;
     match c {
         Choice::Done { goal } => format!("done {goal}"),
@@ -254,11 +251,7 @@ fn show<D: gwn_planner::Game<Action = u16, Sensor = u16>>(
 
 /// The planner's value and plan for `objective` within `depth`, on beliefs
 /// of type `B`, against the oracle.
-fn check<B: StateSet>(
-    t: &FiniteTask,
-    objective: Objective,
-    depth: u32,
-) -> Result<(), TestCaseError> {
+fn check<B: StateSet>(t: &FiniteTask, objective: Objective, depth: u32) -> Result<(), TestCaseError> {
     let d = FiniteDomain::<B>::new(t);
     let bound = match objective {
         Objective::Within(k) => k,
@@ -273,11 +266,7 @@ fn check<B: StateSet>(
             let want = expected(t, &root, depth);
             prop_assert_eq!(found.is_some(), want.is_some());
             if let (Some(f), Some(want)) = (found, want) {
-                prop_assert!(
-                    (f.value.steps - want).abs() < CLOSE,
-                    "{} vs {want}",
-                    f.value.steps
-                );
+                prop_assert!((f.value.steps - want).abs() < CLOSE, "{} vs {want}", f.value.steps);
                 prop_assert!((f.value.success - 1.0).abs() < CLOSE);
                 let v = stochastic::evaluate(&d, &f.strategy, false).unwrap();
                 prop_assert!((v.steps - want).abs() < CLOSE && (v.success - 1.0).abs() < CLOSE);
@@ -287,22 +276,14 @@ fn check<B: StateSet>(
         Objective::Within(k) => {
             let (p, e) = within(t, &root, k);
             let f = found.expect("within always has a plan");
-            prop_assert!(
-                (f.value.success - p).abs() < CLOSE,
-                "{} vs {p}",
-                f.value.success
-            );
+            prop_assert!((f.value.success - p).abs() < CLOSE, "{} vs {p}", f.value.success);
             prop_assert!((f.value.steps - e).abs() < 1e-6, "{} vs {e}", f.value.steps);
             let v = stochastic::evaluate(&d, &f.strategy, false).unwrap();
             prop_assert!(
                 (v.success - p).abs() < CLOSE && (v.steps - f.value.steps).abs() < CLOSE,
                 "walked {v:?}, stated {:?}, oracle {p} {e}, {:?}",
                 f.value,
-                f.strategy
-                    .nodes
-                    .iter()
-                    .map(|n| (n.belief.members(), n.steps_to_go, show(&n.choice)))
-                    .collect::<Vec<_>>()
+                f.strategy.nodes.iter().map(|n| (n.belief.members(), n.steps_to_go, show(&n.choice))).collect::<Vec<_>>()
             );
             prop_assert!(f.strategy.worst_case() <= k);
         }

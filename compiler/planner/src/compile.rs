@@ -2,11 +2,11 @@
 
 use crate::chance::Chance;
 use crate::encode::{self, EncodeError};
+use crate::objective::Objective;
+use crate::stochastic;
 use crate::failure::explain_failure;
 use crate::game::{Domain, Game};
-use crate::objective::Objective;
 use crate::search::{self, Options, SearchError, Stats, Strategy};
-use crate::stochastic;
 use gwn_runtime::DomainKind;
 use serde::Serialize;
 use std::time::Instant;

@@ -80,13 +80,7 @@ mod tests {
             assert_eq!(s.parse::<Objective>().unwrap().to_string(), s);
         }
         for bad in [
-            "best",
-            "within",
-            "within:-1",
-            "within:x",
-            "chance:0",
-            "chance:1.5",
-            "chance:nan",
+            "best", "within", "within:-1", "within:x", "chance:0", "chance:1.5", "chance:nan",
             "worst:2",
         ] {
             assert!(bad.parse::<Objective>().is_err(), "{bad}");

@@ -411,7 +411,10 @@ impl<'d, D: Chance> Search<'d, D> {
         self.value(w, r)?;
         let pick = match self.domain.goal(&w.support) {
             Some(g) => Pick::Done(g),
-            None => self.memo.get(&key).map_or(Pick::GiveUp, |(_, p)| p.clone()),
+            None => self
+                .memo
+                .get(&key)
+                .map_or(Pick::GiveUp, |(_, p)| p.clone()),
         };
         let here = nodes.len();
         nodes.push(PlanNode {

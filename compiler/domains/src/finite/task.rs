@@ -173,14 +173,7 @@ pub fn parse(src: &Source) -> Result<FiniteTask, TaskError> {
     for a in &sec.action {
         unique(&a.name, "action")?;
         let action = parse_action(src, &states, a)?;
-        let (p, default) = outcome_odds(
-            src,
-            &states,
-            &a.name,
-            &a.effect,
-            &a.probabilities,
-            &action.effect,
-        )?;
+        let (p, default) = outcome_odds(src, &states, &a.name, &a.effect, &a.probabilities, &action.effect)?;
         odds.actions.push(p);
         odds.defaults.extend(default);
         actions.push(action);
@@ -247,10 +240,7 @@ fn parse_prior(
         .enumerate()
         .map(|(k, v)| {
             v.ok_or_else(|| {
-                let name = states
-                    .iter()
-                    .find(|(_, i)| **i == initial[k])
-                    .map(|(n, _)| n);
+                let name = states.iter().find(|(_, i)| **i == initial[k]).map(|(n, _)| n);
                 src.error(
                     prior.span(),
                     format!(
@@ -373,19 +363,8 @@ fn outcome_odds(
                 .iter()
                 .find(|(s, _)| s.get_ref() == state.get_ref())
                 .map_or_else(|| vec![x], |(_, t)| listed(states, t));
-            let what = format!(
-                "the probabilities of {} in {}",
-                name.get_ref(),
-                state.get_ref()
-            );
-            p[x] = distribution(
-                src,
-                &ranges::ACTION_PROBABILITY,
-                &what,
-                values,
-                &listed,
-                &effect[x],
-            )?;
+            let what = format!("the probabilities of {} in {}", name.get_ref(), state.get_ref());
+            p[x] = distribution(src, &ranges::ACTION_PROBABILITY, &what, values, &listed, &effect[x])?;
         }
     }
     let uniform: Vec<usize> = (0..effect.len())
@@ -419,19 +398,8 @@ fn reading_odds(
                 .iter()
                 .find(|(s, _)| s.get_ref() == state.get_ref())
                 .map_or_else(Vec::new, |(_, r)| listed(readings, r));
-            let what = format!(
-                "the probabilities of {} in {}",
-                d.name.get_ref(),
-                state.get_ref()
-            );
-            p[x] = distribution(
-                src,
-                &ranges::SENSOR_PROBABILITY,
-                &what,
-                values,
-                &listed,
-                &consistent[x],
-            )?;
+            let what = format!("the probabilities of {} in {}", d.name.get_ref(), state.get_ref());
+            p[x] = distribution(src, &ranges::SENSOR_PROBABILITY, &what, values, &listed, &consistent[x])?;
         }
     }
     let uniform: Vec<usize> = (0..consistent.len())
