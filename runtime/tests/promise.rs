@@ -322,3 +322,28 @@ fn a_controller_without_hopeful_refuses_stochastic_leaves() {
         LoadError::UnsupportedLeaf { node: 2 }
     );
 }
+
+/// The controller's integer conversion rounds the stored probability to
+/// the nearest step (within float error of the float product).
+#[test]
+fn probabilities_scale_without_floats() {
+    use gwn_runtime::table::scaled;
+    for scale in [10_000u32, 1_000_000] {
+        for k in 0..=20_000u32 {
+            let p = f64::from(k) / 20_000.0;
+            let exact = p * f64::from(scale);
+            let got = f64::from(scaled(p, scale));
+            assert!((got - exact).abs() <= 0.5 + 1e-6, "{p} x {scale}: {got}");
+        }
+        for bad in [-0.5, 1.5, f64::NAN, f64::INFINITY, 1e-300] {
+            assert_eq!(scaled(bad, scale), 0, "{bad}");
+        }
+        assert_eq!(scaled(-0.0, scale), 0);
+        assert_eq!(scaled(1.0, scale), scale);
+    }
+    assert_eq!(scaled(0.95, 10_000), 9_500);
+    assert_eq!(scaled(0.95, 1_000_000), 950_000);
+    assert_eq!(scaled(0.123_456_7, 1_000_000), 123_457);
+    assert_eq!(scaled(0.999_99, 10_000), 10_000);
+    assert_eq!(scaled(0.000_05, 10_000), 1);
+}

@@ -109,10 +109,11 @@ pub const END_GIVE_UP: u8 = 2;
 pub fn end_fields(end: gwn_runtime::End) -> (u8, u32) {
     match end {
         gwn_runtime::End::Certain => (END_CERTAIN, 1_000_000),
-        // Saturating cast; the loader keeps p in [0, 1].
-        gwn_runtime::End::Hopeful { probability } => {
-            (END_HOPEFUL, (probability * 1_000_000.0 + 0.5) as u32)
-        }
+        // Integer arithmetic: no soft-float on a single-precision FPU.
+        gwn_runtime::End::Hopeful { probability } => (
+            END_HOPEFUL,
+            gwn_runtime::table::scaled(probability, 1_000_000),
+        ),
         gwn_runtime::End::GiveUp => (END_GIVE_UP, 0),
     }
 }

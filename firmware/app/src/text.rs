@@ -23,8 +23,8 @@ pub struct Probability(pub f64);
 
 impl fmt::Display for Probability {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // Saturating cast: NaN prints as 0; the loader keeps p in [0, 1].
-        let t = (self.0 * 10_000.0 + 0.5) as u32;
+        // Integer arithmetic: no soft-float on a single-precision FPU.
+        let t = gwn_runtime::table::scaled(self.0, 10_000);
         write!(f, "{}.{:04}", t / 10_000, t % 10_000)
     }
 }

@@ -40,7 +40,7 @@ mod wire;
 mod write;
 
 pub use load::{LoadError, Plan};
-pub use promise::{Objective, Promise, LEAF_BYTES, MAX_LEAVES, PROMISE_BYTES};
+pub use promise::{scaled, Objective, Promise, LEAF_BYTES, MAX_LEAVES, PROMISE_BYTES};
 pub use record::{encode_threshold, Action, Node, Reading, Sensor, THRESHOLD_BYTES};
 pub use wire::{Header, Sections, Wire, SECTIONS};
 pub use write::{encoded_len_bound, write, Parts, WriteError};

@@ -60,8 +60,48 @@ pub struct Promise {
     pub expected_steps: f64,
 }
 
+// The checks and conversions below work on an `f64`'s bits: a Cortex-M4F
+// has no double-precision unit, and soft-float comparisons and products
+// would cost the controller about 4 KiB of flash. For non-negative
+// doubles the bits order as the numbers do.
+const NEG_ZERO: u64 = 0x8000_0000_0000_0000;
+const ONE: u64 = 0x3FF0_0000_0000_0000;
+const INFINITY: u64 = 0x7FF0_0000_0000_0000;
+
+/// Whether `p` is a probability: in `[0, 1]` (NaN is not).
 fn probability(p: f64) -> bool {
-    p.is_finite() && (0.0..=1.0).contains(&p)
+    let b = p.to_bits();
+    b <= ONE || b == NEG_ZERO
+}
+
+/// Whether `x` is finite and not negative.
+fn non_negative(x: f64) -> bool {
+    let b = x.to_bits();
+    b < INFINITY || b == NEG_ZERO
+}
+
+/// `p × scale` rounded to the nearest integer, for `p` in `[0, 1]` (0
+/// for anything else), in integer arithmetic: a probability printed as
+/// ten-thousandths (`scale` 10,000) or sent as parts per million.
+pub fn scaled(p: f64, scale: u32) -> u32 {
+    if !probability(p) {
+        return 0;
+    }
+    let b = p.to_bits();
+    let exp = (b >> 52) & 0x7FF;
+    if exp == 0 {
+        // Zero, and subnormals far below any scale's resolution.
+        return 0;
+    }
+    // p = mant × 2^-shift exactly, mant < 2^53, shift >= 52 (p <= 1):
+    // round half up on the exact product, in u128.
+    let mant = u128::from((b & ((1 << 52) - 1)) | (1 << 52));
+    let shift = 1075u64.saturating_sub(exp);
+    if shift >= 120 {
+        return 0;
+    }
+    let product = mant * u128::from(scale) + (1u128 << (shift - 1));
+    u32::try_from(product >> shift).unwrap_or(u32::MAX)
 }
 
 fn f64_at(bytes: &[u8], at: usize) -> Option<f64> {
@@ -83,8 +123,7 @@ impl Promise {
         };
         objective
             && probability(self.success)
-            && self.expected_steps.is_finite()
-            && self.expected_steps >= 0.0
+            && non_negative(self.expected_steps)
             && leaves.len() <= MAX_LEAVES as usize
             && leaves.iter().all(|p| probability(*p))
     }
