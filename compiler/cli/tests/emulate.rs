@@ -119,10 +119,10 @@ fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
         "truncated",
     );
     write("empty.gwn", &[], "cam-dial.toml", 2, "no-plan");
-    // A future table format: version 2, with a correct CRC.
+    // A future table format: version 3, with a correct CRC.
     let mut future = good.clone();
     assert_eq!(future[4], 1, "the version byte follows the magic");
-    future[4] = 2;
+    future[4] = 3;
     let n = future.len() - 4;
     let crc = crc32(&future[..n]).to_le_bytes();
     future[n..].copy_from_slice(&crc);
@@ -132,6 +132,20 @@ fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
         "cam-dial.toml",
         5,
         "unsupported-version",
+    );
+    // A version-2 table promising a success probability of 2.
+    let mut promise = stochastic_table();
+    let success = promise.len() - 4 - 40 + 16;
+    promise[success..success + 8].copy_from_slice(&2.0f64.to_le_bytes());
+    let n = promise.len() - 4;
+    let crc = crc32(&promise[..n]).to_le_bytes();
+    promise[n..].copy_from_slice(&crc);
+    write(
+        "promise.gwn",
+        &promise,
+        "short-tall.toml",
+        19,
+        "bad-promise",
     );
     // A tray plan whose rig section is no servo calibration.
     let tray = std::fs::read(plan("tray-rectangle.gwn")).unwrap();
