@@ -31,6 +31,7 @@
 //! An edge of [`NO_BRANCH`] marks a reading the model says cannot occur there.
 //! Every child index is greater than its parent's, so every run ends.
 
+mod error;
 mod load;
 pub mod promise;
 mod record;
@@ -39,7 +40,8 @@ mod tests;
 mod wire;
 mod write;
 
-pub use load::{LoadError, Plan};
+pub use error::LoadError;
+pub use load::Plan;
 pub use promise::{scaled, Objective, Promise, LEAF_BYTES, MAX_LEAVES, PROMISE_BYTES};
 pub use record::{encode_threshold, Action, Node, Reading, Sensor, THRESHOLD_BYTES};
 pub use wire::{Header, Sections, Wire, SECTIONS};
