@@ -43,4 +43,8 @@ fn random_runs_agree_with_the_exact_figures() {
     check("cam-dial.toml", Objective::Expected);
     check("short-tall-noisy.toml", Objective::Chance(0.97));
     check("short-tall-noisy.toml", Objective::Within(2));
+    check("tray-trapezoid.toml", Objective::Worst);
+    check("tray-expected.toml", Objective::Expected);
+    check("squeeze-triangle.toml", Objective::Worst);
+    check("squeeze-sensing.toml", Objective::Expected);
 }

@@ -20,6 +20,8 @@ use gwn_runtime::{Action, Plan, Sensor};
 /// up among the planner's classes.
 pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
     let model = TrayModel::new(t, true);
+    // The model a plan without beams was made with, for its tilts' odds.
+    let blind = TrayModel::new(t, false);
     let mut task = model.finite.clone();
     let sink = task.states.len();
     task.states.push(CONFUSED.into());
@@ -30,6 +32,7 @@ pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
             .position(|q| q.place == p.place && model.tray.same(q.theta, p.theta))
     };
     task.actions.clear();
+    task.odds.actions.clear();
     let critical = model.tray.critical(&model.poses);
     let mut actions = Vec::new();
     for i in 0..plan.action_count() {
@@ -57,6 +60,9 @@ pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
             })
             .collect();
         effect.push(vec![sink]);
+        task.odds
+            .actions
+            .push(tilt_odds(&[&model, &blind], azimuth, &effect));
         actions.push(Some(task.actions.len()));
         task.actions.push(FiniteAction {
             name: format!("TILT {:.2}°", f64::from(azimuth).to_degrees()),
@@ -75,6 +81,34 @@ pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
         })
         .collect();
     (task, Resolution { actions, sensors })
+}
+
+/// The probabilities of a table's tilt at `azimuth`, by the model's odds
+/// of the tilt class it stands for (the first of `models` to have it),
+/// over the outcomes the check found (`effect`, per state); an outcome
+/// the model does not list gets 0. Empty (uniform) where no model has the
+/// class: a table made by other means.
+fn tilt_odds(models: &[&TrayModel], azimuth: f32, effect: &[Vec<usize>]) -> Vec<Vec<f64>> {
+    for m in models {
+        let Some(k) = m.azimuths.iter().position(|a| *a as f32 == azimuth) else {
+            continue;
+        };
+        let own = &m.finite.actions[k].effect;
+        return effect
+            .iter()
+            .enumerate()
+            .map(|(x, to)| {
+                to.iter()
+                    .map(|y| {
+                        own.get(x)
+                            .and_then(|o| o.iter().position(|z| z == y))
+                            .map_or(0.0, |j| m.finite.odds.outcome(k, x, j, own[x].len()))
+                    })
+                    .collect()
+            })
+            .collect();
+    }
+    Vec::new()
 }
 
 /// Azimuths that stand for every one within [`TILT_SLACK`] of `psi`:

@@ -149,7 +149,26 @@ impl crate::task::Task for TrayTask {
         let (t, r) = check::resolve(self, plan);
         let (mut v, reach) = explicit::check::check(&t, &r, plan, DomainKind::Tray);
         v.add(crate::report::rig_problem(plan, &self.rig.encode()));
+        v.add(explicit::figures::promise_problems(&t, &r, plan));
+        if let Some(f) = explicit::figures::figures(&t, &r, plan) {
+            v.success_probability = Some(f.success_probability);
+            v.expected_steps = Some(f.expected_steps);
+        }
         (v, reach)
+    }
+
+    fn info(&self) -> Option<gwn_planner::info::Info> {
+        let model = TrayModel::new(self, true);
+        Some(if model.poses.len() <= 64 {
+            gwn_planner::info::first_moves(&TrayDomain::<u64>::new(&model))
+        } else {
+            gwn_planner::info::first_moves(&TrayDomain::<Wide>::new(&model))
+        })
+    }
+
+    fn node_info(&self, plan: &Plan<'_>) -> Option<Vec<explicit::figures::NodeInfo>> {
+        let (t, r) = check::resolve(self, plan);
+        explicit::figures::node_info(&t, &r, plan)
     }
 
     fn world<'a>(

@@ -28,7 +28,9 @@ pub(super) fn reading_share(t: &SqueezeTask, plan: &Plan<'_>, s: Sensor, w: f64,
             return f64::INFINITY;
         }
         plan.threshold(first.saturating_add(k as u16))
-            .map_or(f64::INFINITY, |(c, _)| (f64::from(c) - 0.5) / spec.counts_per_mm)
+            .map_or(f64::INFINITY, |(c, _)| {
+                (f64::from(c) - 0.5) / spec.counts_per_mm
+            })
     };
     let (lo, hi) = (edge(i32::from(b) - 1), edge(i32::from(b)));
     let tol = spec.tolerance_mm;
@@ -89,8 +91,16 @@ pub(super) fn promise_problems(
     let close = allowance(t, plan);
     let mut problems = Vec::new();
     for (what, stated, got) in [
-        ("a success probability of", promise.success, f.success_probability),
-        ("expected steps of", promise.expected_steps, f.expected_steps),
+        (
+            "a success probability of",
+            promise.success,
+            f.success_probability,
+        ),
+        (
+            "expected steps of",
+            promise.expected_steps,
+            f.expected_steps,
+        ),
     ] {
         if (stated - got).abs() > close {
             problems.push(format!(
