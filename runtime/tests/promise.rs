@@ -59,24 +59,35 @@ fn rewritten(bytes: &[u8]) -> Vec<u8> {
     })
 }
 
+/// Every shipped worst-case table (`X.gwn`, `X.blind.gwn`) is version 1
+/// and every stochastic one (`X.OBJ.gwn`) version 2 with its promise;
+/// each rewrites byte for byte.
 #[test]
-fn every_shipped_table_is_version_1_and_rewrites_byte_for_byte() {
-    let mut seen = 0;
+fn every_shipped_table_is_of_its_version_and_rewrites_byte_for_byte() {
+    let (mut v1, mut v2) = (0, 0);
     for entry in std::fs::read_dir(common::plans_dir()).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|x| x != "gwn") {
             continue;
         }
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let stochastic = stem.split_once('.').is_some_and(|(_, o)| o != "blind");
         let bytes = std::fs::read(&path).unwrap();
         let plan = Plan::parse(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(plan.version(), VERSION_1, "{}", path.display());
-        assert_eq!(plan.promise(), None);
-        assert_eq!(plan.leaf_count(), 0);
-        assert_eq!(plan.leaf_probability(0), None);
+        if stochastic {
+            assert_eq!(plan.version(), VERSION_2, "{}", path.display());
+            assert!(plan.promise().is_some());
+            v2 += 1;
+        } else {
+            assert_eq!(plan.version(), VERSION_1, "{}", path.display());
+            assert_eq!(plan.promise(), None);
+            assert_eq!(plan.leaf_count(), 0);
+            assert_eq!(plan.leaf_probability(0), None);
+            v1 += 1;
+        }
         assert!(rewritten(&bytes) == bytes, "{}", path.display());
-        seen += 1;
     }
-    assert!(seen >= 10, "only {seen} shipped tables");
+    assert!(v1 >= 10 && v2 >= 1, "only {v1} and {v2} shipped tables");
 }
 
 #[cfg(feature = "hopeful")]

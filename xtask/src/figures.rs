@@ -15,22 +15,34 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
+/// Records every job of each of `groups` (all by default); `GROUP/NAME`
+/// records that one job only.
 pub fn run(groups: &[String]) -> Result {
-    let groups: Vec<&str> = if groups.is_empty() {
-        GROUPS.to_vec()
+    let groups: Vec<(&str, Option<&str>)> = if groups.is_empty() {
+        GROUPS.iter().map(|g| (*g, None)).collect()
     } else {
-        groups.iter().map(String::as_str).collect()
+        groups
+            .iter()
+            .map(|g| match g.split_once('/') {
+                Some((g, name)) => (g, Some(name)),
+                None => (g.as_str(), None),
+            })
+            .collect()
     };
-    if let Some(g) = groups.iter().find(|g| !GROUPS.contains(g)) {
+    if let Some((g, _)) = groups.iter().find(|(g, _)| !GROUPS.contains(g)) {
         return Err(format!(
             "figures: no group {g} (groups: {})",
             GROUPS.join(" ")
         ));
     }
     let runner = Runner::new()?;
-    for g in groups {
-        for job in jobs::of(g)? {
-            runner.record(&job)?;
+    for (g, only) in groups {
+        let jobs = jobs::of(g)?;
+        if let Some(name) = only.filter(|n| !jobs.iter().any(|j| j.name == *n)) {
+            return Err(format!("figures: no job {name} in group {g}"));
+        }
+        for job in jobs.iter().filter(|j| only.is_none_or(|n| j.name == n)) {
+            runner.record(job)?;
         }
     }
     say("records written; the README's figure blocks:");

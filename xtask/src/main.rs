@@ -26,7 +26,8 @@ Commands:
                         a figure more than 10% over its record fails;
                         --update records the figures (needs scripts/firmware
                         for both boards and scripts/qemu-setup first)
-  figures [GROUP...]    regenerates the README's measured figures (records in
+  figures [GROUP[/NAME]...]
+                        regenerates the README's measured figures (records in
                         docs/figures/GROUP/, then the README's blocks); no
                         GROUP: every group, about an hour
   help                  this text
