@@ -370,6 +370,33 @@ fn a_stochastic_plan_finishes_hopeful_or_gives_up(on: On) {
     assert_eq!(r["first_failure"], serde_json::Value::Null, "{r}");
 }
 
+/// A random nature on the controller draws from the task's
+/// probabilities: the shipped chance plan's exact figures (success 0.995,
+/// 2.055 expected steps: `gwn verify`) lie in the 95% intervals.
+fn random_runs_hold_the_exact_figures(on: On) {
+    let p = plan("short-tall-noisy.chance-0.97.gwn");
+    let extra = ["--nature", "random", "--runs", "2000", "--seed", "3"];
+    let (code, r) = emulate(on, &p, "short-tall-noisy.toml", &extra);
+    assert_eq!(code, 0, "{r}");
+    let inside = |k: &str, x: f64| {
+        let i = r[k].as_array().unwrap();
+        i[0].as_f64().unwrap() <= x && x <= i[1].as_f64().unwrap()
+    };
+    assert!(inside("success_interval", 0.995), "{r}");
+    assert!(inside("mean_steps_interval", 2.055), "{r}");
+}
+
+#[test]
+fn host_random_runs_hold_the_exact_figures() {
+    random_runs_hold_the_exact_figures(On::Host);
+}
+
+#[test]
+#[ignore = "needs the firmware and QEMU: scripts/test runs it"]
+fn qemu_random_runs_hold_the_exact_figures() {
+    random_runs_hold_the_exact_figures(On::Qemu);
+}
+
 #[test]
 fn host_stochastic_plan_finishes_hopeful_or_gives_up() {
     a_stochastic_plan_finishes_hopeful_or_gives_up(On::Host);

@@ -224,16 +224,27 @@ impl SimReport {
         self.exhaustive = exhaustive;
         if self.nature == "random" && runs > 0 {
             self.success_interval = Some(wilson(self.successes, runs));
-            let n = runs as f64;
-            let var = if runs > 1 {
-                ((self.total_squares - n * self.mean_steps * self.mean_steps) / (n - 1.0)).max(0.0)
-            } else {
-                0.0
-            };
-            let half = 1.96 * (var / n).sqrt();
-            self.mean_steps_interval = Some([self.mean_steps - half, self.mean_steps + half]);
+            self.mean_steps_interval = Some(mean_interval(
+                runs,
+                self.total_steps as f64,
+                self.total_squares,
+            ));
         }
     }
+}
+
+/// The 95% interval of a mean over `runs` values of sum `total` and sum
+/// of squares `squares` (normal approximation, the sample's own spread).
+pub fn mean_interval(runs: usize, total: f64, squares: f64) -> [f64; 2] {
+    let n = runs.max(1) as f64;
+    let mean = total / n;
+    let var = if runs > 1 {
+        ((squares - n * mean * mean) / (n - 1.0)).max(0.0)
+    } else {
+        0.0
+    };
+    let half = 1.96 * (var / n).sqrt();
+    [mean - half, mean + half]
 }
 
 /// The `--json` report of `gwn validate`. Field names are a contract.

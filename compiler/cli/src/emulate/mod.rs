@@ -150,6 +150,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         r
     };
     report.seconds = start.elapsed().as_secs_f64();
+    report.finish(matches!(nature, Nature::Random));
     if let Err(e) = outcome {
         return Err(Failure::input(format!(
             "emulating {} against {}: {e}",
@@ -243,6 +244,12 @@ fn print(a: &Args, r: &EmulationReport) -> Result<(), Failure> {
                         .join(", ")
                 }
             )?;
+            if let (Some([p0, p1]), Some([m0, m1])) = (r.success_interval, r.mean_steps_interval) {
+                outln!(
+                    "95% intervals: success rate {p0:.4} to {p1:.4}, mean steps {m0:.4} to {m1:.4} (mean {:.4})",
+                    r.mean_steps
+                )?;
+            }
             if r.hopeful + r.gave_up > 0 {
                 outln!(
                     "{} hopeful ends ({} with the goal holding); {} give-ups",

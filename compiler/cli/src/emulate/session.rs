@@ -49,6 +49,32 @@ pub struct EmulationReport {
     /// For squeeze plans: how the part is held at each goal reached (the
     /// jaws' angle in its frame, degrees), as the controller reports it.
     pub grasps: BTreeMap<u16, f64>,
+    /// The runs' mean number of steps.
+    pub mean_steps: f64,
+    /// With nature `random` (drawn from the task's probabilities): the 95%
+    /// intervals of the success rate (Wilson) and of the mean steps.
+    pub success_interval: Option<[f64; 2]>,
+    pub mean_steps_interval: Option<[f64; 2]>,
+    #[serde(skip)]
+    pub total_steps: u64,
+    #[serde(skip)]
+    pub total_squares: f64,
+}
+
+impl EmulationReport {
+    /// The mean steps, and with nature `random` the 95% intervals.
+    pub fn finish(&mut self, random: bool) {
+        let n = self.runs.max(1) as f64;
+        self.mean_steps = self.total_steps as f64 / n;
+        if random && self.runs > 0 {
+            self.success_interval = Some(gwn_domains::report::wilson(self.successes, self.runs));
+            self.mean_steps_interval = Some(gwn_domains::report::mean_interval(
+                self.runs,
+                self.total_steps as f64,
+                self.total_squares,
+            ));
+        }
+    }
 }
 
 /// How one run ended, for the report.
@@ -272,6 +298,8 @@ impl<'a, S: Stream> Session<'a, S> {
             let seq = self.request(Down::Run { run })?;
             let (steps, end) = self.serve_run(seq, report)?;
             report.max_steps = report.max_steps.max(steps);
+            report.total_steps += u64::from(steps);
+            report.total_squares += f64::from(steps) * f64::from(steps);
             match end {
                 RunEnd::Success => report.successes += 1,
                 RunEnd::Unmet => {}
