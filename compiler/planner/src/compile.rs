@@ -109,15 +109,20 @@ pub fn run<D: Domain>(
 ) -> Result<Compiled, CompileError> {
     let start = Instant::now();
     let solution = search::solve_with_progress(domain, options, progress)?;
-    let found = Found {
+    let found = searched(domain, &solution);
+    finish(domain, kind, kind_name, name, goals, found, start)
+}
+
+/// What the worst-case search found.
+fn searched<D: Domain>(domain: &D, solution: &search::Solution<D>) -> Found<D> {
+    Found {
         strategy: solution.strategy(),
         stats: solution.stats.clone(),
-        reason: (!solution.solvable()).then(|| explain_failure(domain, &solution).join("; ")),
+        reason: (!solution.solvable()).then(|| explain_failure(domain, solution).join("; ")),
         method: "search",
         proven_shortest: domain.exact(),
         lower_bound: domain.exact().then(|| solution.worst_case()).flatten(),
-    };
-    finish(domain, kind, kind_name, name, goals, found, start)
+    }
 }
 
 /// Encodes what was found (by the search or a domain's planner started at
@@ -215,14 +220,7 @@ pub fn run_chance<D: Domain + Chance>(
     };
     let solution = search::solve_with_progress(domain, &worst, &mut progress)?;
     let release = domain.release().is_some();
-    let mut found = Found {
-        strategy: solution.strategy(),
-        stats: solution.stats.clone(),
-        reason: (!solution.solvable()).then(|| explain_failure(domain, &solution).join("; ")),
-        method: "search",
-        proven_shortest: domain.exact(),
-        lower_bound: domain.exact().then(|| solution.worst_case()).flatten(),
-    };
+    let mut found = searched(domain, &solution);
     let mut depth_bound = None;
     let objective = options.objective;
     if objective != Objective::Worst {
