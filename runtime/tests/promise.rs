@@ -73,7 +73,17 @@ fn every_shipped_table_is_of_its_version_and_rewrites_byte_for_byte() {
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
         let stochastic = stem.split_once('.').is_some_and(|(_, o)| o != "blind");
         let bytes = std::fs::read(&path).unwrap();
-        let plan = Plan::parse(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let parsed = Plan::parse(&bytes);
+        if stochastic && !cfg!(feature = "hopeful") {
+            // A controller built without stochastic leaves refuses them.
+            let e = parsed
+                .err()
+                .unwrap_or_else(|| panic!("{} loads", path.display()));
+            assert_eq!(e.code(), Code::UnsupportedLeaf, "{}", path.display());
+            v2 += 1;
+            continue;
+        }
+        let plan = parsed.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         if stochastic {
             assert_eq!(plan.version(), VERSION_2, "{}", path.display());
             assert!(plan.promise().is_some());

@@ -17,9 +17,10 @@
 //! the node's own distribution, or a sensing whose every branch does, leads
 //! to the same problem with fewer steps left and is skipped. The expected
 //! objective also skips moves into a support from which no certain plan
-//! fits the steps left (computed once per support and budget). The search
-//! is exponential in the depth: it stops at the limits of
-//! [`Options`] (exit 4).
+//! fits the steps left (computed once per support and budget), and moves
+//! whose lower bound ([`Chance::steps_lower_bound`]) cannot beat the best
+//! move of the same node. The search is exponential in the depth: it stops
+//! at the limits of [`Options`] (exit 4).
 
 use crate::chance::{Chance, Key, Weighted};
 use crate::game::{Expansion, Game};
