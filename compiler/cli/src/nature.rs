@@ -37,6 +37,26 @@ impl NatureArg {
     }
 }
 
+/// The lines `simulate` and `emulate` add to their run summaries: the 95%
+/// intervals of a random nature, and the stochastic ends.
+pub fn run_lines(
+    intervals: (Option<[f64; 2]>, Option<[f64; 2]>),
+    (hopeful, hopeful_right, gave_up): (usize, usize, usize),
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if let (Some([p0, p1]), Some([m0, m1])) = intervals {
+        out.push(format!(
+            "95% intervals: success rate {p0:.4} to {p1:.4}, mean steps {m0:.4} to {m1:.4}"
+        ));
+    }
+    if hopeful + gave_up > 0 {
+        out.push(format!(
+            "{hopeful} hopeful ends ({hopeful_right} with the goal holding); {gave_up} give-ups"
+        ));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::NatureArg;

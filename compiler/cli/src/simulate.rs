@@ -65,18 +65,9 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             "{} nature: {}/{} runs reached their goal; steps: max {}, mean {:.2} (plan depth {}); {} faults, {} wrong goals",
             r.nature, r.successes, r.trials, r.max_steps, r.mean_steps, r.stated_depth, r.faults, r.wrong_goal
         )?;
-        if let (Some([p0, p1]), Some([m0, m1])) = (r.success_interval, r.mean_steps_interval) {
-            outln!(
-                "95% intervals: success rate {p0:.4} to {p1:.4}, mean steps {m0:.4} to {m1:.4}"
-            )?;
-        }
-        if r.hopeful + r.gave_up > 0 {
-            outln!(
-                "{} hopeful ends ({} with the goal holding); {} give-ups",
-                r.hopeful,
-                r.hopeful_right,
-                r.gave_up
-            )?;
+        let intervals = (r.success_interval, r.mean_steps_interval);
+        for line in crate::nature::run_lines(intervals, (r.hopeful, r.hopeful_right, r.gave_up)) {
+            outln!("{line}")?;
         }
         if let Some(f) = &r.first_failure {
             outln!("first failure: {f}")?;

@@ -147,9 +147,9 @@ pub fn plan<D: Domain>(
     options: &Options,
     progress: &mut dyn FnMut(&Stats),
 ) -> Result<Compiled, CompileError> {
-    let mut c = compile::run(domain, reg.kind, reg.name, name, goals, options, progress)?;
-    c.summary.stats.confusing = c.summary.stats.confusing.in_order(&CONFUSING_KINDS);
-    Ok(c)
+    ordered(compile::run(
+        domain, reg.kind, reg.name, name, goals, options, progress,
+    )?)
 }
 
 /// As [`plan`], for a domain with probabilities: any objective, and the
@@ -162,7 +162,13 @@ pub fn plan_chance<D: Domain + gwn_planner::Chance>(
     options: &Options,
     progress: &mut dyn FnMut(&Stats),
 ) -> Result<Compiled, CompileError> {
-    let mut c = compile::run_chance(domain, reg.kind, reg.name, name, goals, options, progress)?;
+    ordered(compile::run_chance(
+        domain, reg.kind, reg.name, name, goals, options, progress,
+    )?)
+}
+
+/// The confusing-node counts in the order reports give them.
+fn ordered(mut c: Compiled) -> Result<Compiled, CompileError> {
     c.summary.stats.confusing = c.summary.stats.confusing.in_order(&CONFUSING_KINDS);
     Ok(c)
 }

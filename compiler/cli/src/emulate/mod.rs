@@ -244,19 +244,10 @@ fn print(a: &Args, r: &EmulationReport) -> Result<(), Failure> {
                         .join(", ")
                 }
             )?;
-            if let (Some([p0, p1]), Some([m0, m1])) = (r.success_interval, r.mean_steps_interval) {
-                outln!(
-                    "95% intervals: success rate {p0:.4} to {p1:.4}, mean steps {m0:.4} to {m1:.4} (mean {:.4})",
-                    r.mean_steps
-                )?;
-            }
-            if r.hopeful + r.gave_up > 0 {
-                outln!(
-                    "{} hopeful ends ({} with the goal holding); {} give-ups",
-                    r.hopeful,
-                    r.hopeful_right,
-                    r.gave_up
-                )?;
+            let intervals = (r.success_interval, r.mean_steps_interval);
+            for line in crate::nature::run_lines(intervals, (r.hopeful, r.hopeful_right, r.gave_up))
+            {
+                outln!("{line}")?;
             }
             if r.exhaustive {
                 outln!("every initial state and every choice of nature was covered")?;
