@@ -8,7 +8,7 @@
 //! piece the critical azimuths cut that window into (the outcome is the
 //! same across a piece: that is what makes azimuths critical).
 
-use super::mechanics::{gravity, Pose};
+use super::mechanics::{gravity, union_critical, Pose, Tray};
 use super::{TrayModel, TrayTask, TILT_SLACK};
 use crate::explicit::check::Resolution;
 use crate::explicit::{FiniteAction, FiniteTask};
@@ -19,21 +19,40 @@ use gwn_runtime::{Action, Plan, Sensor};
 /// Each `Tilt` is recomputed from its azimuth by the mechanics, not looked
 /// up among the planner's classes.
 pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
-    let model = TrayModel::new(t, true);
-    // The model a plan without beams was made with, for its tilts' odds.
-    let blind = TrayModel::new(t, false);
+    resolve_with(&TrayModel::new(t, true), &TrayModel::new(t, false), plan)
+}
+
+/// [`resolve`] against a model (with beams) and the model a plan without
+/// beams was made with (for its tilts' odds). With several parts each
+/// state's tilt is recomputed by its own part's mechanics.
+pub fn resolve_with(
+    model: &TrayModel,
+    blind: &TrayModel,
+    plan: &Plan<'_>,
+) -> (FiniteTask, Resolution) {
     let mut task = model.finite.clone();
     let sink = task.states.len();
     task.states.push(CONFUSED.into());
-    let find = |p: &Pose| {
-        model
-            .poses
-            .iter()
-            .position(|q| q.place == p.place && model.tray.same(q.theta, p.theta))
+    let find = |x: usize, p: &Pose| {
+        let v = model.member_of[x];
+        let tray = &model.members[v].tray;
+        (0..model.poses.len()).find(|y| {
+            let q = &model.poses[*y];
+            model.member_of[*y] == v && q.place == p.place && tray.same(q.theta, p.theta)
+        })
     };
     task.actions.clear();
     task.odds.actions.clear();
-    let critical = model.tray.critical(&model.poses);
+    let trays: Vec<&Tray> = model.members.iter().map(|m| &m.tray).collect();
+    let own: Vec<Vec<Pose>> = (0..model.members.len())
+        .map(|v| {
+            (0..model.poses.len())
+                .filter(|x| model.member_of[*x] == v)
+                .map(|x| model.poses[x])
+                .collect()
+        })
+        .collect();
+    let critical = union_critical(&trays, &own);
     let mut actions = Vec::new();
     for i in 0..plan.action_count() {
         let Some(Action::Tilt { azimuth }) = plan.action(i) else {
@@ -44,12 +63,14 @@ pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
         let mut effect: Vec<Vec<usize>> = model
             .poses
             .iter()
-            .map(|p| {
+            .enumerate()
+            .map(|(x, p)| {
+                let tray = trays[model.member_of[x]];
                 let mut to: Vec<usize> = Vec::new();
                 for psi in &window {
-                    match model.tray.tilt(*p, gravity(*psi)) {
+                    match tray.tilt(*p, gravity(*psi)) {
                         Ok(qs) if !qs.is_empty() => {
-                            to.extend(qs.iter().map(|q| find(q).unwrap_or(sink)))
+                            to.extend(qs.iter().map(|q| find(x, q).unwrap_or(sink)))
                         }
                         _ => to.push(sink),
                     }
@@ -62,7 +83,7 @@ pub fn resolve(t: &TrayTask, plan: &Plan<'_>) -> (FiniteTask, Resolution) {
         effect.push(vec![sink]);
         task.odds
             .actions
-            .push(tilt_odds(&[&model, &blind], azimuth, &effect));
+            .push(tilt_odds(&[model, blind], azimuth, &effect));
         actions.push(Some(task.actions.len()));
         task.actions.push(FiniteAction {
             name: format!("TILT {:.2}°", f64::from(azimuth).to_degrees()),

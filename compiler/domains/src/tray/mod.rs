@@ -24,6 +24,7 @@
 pub mod batch;
 pub mod check;
 pub mod domain;
+mod goals;
 pub mod mechanics;
 pub mod model;
 mod odds;
@@ -33,7 +34,7 @@ mod task;
 pub mod validate;
 
 pub use domain::TrayDomain;
-pub use model::{beam_readings, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
+pub use model::{beam_readings, Goals, Member, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
 pub use task::parse;
 
 use crate::explicit::{self, check::name_records};
@@ -56,6 +57,21 @@ pub enum GoalKind {
     Pose,
     /// One orientation against one known wall.
     Orientation,
+}
+
+/// The goal of a task with several parts (or a part and its mirror).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SetGoal {
+    /// Which part it is, in whatever pose.
+    Identify,
+    /// Oriented against a known wall (a pose per part), whichever part.
+    Orientation,
+    /// In a known corner pose (one per part), whichever part.
+    Pose,
+    /// Which part, and oriented against a known wall.
+    IdentifyOrientation,
+    /// Which part, and in which corner pose.
+    IdentifyPose,
 }
 
 #[derive(Clone, Debug)]

@@ -2,10 +2,10 @@
 //! under the tilt classes, each class's outcomes widened by [`TILT_SLACK`],
 //! and the beams' readings in each pose.
 
-use super::mechanics::{gravity, Confusion, Place, Pose, Tray, WALLS};
+use super::mechanics::{classes_between, gravity, union_critical, Confusion, Place, Pose, Tray};
 use super::odds::{self, window, Outcome};
-use super::{Beam, GoalKind, TrayTask};
-use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask};
+use super::{Beam, GoalKind, SetGoal, TrayTask};
+use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask, Odds};
 use gwn_runtime::tray::TrayConfig;
 
 /// Tilt classes narrower than this (radians, 0.001°) are not used: a servo
@@ -21,7 +21,10 @@ pub const TILT_SLACK: f64 = std::f64::consts::PI / 180.0;
 pub const READINGS: [&str; 2] = ["0", "1"];
 
 /// A tray task made finite: its reachable poses, tilt classes and beams.
+/// With several parts the states are (part, pose) pairs: each part's
+/// poses in turn, in the order of [`TrayModel::members`].
 pub struct TrayModel {
+    /// The first part's mechanics (the only part's, for one part).
     pub tray: Tray,
     pub poses: Vec<Pose>,
     /// States named after the poses; one action per kept tilt class, one
@@ -34,6 +37,32 @@ pub struct TrayModel {
     /// Tilt classes found, before merging equal and dominated ones.
     pub classes: usize,
     pub rig: TrayConfig,
+    /// The parts the tray may hold, and per state the one it is of.
+    pub members: Vec<Member>,
+    pub member_of: Vec<usize>,
+    /// Per goal set, the identity (index into `part_names`) all its states
+    /// are of, where the goal names one.
+    pub goal_parts: Vec<Option<usize>>,
+    /// The identities' names; empty for a single part.
+    pub part_names: Vec<String>,
+}
+
+/// One part the tray may hold: its mechanics, the identity it is of, and
+/// the prefix its states are named with (none for a single part).
+#[derive(Clone, Debug)]
+pub struct Member {
+    pub label: Option<String>,
+    pub identity: usize,
+    pub tray: Tray,
+}
+
+/// What a model's goal sets are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Goals {
+    /// One part: its corner poses or orientations.
+    One(GoalKind),
+    /// Several parts.
+    Set(SetGoal),
 }
 
 fn pose_name(p: &Pose) -> String {
@@ -46,22 +75,58 @@ fn pose_name(p: &Pose) -> String {
 
 impl TrayModel {
     pub fn new(task: &TrayTask, sensing: bool) -> TrayModel {
-        let tray = task.mechanics();
-        let mut poses: Vec<Pose> = Vec::new();
-        for w in &task.start {
-            for theta in tray.stable(*w) {
-                poses.push(Pose {
-                    place: Place::Mid(*w),
-                    theta,
-                });
-            }
-        }
-        let initial: Vec<usize> = (0..poses.len()).collect();
-        let (classes, outcomes) = close(&tray, &mut poses);
+        let one = Member {
+            label: None,
+            identity: 0,
+            tray: task.mechanics(),
+        };
+        TrayModel::build(task, vec![one], Vec::new(), Goals::One(task.goal), sensing)
+    }
+
+    /// The model of `task`'s tray holding one of `members` (the task's own
+    /// part is not used), identities named `part_names`.
+    pub fn build(
+        task: &TrayTask,
+        members: Vec<Member>,
+        part_names: Vec<String>,
+        goal: Goals,
+        sensing: bool,
+    ) -> TrayModel {
+        let trays: Vec<&Tray> = members.iter().map(|m| &m.tray).collect();
+        let mut poses: Vec<Vec<Pose>> = trays
+            .iter()
+            .map(|tray| {
+                let mut own = Vec::new();
+                for w in &task.start {
+                    for theta in tray.stable(*w) {
+                        own.push(Pose {
+                            place: Place::Mid(*w),
+                            theta,
+                        });
+                    }
+                }
+                own
+            })
+            .collect();
+        let starts: Vec<usize> = poses.iter().map(Vec::len).collect();
+        let (classes, outcomes) = close(&trays, &mut poses);
+        let offsets: Vec<usize> = poses
+            .iter()
+            .scan(0, |at, p| {
+                let o = *at;
+                *at += p.len();
+                Some(o)
+            })
+            .collect();
+        let n: usize = poses.iter().map(Vec::len).sum();
         let azimuths: Vec<f64> = classes.iter().map(|c| c.0).collect();
-        let exact = sorted(&outcomes);
-        let rows = widen(&exact, &classes, TILT_SLACK);
-        let kept = keep(&classes, &rows, poses.len());
+        let exact: Vec<Vec<Vec<Outcome>>> = outcomes.iter().map(|o| sorted(o)).collect();
+        let own_rows: Vec<Vec<Vec<Outcome>>> = exact
+            .iter()
+            .map(|e| widen(e, &classes, TILT_SLACK))
+            .collect();
+        let rows = joined(&own_rows, &offsets, classes.len());
+        let kept = keep(&classes, &rows, n);
         let actions: Vec<FiniteAction> = kept
             .iter()
             .map(|a| FiniteAction {
@@ -83,99 +148,205 @@ impl TrayModel {
                     .collect()
             })
             .collect();
-        let sensors = beam_sensors(&tray, beams, &poses);
-        let effects: Vec<Vec<Vec<usize>>> = actions.iter().map(|a| a.effect.clone()).collect();
-        let odds = odds::odds(&odds::Inputs {
-            tray: &tray,
-            poses: &poses,
-            starts: initial.len(),
-            classes: &classes,
-            exact: &exact,
-            slack: TILT_SLACK,
-            kept: &kept,
-            effects: &effects,
-            beams,
-            readings: &sensors
+        let all: Vec<Pose> = poses.concat();
+        let member_of: Vec<usize> = (0..members.len())
+            .flat_map(|v| std::iter::repeat_n(v, poses[v].len()))
+            .collect();
+        let sensors = beam_sensors(&trays, &member_of, beams, &all);
+        let mut parts = Vec::new();
+        for v in 0..members.len() {
+            let local = |x: usize| x - offsets[v];
+            let range = offsets[v]..offsets[v] + poses[v].len();
+            let effects: Vec<Vec<Vec<usize>>> = actions
                 .iter()
-                .map(|s| s.consistent.clone())
-                .collect::<Vec<_>>(),
-        });
+                .map(|a| {
+                    a.effect[range.clone()]
+                        .iter()
+                        .map(|e| e.iter().map(|y| local(*y)).collect())
+                        .collect()
+                })
+                .collect();
+            let readings: Vec<Vec<Vec<usize>>> = sensors
+                .iter()
+                .map(|s| s.consistent[range.clone()].to_vec())
+                .collect();
+            parts.push(odds::odds(&odds::Inputs {
+                tray: trays[v],
+                poses: &poses[v],
+                starts: starts[v],
+                classes: &classes,
+                exact: &exact[v],
+                slack: TILT_SLACK,
+                kept: &kept,
+                effects: &effects,
+                beams,
+                readings: &readings,
+            }));
+        }
+        let odds = joined_odds(parts, &members);
+        let initial: Vec<usize> = (0..members.len())
+            .flat_map(|v| offsets[v]..offsets[v] + starts[v])
+            .collect();
+        let (goals, goal_parts) = super::goals::goal_sets(&members, &offsets, &poses, goal);
+        let states = match &members[..] {
+            [only] if only.label.is_none() => state_names(&all),
+            _ => labelled_names(&members, &poses),
+        };
         let finite = FiniteTask {
             name: task.name.clone(),
-            states: state_names(&poses),
+            states,
             initial,
-            goals: goals(&tray, &poses, task.goal),
+            goals,
             actions,
             sensors,
             odds,
         };
         TrayModel {
             azimuths: kept.iter().map(|a| azimuths[*a]).collect(),
-            tray,
-            poses,
+            tray: members[0].tray.clone(),
+            poses: all,
             finite,
             confusions,
             classes: classes.len(),
             rig: task.rig,
+            members,
+            member_of,
+            goal_parts,
+            part_names,
         }
     }
 }
 
-/// Adds to `poses` every pose the tilts reach from them, and returns the
-/// tilt classes with each one's outcome from each pose. Corner poses add
+/// Each part's rows (over its own poses) as one row over every state.
+fn joined(own: &[Vec<Vec<Outcome>>], offsets: &[usize], classes: usize) -> Vec<Vec<Outcome>> {
+    if own.len() == 1 {
+        return own[0].clone();
+    }
+    (0..classes)
+        .map(|k| {
+            own.iter()
+                .zip(offsets)
+                .flat_map(|(rows, o)| {
+                    rows[k]
+                        .iter()
+                        .map(move |r| r.clone().map(|v| v.iter().map(|y| y + o).collect()))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Each part's odds (over its own poses) as one, rows in state order; the
+/// defaults of several parts each named after its part where they differ.
+fn joined_odds(mut parts: Vec<Odds>, members: &[Member]) -> Odds {
+    if parts.len() == 1 {
+        return parts.remove(0);
+    }
+    let mut out = Odds {
+        prior: Vec::new(),
+        actions: vec![Vec::new(); parts[0].actions.len()],
+        sensors: vec![Vec::new(); parts[0].sensors.len()],
+        defaults: vec![format!(
+            "start: uniform over the {} parts, and over each part's stable poses on the listed walls",
+            members.len()
+        )],
+    };
+    let common: Vec<String> = parts[0]
+        .defaults
+        .iter()
+        .skip(1)
+        .filter(|d| parts.iter().all(|p| p.defaults.contains(d)))
+        .cloned()
+        .collect();
+    out.defaults.extend(common.iter().cloned());
+    for (p, m) in parts.into_iter().zip(members) {
+        for (a, rows) in p.actions.into_iter().enumerate() {
+            out.actions[a].extend(rows);
+        }
+        for (s, rows) in p.sensors.into_iter().enumerate() {
+            out.sensors[s].extend(rows);
+        }
+        let name = m.label.clone().unwrap_or_default();
+        for d in p.defaults.iter().skip(1).filter(|d| !common.contains(d)) {
+            out.defaults.push(format!("part {name}: {d}"));
+        }
+    }
+    out
+}
+
+/// Adds to each part's `poses` every pose the tilts reach from them, and
+/// returns the tilt classes (of all parts' critical azimuths together)
+/// with each part's outcome from each of its poses. Corner poses add
 /// critical azimuths, so this repeats until neither the poses nor the
 /// classes change.
-fn close(tray: &Tray, poses: &mut Vec<Pose>) -> (Vec<(f64, f64)>, Vec<Vec<Outcome>>) {
+fn close(trays: &[&Tray], poses: &mut [Vec<Pose>]) -> (Vec<(f64, f64)>, Vec<Vec<Vec<Outcome>>>) {
+    // Most classes survive a round unchanged: keep their outcomes.
+    let mut memo: Vec<std::collections::HashMap<(u64, usize), Outcome>> =
+        vec![Default::default(); trays.len()];
+    loop {
+        // Every gap, however narrow, for widening; only classes of at
+        // least MIN_CLASS become actions.
+        let classes = classes_between(&union_critical(trays, poses), 0.0);
+        let azimuths: Vec<f64> = classes.iter().map(|c| c.0).collect();
+        let mut grew = false;
+        let mut all = Vec::with_capacity(trays.len());
+        for (v, tray) in trays.iter().enumerate() {
+            let before = poses[v].len();
+            all.push(close_one(tray, &azimuths, &mut poses[v], &mut memo[v]));
+            grew |= poses[v].len() != before;
+        }
+        if !grew {
+            return (classes, all);
+        }
+    }
+}
+
+/// One round of [`close`] for one part: its outcome of each azimuth from
+/// each of its poses, adding the poses reached.
+fn close_one(
+    tray: &Tray,
+    azimuths: &[f64],
+    poses: &mut Vec<Pose>,
+    memo: &mut std::collections::HashMap<(u64, usize), Outcome>,
+) -> Vec<Vec<Outcome>> {
     let find = |poses: &[Pose], p: &Pose| {
         poses
             .iter()
             .position(|q| q.place == p.place && tray.same(q.theta, p.theta))
     };
-    // Most classes survive a round unchanged: keep their outcomes.
-    let mut memo: std::collections::HashMap<(u64, usize), Outcome> =
-        std::collections::HashMap::new();
-    loop {
-        // Every gap, however narrow, for widening; only classes of at
-        // least MIN_CLASS become actions.
-        let classes = tray.classes(poses, 0.0);
-        let azimuths: Vec<f64> = classes.iter().map(|c| c.0).collect();
-        let before = poses.len();
-        let mut outcomes = Vec::with_capacity(azimuths.len());
-        for psi in &azimuths {
-            let u = gravity(*psi);
-            let mut row = Vec::with_capacity(poses.len());
-            let mut k = 0;
-            while k < poses.len() {
-                if let Some(r) = memo.get(&(psi.to_bits(), k)) {
-                    row.push(r.clone());
-                    k += 1;
-                    continue;
-                }
-                let r = tray.tilt(poses[k], u).and_then(|to| {
-                    if to.is_empty() {
-                        return Err(Confusion::Undecided);
-                    }
-                    Ok(to
-                        .iter()
-                        .map(|p| match find(poses, p) {
-                            Some(i) => i,
-                            None => {
-                                poses.push(*p);
-                                poses.len() - 1
-                            }
-                        })
-                        .collect::<Vec<usize>>())
-                });
-                memo.insert((psi.to_bits(), k), r.clone());
-                row.push(r);
+    let mut outcomes = Vec::with_capacity(azimuths.len());
+    for psi in azimuths {
+        let u = gravity(*psi);
+        let mut row = Vec::with_capacity(poses.len());
+        let mut k = 0;
+        while k < poses.len() {
+            if let Some(r) = memo.get(&(psi.to_bits(), k)) {
+                row.push(r.clone());
                 k += 1;
+                continue;
             }
-            outcomes.push(row);
+            let r = tray.tilt(poses[k], u).and_then(|to| {
+                if to.is_empty() {
+                    return Err(Confusion::Undecided);
+                }
+                Ok(to
+                    .iter()
+                    .map(|p| match find(poses, p) {
+                        Some(i) => i,
+                        None => {
+                            poses.push(*p);
+                            poses.len() - 1
+                        }
+                    })
+                    .collect::<Vec<usize>>())
+            });
+            memo.insert((psi.to_bits(), k), r.clone());
+            row.push(r);
+            k += 1;
         }
-        if poses.len() == before {
-            return (classes, outcomes);
-        }
+        outcomes.push(row);
     }
+    outcomes
 }
 
 /// The classes that become actions (ascending): equal classes merged, then
@@ -225,24 +396,45 @@ fn sorted(outcomes: &[Vec<Outcome>]) -> Vec<Vec<Outcome>> {
         .collect()
 }
 
-/// One sensor per beam, its readings in each pose.
-fn beam_sensors(tray: &Tray, beams: &[Beam], poses: &[Pose]) -> Vec<FiniteSensor> {
+/// One sensor per beam, its readings in each state (`poses`, each of the
+/// part `member_of` says, whose mechanics `trays` holds).
+fn beam_sensors(
+    trays: &[&Tray],
+    member_of: &[usize],
+    beams: &[Beam],
+    poses: &[Pose],
+) -> Vec<FiniteSensor> {
     beams
         .iter()
         .enumerate()
         .map(|(k, b)| FiniteSensor {
             name: format!("BEAM{k}-{}", b.wall.name()),
             readings: READINGS.iter().map(|r| r.to_string()).collect(),
-            consistent: poses.iter().map(|p| beam_readings(tray, b, p)).collect(),
+            consistent: poses
+                .iter()
+                .zip(member_of)
+                .map(|(p, v)| beam_readings(trays[*v], b, p))
+                .collect(),
         })
         .collect()
 }
 
 /// The poses' names, unique (a repeated name gets `#2`, `#3`, ...).
 fn state_names(poses: &[Pose]) -> Vec<String> {
+    unique(poses.iter().map(pose_name))
+}
+
+/// Several parts' states named `PART:POSE` (`J:south@90.00`), unique.
+fn labelled_names(members: &[Member], poses: &[Vec<Pose>]) -> Vec<String> {
+    unique(members.iter().zip(poses).flat_map(|(m, ps)| {
+        let label = m.label.clone().unwrap_or_default();
+        ps.iter().map(move |p| format!("{label}:{}", pose_name(p)))
+    }))
+}
+
+fn unique(bases: impl Iterator<Item = String>) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
-    for p in poses {
-        let base = pose_name(p);
+    for base in bases {
         let mut name = base.clone();
         let mut k = 2;
         while names.contains(&name) {
@@ -304,34 +496,6 @@ pub fn beam_readings(tray: &Tray, b: &Beam, p: &Pose) -> Vec<usize> {
                 (_, true) => vec![1],
                 _ => vec![0, 1],
             }
-        }
-    }
-}
-
-fn goals(tray: &Tray, poses: &[Pose], kind: GoalKind) -> Vec<Vec<usize>> {
-    match kind {
-        GoalKind::Pose => (0..poses.len())
-            .filter(|i| matches!(poses[*i].place, Place::Corner(_)))
-            .map(|i| vec![i])
-            .collect(),
-        GoalKind::Orientation => {
-            let mut out: Vec<Vec<usize>> = Vec::new();
-            for w in WALLS {
-                for (i, p) in poses.iter().enumerate() {
-                    if !p.place.touches(w) {
-                        continue;
-                    }
-                    let set: Vec<usize> = (0..poses.len())
-                        .filter(|j| {
-                            poses[*j].place.touches(w) && tray.same(poses[*j].theta, p.theta)
-                        })
-                        .collect();
-                    if set.first() == Some(&i) {
-                        out.push(set);
-                    }
-                }
-            }
-            out
         }
     }
 }

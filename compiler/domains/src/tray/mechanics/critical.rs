@@ -152,14 +152,36 @@ impl Tray {
     /// critical azimuths and the gap's width, skipping gaps narrower than
     /// `min_gap`.
     pub fn classes(&self, poses: &[Pose], min_gap: f64) -> Vec<(f64, f64)> {
-        let c = self.critical(poses);
-        let mut out = Vec::new();
-        for (k, a) in c.iter().enumerate() {
-            let b = c.get(k + 1).copied().unwrap_or(c[0] + TAU);
-            if b - a >= min_gap {
-                out.push((((a + b) / 2.0).rem_euclid(TAU), b - a));
-            }
-        }
-        out
+        classes_between(&self.critical(poses), min_gap)
     }
+}
+
+/// The classes between the critical azimuths `c` (sorted, in `[0, 2π)`):
+/// the middle of each gap and its width, skipping gaps narrower than
+/// `min_gap`.
+pub fn classes_between(c: &[f64], min_gap: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for (k, a) in c.iter().enumerate() {
+        let b = c.get(k + 1).copied().unwrap_or(c[0] + TAU);
+        if b - a >= min_gap {
+            out.push((((a + b) / 2.0).rem_euclid(TAU), b - a));
+        }
+    }
+    out
+}
+
+/// The critical azimuths of several parts' trays together, each with its
+/// own poses: every part's outcome is constant between them.
+pub fn union_critical(trays: &[&Tray], poses: &[Vec<Pose>]) -> Vec<f64> {
+    if let ([t], [p]) = (trays, poses) {
+        return t.critical(p);
+    }
+    let mut out: Vec<f64> = trays
+        .iter()
+        .zip(poses)
+        .flat_map(|(t, p)| t.critical(p))
+        .collect();
+    out.sort_by(f64::total_cmp);
+    out.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+    out
 }

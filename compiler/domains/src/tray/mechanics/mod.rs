@@ -65,6 +65,7 @@
 
 mod corner;
 mod critical;
+pub use critical::{classes_between, union_critical};
 mod cross;
 mod race;
 mod wall;
