@@ -30,14 +30,17 @@ pub mod model;
 mod odds;
 pub mod plot;
 pub mod servos;
+pub mod several;
 mod task;
 pub mod validate;
 
 pub use domain::TrayDomain;
 pub use model::{beam_readings, Goals, Member, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
+pub use several::TraySet;
 pub use task::parse;
 
-use crate::explicit::{self, check::name_records};
+use crate::explicit::check::{name_records, Resolution};
+use crate::explicit::{self, FiniteTask};
 use crate::part::Part;
 use crate::render::Labels;
 use crate::report::{Reach, Settings, Validation, Verdict};
@@ -139,6 +142,53 @@ fn plan_model<B: StateSet>(
     )
 }
 
+/// Plans a tray model, its beliefs in a word or wider bitsets.
+fn compile_model(
+    model: &TrayModel,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
+    if model.poses.len() <= 64 {
+        plan_model::<u64>(model, options, progress)
+    } else {
+        plan_model::<Wide>(model, options, progress)
+    }
+}
+
+/// `gwn verify` of a plan against a model (with beams) and the model
+/// without them (for a blind plan's odds).
+fn verify_model(
+    model: &TrayModel,
+    blind: &TrayModel,
+    rig: &TrayConfig,
+    plan: &Plan<'_>,
+) -> (Verdict, Reach) {
+    let (t, r) = check::resolve_with(model, blind, plan);
+    let (mut v, reach) = explicit::check::check(&t, &r, plan, DomainKind::Tray);
+    v.add(crate::report::rig_problem(plan, &rig.encode()));
+    v.add(explicit::figures::promise_problems(&t, &r, plan));
+    if let Some(f) = explicit::figures::figures(&t, &r, plan) {
+        v.success_probability = Some(f.success_probability);
+        v.expected_steps = Some(f.expected_steps);
+    }
+    (v, reach)
+}
+
+fn info_model(model: &TrayModel) -> gwn_planner::info::Info {
+    if model.poses.len() <= 64 {
+        gwn_planner::info::first_moves(&TrayDomain::<u64>::new(model))
+    } else {
+        gwn_planner::info::first_moves(&TrayDomain::<Wide>::new(model))
+    }
+}
+
+/// A plan's records named after a resolved model's, for `explain`.
+fn labels_of(t: &FiniteTask, r: &Resolution, plan: &Plan<'_>) -> Labels {
+    let mut labels = Labels::of_plan(plan);
+    name_records(t, plan, &mut labels);
+    labels.with_reach(explicit::check::check(t, r, plan, DomainKind::Tray).1)
+}
+
 impl crate::task::Task for TrayTask {
     fn name(&self) -> &str {
         &self.name
@@ -153,33 +203,20 @@ impl crate::task::Task for TrayTask {
         options: &Options,
         progress: &mut dyn FnMut(&Stats),
     ) -> Result<Compiled, CompileError> {
-        let model = TrayModel::new(self, options.sensing);
-        if model.poses.len() <= 64 {
-            plan_model::<u64>(&model, options, progress)
-        } else {
-            plan_model::<Wide>(&model, options, progress)
-        }
+        compile_model(&TrayModel::new(self, options.sensing), options, progress)
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
-        let (t, r) = check::resolve(self, plan);
-        let (mut v, reach) = explicit::check::check(&t, &r, plan, DomainKind::Tray);
-        v.add(crate::report::rig_problem(plan, &self.rig.encode()));
-        v.add(explicit::figures::promise_problems(&t, &r, plan));
-        if let Some(f) = explicit::figures::figures(&t, &r, plan) {
-            v.success_probability = Some(f.success_probability);
-            v.expected_steps = Some(f.expected_steps);
-        }
-        (v, reach)
+        verify_model(
+            &TrayModel::new(self, true),
+            &TrayModel::new(self, false),
+            &self.rig,
+            plan,
+        )
     }
 
     fn info(&self) -> Option<gwn_planner::info::Info> {
-        let model = TrayModel::new(self, true);
-        Some(if model.poses.len() <= 64 {
-            gwn_planner::info::first_moves(&TrayDomain::<u64>::new(&model))
-        } else {
-            gwn_planner::info::first_moves(&TrayDomain::<Wide>::new(&model))
-        })
+        Some(info_model(&TrayModel::new(self, true)))
     }
 
     fn node_info(&self, plan: &Plan<'_>) -> Option<Vec<explicit::figures::NodeInfo>> {
@@ -207,9 +244,7 @@ impl crate::task::Task for TrayTask {
 
     fn labels(&self, plan: &Plan<'_>) -> Labels {
         let (t, r) = check::resolve(self, plan);
-        let mut labels = Labels::of_plan(plan);
-        name_records(&t, plan, &mut labels);
-        labels.with_reach(explicit::check::check(&t, &r, plan, DomainKind::Tray).1)
+        labels_of(&t, &r, plan)
     }
 
     fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {

@@ -1,0 +1,214 @@
+//! A tray that may hold one of several parts (the paper's section 8: "we
+//! simply extend the task state space X to incorporate the additional
+//! variables"): the state is (part, pose), each part tilted by its own
+//! mechanics, the tilt classes those of every part's critical azimuths
+//! together. Goals name the part ([`SetGoal`]): the plan ends knowing which
+//! part is in the tray, and (for the combined kinds) its orientation or
+//! pose.
+
+use super::model::{Goals, Member};
+use super::{check, SetGoal, TrayModel, TrayTask, REGISTRATION};
+use crate::explicit;
+use crate::part::Part;
+use crate::render::Labels;
+use crate::report::{Reach, Settings, Validation, Verdict};
+use crate::simulate::{Nature, SimError, World};
+use crate::task::{PlotError, Registration, ValidateError};
+use gwn_planner::compile::{CompileError, Compiled};
+use gwn_planner::search::{Options, Stats};
+use gwn_runtime::{DomainKind, Plan};
+use std::borrow::Cow;
+
+/// One part the tray may hold, as planned: the identity it is of and its
+/// outline.
+#[derive(Clone, Debug)]
+pub struct SetPart {
+    pub identity: usize,
+    pub part: Part,
+}
+
+/// A tray task with several parts (or one part that may come mirrored).
+#[derive(Clone, Debug)]
+pub struct TraySet {
+    /// The tray, beams, start walls and rig; `base.part` is the first
+    /// part's drawing, `base.goal` unused.
+    pub base: TrayTask,
+    /// The identities' names, in the order tables number them.
+    pub names: Vec<String>,
+    /// The parts planned with, each of one identity.
+    pub parts: Vec<SetPart>,
+    pub goal: SetGoal,
+    /// Why two identities cannot be told apart, in the parts' terms, when
+    /// they are congruent.
+    pub confusable: Option<String>,
+}
+
+impl TraySet {
+    /// Each part's mechanics, named after its identity (`NAME~k` for the
+    /// `k`-th of an identity's several outlines).
+    pub fn members(&self) -> Vec<Member> {
+        let mut seen = vec![0usize; self.names.len()];
+        self.parts
+            .iter()
+            .map(|p| {
+                seen[p.identity] += 1;
+                let many = self
+                    .parts
+                    .iter()
+                    .filter(|q| q.identity == p.identity)
+                    .count();
+                let name = &self.names[p.identity];
+                let label = if many > 1 {
+                    format!("{name}~{}", seen[p.identity])
+                } else {
+                    name.clone()
+                };
+                let task = TrayTask {
+                    part: p.part.clone(),
+                    ..self.base.clone()
+                };
+                Member {
+                    label: Some(label),
+                    identity: p.identity,
+                    tray: task.mechanics(),
+                }
+            })
+            .collect()
+    }
+
+    pub fn model(&self, sensing: bool) -> TrayModel {
+        TrayModel::build(
+            &self.base,
+            self.members(),
+            self.names.clone(),
+            Goals::Set(self.goal),
+            sensing,
+        )
+    }
+
+    /// Whether the goal asks which part it is.
+    pub fn identifies(&self) -> bool {
+        !matches!(self.goal, SetGoal::Orientation | SetGoal::Pose)
+    }
+
+    /// The parts' names as a list in words: `"J", "K" and "L"`.
+    fn listed(&self) -> String {
+        let quoted: Vec<String> = self.names.iter().map(|n| format!("\"{n}\"")).collect();
+        match quoted.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+            _ => quoted.join(""),
+        }
+    }
+
+    /// The states a plan's goal `g` holds that are not of the part the
+    /// model's goal names, as problems.
+    fn goal_problems(&self, model: &TrayModel) -> Vec<String> {
+        let mut out = Vec::new();
+        for (g, set) in model.finite.goals.iter().enumerate() {
+            let Some(part) = model.goal_parts.get(g).copied().flatten() else {
+                continue;
+            };
+            for x in set {
+                let identity = model.members[model.member_of[*x]].identity;
+                if identity != part {
+                    out.push(format!(
+                        "goal {g} names part \"{}\" but holds state {} of part \"{}\"",
+                        self.names[part], model.finite.states[*x], self.names[identity]
+                    ));
+                }
+            }
+        }
+        out
+    }
+}
+
+impl crate::task::Task for TraySet {
+    fn name(&self) -> &str {
+        &self.base.name
+    }
+
+    fn registration(&self) -> &'static Registration {
+        &REGISTRATION
+    }
+
+    /// Plans the product model; identification that cannot be had is
+    /// refused with the reason in the parts' terms.
+    fn compile(
+        &self,
+        options: &Options,
+        progress: &mut dyn FnMut(&Stats),
+    ) -> Result<Compiled, CompileError> {
+        let model = self.model(options.sensing);
+        let mut c = super::compile_model(&model, options, progress)?;
+        if !c.summary.solvable && self.identifies() {
+            let why = c.summary.reason.take().unwrap_or_default();
+            c.summary.reason = Some(match &self.confusable {
+                Some(reason) => reason.clone(),
+                None => format!(
+                    "no tilts and beam readings tell parts {} apart from every start pose ({why})",
+                    self.listed()
+                ),
+            });
+        }
+        Ok(c)
+    }
+
+    fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
+        let model = self.model(true);
+        let (mut v, reach) = super::verify_model(&model, &self.model(false), &self.base.rig, plan);
+        v.add(self.goal_problems(&model));
+        (v, reach)
+    }
+
+    fn info(&self) -> Option<gwn_planner::info::Info> {
+        Some(super::info_model(&self.model(true)))
+    }
+
+    fn node_info(&self, plan: &Plan<'_>) -> Option<Vec<explicit::figures::NodeInfo>> {
+        let (t, r) = check::resolve_with(&self.model(true), &self.model(false), plan);
+        explicit::figures::node_info(&t, &r, plan)
+    }
+
+    fn world<'a>(
+        &'a self,
+        plan: &'a Plan<'a>,
+        nature: &'a Nature,
+        _trials: usize,
+        seed: u64,
+    ) -> Result<Box<dyn World + 'a>, SimError> {
+        let (t, r) = check::resolve_with(&self.model(true), &self.model(false), plan);
+        Ok(Box::new(explicit::sim::FiniteWorld::new(
+            Cow::Owned(t),
+            r,
+            DomainKind::Tray,
+            plan,
+            nature,
+            seed,
+        )))
+    }
+
+    fn labels(&self, plan: &Plan<'_>) -> Labels {
+        let (t, r) = check::resolve_with(&self.model(true), &self.model(false), plan);
+        super::labels_of(&t, &r, plan)
+    }
+
+    fn plot(&self, _dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        Err(PlotError::Refused(
+            "plot draws tray tasks of one part (a task with several parts or a mirror is not drawn)",
+        ))
+    }
+
+    fn validate(
+        &self,
+        _settings: &Settings,
+        _progress: &mut dyn FnMut(&str, usize, usize),
+    ) -> Result<(Validation, &'static str), ValidateError> {
+        Err(ValidateError::Refused(
+            "physics validation is for tray tasks of one part (several parts or a mirror are checked by verify and simulate only)",
+        ))
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
