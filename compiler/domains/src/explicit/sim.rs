@@ -90,6 +90,9 @@ pub struct FiniteWorld<'a> {
     state: usize,
     /// Position in a script.
     cursor: usize,
+    /// Per state, the part it is of, as the table's part list numbers
+    /// them (empty: the task names no parts).
+    parts: Vec<Option<u8>>,
 }
 
 impl<'a> FiniteWorld<'a> {
@@ -118,7 +121,20 @@ impl<'a> FiniteWorld<'a> {
             runs: 0,
             state: 0,
             cursor: 0,
+            parts: Vec::new(),
         }
+    }
+
+    /// The same world, each state of the part `parts` gives (as the
+    /// table's part list numbers them), for [`World::truth`].
+    pub fn with_parts(mut self, parts: Vec<Option<u8>>) -> FiniteWorld<'a> {
+        self.parts = parts;
+        self
+    }
+
+    /// The part the true state is of, where the task names parts.
+    pub fn part(&self) -> Option<u8> {
+        self.parts.get(self.state).copied().flatten()
     }
 
     /// The next scripted name of `kind`.

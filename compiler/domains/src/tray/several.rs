@@ -176,15 +176,19 @@ impl crate::task::Task for TraySet {
         _trials: usize,
         seed: u64,
     ) -> Result<Box<dyn World + 'a>, SimError> {
-        let (t, r) = check::resolve_with(&self.model(true), &self.model(false), plan);
-        Ok(Box::new(explicit::sim::FiniteWorld::new(
-            Cow::Owned(t),
-            r,
-            DomainKind::Tray,
-            plan,
-            nature,
-            seed,
-        )))
+        let model = self.model(true);
+        let (t, r) = check::resolve_with(&model, &self.model(false), plan);
+        // The CONFUSED state the check adds is of no part.
+        let parts = (0..t.states.len())
+            .map(|x| {
+                let v = model.member_of.get(x)?;
+                u8::try_from(model.members[*v].identity).ok()
+            })
+            .collect();
+        Ok(Box::new(
+            explicit::sim::FiniteWorld::new(Cow::Owned(t), r, DomainKind::Tray, plan, nature, seed)
+                .with_parts(parts),
+        ))
     }
 
     fn labels(&self, plan: &Plan<'_>) -> Labels {
