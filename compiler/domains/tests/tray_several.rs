@@ -4,7 +4,7 @@
 use gwn_domains::part::Part;
 use gwn_domains::task::Task;
 use gwn_domains::tray::several::SetPart;
-use gwn_domains::tray::{SetGoal, TraySet, TrayTask};
+use gwn_domains::tray::{Goals, SetGoal, TraySet, TrayTask};
 use gwn_planner::search::Options;
 use gwn_runtime::Plan;
 use nalgebra::Vector2 as Vec2;
@@ -48,7 +48,8 @@ fn wrench(goal: SetGoal) -> TraySet {
         ],
         names: vec!["L".into(), "J".into()],
         base,
-        goal,
+        goal: Goals::Set(goal),
+        placement: None,
         confusable: None,
     }
 }
@@ -96,7 +97,7 @@ fn the_shipped_beams_cannot_tell_the_wrench_from_its_mirror() {
         "{why}"
     );
     // Without identifying, the same beams bring either part to a pose.
-    t.goal = SetGoal::Pose;
+    t.goal = Goals::Set(SetGoal::Pose);
     plan(&t);
 }
 

@@ -2,6 +2,7 @@
 //! results pruned (section 6) and tray records in the table.
 
 use super::mechanics::{Confusion, WALLS};
+use super::placement::When;
 use super::TrayModel;
 use crate::explicit::FiniteDomain;
 use gwn_planner::belief::StateSet;
@@ -18,6 +19,11 @@ pub struct TrayDomain<'m, B> {
     /// Per action: states with a no-contact, an undecided outcome.
     no_contact: Vec<B>,
     undecided: Vec<B>,
+    /// Actions from this index on move a beam ([`super::placement`]).
+    tilts: usize,
+    /// For a beam placed before the first tilt: the states before it is
+    /// placed, from which only the moves lead on.
+    unplaced: Option<B>,
 }
 
 impl<'m, B: StateSet> TrayDomain<'m, B> {
@@ -34,8 +40,15 @@ impl<'m, B: StateSet> TrayDomain<'m, B> {
                 .map(|c| B::from_members(n, c.iter().filter(|x| x.1 == kind).map(|x| x.0)))
                 .collect()
         };
+        let unplaced = model
+            .placement
+            .as_ref()
+            .filter(|p| p.when == When::First)
+            .map(|p| B::from_members(n, 0..n / p.copies()));
         TrayDomain {
             model,
+            tilts: model.azimuths.len(),
+            unplaced,
             inner: FiniteDomain::new(&model.finite),
             touching,
             no_contact: of(Confusion::NoContact),
@@ -72,8 +85,19 @@ impl<B: StateSet> Game for TrayDomain<'_, B> {
     fn expand(&self, b: &B, out: &mut Expansion<Self>) {
         let mut inner = Expansion::<FiniteDomain<'_, B>>::default();
         self.inner.expand(b, &mut inner);
+        // Before a beam placed first is placed, only its moves; after, none.
+        let placing = self.unplaced.as_ref().map(|u| b.is_subset(u));
         for (a, r) in inner.actions.drain(..) {
             let k = usize::from(a);
+            if k >= self.tilts {
+                if placing != Some(false) {
+                    out.push_action(a, r);
+                }
+                continue;
+            }
+            if placing == Some(true) {
+                continue;
+            }
             let kind = if !b.intersection(&self.no_contact[k]).is_empty() {
                 NO_CONTACT
             } else if !b.intersection(&self.undecided[k]).is_empty() {
@@ -89,6 +113,9 @@ impl<B: StateSet> Game for TrayDomain<'_, B> {
             out.confusing.add(kind, 1);
         }
         for (s, range) in inner.sensings.drain(..) {
+            if placing == Some(true) {
+                continue;
+            }
             let branches: Vec<(u8, B)> = inner.branches[range].to_vec();
             out.push_sensing(s, branches);
         }

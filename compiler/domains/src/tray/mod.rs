@@ -28,6 +28,7 @@ mod goals;
 pub mod mechanics;
 pub mod model;
 mod odds;
+pub mod placement;
 pub mod plot;
 pub mod servos;
 pub mod several;

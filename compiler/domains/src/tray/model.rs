@@ -4,6 +4,7 @@
 
 use super::mechanics::{classes_between, gravity, union_critical, Confusion, Place, Pose, Tray};
 use super::odds::{self, window, Outcome};
+use super::placement::Placement;
 use super::{Beam, GoalKind, SetGoal, TrayTask};
 use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask, Odds};
 use gwn_runtime::tray::TrayConfig;
@@ -45,6 +46,9 @@ pub struct TrayModel {
     pub goal_parts: Vec<Option<usize>>,
     /// The identities' names; empty for a single part.
     pub part_names: Vec<String>,
+    /// A beam that can be moved: its places are copies of the states,
+    /// and the actions after the tilts move it ([`super::placement`]).
+    pub placement: Option<Placement>,
 }
 
 /// One part the tray may hold: its mechanics, the identity it is of, and
@@ -213,6 +217,7 @@ impl TrayModel {
             member_of,
             goal_parts,
             part_names,
+            placement: None,
         }
     }
 }

@@ -7,6 +7,7 @@
 //! pose.
 
 use super::model::{Goals, Member};
+use super::placement::{placed, Placement};
 use super::{check, SetGoal, TrayModel, TrayTask, REGISTRATION};
 use crate::explicit;
 use crate::part::Part;
@@ -37,7 +38,11 @@ pub struct TraySet {
     pub names: Vec<String>,
     /// The parts planned with, each of one identity.
     pub parts: Vec<SetPart>,
-    pub goal: SetGoal,
+    /// [`Goals::One`] for one part (`names` empty), else what of which
+    /// part the plan must know.
+    pub goal: Goals,
+    /// A beam that can be moved, if the file gives one.
+    pub placement: Option<Placement>,
     /// Why two identities cannot be told apart, in the parts' terms, when
     /// they are congruent.
     pub confusable: Option<String>,
@@ -57,18 +62,20 @@ impl TraySet {
                     .iter()
                     .filter(|q| q.identity == p.identity)
                     .count();
-                let name = &self.names[p.identity];
-                let label = if many > 1 {
-                    format!("{name}~{}", seen[p.identity])
+                let name = self.names.get(p.identity).cloned().unwrap_or_default();
+                let label = if self.names.is_empty() {
+                    None
+                } else if many > 1 {
+                    Some(format!("{name}~{}", seen[p.identity]))
                 } else {
-                    name.clone()
+                    Some(name.clone())
                 };
                 let task = TrayTask {
                     part: p.part.clone(),
                     ..self.base.clone()
                 };
                 Member {
-                    label: Some(label),
+                    label,
                     identity: p.identity,
                     tray: task.mechanics(),
                 }
@@ -77,18 +84,31 @@ impl TraySet {
     }
 
     pub fn model(&self, sensing: bool) -> TrayModel {
-        TrayModel::build(
-            &self.base,
-            self.members(),
-            self.names.clone(),
-            Goals::Set(self.goal),
-            sensing,
-        )
+        let build = |task: &TrayTask| {
+            TrayModel::build(task, self.members(), self.names.clone(), self.goal, sensing)
+        };
+        let Some(placement) = &self.placement else {
+            return build(&self.base);
+        };
+        let models = (0..placement.copies())
+            .map(|c| {
+                let mut task = self.base.clone();
+                let [near, far] = placement.places[placement.place_of_copy(c)];
+                if let Some(b) = task.beams.get_mut(placement.beam) {
+                    (b.near, b.far) = (near, far);
+                }
+                build(&task)
+            })
+            .collect();
+        placed(models, placement)
     }
 
     /// Whether the goal asks which part it is.
     pub fn identifies(&self) -> bool {
-        !matches!(self.goal, SetGoal::Orientation | SetGoal::Pose)
+        matches!(
+            self.goal,
+            Goals::Set(SetGoal::Identify | SetGoal::IdentifyOrientation | SetGoal::IdentifyPose)
+        )
     }
 
     /// The parts' names as a list in words: `"J", "K" and "L"`.
