@@ -23,6 +23,7 @@
 //! | 18 | `wrong-calibration` | the plan was made for another encoder calibration |
 //! | 19 | `bad-promise` | a version-2 table's promise section is invalid |
 //! | 20 | `unsupported-leaf` | a hopeful or give-up leaf, in a controller built without them |
+//! | 21 | `bad-identity` | a version-3 table's identity section is invalid |
 //! | 32 | `unexpected-reading` | a reading the plan's model says cannot occur |
 //! | 33 | `depth-exceeded` | more steps than the plan's stated depth |
 //! | 34 | `corrupt` | a record could not be read (impossible after loading) |
@@ -74,6 +75,7 @@ pub enum Code {
     WrongCalibration = 18,
     BadPromise = 19,
     UnsupportedLeaf = 20,
+    BadIdentity = 21,
     UnexpectedReading = 32,
     DepthExceeded = 33,
     Corrupt = 34,
@@ -97,7 +99,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in increasing order.
-    pub const ALL: [Code; 38] = [
+    pub const ALL: [Code; 39] = [
         Code::NoPlan,
         Code::Truncated,
         Code::BadMagic,
@@ -117,6 +119,7 @@ impl Code {
         Code::WrongCalibration,
         Code::BadPromise,
         Code::UnsupportedLeaf,
+        Code::BadIdentity,
         Code::UnexpectedReading,
         Code::DepthExceeded,
         Code::Corrupt,
@@ -168,6 +171,7 @@ impl Code {
             Code::WrongCalibration => "wrong-calibration",
             Code::BadPromise => "bad-promise",
             Code::UnsupportedLeaf => "unsupported-leaf",
+            Code::BadIdentity => "bad-identity",
             Code::UnexpectedReading => "unexpected-reading",
             Code::DepthExceeded => "depth-exceeded",
             Code::Corrupt => "corrupt",

@@ -150,6 +150,7 @@ fn missing_branch_is_an_unexpected_reading() {
             data: &[],
             rig: &[],
             promise: &[],
+            identity: &[],
         },
     };
     let out = common::write(&parts);
@@ -218,6 +219,7 @@ fn depth_is_enforced() {
             data: &[],
             rig: &[],
             promise: &[],
+            identity: &[],
         },
     };
     let out = common::write(&parts);

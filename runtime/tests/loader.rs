@@ -74,6 +74,7 @@ fn build(nodes: &[Node], edges: &[u16]) -> Result<Plan<'static>, LoadError> {
             data: &[],
             rig: &[],
             promise: &[],
+            identity: &[],
         },
     };
     let out = common::write(&parts);
@@ -123,13 +124,13 @@ fn unsupported_version() {
     let mut b = valid();
     // The version varint follows the 4 magic bytes.
     assert_eq!(b[4], VERSION_1 as u8);
-    b[4] = 3;
+    b[4] = 4;
     let n = b.len() - 4;
     let crc = crc32(&b[..n]).to_le_bytes();
     b[n..].copy_from_slice(&crc);
     assert_eq!(
         Plan::parse(&b).unwrap_err(),
-        LoadError::UnsupportedVersion(3)
+        LoadError::UnsupportedVersion(4)
     );
 }
 
@@ -166,6 +167,7 @@ fn oversize_counts() {
             data: &[],
             rig: &[],
             promise: &[],
+            identity: &[],
         },
     };
     assert_eq!(
@@ -191,6 +193,7 @@ fn counts_must_match_sections() {
             data: &[],
             rig: &[],
             promise: &[],
+            identity: &[],
         },
     };
     assert!(matches!(
@@ -216,6 +219,7 @@ fn unknown_records() {
             data: &[],
             rig: &[],
             promise: &[],
+            identity: &[],
         },
     };
     assert!(matches!(
@@ -433,6 +437,7 @@ fn fault_codes_are_stable_and_unique() {
         (18, "wrong-calibration"),
         (19, "bad-promise"),
         (20, "unsupported-leaf"),
+        (21, "bad-identity"),
         (32, "unexpected-reading"),
         (33, "depth-exceeded"),
         (34, "corrupt"),

@@ -147,3 +147,53 @@ fn the_rig_levels_the_tray_between_tilts() {
     rig.beams[0].done();
     rig.delay.done();
 }
+
+/// Records the moves a plan asks of a beam stage.
+#[derive(Default)]
+struct Stage(Vec<(u16, f32)>);
+
+impl gwn_runtime::tray::BeamStage for Stage {
+    fn move_beam(
+        &mut self,
+        beam: u16,
+        distance_mm: f32,
+    ) -> Result<(), gwn_runtime::tray::TrayError> {
+        self.0.push((beam, distance_mm));
+        Ok(())
+    }
+}
+
+/// A `MoveBeam` goes to the rig's stage and moves no servo; a rig with
+/// fixed beams, or without the beam, refuses it as not for this rig.
+#[test]
+fn a_beam_move_goes_to_the_stage_and_fixed_beams_refuse_it() {
+    use gwn_runtime::tray::TrayError;
+    use gwn_runtime::Rig;
+    let config = TrayConfig::new(10.0, 500, DEFAULT_SERVO);
+    let new = || {
+        TrayRig::new(
+            PwmMock::new(&[]),
+            PwmMock::new(&[]),
+            [PinMock::new(&[])],
+            CheckedDelay::new(&[]),
+            config,
+        )
+    };
+    let move_to = |beam, distance_mm| Action::MoveBeam { beam, distance_mm };
+    let mut fixed = new();
+    assert_eq!(fixed.act(move_to(0, 20.0)), Err(TrayError::NotATrayRecord));
+    let mut staged = new().with_stage(Stage::default());
+    staged.act(move_to(0, 42.0)).unwrap();
+    assert_eq!(staged.act(move_to(1, 42.0)), Err(TrayError::NoSuchBeam(1)));
+    assert_eq!(staged.stage.0, vec![(0, 42.0)]);
+    for rig in [&mut fixed.outer, &mut staged.outer] {
+        rig.done();
+    }
+    for rig in [&mut fixed.inner, &mut staged.inner] {
+        rig.done();
+    }
+    fixed.beams[0].done();
+    staged.beams[0].done();
+    fixed.delay.done();
+    staged.delay.done();
+}

@@ -195,6 +195,10 @@ fn lines(a: &Args, s: &Summary, base: &Base) -> Vec<String> {
     for d in &s.probability_defaults {
         lines.push(format!("probabilities not given, {d}"));
     }
+    if !s.parts.is_empty() {
+        lines.push(format!("parts told apart: {}", s.parts.join(", ")));
+    }
+    lines.extend(s.notes.iter().cloned());
     for r in &s.rejected {
         lines.push(format!(
             "the {} plan was set aside ({}); {} planned it instead",

@@ -66,7 +66,10 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             r.nature, r.successes, r.trials, r.max_steps, r.mean_steps, r.stated_depth, r.faults, r.wrong_goal
         )?;
         let intervals = (r.success_interval, r.mean_steps_interval);
-        for line in crate::nature::run_lines(intervals, (r.hopeful, r.hopeful_right, r.gave_up)) {
+        for line in crate::nature::run_lines(intervals, (r.hopeful, r.hopeful_right, r.gave_up))
+            .into_iter()
+            .chain(r.identified.lines())
+        {
             outln!("{line}")?;
         }
         if let Some(f) = &r.first_failure {

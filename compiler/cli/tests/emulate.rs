@@ -225,6 +225,7 @@ fn rebuilt(p: &gwn_runtime::Plan<'_>, domain: gwn_runtime::DomainKind, rig: &[u8
             data: p.data(),
             rig,
             promise: p.promise_section(),
+            identity: &[],
         },
     };
     let mut out = vec![0; table::encoded_len_bound(&parts)];

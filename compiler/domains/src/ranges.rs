@@ -69,9 +69,10 @@ pub const SERVO_LIMIT_DEG: Range = positive("rig.servo_limit_deg", 0.0, 180.0, "
 pub const PRIOR: Range = closed("finite.prior", 0.0, 1.0, "");
 pub const ACTION_PROBABILITY: Range = closed("finite.action.probabilities", 0.0, 1.0, "");
 pub const SENSOR_PROBABILITY: Range = closed("finite.sensor.probabilities", 0.0, 1.0, "");
+pub const PART_TOLERANCE_MM: Range = closed("part.tolerance_mm", 0.0, MAX_SIZE_MM, "mm");
 
 /// Every row, in the README's order.
-pub const RANGES: [Range; 18] = [
+pub const RANGES: [Range; 19] = [
     FRICTION,
     TOLERANCE_MM,
     BINS,
@@ -90,6 +91,7 @@ pub const RANGES: [Range; 18] = [
     PRIOR,
     ACTION_PROBABILITY,
     SENSOR_PROBABILITY,
+    PART_TOLERANCE_MM,
 ];
 
 /// A number as a message shows it: plain, or in exponent form when huge

@@ -32,6 +32,9 @@ pub fn action_name(a: Action) -> String {
         Action::Squeeze { angle } => format!("SQUEEZE {:.2}°", angle.to_degrees()),
         Action::Tilt { azimuth } => format!("TILT {:.2}°", azimuth.to_degrees()),
         Action::Open => "OPEN (release the part)".into(),
+        Action::MoveBeam { beam, distance_mm } => {
+            format!("MOVE BEAM{beam} TO {distance_mm:.2} mm")
+        }
     }
 }
 

@@ -1,6 +1,8 @@
 //! What the checks report: `gwn verify`'s verdict, `gwn simulate`'s and
 //! `gwn validate`'s reports. Their field names are a contract (`--json`).
 
+use crate::simulate::Truth;
+use gwn_runtime::{Outcome, Plan};
 use serde::Serialize;
 
 /// The `--json` report of `gwn verify`. Field names are a contract.
@@ -164,6 +166,10 @@ pub struct SimReport {
     /// With nature `random`: the 95% interval of the mean steps (normal
     /// approximation, the sample's own spread).
     pub mean_steps_interval: Option<[f64; 2]>,
+    /// Identification and calibration accuracy, for plans that name parts
+    /// or calibrations.
+    #[serde(flatten)]
+    pub identified: Identified,
     #[serde(skip)]
     total_steps: u64,
     #[serde(skip)]
@@ -189,6 +195,7 @@ impl SimReport {
             exhaustive: false,
             success_interval: None,
             mean_steps_interval: None,
+            identified: Identified::default(),
             total_steps: 0,
             total_squares: 0.0,
         }
@@ -230,6 +237,80 @@ impl SimReport {
                 self.total_squares,
             ));
         }
+    }
+}
+
+/// Of the runs that ended naming a part (or a calibration), how many
+/// were right.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Accuracy {
+    pub runs: usize,
+    pub right: usize,
+}
+
+impl Accuracy {
+    pub fn rate(&self) -> f64 {
+        self.right as f64 / self.runs.max(1) as f64
+    }
+}
+
+/// Identification and calibration accuracy over runs (`--json`:
+/// `identification` and `calibration`, each `{runs, right}` or null).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Identified {
+    pub identification: Option<Accuracy>,
+    pub calibration: Option<Accuracy>,
+}
+
+impl Identified {
+    /// Counts a run that ended with `o`, truly having `truth`: where the
+    /// plan's identity section says what `o.goal` holds.
+    pub fn count(&mut self, plan: &Plan<'_>, o: &Outcome, truth: &Truth) {
+        let Some(info) = plan.goal_info(o.goal) else {
+            return;
+        };
+        if let Some(p) = info.part {
+            let a = self.identification.get_or_insert_with(Accuracy::default);
+            a.runs += 1;
+            a.right += usize::from(truth.part == Some(p));
+        }
+        if let Some(c) = info.calibration {
+            use gwn_runtime::table::Calibration as C;
+            let (lo, hi) = match c {
+                C::Beam { lo_mm, hi_mm, .. } | C::Offset { lo_mm, hi_mm } => {
+                    (f64::from(lo_mm), f64::from(hi_mm))
+                }
+            };
+            // The range is stored as f32: allow its rounding.
+            let slack = 1e-6 * lo.abs().max(hi.abs()).max(1.0);
+            let a = self.calibration.get_or_insert_with(Accuracy::default);
+            a.runs += 1;
+            a.right += usize::from(
+                truth
+                    .calibration
+                    .is_some_and(|x| x >= lo - slack && x <= hi + slack),
+            );
+        }
+    }
+
+    /// The lines `simulate` and `emulate` print.
+    pub fn lines(&self) -> Vec<String> {
+        let line = |what: &str, a: &Accuracy| {
+            format!(
+                "{what}: {} of {} runs right (accuracy {:.4})",
+                a.right,
+                a.runs,
+                a.rate()
+            )
+        };
+        let mut out = Vec::new();
+        if let Some(a) = &self.identification {
+            out.push(line("identification (the part the goal names)", a));
+        }
+        if let Some(a) = &self.calibration {
+            out.push(line("calibration (the range the goal names)", a));
+        }
+        out
     }
 }
 

@@ -154,6 +154,20 @@ pub trait World {
     fn exhausted(&self) -> bool {
         false
     }
+    /// The current run's true part and calibration, for identification
+    /// and calibration accuracy; unknown by default.
+    fn truth(&self) -> Truth {
+        Truth::default()
+    }
+}
+
+/// What a run truly had: the part (as the table's identity section
+/// numbers the parts) and the calibrated quantity (the beam's distance
+/// from its wall, or the encoder's zero offset, mm).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Truth {
+    pub part: Option<u8>,
+    pub calibration: Option<f64>,
 }
 
 /// The executor's rig during a simulation: every command goes to the world,
@@ -201,6 +215,9 @@ pub fn simulate<W: World + ?Sized>(
                 Err(e) => break Err(e),
             }
         };
+        if let Ok(o) = &result {
+            report.identified.count(plan, o, &world.truth());
+        }
         let failure = match result {
             Ok(o) => match o.end {
                 End::Certain => {

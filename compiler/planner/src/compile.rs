@@ -61,6 +61,11 @@ pub struct Summary {
     pub depth_bound: Option<u32>,
     /// Where the task gave no probabilities, the default taken.
     pub probability_defaults: Vec<String>,
+    /// The parts the plan tells apart (empty for a task of one part).
+    pub parts: Vec<String>,
+    /// What the domain wants said about the plan (`gwn plan` prints each
+    /// line): where it placed a beam, which variants it planned for.
+    pub notes: Vec<String>,
 }
 
 /// A plan that failed the independent check.
@@ -190,6 +195,8 @@ fn finish_promised<D: Domain>(
             entropy_bits: None,
             depth_bound: None,
             probability_defaults: Vec::new(),
+            parts: domain.identities().map_or_else(Vec::new, |i| i.parts),
+            notes: Vec::new(),
         },
         table,
     })

@@ -6,7 +6,9 @@
 
 use crate::game::Encode;
 use crate::search::{Choice, Strategy};
-use gwn_runtime::table::{self, DomainKind, Node, Parts, Promise, Sections, WriteError, NO_BRANCH};
+use gwn_runtime::table::{
+    self, identity, DomainKind, GoalInfo, Node, Parts, Promise, Sections, WriteError, NO_BRANCH,
+};
 use indexmap::IndexSet;
 
 #[derive(Debug, thiserror::Error)]
@@ -151,6 +153,7 @@ pub fn encode_promised<D: Encode>(
     let sensor_bytes: Vec<u8> = sensing.records.iter().flat_map(|s| s.encode()).collect();
     let promise_bytes = promise_section(promise, &leaves)?;
     let rig = domain.rig_config();
+    let identity = identity_section(domain.identities().as_ref(), goals)?;
     let parts = Parts {
         domain: kind,
         goals: u32::try_from(goals).unwrap_or(u32::MAX),
@@ -164,9 +167,44 @@ pub fn encode_promised<D: Encode>(
             data: &sensing.data,
             rig: &rig,
             promise: &promise_bytes,
+            identity: &identity,
         },
     };
     write(&parts)
+}
+
+/// The parts a plan tells apart and what each goal holds (the table's
+/// identity section, version 3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Identities {
+    /// The parts' names, as the task file gives them.
+    pub parts: Vec<String>,
+    /// One per goal, in goal order.
+    pub goals: Vec<GoalInfo>,
+}
+
+/// The identity section (empty without identities: a version-1 or -2
+/// table, as before version 3).
+pub fn identity_section(ids: Option<&Identities>, goals: usize) -> Result<Vec<u8>, EncodeError> {
+    let Some(ids) = ids else {
+        return Ok(Vec::new());
+    };
+    if ids.goals.len() != goals {
+        return Err(EncodeError::Format(format!(
+            "internal: {} goal identities for {goals} goals",
+            ids.goals.len()
+        )));
+    }
+    let names: Vec<&str> = ids.parts.iter().map(String::as_str).collect();
+    let mut out = vec![0u8; identity::encoded_len(names.len(), goals)];
+    let len = identity::encode_into(&names, &ids.goals, &mut out).map_err(|e| {
+        EncodeError::Format(format!(
+            "the parts' names or goal records do not fit the table ({e}): names are 1 to {} bytes",
+            identity::NAME_BYTES
+        ))
+    })?;
+    out.truncate(len);
+    Ok(out)
 }
 
 /// The table node of an end that goes to a goal (`Done`, or `Hopeful`,
@@ -277,6 +315,19 @@ pub fn regoal(
     goals: usize,
     rig: &[u8],
 ) -> Result<Vec<u8>, EncodeError> {
+    regoal_identified(table, goal_of, goals, rig, None)
+}
+
+/// As [`regoal`], with the identity section for the new goals (`None`:
+/// none, whatever the table had).
+pub fn regoal_identified(
+    table: &[u8],
+    goal_of: impl Fn(u16, u16) -> u16,
+    goals: usize,
+    rig: &[u8],
+    identities: Option<&Identities>,
+) -> Result<Vec<u8>, EncodeError> {
+    let identity = identity_section(identities, goals)?;
     let plan = gwn_runtime::Plan::parse(table)
         .map_err(|e| EncodeError::Format(format!("the table does not load: {e}")))?;
     let h = plan.header();
@@ -332,6 +383,7 @@ pub fn regoal(
             data: plan.data(),
             rig,
             promise: plan.promise_section(),
+            identity: &identity,
         },
     };
     write(&parts)

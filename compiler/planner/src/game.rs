@@ -105,6 +105,14 @@ pub trait Encode: Game {
     fn rig_config(&self) -> Vec<u8> {
         Vec::new()
     }
+
+    /// The parts the plan tells apart and, per goal, the part it holds
+    /// and what it calibrated (the table's identity section); `None` for
+    /// a task of one part and no calibration (the table stays version 1
+    /// or 2).
+    fn identities(&self) -> Option<crate::encode::Identities> {
+        None
+    }
 }
 
 /// Beliefs and moves as text, for explanations, pictures and the reason

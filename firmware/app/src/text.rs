@@ -18,6 +18,19 @@ impl fmt::Display for Degrees {
     }
 }
 
+/// A length in mm with three decimals.
+pub struct Millimetres(pub f32);
+
+impl fmt::Display for Millimetres {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Saturating cast: a non-finite length prints as 0.
+        let um = (self.0 * 1000.0) as i32;
+        let sign = if um < 0 { "-" } else { "" };
+        let um = um.unsigned_abs();
+        write!(f, "{sign}{}.{:03}", um / 1000, um % 1000)
+    }
+}
+
 /// A probability in `[0, 1]` with four decimals (`0.9500`).
 pub struct Probability(pub f64);
 
@@ -35,6 +48,9 @@ pub fn action(out: &mut impl Write, a: Action) -> fmt::Result {
         Action::Squeeze { angle } => write!(out, "squeeze {}°", Degrees(angle)),
         Action::Tilt { azimuth } => write!(out, "tilt {}°", Degrees(azimuth)),
         Action::Open => write!(out, "open"),
+        Action::MoveBeam { beam, distance_mm } => {
+            write!(out, "move beam {beam} to {} mm", Millimetres(distance_mm))
+        }
     }
 }
 
@@ -89,14 +105,41 @@ pub fn grasp(plan: &gwn_runtime::Plan<'_>, goal: u16) -> Option<f32> {
     gwn_runtime::gripper::GripperConfig::decode(plan.rig_config())?.grasp(goal)
 }
 
-/// The end of a finished run's log line: how the part is held, where the
-/// plan says.
+/// The end of a finished run's log line: how the part is held, which
+/// part it is and what the run calibrated, where the plan says.
 pub fn held(out: &mut impl Write, plan: &gwn_runtime::Plan<'_>, goal: u16) -> fmt::Result {
-    match grasp(plan, goal) {
-        Some(a) => write!(
+    if let Some(a) = grasp(plan, goal) {
+        write!(
             out,
             ", held with the jaws at {}° in the part's frame",
             Degrees(a)
+        )?;
+    }
+    identity(out, plan, goal)
+}
+
+/// `, part NAME` and `, beam B at LO to HI mm` or `, encoder offset LO to
+/// HI mm`: what the plan's identity section says goal `goal` holds.
+pub fn identity(out: &mut impl Write, plan: &gwn_runtime::Plan<'_>, goal: u16) -> fmt::Result {
+    use gwn_runtime::table::Calibration;
+    let Some(info) = plan.goal_info(goal) else {
+        return Ok(());
+    };
+    if let Some(name) = info.part.and_then(|p| plan.part_name(p)) {
+        write!(out, ", part {name}")?;
+    }
+    match info.calibration {
+        Some(Calibration::Beam { beam, lo_mm, hi_mm }) => write!(
+            out,
+            ", beam {beam} at {} to {} mm",
+            Millimetres(lo_mm),
+            Millimetres(hi_mm)
+        ),
+        Some(Calibration::Offset { lo_mm, hi_mm }) => write!(
+            out,
+            ", encoder offset {} to {} mm",
+            Millimetres(lo_mm),
+            Millimetres(hi_mm)
         ),
         None => Ok(()),
     }

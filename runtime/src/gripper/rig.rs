@@ -376,7 +376,9 @@ impl<C: Can, K: Clock> Rig for GripperRig<C, K> {
                 let seq = self.next_seq();
                 self.motion(Command::Open { seq }).map(|_| ())
             }
-            Action::Finite { .. } | Action::Tilt { .. } => Err(GripperError::NotForRig),
+            Action::Finite { .. } | Action::Tilt { .. } | Action::MoveBeam { .. } => {
+                Err(GripperError::NotForRig)
+            }
         }
     }
 

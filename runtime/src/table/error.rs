@@ -73,6 +73,9 @@ pub enum LoadError {
     /// A version-2 table whose promise section does not decode, or has a
     /// value out of range ([`super::promise`]).
     BadPromise,
+    /// A version-3 table whose identity section is invalid
+    /// ([`super::identity`]).
+    BadIdentity,
     /// A hopeful or give-up node in a controller built without the feature
     /// `hopeful`.
     UnsupportedLeaf {
@@ -100,6 +103,7 @@ impl LoadError {
                 Code::ForeignRecord
             }
             LoadError::BadPromise => Code::BadPromise,
+            LoadError::BadIdentity => Code::BadIdentity,
             LoadError::UnsupportedLeaf { .. } => Code::UnsupportedLeaf,
         }
     }
@@ -180,6 +184,7 @@ impl fmt::Display for LoadError {
                 )
             }
             LoadError::BadPromise => write!(f, "the promise section is invalid"),
+            LoadError::BadIdentity => write!(f, "the identity section is invalid"),
             LoadError::UnsupportedLeaf { node } => write!(
                 f,
                 "node {node} is a hopeful or give-up leaf, which this controller does not run"

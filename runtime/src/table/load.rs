@@ -13,6 +13,8 @@ pub struct Plan<'a> {
     sections: Sections<'a>,
     /// Hopeful leaves' probabilities in the promise section (0 in version 1).
     leaves: u32,
+    /// Parts the identity section names (0 without one).
+    parts: u8,
 }
 
 #[inline]
@@ -53,7 +55,10 @@ fn action_of(domain: DomainKind, action: Action) -> bool {
         (domain, action),
         (DomainKind::Finite, Action::Finite { .. })
             | (DomainKind::Squeeze, Action::Squeeze { .. } | Action::Open)
-            | (DomainKind::Tray, Action::Tilt { .. })
+            | (
+                DomainKind::Tray,
+                Action::Tilt { .. } | Action::MoveBeam { .. }
+            )
     )
 }
 
@@ -187,7 +192,12 @@ impl<'a> Plan<'a> {
         limit(Section::Rig, s.rig.len() as u32, MAX_RIG)?;
         let leaves = match header.version {
             VERSION_1 => 0,
+            VERSION_3 if s.promise.is_empty() => 0,
             _ => Promise::decode(s.promise).ok_or(LoadError::BadPromise)?.1,
+        };
+        let parts = match header.version {
+            VERSION_3 => identity::check(s.identity, header.goals).ok_or(LoadError::BadIdentity)?,
+            _ => 0,
         };
         let plan = Plan {
             header,
@@ -195,6 +205,7 @@ impl<'a> Plan<'a> {
             domain,
             sections: wire.sections,
             leaves,
+            parts,
         };
         plan.check_records()?;
         Ok(plan)
@@ -344,7 +355,8 @@ impl<'a> Plan<'a> {
     /// Hopeful and give-up nodes exist from version 2 on, and only in a
     /// controller built to run them (feature `hopeful`).
     fn stochastic_leaf(&self, i: u32) -> Result<(), LoadError> {
-        if self.header.version == VERSION_1 {
+        // Stochastic leaves need a promise: version 3 may have none.
+        if self.header.version == VERSION_1 || self.sections.promise.is_empty() {
             Err(LoadError::BadRecord {
                 section: Section::Nodes,
                 index: i,
@@ -373,6 +385,7 @@ impl<'a> Plan<'a> {
     pub fn promise(&self) -> Option<Promise> {
         match self.header.version {
             VERSION_1 => None,
+            _ if self.sections.promise.is_empty() => None,
             _ => Promise::decode(self.sections.promise).map(|(p, _)| p),
         }
     }
@@ -428,6 +441,34 @@ impl<'a> Plan<'a> {
     /// The promise section as stored (version 2); empty in version 1.
     pub fn promise_section(&self) -> &'a [u8] {
         self.sections.promise
+    }
+
+    /// The identity section (empty before version 3).
+    pub fn identity_section(&self) -> &'a [u8] {
+        self.sections.identity
+    }
+
+    /// How many parts the plan tells apart (0: the table names none).
+    pub fn part_count(&self) -> u8 {
+        self.parts
+    }
+
+    /// Part `part`'s name, as the task file gives it.
+    pub fn part_name(&self, part: u8) -> Option<&'a str> {
+        if part < self.parts {
+            identity::name(self.sections.identity, part)
+        } else {
+            None
+        }
+    }
+
+    /// What holds at goal `goal` beyond the goal itself: the part and
+    /// calibration; `None` when the table has no identity section.
+    pub fn goal_info(&self, goal: u16) -> Option<GoalInfo> {
+        if self.parts == 0 || u32::from(goal) >= self.header.goals {
+            return None;
+        }
+        identity::goal(self.sections.identity, self.parts, goal.into())
     }
 
     #[inline]

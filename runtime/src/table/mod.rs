@@ -1,10 +1,12 @@
-//! The decision-table format (versions 1 and 2) and its loader.
+//! The decision-table format (versions 1, 2 and 3) and its loader.
 //!
 //! A table is the postcard encoding of [`Wire`] followed by a little-endian
 //! CRC-32 (ISO-HDLC, as in zlib) of every byte before it. [`Wire`] is a
 //! [`Header`] and byte [`Sections`]: six in a version-1 table, seven in a
-//! version-2 one. The writer writes version 1 (byte for byte as before
-//! version 2 existed) unless the plan has a promise; the loader reads both.
+//! version-2 one, eight in a version-3 one. The writer writes the lowest
+//! version that holds the plan: 1 (byte for byte as before later versions
+//! existed) unless the plan has a promise (2) or names parts or
+//! calibrations (3); the loader reads all three.
 //!
 //! | section   | record                 | bytes | versions |
 //! |-----------|------------------------|-------|----------|
@@ -14,7 +16,8 @@
 //! | `edges`   | child index of a branch| 2     | 1, 2 |
 //! | `data`    | separation thresholds: `i32` counts, `f32` mm | 8 | 1, 2 |
 //! | `rig`     | rig configuration (calibration); empty in finite plans | - | 1, 2 |
-//! | `promise` | [`Promise`] (32 bytes), then one `f64` per hopeful leaf ([`promise`]) | 32 + 8k | 2, never empty |
+//! | `promise` | [`Promise`] (32 bytes), then one `f64` per hopeful leaf ([`promise`]) | 32 + 8k | 2 (never empty), 3 (may be empty) |
+//! | `identity`| part names, then a [`GoalInfo`] per goal ([`identity`]) | 4 + 32p + 12g | 3, never empty |
 //!
 //! Records inside a section have a fixed width, unlike postcard's varints, so
 //! that the executor reaches node `i` in O(1) with no index and no allocation.
@@ -32,6 +35,7 @@
 //! Every child index is greater than its parent's, so every run ends.
 
 mod error;
+pub mod identity;
 mod load;
 pub mod promise;
 mod record;
@@ -41,6 +45,7 @@ mod wire;
 mod write;
 
 pub use error::LoadError;
+pub use identity::{Calibration, GoalInfo, NAME_BYTES, NO_PART};
 pub use load::Plan;
 pub use promise::{scaled, Objective, Promise, LEAF_BYTES, MAX_LEAVES, PROMISE_BYTES};
 pub use record::{encode_threshold, Action, Node, Reading, Sensor, THRESHOLD_BYTES};
@@ -52,8 +57,11 @@ pub const MAGIC: [u8; 4] = *b"GWNP";
 pub const VERSION_1: u16 = 1;
 /// Seven sections: the seventh, `promise`, backs hopeful leaves.
 pub const VERSION_2: u16 = 2;
+/// Eight sections: the eighth, `identity`, names the parts a plan tells
+/// apart and what each goal holds and calibrated.
+pub const VERSION_3: u16 = 3;
 /// The newest version this runtime reads (it reads every older one too).
-pub const VERSION: u16 = VERSION_2;
+pub const VERSION: u16 = VERSION_3;
 
 pub const NODE_BYTES: usize = 4;
 pub const EDGE_BYTES: usize = 2;
@@ -120,4 +128,6 @@ pub enum Section {
     Rig,
     /// The promise section (version 2), or one of its leaves.
     Promise,
+    /// The identity section (version 3).
+    Identity,
 }

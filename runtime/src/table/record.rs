@@ -19,6 +19,9 @@ pub enum Action {
     Tilt { azimuth: f32 },
     /// Open the gripper's jaws, releasing the part where it lies.
     Open,
+    /// Move the tray's beam `beam` to `distance_mm` from its wall (mm,
+    /// finite and above 0): a configurable sensor placed by the plan.
+    MoveBeam { beam: u16, distance_mm: f32 },
 }
 
 impl Action {
@@ -37,6 +40,10 @@ impl Action {
                 [2, 0, 0, 0, a[0], a[1], a[2], a[3]]
             }
             Action::Open => [3, 0, 0, 0, 0, 0, 0, 0],
+            Action::MoveBeam { beam, distance_mm } => {
+                let (b, d) = (beam.to_le_bytes(), distance_mm.to_le_bytes());
+                [4, 0, b[0], b[1], d[0], d[1], d[2], d[3]]
+            }
         }
     }
 
@@ -59,6 +66,13 @@ impl Action {
                     .then_some(Action::Tilt { azimuth })
             }
             (3, 0, [0, 0]) if param == [0; 4] => Some(Action::Open),
+            (4, 0, b) => {
+                let distance_mm = f32::from_le_bytes(param);
+                (distance_mm.is_finite() && distance_mm > 0.0).then_some(Action::MoveBeam {
+                    beam: u16::from_le_bytes(b),
+                    distance_mm,
+                })
+            }
             _ => None,
         }
     }

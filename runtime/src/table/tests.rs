@@ -27,6 +27,7 @@ fn table(domain: DomainKind, action: Action, sensor: Sensor, data: &[u8], rig: &
             data,
             rig,
             promise: &[],
+            identity: &[],
         },
     };
     let mut out = std::vec![0; encoded_len_bound(&parts)];

@@ -5,7 +5,7 @@
 //! the header and seven. [`Wire`]'s serde impls write and read the count
 //! the header's version names, from the one list in [`Sections::all`].
 
-use super::{VERSION_1, VERSION_2};
+use super::{VERSION_1, VERSION_2, VERSION_3};
 use core::fmt;
 use serde::de::{self, SeqAccess, Visitor};
 use serde::ser::SerializeTuple;
@@ -29,7 +29,7 @@ pub struct Header {
 }
 
 /// The byte sections, in their order on the wire. Version 1 has the first
-/// six; `promise` is version 2's alone.
+/// six, version 2 adds `promise`, version 3 `identity`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sections<'a> {
     pub actions: &'a [u8],
@@ -39,10 +39,11 @@ pub struct Sections<'a> {
     pub data: &'a [u8],
     pub rig: &'a [u8],
     pub promise: &'a [u8],
+    pub identity: &'a [u8],
 }
 
 /// Sections of the newest version.
-pub const SECTIONS: usize = 7;
+pub const SECTIONS: usize = 8;
 
 impl<'a> Sections<'a> {
     /// Every section, in wire order.
@@ -55,12 +56,13 @@ impl<'a> Sections<'a> {
             self.data,
             self.rig,
             self.promise,
+            self.identity,
         ]
     }
 
     /// The sections in wire order, the inverse of [`Sections::all`].
     pub fn from_all(s: [&'a [u8]; SECTIONS]) -> Self {
-        let [actions, sensors, nodes, edges, data, rig, promise] = s;
+        let [actions, sensors, nodes, edges, data, rig, promise, identity] = s;
         Sections {
             actions,
             sensors,
@@ -69,6 +71,7 @@ impl<'a> Sections<'a> {
             data,
             rig,
             promise,
+            identity,
         }
     }
 
@@ -77,7 +80,8 @@ impl<'a> Sections<'a> {
     pub fn count(version: u16) -> Option<usize> {
         match version {
             VERSION_1 => Some(6),
-            VERSION_2 => Some(SECTIONS),
+            VERSION_2 => Some(7),
+            VERSION_3 => Some(SECTIONS),
             _ => None,
         }
     }
@@ -87,8 +91,8 @@ impl<'a> Sections<'a> {
 #[derive(Clone, Copy, Debug)]
 pub struct Wire<'a> {
     pub header: Header,
-    /// A version-1 wire writes the first six only: its `promise` must be
-    /// empty (the writer picks the version that keeps it).
+    /// A wire writes the sections its version has: the others must be
+    /// empty (the writer picks the lowest version that keeps them).
     pub sections: Sections<'a>,
 }
 

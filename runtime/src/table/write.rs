@@ -25,6 +25,8 @@ pub enum WriteError {
     BufferTooSmall,
     /// A promise section the loader would refuse.
     BadPromise,
+    /// An identity section the loader would refuse.
+    BadIdentity,
 }
 
 impl fmt::Display for WriteError {
@@ -40,6 +42,7 @@ impl fmt::Display for WriteError {
             ),
             WriteError::BufferTooSmall => write!(f, "output buffer too small"),
             WriteError::BadPromise => write!(f, "the promise section is invalid"),
+            WriteError::BadIdentity => write!(f, "the identity section is invalid"),
         }
     }
 }
@@ -50,8 +53,9 @@ pub fn encoded_len_bound(parts: &Parts<'_>) -> usize {
     sections.iter().map(|s| s.len() + 5).sum::<usize>() + 64
 }
 
-/// Encodes a table into `out`, returning its length: version 1 when the
-/// promise section is empty, else version 2 (whose promise must decode).
+/// Encodes a table into `out`, returning its length: version 3 when the
+/// identity section is not empty (it must be valid), else version 2 when
+/// the promise section is not empty (it must decode), else version 1.
 pub fn write(parts: &Parts<'_>, out: &mut [u8]) -> Result<usize, WriteError> {
     let s = parts.sections;
     let count = |section, len: usize, width: usize, max: u32| {
@@ -66,11 +70,16 @@ pub fn write(parts: &Parts<'_>, out: &mut [u8]) -> Result<usize, WriteError> {
             Ok(n)
         }
     };
-    let version = if s.promise.is_empty() {
-        VERSION_1
-    } else {
+    if !s.promise.is_empty() {
         Promise::decode(s.promise).ok_or(WriteError::BadPromise)?;
+    }
+    let version = if !s.identity.is_empty() {
+        identity::check(s.identity, parts.goals).ok_or(WriteError::BadIdentity)?;
+        VERSION_3
+    } else if !s.promise.is_empty() {
         VERSION_2
+    } else {
+        VERSION_1
     };
     let mut wire = Wire {
         header: Header {

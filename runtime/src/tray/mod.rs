@@ -22,7 +22,7 @@
 mod rig;
 
 #[cfg(feature = "tray")]
-pub use rig::{gimbal, gravity_in_tray, TrayError, TrayRig};
+pub use rig::{gimbal, gravity_in_tray, BeamStage, FixedBeams, TrayError, TrayRig};
 
 /// One servo's calibration.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,6 +1,6 @@
 //! The tray rig itself (feature `tray`): the gimbal's inverse kinematics
 //! (checked against nalgebra rotations), servos on `embedded-hal` PWM, beam
-//! pins and the settle delay.
+//! pins, the settle delay, and a [`BeamStage`] for beams a plan moves.
 
 use super::{Servo, TrayConfig};
 use crate::code::{Code, RigError};
@@ -41,6 +41,10 @@ pub enum TrayError {
     },
     Pwm(pwm::ErrorKind),
     Pin(digital::ErrorKind),
+    /// The beam stage failed to move beam `beam`.
+    Stage {
+        beam: u16,
+    },
 }
 
 impl RigError for TrayError {
@@ -48,18 +52,38 @@ impl RigError for TrayError {
         match self {
             TrayError::NotATrayRecord | TrayError::NoSuchBeam(_) => Code::NotForRig,
             TrayError::BeyondLimit { .. } => Code::BeyondLimit,
-            TrayError::Pwm(_) | TrayError::Pin(_) => Code::IoError,
+            TrayError::Pwm(_) | TrayError::Pin(_) | TrayError::Stage { .. } => Code::IoError,
         }
     }
 }
 
-/// The rig: servos `outer` and `inner`, `N` beam pins, a delay.
-pub struct TrayRig<A, B, P, D, const N: usize> {
+/// What moves configurable beams (`Action::MoveBeam`): a linear stage
+/// per beam, or one carriage for several. It returns once the beam is in
+/// place.
+pub trait BeamStage {
+    /// Moves beam `beam` to `distance_mm` from its wall.
+    fn move_beam(&mut self, beam: u16, distance_mm: f32) -> Result<(), TrayError>;
+}
+
+/// A rig whose beams are all fixed: a plan that moves one is not for it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FixedBeams;
+
+impl BeamStage for FixedBeams {
+    fn move_beam(&mut self, _beam: u16, _distance_mm: f32) -> Result<(), TrayError> {
+        Err(TrayError::NotATrayRecord)
+    }
+}
+
+/// The rig: servos `outer` and `inner`, `N` beam pins, a delay, and the
+/// stage that moves beams (none by default).
+pub struct TrayRig<A, B, P, D, const N: usize, M = FixedBeams> {
     pub outer: A,
     pub inner: B,
     pub beams: [P; N],
     pub delay: D,
     pub config: TrayConfig,
+    pub stage: M,
     /// Whether the servos were last sent to a tilt rather than level.
     tilted: bool,
 }
@@ -88,7 +112,8 @@ where
     P: InputPin,
     D: DelayNs,
 {
-    /// A rig whose tray is level (as after power-up or its safe state).
+    /// A rig whose tray is level (as after power-up or its safe state),
+    /// with fixed beams.
     pub fn new(outer: A, inner: B, beams: [P; N], delay: D, config: TrayConfig) -> Self {
         TrayRig {
             outer,
@@ -96,10 +121,32 @@ where
             beams,
             delay,
             config,
+            stage: FixedBeams,
             tilted: false,
         }
     }
 
+    /// The same rig with `stage` moving its configurable beams.
+    pub fn with_stage<M: BeamStage>(self, stage: M) -> TrayRig<A, B, P, D, N, M> {
+        TrayRig {
+            outer: self.outer,
+            inner: self.inner,
+            beams: self.beams,
+            delay: self.delay,
+            config: self.config,
+            stage,
+            tilted: self.tilted,
+        }
+    }
+}
+
+impl<A, B, P, D, const N: usize, M> TrayRig<A, B, P, D, N, M>
+where
+    A: SetDutyCycle,
+    B: SetDutyCycle,
+    P: InputPin,
+    D: DelayNs,
+{
     /// Sets both servos to gimbal angles (degrees), refusing before either
     /// moves if one is beyond its limit.
     pub fn set_angles(&mut self, a_deg: f32, b_deg: f32) -> Result<(), TrayError> {
@@ -115,18 +162,28 @@ where
     }
 }
 
-impl<A, B, P, D, const N: usize> Rig for TrayRig<A, B, P, D, N>
+impl<A, B, P, D, const N: usize, M> Rig for TrayRig<A, B, P, D, N, M>
 where
     A: SetDutyCycle,
     B: SetDutyCycle,
     P: InputPin,
     D: DelayNs,
+    M: BeamStage,
 {
     type Error = TrayError;
 
     fn act(&mut self, action: Action) -> Result<(), TrayError> {
-        let Action::Tilt { azimuth } = action else {
-            return Err(TrayError::NotATrayRecord);
+        let azimuth = match action {
+            Action::Tilt { azimuth } => azimuth,
+            Action::MoveBeam { beam, distance_mm } => {
+                if usize::from(beam) >= N {
+                    return Err(TrayError::NoSuchBeam(beam));
+                }
+                return self.stage.move_beam(beam, distance_mm);
+            }
+            Action::Finite { .. } | Action::Squeeze { .. } | Action::Open => {
+                return Err(TrayError::NotATrayRecord)
+            }
         };
         let tilt = self.config.tilt_deg.to_radians();
         let (a, b) = gimbal(azimuth, tilt);

@@ -246,6 +246,8 @@ fn print(a: &Args, r: &EmulationReport) -> Result<(), Failure> {
             )?;
             let intervals = (r.success_interval, r.mean_steps_interval);
             for line in crate::nature::run_lines(intervals, (r.hopeful, r.hopeful_right, r.gave_up))
+                .into_iter()
+                .chain(r.identified.lines())
             {
                 outln!("{line}")?;
             }

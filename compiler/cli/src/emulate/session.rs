@@ -55,6 +55,10 @@ pub struct EmulationReport {
     /// intervals of the success rate (Wilson) and of the mean steps.
     pub success_interval: Option<[f64; 2]>,
     pub mean_steps_interval: Option<[f64; 2]>,
+    /// Identification and calibration accuracy (the goal the controller
+    /// ended at against the true part and calibration).
+    #[serde(flatten)]
+    pub identified: gwn_domains::report::Identified,
     #[serde(skip)]
     pub total_steps: u64,
     #[serde(skip)]
@@ -296,7 +300,7 @@ impl<'a, S: Stream> Session<'a, S> {
             let run = report.runs as u16;
             report.runs += 1;
             let seq = self.request(Down::Run { run })?;
-            let (steps, end) = self.serve_run(seq, report)?;
+            let (steps, end) = self.serve_run(seq, plan, report)?;
             report.max_steps = report.max_steps.max(steps);
             report.total_steps += u64::from(steps);
             report.total_squares += f64::from(steps) * f64::from(steps);
@@ -347,6 +351,7 @@ impl<'a, S: Stream> Session<'a, S> {
     fn serve_run(
         &mut self,
         run_seq: u16,
+        plan: &Plan<'_>,
         report: &mut EmulationReport,
     ) -> Result<(u32, RunEnd), SessionError> {
         loop {
@@ -391,6 +396,8 @@ impl<'a, S: Stream> Session<'a, S> {
                         report.grasps.insert(goal, f64::from(g).to_degrees());
                     }
                     let o = Outcome { goal, steps, end };
+                    let truth = self.world_mut()?.truth();
+                    report.identified.count(plan, &o, &truth);
                     return Ok((steps, self.finished(node, &o, report)?));
                 }
                 Up::Fault {

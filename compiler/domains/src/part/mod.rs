@@ -6,7 +6,10 @@
 //! the rules: units, curves, precision).
 
 pub mod geometry;
+pub mod several;
 pub mod svg;
+
+pub use several::{load_all, Catalog, Entries, Identity, Variant};
 
 use crate::source::{Pair, Source, TaskError};
 use geometry::Vec2;
@@ -36,9 +39,34 @@ pub struct PartSection {
     vertices: Option<Spanned<Vec<Pair>>>,
     svg: Option<Spanned<String>>,
     center_of_mass: Option<Spanned<Pair>>,
+    /// The part's name: required with several `[[part]]` entries.
+    pub name: Option<Spanned<String>>,
+    /// The part may come flipped (its mirror image is a second identity).
+    pub mirror: Option<Spanned<bool>>,
+    /// Outlines within this (mm) of the drawing are planned for.
+    pub tolerance_mm: Option<Spanned<f64>>,
 }
 
 impl PartSection {
+    /// With `mirror = true`.
+    pub fn mirror_flag(&self) -> bool {
+        self.mirror.as_ref().is_some_and(|m| *m.get_ref())
+    }
+
+    /// The keys that name a part among several, for a domain that builds
+    /// its section with [`PartSection::new`].
+    pub fn with_identity(
+        mut self,
+        name: Option<Spanned<String>>,
+        mirror: Option<Spanned<bool>>,
+        tolerance_mm: Option<Spanned<f64>>,
+    ) -> PartSection {
+        self.name = name;
+        self.mirror = mirror;
+        self.tolerance_mm = tolerance_mm;
+        self
+    }
+
     /// A section from its fields, for a domain whose `[part]` has more
     /// keys of its own (the squeeze domain's `prior`).
     pub(crate) fn new(
@@ -50,6 +78,9 @@ impl PartSection {
             vertices,
             svg,
             center_of_mass,
+            name: None,
+            mirror: None,
+            tolerance_mm: None,
         }
     }
 }

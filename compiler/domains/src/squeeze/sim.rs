@@ -102,7 +102,7 @@ impl World for SqueezeWorld<'_> {
                 self.jaw = None;
                 return Ok(());
             }
-            Action::Finite { .. } | Action::Tilt { .. } => {
+            Action::Finite { .. } | Action::Tilt { .. } | Action::MoveBeam { .. } => {
                 return Err(mismatch(format!(
                     "{} is not a squeeze",
                     crate::render::action_name(action)

@@ -213,7 +213,7 @@ impl Rig for PhysicsRig<'_> {
                 self.separation = None;
                 return Ok(());
             }
-            Action::Finite { .. } | Action::Tilt { .. } => {
+            Action::Finite { .. } | Action::Tilt { .. } | Action::MoveBeam { .. } => {
                 return Err(RigFailure(format!("{action:?} is not a squeeze")))
             }
         };
