@@ -5,7 +5,7 @@
 use super::check::{self, Resolution};
 use super::FiniteTask;
 use crate::report::Reach;
-use crate::simulate::{Choices, Nature, ScriptMove, SimError, World};
+use crate::simulate::{Choices, Nature, ScriptMove, SimError, Truth, World};
 use crate::source::TaskError;
 use gwn_runtime::table::Reading;
 use gwn_runtime::{Action, DomainKind, Outcome, Plan, Sensor};
@@ -411,5 +411,12 @@ impl World for FiniteWorld<'_> {
 
     fn exhausted(&self) -> bool {
         matches!(self.nature, Nature::Every) && self.choices.at_last()
+    }
+
+    fn truth(&self) -> Truth {
+        Truth {
+            part: self.part(),
+            calibration: None,
+        }
     }
 }

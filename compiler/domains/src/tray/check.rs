@@ -33,10 +33,12 @@ pub fn resolve_with(
     let mut task = model.finite.clone();
     let sink = task.states.len();
     task.states.push(CONFUSED.into());
+    // A tilt keeps the part (member) and the beam's place (copy).
+    let per = model.poses.len() / model.placement.as_ref().map_or(1, |p| p.copies());
     let find = |x: usize, p: &Pose| {
         let v = model.member_of[x];
         let tray = &model.members[v].tray;
-        (0..model.poses.len()).find(|y| {
+        (x - x % per..x - x % per + per).find(|y| {
             let q = &model.poses[*y];
             model.member_of[*y] == v && q.place == p.place && tray.same(q.theta, p.theta)
         })
@@ -55,9 +57,16 @@ pub fn resolve_with(
     let critical = union_critical(&trays, &own);
     let mut actions = Vec::new();
     for i in 0..plan.action_count() {
-        let Some(Action::Tilt { azimuth }) = plan.action(i) else {
-            actions.push(None);
-            continue;
+        let azimuth = match plan.action(i) {
+            Some(Action::Tilt { azimuth }) => azimuth,
+            Some(Action::MoveBeam { beam, distance_mm }) => {
+                actions.push(move_action(model, beam, distance_mm));
+                continue;
+            }
+            _ => {
+                actions.push(None);
+                continue;
+            }
         };
         let window = window(&critical, f64::from(azimuth));
         let mut effect: Vec<Vec<usize>> = model
@@ -89,6 +98,23 @@ pub fn resolve_with(
             name: format!("TILT {:.2}°", f64::from(azimuth).to_degrees()),
             effect,
         });
+    }
+    // The model's moves after the recomputed tilts, each also leaving
+    // the sink where it is; `move_action` numbered them from `MOVED`.
+    let first_move = task.actions.len();
+    for a in &model.finite.actions[model.azimuths.len()..] {
+        let mut effect = a.effect.clone();
+        effect.push(vec![sink]);
+        task.odds.actions.push(Vec::new());
+        task.actions.push(FiniteAction {
+            name: a.name.clone(),
+            effect,
+        });
+    }
+    for a in actions.iter_mut().flatten() {
+        if *a >= MOVED {
+            *a = first_move + (*a - MOVED);
+        }
     }
     for s in &mut task.sensors {
         s.consistent.push(vec![0, 1]);
@@ -149,6 +175,23 @@ fn window(critical: &[f64], psi: f64) -> Vec<f64> {
     let mut out = vec![psi];
     out.extend(ends.windows(2).map(|w| psi + (w[0] + w[1]) / 2.0));
     out
+}
+
+/// Where [`move_action`] numbers the model's moves until they are placed
+/// after the tilts.
+const MOVED: usize = usize::MAX / 2;
+
+/// The model's move a `MoveBeam` record stands for: the same beam, to the
+/// midpoint of one of its places (as the planner writes it); `None` for a
+/// place the task does not list.
+fn move_action(model: &TrayModel, beam: u16, distance_mm: f32) -> Option<usize> {
+    let p = model.placement.as_ref()?;
+    if usize::from(beam) != p.beam {
+        return None;
+    }
+    (0..p.places.len())
+        .find(|k| p.distance(*k) as f32 == distance_mm)
+        .map(|k| MOVED + k)
 }
 
 /// The state a confusing outcome leads to when a plan is checked.

@@ -6,7 +6,9 @@ use super::placement::When;
 use super::TrayModel;
 use crate::explicit::FiniteDomain;
 use gwn_planner::belief::StateSet;
+use gwn_planner::encode::Identities;
 use gwn_planner::{Chance, Describe, Encode, Expansion, Game, SubsetPruning, Weighted};
+use gwn_runtime::table::GoalInfo;
 use gwn_runtime::{Action, Sensor};
 
 /// The tray domain: the finite model's bitsets, with confusing results
@@ -144,9 +146,35 @@ impl<B: StateSet> Encode for TrayDomain<'_, B> {
     }
 
     fn action_record(&self, a: &u16, _: &()) -> Action {
-        Action::Tilt {
-            azimuth: self.model.azimuths[usize::from(*a)] as f32,
+        let k = usize::from(*a);
+        match (&self.model.placement, k.checked_sub(self.tilts)) {
+            (Some(p), Some(place)) => Action::MoveBeam {
+                beam: p.beam as u16,
+                distance_mm: p.distance(place) as f32,
+            },
+            _ => Action::Tilt {
+                azimuth: self.model.azimuths[k] as f32,
+            },
         }
+    }
+
+    /// Each goal's part, for a model of several parts.
+    fn identities(&self) -> Option<Identities> {
+        if self.model.part_names.is_empty() {
+            return None;
+        }
+        Some(Identities {
+            parts: self.model.part_names.clone(),
+            goals: self
+                .model
+                .goal_parts
+                .iter()
+                .map(|p| GoalInfo {
+                    part: p.and_then(|i| u8::try_from(i).ok()),
+                    calibration: None,
+                })
+                .collect(),
+        })
     }
 
     fn sensor_record(&self, s: &u16, _: &mut Vec<u8>) -> Sensor {

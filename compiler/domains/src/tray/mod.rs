@@ -38,7 +38,7 @@ pub mod validate;
 pub use domain::TrayDomain;
 pub use model::{beam_readings, Goals, Member, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
 pub use several::TraySet;
-pub use task::parse;
+pub use task::{parse, parse_any};
 
 use crate::explicit::check::{name_records, Resolution};
 use crate::explicit::{self, FiniteTask};
@@ -123,7 +123,7 @@ impl TrayTask {
 pub const REGISTRATION: Registration = Registration {
     name: "tray",
     kind: DomainKind::Tray,
-    parse: |src| Ok(Box::new(parse(src)?)),
+    parse: parse_any,
 };
 
 fn plan_model<B: StateSet>(

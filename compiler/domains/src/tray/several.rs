@@ -7,7 +7,7 @@
 //! pose.
 
 use super::model::{Goals, Member};
-use super::placement::{placed, Placement};
+use super::placement::{placed, Placement, When};
 use super::{check, SetGoal, TrayModel, TrayTask, REGISTRATION};
 use crate::explicit;
 use crate::part::Part;
@@ -120,22 +120,67 @@ impl TraySet {
         }
     }
 
-    /// The states a plan's goal `g` holds that are not of the part the
-    /// model's goal names, as problems.
-    fn goal_problems(&self, model: &TrayModel) -> Vec<String> {
+    /// Where a table's first move puts a beam placed first, in words.
+    fn placed_note(&self, p: &Placement, table: &[u8]) -> Option<String> {
+        let plan = Plan::parse(table).ok()?;
+        let Some(gwn_runtime::Node::Act { action, .. }) = plan.node(plan.root()) else {
+            return None;
+        };
+        let Some(gwn_runtime::Action::MoveBeam { distance_mm, .. }) = plan.action(action) else {
+            return None;
+        };
+        let k = (0..p.places.len()).find(|k| p.distance(*k) as f32 == distance_mm)?;
+        let wall = self.base.beams.get(p.beam).map_or("?", |b| b.wall.word());
+        Some(match p.when {
+            When::First => format!(
+                "beam {} ({wall}) is placed at {} before the first tilt",
+                p.beam,
+                p.words(k)
+            ),
+            When::Any => format!("beam {} ({wall}) is first moved to {}", p.beam, p.words(k)),
+        })
+    }
+
+    /// Whether the table's identity section says what the model's goals
+    /// hold: the parts' names, and for each goal the part every one of
+    /// its states is of.
+    fn goal_problems(&self, model: &TrayModel, plan: &Plan<'_>) -> Vec<String> {
         let mut out = Vec::new();
+        if model.part_names.is_empty() {
+            return out;
+        }
+        let named: Vec<Option<&str>> = (0..plan.part_count()).map(|i| plan.part_name(i)).collect();
+        let want: Vec<Option<&str>> = model.part_names.iter().map(|n| Some(n.as_str())).collect();
+        if named != want {
+            out.push(format!(
+                "the table names the parts {named:?}, the task {:?}",
+                model.part_names
+            ));
+        }
         for (g, set) in model.finite.goals.iter().enumerate() {
-            let Some(part) = model.goal_parts.get(g).copied().flatten() else {
+            let Ok(goal) = u16::try_from(g) else { break };
+            let Some(info) = plan.goal_info(goal) else {
+                out.push(format!("the table says nothing of goal {g}'s part"));
                 continue;
             };
+            let name = |i: usize| self.names.get(i).map_or("?", String::as_str);
             for x in set {
                 let identity = model.members[model.member_of[*x]].identity;
-                if identity != part {
+                if info.part.map(usize::from) != Some(identity) && model.goal_parts[g].is_some() {
                     out.push(format!(
-                        "goal {g} names part \"{}\" but holds state {} of part \"{}\"",
-                        self.names[part], model.finite.states[*x], self.names[identity]
+                        "goal {g}'s record names part {} but the goal holds state {} of part \"{}\"",
+                        info.part
+                            .map_or("none".to_string(), |p| format!("\"{}\"", name(usize::from(p)))),
+                        model.finite.states[*x],
+                        name(identity)
                     ));
+                    break;
                 }
+            }
+            if model.goal_parts[g].is_none() && info.part.is_some() {
+                out.push(format!(
+                    "goal {g}'s record names a part, but the goal holds every part"
+                ));
             }
         }
         out
@@ -160,6 +205,9 @@ impl crate::task::Task for TraySet {
     ) -> Result<Compiled, CompileError> {
         let model = self.model(options.sensing);
         let mut c = super::compile_model(&model, options, progress)?;
+        if let (Some(p), Some(table)) = (&self.placement, &c.table) {
+            c.summary.notes.extend(self.placed_note(p, table));
+        }
         if !c.summary.solvable && self.identifies() {
             let why = c.summary.reason.take().unwrap_or_default();
             c.summary.reason = Some(match &self.confusable {
@@ -176,7 +224,7 @@ impl crate::task::Task for TraySet {
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
         let model = self.model(true);
         let (mut v, reach) = super::verify_model(&model, &self.model(false), &self.base.rig, plan);
-        v.add(self.goal_problems(&model));
+        v.add(self.goal_problems(&model, plan));
         (v, reach)
     }
 

@@ -1,10 +1,12 @@
 //! The `domain = "tray"` task file: schema and validation.
 
 use super::mechanics::{Wall, WALLS};
-use super::{Beam, GoalKind, TrayTask};
+use super::several::SetPart;
+use super::{Beam, GoalKind, Goals, SetGoal, TraySet, TrayTask};
 use crate::part::{self, PartSection};
 use crate::ranges::{self, number, Range};
 use crate::source::{Pair, Source, TaskError};
+use crate::task::Task;
 use gwn_runtime::tray::{Servo, TrayConfig, DEFAULT_SERVO};
 use serde::Deserialize;
 use toml::Spanned;
@@ -15,7 +17,7 @@ struct File {
     #[allow(dead_code)]
     domain: String,
     name: Spanned<String>,
-    part: Spanned<PartSection>,
+    part: Spanned<part::Entries<PartSection>>,
     tray: Spanned<TraySection>,
     start: Option<StartSection>,
     goal: Option<GoalSection>,
@@ -79,18 +81,56 @@ fn wall(src: &Source, name: &Spanned<String>) -> Result<Wall, TaskError> {
         })
 }
 
+/// A tray task file: one part ([`TrayTask`]) or several ([`TraySet`]).
+pub fn parse_any(src: &Source) -> Result<Box<dyn Task>, TaskError> {
+    Ok(match parse_file(src)? {
+        Parsed::One(t) => Box::new(t),
+        Parsed::Several(t) => Box::new(t),
+    })
+}
+
+/// A tray task file of one part (a file naming several is refused).
 pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
+    match parse_file(src)? {
+        Parsed::One(t) => Ok(t),
+        Parsed::Several(t) => Err(src.error(
+            0..0,
+            format!(
+                "the task names {} parts; this command takes a tray task of one part",
+                t.names.len()
+            ),
+        )),
+    }
+}
+
+enum Parsed {
+    One(TrayTask),
+    Several(TraySet),
+}
+
+fn parse_file(src: &Source) -> Result<Parsed, TaskError> {
     let file: File = src.parse()?;
     let dir = src.file.parent().unwrap_or(std::path::Path::new("."));
-    let part = part::load(src, &file.part, dir)?;
-    let size = part.diameter();
+    let whole = file.part.span();
+    let entries = file.part.into_inner().into_vec(whole);
+    let catalog = part::load_all(src, &entries, dir)?;
+    let part = match catalog.single() {
+        Some(p) => p.clone(),
+        None => catalog.variants[0].part.clone(),
+    };
+    let size = catalog
+        .variants
+        .iter()
+        .map(|v| v.part.diameter())
+        .fold(0.0, f64::max);
     let t = file.tray.get_ref();
     let dims = dimensions(src, t, size)?;
     let wall_friction = ranges::WALL_FRICTION.check_or(src, t.wall_friction.as_ref(), 0.0)?;
     let tilt_deg = ranges::TILT_DEG.check_or(src, t.tilt_deg.as_ref(), 10.0)?;
     let beams = beams(src, t, dims)?;
     let start = start_walls(src, file.start)?;
-    let goal = goal_kind(src, file.goal.as_ref())?;
+    let several = catalog.single().is_none();
+    let goal = goal_kind(src, file.goal.as_ref(), several)?;
     let rig = rig_config(
         src,
         file.rig.as_ref(),
@@ -98,7 +138,7 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
         t.tilt_deg.as_ref(),
         file.tray.span(),
     )?;
-    Ok(TrayTask {
+    let base = TrayTask {
         name: file.name.into_inner(),
         part,
         width: dims[0],
@@ -107,9 +147,37 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
         tilt_deg,
         beams,
         start,
-        goal,
+        goal: match goal {
+            Goal::One(k) => k,
+            Goal::Set(_) => GoalKind::Pose,
+        },
         rig,
-    })
+    };
+    let Goal::Set(goal) = goal else {
+        return Ok(Parsed::One(base));
+    };
+    let mut parts = Vec::new();
+    for v in catalog.variants.iter().filter(|v| v.planned) {
+        if parts.iter().any(|p: &SetPart| p.identity == v.identity) {
+            let at = entries.first().map_or(0..0, |e| e.span());
+            return Err(src.error(
+                at,
+                "tolerance_mm is not planned in the tray domain: give each part's outline exactly",
+            ));
+        }
+        parts.push(SetPart {
+            identity: v.identity,
+            part: v.part.clone(),
+        });
+    }
+    Ok(Parsed::Several(TraySet {
+        base,
+        names: catalog.identities.iter().map(|i| i.name.clone()).collect(),
+        parts,
+        goal: Goals::Set(goal),
+        placement: None,
+        confusable: catalog.confusable(),
+    }))
 }
 
 /// The tray's width and height, each at least 3 part diameters (`size`).
@@ -195,21 +263,55 @@ fn start_walls(src: &Source, start: Option<StartSection>) -> Result<Vec<Wall>, T
     })
 }
 
-fn goal_kind(src: &Source, goal: Option<&GoalSection>) -> Result<GoalKind, TaskError> {
-    Ok(match goal {
-        None => GoalKind::Pose,
-        Some(g) => match g.kind.get_ref().as_str() {
-            "pose" => GoalKind::Pose,
-            "orientation" => GoalKind::Orientation,
-            other => {
-                return Err(src.error(
-                    g.kind.span(),
-                    format!(
-                        "goal.kind \"{other}\" is not known; expected \"pose\" or \"orientation\""
-                    ),
-                ))
-            }
-        },
+/// A file's goal: of one part, or of several.
+enum Goal {
+    One(GoalKind),
+    Set(SetGoal),
+}
+
+/// The goal kinds, as files name them; the `identify` ones need several
+/// parts (or a mirror).
+const GOAL_KINDS: [(&str, Goal); 5] = [
+    ("pose", Goal::One(GoalKind::Pose)),
+    ("orientation", Goal::One(GoalKind::Orientation)),
+    ("identify", Goal::Set(SetGoal::Identify)),
+    (
+        "identify+orientation",
+        Goal::Set(SetGoal::IdentifyOrientation),
+    ),
+    ("identify+pose", Goal::Set(SetGoal::IdentifyPose)),
+];
+
+fn goal_kind(src: &Source, goal: Option<&GoalSection>, several: bool) -> Result<Goal, TaskError> {
+    let Some(g) = goal else {
+        return Ok(if several {
+            Goal::Set(SetGoal::IdentifyOrientation)
+        } else {
+            Goal::One(GoalKind::Pose)
+        });
+    };
+    let word = g.kind.get_ref().as_str();
+    let Some((_, kind)) = GOAL_KINDS.iter().find(|(w, _)| *w == word) else {
+        return Err(src.error(
+            g.kind.span(),
+            format!(
+                "goal.kind \"{word}\" is not known; expected \"pose\", \"orientation\", \"identify\", \"identify+orientation\" or \"identify+pose\""
+            ),
+        ));
+    };
+    Ok(match (kind, several) {
+        (Goal::One(k), false) => Goal::One(*k),
+        (Goal::One(GoalKind::Pose), true) => Goal::Set(SetGoal::Pose),
+        (Goal::One(GoalKind::Orientation), true) => Goal::Set(SetGoal::Orientation),
+        (Goal::Set(k), true) => Goal::Set(*k),
+        (Goal::Set(_), false) => {
+            return Err(src.error(
+                g.kind.span(),
+                format!(
+                    "goal.kind \"{word}\" needs several parts to tell apart: [[part]] entries, or mirror = true"
+                ),
+            ))
+        }
     })
 }
 
