@@ -272,11 +272,17 @@ impl crate::task::Task for TraySet {
 
     fn validate(
         &self,
-        _settings: &Settings,
-        _progress: &mut dyn FnMut(&str, usize, usize),
+        settings: &Settings,
+        progress: &mut dyn FnMut(&str, usize, usize),
     ) -> Result<(Validation, &'static str), ValidateError> {
-        Err(ValidateError::Refused(
-            "physics validation is for tray tasks of one part (several parts or a mirror are checked by verify and simulate only)",
+        if settings.random_parts {
+            return Err(ValidateError::Refused(
+                "--random-parts draws one random part: give a tray task of one part",
+            ));
+        }
+        Ok((
+            super::validate::validate_set(self, settings, progress),
+            "tilts",
         ))
     }
 

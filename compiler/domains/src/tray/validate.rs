@@ -23,6 +23,9 @@
 
 mod calibrate;
 mod rig;
+mod several;
+
+pub use several::validate_set;
 
 use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
 use super::servos::Servos;
@@ -260,7 +263,18 @@ fn plans(
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Runs {
-    let own = Planned::new(t);
+    plans_of(t, Planned::new(t), s, rng, progress)
+}
+
+/// [`plans`] of the plan `own` (`t` is the task random parts are drawn
+/// for).
+fn plans_of(
+    t: &TrayTask,
+    own: Option<Planned>,
+    s: &Settings,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Runs {
     if !s.random_parts && own.is_none() {
         return Runs {
             success: None,
@@ -302,9 +316,9 @@ fn plans(
             Ok(()) => ok += 1,
             Err(w) if failures.len() < 10 => failures.push(format!(
                 "trial {trial} ({}-gon{}): {w}",
-                p.task.part.hull.len(),
+                p.tasks[0].part.hull.len(),
                 if s.random_parts {
-                    format!(", vertices = {}", vertices(&p.task.part))
+                    format!(", vertices = {}", vertices(&p.tasks[0].part))
                 } else {
                     String::new()
                 }
@@ -337,7 +351,9 @@ fn vertices(part: &Part) -> String {
 
 /// A task with its compiled plan.
 struct Planned {
-    task: TrayTask,
+    /// Per part the tray may hold (one for a task of one part), the task
+    /// with that part: the physics tilts it.
+    tasks: Vec<TrayTask>,
     model: TrayModel,
     bytes: Vec<u8>,
     /// The plan's figures under the model's probabilities.
@@ -349,7 +365,7 @@ impl Planned {
     fn new(t: &TrayTask) -> Option<Planned> {
         let c = t.compile(&Options::default(), &mut |_| {}).ok()?;
         Some(Planned {
-            task: t.clone(),
+            tasks: vec![t.clone()],
             model: TrayModel::new(t, true),
             bytes: c.table?,
             success_probability: c.summary.success_probability?,
@@ -359,6 +375,7 @@ impl Planned {
 
     /// One run from a random start with random beam distances: the steps
     /// it took (tilts and beam reads, up to a fault) and how it ended.
+    /// With several parts the true part is drawn first, uniformly.
     fn run(
         &self,
         rng: &mut ChaCha8Rng,
@@ -369,15 +386,28 @@ impl Planned {
             Ok(p) => p,
             Err(e) => return (0, Err(e.into())),
         };
-        let (t, model) = (&self.task, &self.model);
-        let starts: Vec<Pose> = model.starts();
+        let v = if self.tasks.len() > 1 {
+            rng.random_range(0..self.tasks.len())
+        } else {
+            0
+        };
+        let (t, model) = (&self.tasks[v], &self.model);
+        let tray = &model.members[v].tray;
+        let starts: Vec<Pose> = model
+            .finite
+            .initial
+            .iter()
+            .filter(|x| model.member_of[**x] == v)
+            .map(|x| model.poses[*x])
+            .collect();
         let first = starts[rng.random_range(0..starts.len())];
         let beams: Vec<f64> = t
             .beams
             .iter()
             .map(|b| rng.random_range(b.near..=b.far))
             .collect();
-        let pose = place(&model.tray, &first, rng);
+        let moved = model.placement.as_ref().map(|p| (p, rng.random::<f64>()));
+        let pose = place(tray, &first, rng);
         // Each tilt's errors in azimuth and magnitude, drawn ahead (a run
         // tilts far fewer times).
         let mut error = |deg: f64| {
@@ -393,13 +423,14 @@ impl Planned {
             .collect();
         let tilt = f64::from(t.rig.tilt_deg).to_radians();
         let mut rig = rig::PhysicsRig {
-            setup: setup(t, &model.tray),
+            setup: setup(t, tray),
             params,
             offsets,
             servos: Servos::new(s.servo_deg_per_s, t.rig.settle_ms, tilt),
             task: t,
-            tray: &model.tray,
+            tray,
             beams,
+            moved,
             pose,
             at: Some(first),
             touching: [false; 4],
@@ -421,18 +452,37 @@ impl Planned {
                 from: describe(&first),
                 fault,
             })
-            .and_then(|o| self.judge(&rig, &first, usize::from(o.goal)));
+            .and_then(|o| self.judge(&rig, (v, &first), usize::from(o.goal)));
         (steps, result)
     }
 
-    /// Whether the run from `first` that `rig` followed ended in `goal`.
-    fn judge(&self, rig: &rig::PhysicsRig, first: &Pose, goal: usize) -> Result<(), PlanRunError> {
+    /// Whether the run of part `v` from `first` that `rig` followed ended
+    /// in `goal`, and the goal names that part.
+    fn judge(
+        &self,
+        rig: &rig::PhysicsRig,
+        (v, first): (usize, &Pose),
+        goal: usize,
+    ) -> Result<(), PlanRunError> {
         let model = &self.model;
+        let tray = &model.members[v].tray;
+        let identity = model.members[v].identity;
+        if let Some(Some(named)) = model.goal_parts.get(goal) {
+            if *named != identity {
+                let name = |i: usize| model.part_names.get(i).cloned().unwrap_or_default();
+                return Err(PlanRunError::WrongPart {
+                    from: describe(first),
+                    named: name(*named),
+                    truly: name(identity),
+                });
+            }
+        }
         let goal = model.finite.goals.get(goal);
+        let own = |i: &&usize| model.member_of[**i] == v;
         let hit = goal.is_some_and(|g| {
-            g.iter().any(|i| {
+            g.iter().filter(own).any(|i| {
                 matches(
-                    &model.tray,
+                    tray,
                     rig.touching,
                     &rig.pose,
                     &model.poses[*i],
@@ -444,11 +494,16 @@ impl Planned {
             return Ok(());
         }
         let promised: Vec<String> = goal
-            .map(|g| g.iter().map(|i| describe(&model.poses[*i])).collect())
+            .map(|g| {
+                g.iter()
+                    .filter(own)
+                    .map(|i| describe(&model.poses[*i]))
+                    .collect()
+            })
             .unwrap_or_default();
         Err(PlanRunError::Missed {
             from: describe(first),
-            theta_deg: rig.pose.theta.rem_euclid(model.tray.period).to_degrees(),
+            theta_deg: rig.pose.theta.rem_euclid(tray.period).to_degrees(),
             x: rig.pose.center[0],
             y: rig.pose.center[1],
             unsettled: if rig.unsettled {
@@ -471,6 +526,13 @@ impl Planned {
 enum PlanRunError {
     #[error("the table does not load: {0}")]
     Load(#[from] gwn_runtime::LoadError),
+    /// The goal the run ended in names another part than the true one.
+    #[error("part \"{truly}\" from {from}: the plan ended naming part \"{named}\"")]
+    WrongPart {
+        from: String,
+        named: String,
+        truly: String,
+    },
     #[error("from {from}: fault {fault:?}")]
     Fault {
         from: String,

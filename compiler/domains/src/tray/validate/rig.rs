@@ -3,6 +3,7 @@
 use super::{describe, matches, PLAN_TOLERANCE_DEG};
 use crate::simulate::RigFailure;
 use crate::tray::mechanics::{gravity, Pose, Tray, WALLS};
+use crate::tray::placement::Placement;
 use crate::tray::servos::Servos;
 use crate::tray::TrayTask;
 use gwn_physics::tray::{tilt_through, PartPose, TiltParams, TraySetup};
@@ -20,6 +21,9 @@ pub(super) struct PhysicsRig<'a> {
     pub(super) tray: &'a Tray,
     /// Each beam's true distance from its wall in this run.
     pub(super) beams: Vec<f64>,
+    /// A beam the plan may move, and where within a place's interval a
+    /// move leaves it (a fraction of the interval, drawn per run).
+    pub(super) moved: Option<(&'a Placement, f64)>,
     pub(super) pose: PartPose,
     /// The model pose the part is in, while it follows the model.
     pub(super) at: Option<Pose>,
@@ -31,6 +35,22 @@ pub(super) struct PhysicsRig<'a> {
 }
 
 impl PhysicsRig<'_> {
+    /// Moves the beam to the place whose midpoint `distance_mm` is: it
+    /// lands anywhere in that place's interval.
+    fn move_beam(&mut self, beam: u16, distance_mm: f32) -> Result<(), RigFailure> {
+        let place = self.moved.and_then(|(p, f)| {
+            let k = (0..p.places.len()).find(|k| p.distance(*k) as f32 == distance_mm)?;
+            (usize::from(beam) == p.beam).then(|| (p.places[k], f))
+        });
+        let Some(([lo, hi], f)) = place else {
+            return Err(RigFailure(format!(
+                "beam {beam} cannot be moved to {distance_mm} mm: the task lists no such place"
+            )));
+        };
+        self.beams[usize::from(beam)] = lo + f * (hi - lo);
+        Ok(())
+    }
+
     /// Follows the part through the model, and notes the first tilt that
     /// leaves it: that is where a failed run went wrong.
     fn follow(&mut self, psi: f64) {
@@ -73,8 +93,10 @@ impl Rig for PhysicsRig<'_> {
     type Error = RigFailure;
 
     fn act(&mut self, action: Action) -> Result<(), RigFailure> {
-        let Action::Tilt { azimuth } = action else {
-            return Err(RigFailure(format!("{action:?} is not a tilt")));
+        let azimuth = match action {
+            Action::Tilt { azimuth } => azimuth,
+            Action::MoveBeam { beam, distance_mm } => return self.move_beam(beam, distance_mm),
+            _ => return Err(RigFailure(format!("{action:?} is not a tilt"))),
         };
         let [da, dt] = self.offsets[self.tilts % self.offsets.len()];
         let psi = f64::from(azimuth) + da;
