@@ -83,11 +83,18 @@ pub fn placed(mut models: Vec<TrayModel>, placement: &Placement) -> TrayModel {
     let shift = |c: usize, v: &[usize]| v.iter().map(|y| c * n + y).collect::<Vec<usize>>();
     let mut out = models.remove(0);
     let rest = models;
+    // `B0=22-26/L:S@90.00`: beam 0 at 22 to 26 mm; `B0=?` not yet placed.
     let first_name = |c: usize| -> String {
+        let b = placement.beam;
         if placement.when == When::First && c == 0 {
-            "unplaced".to_string()
+            format!("B{b}=?")
         } else {
-            placement.words(placement.place_of_copy(c)).replace(' ', "")
+            let [lo, hi] = placement.places[placement.place_of_copy(c)];
+            format!(
+                "B{b}={}-{}",
+                crate::ranges::number(lo),
+                crate::ranges::number(hi)
+            )
         }
     };
     let base_states = out.finite.states.clone();

@@ -1,6 +1,7 @@
 //! The `domain = "tray"` task file: schema and validation.
 
 use super::mechanics::{Wall, WALLS};
+use super::placement::{Placement, When};
 use super::several::SetPart;
 use super::{Beam, GoalKind, Goals, SetGoal, TraySet, TrayTask};
 use crate::part::{self, PartSection};
@@ -51,7 +52,10 @@ struct TraySection {
 #[serde(deny_unknown_fields)]
 struct BeamSection {
     wall: Spanned<String>,
-    distance_mm: Spanned<Pair>,
+    distance_mm: Option<Spanned<Pair>>,
+    /// The places a configurable beam may sit at, each `[min, max]`.
+    positions_mm: Option<Spanned<Vec<Spanned<Pair>>>>,
+    configurable: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -96,8 +100,9 @@ pub fn parse(src: &Source) -> Result<TrayTask, TaskError> {
         Parsed::Several(t) => Err(src.error(
             0..0,
             format!(
-                "the task names {} parts; this command takes a tray task of one part",
-                t.names.len()
+                "the task names {} parts{}; this command takes a tray task of one part and fixed beams",
+                t.names.len().max(1),
+                if t.placement.is_some() { " and a configurable beam" } else { "" }
             ),
         )),
     }
@@ -127,7 +132,7 @@ fn parse_file(src: &Source) -> Result<Parsed, TaskError> {
     let dims = dimensions(src, t, size)?;
     let wall_friction = ranges::WALL_FRICTION.check_or(src, t.wall_friction.as_ref(), 0.0)?;
     let tilt_deg = ranges::TILT_DEG.check_or(src, t.tilt_deg.as_ref(), 10.0)?;
-    let beams = beams(src, t, dims)?;
+    let (beams, placement) = beams(src, t, dims)?;
     let start = start_walls(src, file.start)?;
     let several = catalog.single().is_none();
     let goal = goal_kind(src, file.goal.as_ref(), several)?;
@@ -153,9 +158,27 @@ fn parse_file(src: &Source) -> Result<Parsed, TaskError> {
         },
         rig,
     };
-    let Goal::Set(goal) = goal else {
-        return Ok(Parsed::One(base));
+    let goal = match (goal, placement) {
+        (Goal::One(_), None) => return Ok(Parsed::One(base)),
+        (Goal::One(kind), Some(p)) => {
+            // One part, a beam to place: the same task with the place in
+            // the state.
+            let part = SetPart {
+                identity: 0,
+                part: base.part.clone(),
+            };
+            return Ok(Parsed::Several(TraySet {
+                base,
+                names: Vec::new(),
+                parts: vec![part],
+                goal: Goals::One(kind),
+                placement: Some(p),
+                confusable: None,
+            }));
+        }
+        (Goal::Set(goal), p) => (goal, p),
     };
+    let (goal, placement) = goal;
     let mut parts = Vec::new();
     for v in catalog.variants.iter().filter(|v| v.planned) {
         if parts.iter().any(|p: &SetPart| p.identity == v.identity) {
@@ -175,7 +198,7 @@ fn parse_file(src: &Source) -> Result<Parsed, TaskError> {
         names: catalog.identities.iter().map(|i| i.name.clone()).collect(),
         parts,
         goal: Goals::Set(goal),
-        placement: None,
+        placement,
         confusable: catalog.confusable(),
     }))
 }
@@ -207,36 +230,131 @@ fn dimensions(src: &Source, t: &TraySection, size: f64) -> Result<[f64; 2], Task
     Ok(dims)
 }
 
-/// The beams, each across the tray from its wall (`dims`: width, height).
-fn beams(src: &Source, t: &TraySection, dims: [f64; 2]) -> Result<Vec<Beam>, TaskError> {
+/// Most places a configurable beam may list.
+pub const MAX_PLACES: usize = 32;
+
+/// The beams, each across the tray from its wall (`dims`: width, height),
+/// and the one beam that can be moved, if any (it starts at its first
+/// listed place).
+fn beams(
+    src: &Source,
+    t: &TraySection,
+    dims: [f64; 2],
+) -> Result<(Vec<Beam>, Option<Placement>), TaskError> {
     let mut beams = Vec::new();
-    for b in &t.beam {
+    let mut placement: Option<Placement> = None;
+    for (k, b) in t.beam.iter().enumerate() {
         let w = wall(src, &b.wall)?;
-        let Pair([near, far]) = *b.distance_mm.get_ref();
         let across = match w {
             Wall::North | Wall::South => dims[1],
             Wall::East | Wall::West => dims[0],
         };
-        let range = ranges::BEAM_DISTANCE_MM;
-        for x in [near, far] {
-            if !range.contains(x) {
-                return Err(src.error(b.distance_mm.span(), range.message(x)));
+        let when = match (&b.distance_mm, &b.positions_mm, &b.configurable) {
+            (Some(_), None, None) => None,
+            (Some(d), Some(_), _) => {
+                return Err(src.error(
+                    d.span(),
+                    "a beam takes distance_mm (a fixed beam) or positions_mm (a configurable one), not both",
+                ))
             }
+            (None, None, _) => {
+                return Err(src.error(
+                    b.wall.span(),
+                    "the beam needs distance_mm = [min, max], or positions_mm with configurable",
+                ))
+            }
+            (Some(_), None, Some(_)) | (None, Some(_), None) => {
+                let at = b.configurable.as_ref().map_or_else(
+                    || b.positions_mm.as_ref().map_or(0..0, |p| p.span()),
+                    |c| c.span(),
+                );
+                return Err(src.error(
+                    at,
+                    "configurable = \"first\" or \"any\" goes with positions_mm = [[min, max], ...], the places the beam may sit at",
+                ));
+            }
+            (None, Some(_), Some(c)) => Some(match c.get_ref().as_str() {
+                "first" => When::First,
+                "any" => When::Any,
+                other => {
+                    return Err(src.error(
+                        c.span(),
+                        format!(
+                            "configurable = \"{other}\" is not known; expected \"first\" (placed before the first tilt) or \"any\" (moved at any step)"
+                        ),
+                    ))
+                }
+            }),
+        };
+        let Some(when) = when else {
+            let d = b
+                .distance_mm
+                .as_ref()
+                .expect("a fixed beam has its distance");
+            let [near, far] = distance(src, d, across)?;
+            beams.push(Beam { wall: w, near, far });
+            continue;
+        };
+        let places = b
+            .positions_mm
+            .as_ref()
+            .expect("a configurable beam has places");
+        if let (Some(c), Some(_)) = (&b.configurable, &placement) {
+            return Err(src.error(c.span(), "only one beam may be configurable"));
         }
-        if far < near || far >= across {
+        if places.get_ref().is_empty() || places.get_ref().len() > MAX_PLACES {
             return Err(src.error(
-                b.distance_mm.span(),
+                places.span(),
                 format!(
-                    "beam distance_mm = [{}, {}] must be [min, max] with min <= max < {} mm (the tray's size across that wall)",
-                    number(near),
-                    number(far),
-                    number(across)
+                    "positions_mm lists {} places; a configurable beam has 1 to {MAX_PLACES}",
+                    places.get_ref().len()
                 ),
             ));
         }
-        beams.push(Beam { wall: w, near, far });
+        let mut at = Vec::new();
+        for p in places.get_ref() {
+            let d = distance(src, p, across)?;
+            if at.contains(&d) {
+                return Err(src.error(p.span(), "this place is listed twice"));
+            }
+            at.push(d);
+        }
+        beams.push(Beam {
+            wall: w,
+            near: at[0][0],
+            far: at[0][1],
+        });
+        placement = Some(Placement {
+            beam: k,
+            places: at,
+            when,
+        });
     }
-    Ok(beams)
+    Ok((beams, placement))
+}
+
+/// A beam's distance `[min, max]` from its wall, inside the tray
+/// (`across`: its size across that wall).
+fn distance(src: &Source, d: &Spanned<Pair>, across: f64) -> Result<[f64; 2], TaskError> {
+    let Pair([near, far]) = *d.get_ref();
+    let range = ranges::BEAM_DISTANCE_MM;
+    for x in [near, far] {
+        if !range.contains(x) {
+            return Err(src.error(d.span(), range.message(x)));
+        }
+    }
+    if far < near || far >= across {
+        return Err(src.error(
+            d.span(),
+            format!(
+                "beam distance_mm = [{}, {}] must be [min, max] with min <= max < {} mm (the tray's size across that wall)",
+                number(near),
+                number(far),
+                number(across)
+            ),
+        ));
+    }
+    Ok([near, far])
 }
 
 /// The walls a part may start on: every wall unless the file names some.
