@@ -93,6 +93,11 @@ pub struct FiniteWorld<'a> {
     /// Per state, the part it is of, as the table's part list numbers
     /// them (empty: the task names no parts).
     parts: Vec<Option<u8>>,
+    /// Per state, the range a calibrated quantity lies in there (empty:
+    /// nothing is calibrated), and the run's true value, drawn uniformly
+    /// in its start state's range.
+    ranges: Vec<Option<[f64; 2]>>,
+    calibration: Option<f64>,
 }
 
 impl<'a> FiniteWorld<'a> {
@@ -122,7 +127,16 @@ impl<'a> FiniteWorld<'a> {
             state: 0,
             cursor: 0,
             parts: Vec::new(),
+            ranges: Vec::new(),
+            calibration: None,
         }
+    }
+
+    /// The same world, each state with the range a calibrated quantity
+    /// (a beam's distance from its wall, mm) lies in there.
+    pub fn with_ranges(mut self, ranges: Vec<Option<[f64; 2]>>) -> FiniteWorld<'a> {
+        self.ranges = ranges;
+        self
     }
 
     /// The same world, each state of the part `parts` gives (as the
@@ -278,6 +292,12 @@ impl World for FiniteWorld<'_> {
                 )
             }
         };
+        self.calibration = self
+            .ranges
+            .get(self.state)
+            .copied()
+            .flatten()
+            .map(|[lo, hi]| lo + self.rng.random::<f64>() * (hi - lo));
         Ok(Some(format!("in {}", self.task.states[self.state])))
     }
 
@@ -416,7 +436,7 @@ impl World for FiniteWorld<'_> {
     fn truth(&self) -> Truth {
         Truth {
             part: self.part(),
-            calibration: None,
+            calibration: self.calibration,
         }
     }
 }

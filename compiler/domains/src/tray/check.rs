@@ -186,7 +186,7 @@ const MOVED: usize = usize::MAX / 2;
 /// place the task does not list.
 fn move_action(model: &TrayModel, beam: u16, distance_mm: f32) -> Option<usize> {
     let p = model.placement.as_ref()?;
-    if usize::from(beam) != p.beam {
+    if usize::from(beam) != p.beam || p.calibrates() {
         return None;
     }
     (0..p.places.len())

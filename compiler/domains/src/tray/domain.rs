@@ -158,20 +158,30 @@ impl<B: StateSet> Encode for TrayDomain<'_, B> {
         }
     }
 
-    /// Each goal's part, for a model of several parts.
+    /// Each goal's part, for a model of several parts, and each calibrated goal's range.
     fn identities(&self) -> Option<Identities> {
-        if self.model.part_names.is_empty() {
+        let m = self.model;
+        if m.part_names.is_empty() && m.goal_calibrations.iter().all(Option::is_none) {
             return None;
         }
+        // The section names at least one part: a single part's calibration
+        // names it "part".
+        let parts = if m.part_names.is_empty() {
+            vec!["part".to_string()]
+        } else {
+            m.part_names.clone()
+        };
         Some(Identities {
-            parts: self.model.part_names.clone(),
-            goals: self
-                .model
-                .goal_parts
-                .iter()
-                .map(|p| GoalInfo {
-                    part: p.and_then(|i| u8::try_from(i).ok()),
-                    calibration: None,
+            parts,
+            goals: (0..m.finite.goals.len())
+                .map(|g| GoalInfo {
+                    part: m
+                        .goal_parts
+                        .get(g)
+                        .copied()
+                        .flatten()
+                        .and_then(|i| u8::try_from(i).ok()),
+                    calibration: m.goal_calibrations.get(g).copied().flatten(),
                 })
                 .collect(),
         })

@@ -7,6 +7,7 @@ use super::odds::{self, window, Outcome};
 use super::placement::Placement;
 use super::{Beam, GoalKind, SetGoal, TrayTask};
 use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask, Odds};
+use gwn_runtime::table::Calibration;
 use gwn_runtime::tray::TrayConfig;
 
 /// Tilt classes narrower than this (radians, 0.001°) are not used: a servo
@@ -24,6 +25,7 @@ pub const READINGS: [&str; 2] = ["0", "1"];
 /// A tray task made finite: its reachable poses, tilt classes and beams.
 /// With several parts the states are (part, pose) pairs: each part's
 /// poses in turn, in the order of [`TrayModel::members`].
+#[derive(Clone)]
 pub struct TrayModel {
     /// The first part's mechanics (the only part's, for one part).
     pub tray: Tray,
@@ -49,6 +51,8 @@ pub struct TrayModel {
     /// A beam that can be moved: its places are copies of the states,
     /// and the actions after the tilts move it ([`super::placement`]).
     pub placement: Option<Placement>,
+    /// Per goal set, the range its calibrated beam is known to lie in.
+    pub goal_calibrations: Vec<Option<Calibration>>,
 }
 
 /// One part the tray may hold: its mechanics, the identity it is of, and
@@ -218,6 +222,7 @@ impl TrayModel {
             goal_parts,
             part_names,
             placement: None,
+            goal_calibrations: Vec::new(),
         }
     }
 }
@@ -403,7 +408,7 @@ fn sorted(outcomes: &[Vec<Outcome>]) -> Vec<Vec<Outcome>> {
 
 /// One sensor per beam, its readings in each state (`poses`, each of the
 /// part `member_of` says, whose mechanics `trays` holds).
-fn beam_sensors(
+pub(super) fn beam_sensors(
     trays: &[&Tray],
     member_of: &[usize],
     beams: &[Beam],

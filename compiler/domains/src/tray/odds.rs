@@ -139,6 +139,24 @@ fn beam_row(tray: &Tray, b: &Beam, p: &Pose, readings: &[usize], tally: &mut Tal
     p
 }
 
+/// Beam `b`'s probabilities in each state (`poses`, each of the part
+/// `member_of` says, whose mechanics `trays` holds) over its `readings`.
+pub fn beam_rows(
+    trays: &[&Tray],
+    member_of: &[usize],
+    b: &Beam,
+    poses: &[Pose],
+    readings: &[Vec<usize>],
+) -> Vec<Vec<f64>> {
+    let mut tally = Tally::default();
+    poses
+        .iter()
+        .zip(member_of)
+        .zip(readings)
+        .map(|((p, v), r)| beam_row(trays[*v], b, p, r, &mut tally))
+        .collect()
+}
+
 /// The chance that beam `b` is broken by a part of `depth` whose near
 /// side lies uniformly in `[0, room]` (its place along its wall unknown),
 /// the beam's distance uniform over its interval: the mean over distances

@@ -13,9 +13,12 @@
 //! `configurable = "any"`: the beam starts at its first listed place and
 //! the plan may move it at any step, each move a step.
 
-use super::mechanics::Confusion;
-use super::TrayModel;
+use super::mechanics::{Confusion, Tray};
+use super::model::beam_sensors;
+use super::odds::beam_rows;
+use super::{beam_readings, Beam, TrayModel};
 use crate::explicit::{FiniteAction, Odds};
+use gwn_runtime::table::Calibration;
 
 /// When a configurable beam may be moved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,6 +27,10 @@ pub enum When {
     First,
     /// At any step.
     Any,
+    /// Never: the beam is fixed, but where is not known (`calibrate =
+    /// true`); its places are the classes of [`classes`], the part may
+    /// start with the beam in any of them, and a goal holds one class.
+    Unknown,
 }
 
 /// A beam that can sit at several places.
@@ -63,8 +70,13 @@ impl Placement {
     pub fn place_of_copy(&self, c: usize) -> usize {
         match self.when {
             When::First => c.saturating_sub(1),
-            When::Any => c,
+            When::Any | When::Unknown => c,
         }
+    }
+
+    /// Whether the beam's place is to be found out, not chosen.
+    pub fn calibrates(&self) -> bool {
+        self.when == When::Unknown
     }
 
     /// The copy a move to place `p` leads to.
@@ -73,9 +85,86 @@ impl Placement {
     }
 }
 
+/// The classes a calibrated beam's range `[lo, hi]` falls into: cut
+/// wherever some state's extent from the beam's wall ends (the beam's
+/// reading changes there), neighbours with the same readings in every
+/// state merged.
+pub fn classes(model: &TrayModel, beam: &Beam, [lo, hi]: [f64; 2]) -> Vec<[f64; 2]> {
+    let mut cuts = vec![lo, hi];
+    for (x, p) in model.poses.iter().enumerate() {
+        let tray = &model.members[model.member_of[x]].tray;
+        if let Some((near, far)) = tray.extent(*p, beam.wall) {
+            cuts.extend([near, far].into_iter().filter(|d| *d > lo && *d < hi));
+        }
+    }
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let reads = |near: f64, far: f64| -> Vec<Vec<usize>> {
+        let b = Beam {
+            near,
+            far,
+            ..beam.clone()
+        };
+        (0..model.poses.len())
+            .map(|x| beam_readings(&model.members[model.member_of[x]].tray, &b, &model.poses[x]))
+            .collect()
+    };
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    let inner = |a: f64, b: f64| {
+        let [a, b] = sensed([a, b], [lo, hi]);
+        reads(a, b)
+    };
+    for w in cuts.windows(2) {
+        let here = inner(w[0], w[1]);
+        match out.last_mut() {
+            Some(last) if inner(last[0], last[1]) == here => last[1] = w[1],
+            _ => out.push([w[0], w[1]]),
+        }
+    }
+    out
+}
+
+/// How far inside a class's cut the beam is taken to lie (mm): at a cut
+/// itself some pose's extent ends, and the beam could read either.
+pub const CUT_CLEARANCE_MM: f64 = 1e-6;
+
+/// The distances a beam in class `[a, b]` of the range `[lo, hi]` is
+/// read at: the class without its cuts (the range's own ends stay).
+pub fn sensed([a, b]: [f64; 2], [lo, hi]: [f64; 2]) -> [f64; 2] {
+    let a = if a > lo { a + CUT_CLEARANCE_MM } else { a };
+    let b = if b < hi { b - CUT_CLEARANCE_MM } else { b };
+    [a, b.max(a)]
+}
+
+/// `base` with beam `beam` (one of `beams`) at `place`: its readings and
+/// their odds in every state.
+pub fn at_place(base: &TrayModel, beams: &[Beam], beam: usize, place: [f64; 2]) -> TrayModel {
+    let mut m = base.clone();
+    let Some(b) = beams.get(beam) else {
+        return m;
+    };
+    let b = Beam {
+        near: place[0],
+        far: place[1],
+        ..b.clone()
+    };
+    if m.finite.sensors.len() <= beam {
+        return m;
+    }
+    let trays: Vec<&Tray> = m.members.iter().map(|v| &v.tray).collect();
+    let sensor = beam_sensors(&trays, &m.member_of, std::slice::from_ref(&b), &m.poses);
+    let consistent = sensor[0].consistent.clone();
+    let rows = beam_rows(&trays, &m.member_of, &b, &m.poses, &consistent);
+    m.finite.sensors[beam].consistent = consistent;
+    if let Some(r) = m.finite.odds.sensors.get_mut(beam) {
+        *r = rows;
+    }
+    m
+}
+
 /// One model per copy (`models[c]` built with the beam at copy `c`'s
 /// place) as one model over (copy, state), with a move action per place
-/// after the tilts.
+/// after the tilts (none for a beam to calibrate).
 pub fn placed(mut models: Vec<TrayModel>, placement: &Placement) -> TrayModel {
     let copies = models.len();
     let n = models[0].finite.states.len();
@@ -104,16 +193,20 @@ pub fn placed(mut models: Vec<TrayModel>, placement: &Placement) -> TrayModel {
             base_states.iter().map(move |s| format!("{prefix}/{s}"))
         })
         .collect();
-    // Goals hold in every placed copy (the robot knows the place).
-    let placed_copies: Vec<usize> = (0..copies)
-        .filter(|c| !(placement.when == When::First && *c == 0))
-        .collect();
-    out.finite.goals = out
-        .finite
-        .goals
-        .iter()
-        .map(|g| placed_copies.iter().flat_map(|c| shift(*c, g)).collect())
-        .collect();
+    if placement.calibrates() {
+        calibrated_goals(&mut out, placement, n);
+    } else {
+        // Goals hold in every placed copy (the robot knows the place).
+        let placed_copies: Vec<usize> = (0..copies)
+            .filter(|c| !(placement.when == When::First && *c == 0))
+            .collect();
+        out.finite.goals = out
+            .finite
+            .goals
+            .iter()
+            .map(|g| placed_copies.iter().flat_map(|c| shift(*c, g)).collect())
+            .collect();
+    }
     for a in 0..tilts {
         let own = out.finite.actions[a].effect.clone();
         let rows = out.finite.odds.actions.get(a).cloned().unwrap_or_default();
@@ -140,7 +233,12 @@ pub fn placed(mut models: Vec<TrayModel>, placement: &Placement) -> TrayModel {
             *r = rows;
         }
     }
-    for p in 0..placement.places.len() {
+    let moves = if placement.calibrates() {
+        0
+    } else {
+        placement.places.len()
+    };
+    for p in 0..moves {
         let to = placement.copy_of_place(p);
         out.finite.actions.push(FiniteAction {
             name: format!("MOVE-BEAM{} {}", placement.beam, placement.words(p)),
@@ -160,9 +258,54 @@ pub fn placed(mut models: Vec<TrayModel>, placement: &Placement) -> TrayModel {
 }
 
 fn defaults(mut d: Vec<String>, placement: &Placement) -> Vec<String> {
-    d.push(format!(
-        "beam {} moves: certain (the beam is where it is moved, within its place's interval)",
-        placement.beam
-    ));
+    d.push(if placement.calibrates() {
+        format!(
+            "beam {}'s place: uniform over its range (each class weighed by its width)",
+            placement.beam
+        )
+    } else {
+        format!(
+            "beam {} moves: certain (the beam is where it is moved, within its place's interval)",
+            placement.beam
+        )
+    });
     d
+}
+
+/// For a beam to calibrate: the part starts with the beam in any class
+/// (weighed by its width), and each goal is split by class, naming it.
+fn calibrated_goals(out: &mut TrayModel, placement: &Placement, n: usize) {
+    let starts = out.finite.initial.clone();
+    let total: f64 = placement.places.iter().map(|[a, b]| b - a).sum();
+    let classes = placement.places.len();
+    let mut prior = Vec::new();
+    let mut initial = Vec::new();
+    for (c, [a, b]) in placement.places.iter().enumerate() {
+        let share = if total > 0.0 {
+            (b - a) / total
+        } else {
+            1.0 / classes as f64
+        };
+        for (k, x) in starts.iter().enumerate() {
+            initial.push(c * n + x);
+            prior.push(share * out.finite.odds.prior(k, starts.len()));
+        }
+    }
+    out.finite.initial = initial;
+    out.finite.odds.prior = prior;
+    let (mut goals, mut parts, mut cal) = (Vec::new(), Vec::new(), Vec::new());
+    for (g, set) in out.finite.goals.iter().enumerate() {
+        for (c, [a, b]) in placement.places.iter().enumerate() {
+            goals.push(set.iter().map(|x| c * n + x).collect());
+            parts.push(out.goal_parts.get(g).copied().flatten());
+            cal.push(Some(Calibration::Beam {
+                beam: placement.beam as u16,
+                lo_mm: *a as f32,
+                hi_mm: *b as f32,
+            }));
+        }
+    }
+    out.finite.goals = goals;
+    out.goal_parts = parts;
+    out.goal_calibrations = cal;
 }

@@ -7,7 +7,7 @@
 //! pose.
 
 use super::model::{Goals, Member};
-use super::placement::{placed, Placement, When};
+use super::placement::{at_place, classes, placed, sensed, Placement, When};
 use super::{check, SetGoal, TrayModel, TrayTask, REGISTRATION};
 use crate::explicit;
 use crate::part::Part;
@@ -52,7 +52,8 @@ impl TraySet {
     /// Each part's mechanics, named after its identity (`NAME~k` for the
     /// `k`-th of an identity's several outlines).
     pub fn members(&self) -> Vec<Member> {
-        let mut seen = vec![0usize; self.names.len()];
+        let identities = self.parts.iter().map(|p| p.identity + 1).max().unwrap_or(0);
+        let mut seen = vec![0usize; identities];
         self.parts
             .iter()
             .map(|p| {
@@ -84,23 +85,43 @@ impl TraySet {
     }
 
     pub fn model(&self, sensing: bool) -> TrayModel {
-        let build = |task: &TrayTask| {
-            TrayModel::build(task, self.members(), self.names.clone(), self.goal, sensing)
+        let base = TrayModel::build(
+            &self.base,
+            self.members(),
+            self.names.clone(),
+            self.goal,
+            sensing,
+        );
+        let Some(placement) = self.placement(&base) else {
+            return base;
         };
-        let Some(placement) = &self.placement else {
-            return build(&self.base);
-        };
+        // Without sensing the beams are not in the model: one copy per
+        // place still, so that moves and classes stay where tables put them.
+        let range = self.placement.as_ref().map_or([0.0; 2], |p| p.places[0]);
         let models = (0..placement.copies())
             .map(|c| {
-                let mut task = self.base.clone();
-                let [near, far] = placement.places[placement.place_of_copy(c)];
-                if let Some(b) = task.beams.get_mut(placement.beam) {
-                    (b.near, b.far) = (near, far);
+                let mut place = placement.places[placement.place_of_copy(c)];
+                if placement.calibrates() {
+                    place = sensed(place, range);
                 }
-                build(&task)
+                at_place(&base, &self.base.beams, placement.beam, place)
             })
             .collect();
-        placed(models, placement)
+        placed(models, &placement)
+    }
+
+    /// The placement the model uses: the file's, a calibrated beam's range
+    /// cut into its classes.
+    fn placement(&self, base: &TrayModel) -> Option<Placement> {
+        let p = self.placement.as_ref()?;
+        if !p.calibrates() {
+            return Some(p.clone());
+        }
+        let beam = self.base.beams.get(p.beam)?;
+        Some(Placement {
+            places: classes(base, beam, p.places[0]),
+            ..p.clone()
+        })
     }
 
     /// Whether the goal asks which part it is.
@@ -122,6 +143,21 @@ impl TraySet {
 
     /// Where a table's first move puts a beam placed first, in words.
     fn placed_note(&self, p: &Placement, table: &[u8]) -> Option<String> {
+        let wall = self.base.beams.get(p.beam).map_or("?", |b| b.wall.word());
+        if p.calibrates() {
+            let cuts: Vec<String> = p
+                .places
+                .iter()
+                .skip(1)
+                .map(|[a, _]| format!("{a:.2}"))
+                .collect();
+            return Some(format!(
+                "beam {} ({wall}) is calibrated: the plan ends knowing which of {} classes it lies in (cut at {} mm)",
+                p.beam,
+                p.places.len(),
+                cuts.join(", ")
+            ));
+        }
         let plan = Plan::parse(table).ok()?;
         let Some(gwn_runtime::Node::Act { action, .. }) = plan.node(plan.root()) else {
             return None;
@@ -130,14 +166,15 @@ impl TraySet {
             return None;
         };
         let k = (0..p.places.len()).find(|k| p.distance(*k) as f32 == distance_mm)?;
-        let wall = self.base.beams.get(p.beam).map_or("?", |b| b.wall.word());
         Some(match p.when {
             When::First => format!(
                 "beam {} ({wall}) is placed at {} before the first tilt",
                 p.beam,
                 p.words(k)
             ),
-            When::Any => format!("beam {} ({wall}) is first moved to {}", p.beam, p.words(k)),
+            When::Any | When::Unknown => {
+                format!("beam {} ({wall}) is first moved to {}", p.beam, p.words(k))
+            }
         })
     }
 
@@ -205,7 +242,12 @@ impl crate::task::Task for TraySet {
     ) -> Result<Compiled, CompileError> {
         let model = self.model(options.sensing);
         let mut c = super::compile_model(&model, options, progress)?;
-        if let (Some(p), Some(table)) = (&self.placement, &c.table) {
+        if self.names.is_empty() {
+            // One part: nothing told apart (a calibration's table names it
+            // "part" only because the identity section needs a name).
+            c.summary.parts.clear();
+        }
+        if let (Some(p), Some(table)) = (&model.placement, &c.table) {
             c.summary.notes.extend(self.placed_note(p, table));
         }
         if !c.summary.solvable && self.identifies() {
@@ -253,9 +295,23 @@ impl crate::task::Task for TraySet {
                 u8::try_from(model.members[*v].identity).ok()
             })
             .collect();
+        // A calibrated beam lies in its copy's class.
+        let per = model.poses.len() / model.placement.as_ref().map_or(1, |p| p.copies());
+        let ranges = match &model.placement {
+            Some(p) if p.calibrates() => (0..t.states.len())
+                .map(|x| {
+                    p.places
+                        .get(x / per)
+                        .copied()
+                        .filter(|_| x < model.poses.len())
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
         Ok(Box::new(
             explicit::sim::FiniteWorld::new(Cow::Owned(t), r, DomainKind::Tray, plan, nature, seed)
-                .with_parts(parts),
+                .with_parts(parts)
+                .with_ranges(ranges),
         ))
     }
 

@@ -56,6 +56,8 @@ struct BeamSection {
     /// The places a configurable beam may sit at, each `[min, max]`.
     positions_mm: Option<Spanned<Vec<Spanned<Pair>>>>,
     configurable: Option<Spanned<String>>,
+    /// A fixed beam whose place within `distance_mm` is to be found out.
+    calibrate: Option<Spanned<bool>>,
 }
 
 #[derive(Deserialize)]
@@ -233,9 +235,59 @@ fn dimensions(src: &Source, t: &TraySection, size: f64) -> Result<[f64; 2], Task
 /// Most places a configurable beam may list.
 pub const MAX_PLACES: usize = 32;
 
+/// What a `[[tray.beam]]` entry is.
+enum Kind<'a> {
+    /// At a distance in `[min, max]`; `calibrate = true` (the span) when
+    /// where within it is to be found out.
+    Fixed(&'a Spanned<Pair>, Option<std::ops::Range<usize>>),
+    /// At one of several places, moved by the plan.
+    Places(&'a Spanned<Vec<Spanned<Pair>>>, When),
+}
+
+fn beam_kind<'a>(src: &Source, b: &'a BeamSection) -> Result<Kind<'a>, TaskError> {
+    let calibrate = b
+        .calibrate
+        .as_ref()
+        .filter(|c| *c.get_ref())
+        .map(|c| c.span());
+    match (&b.distance_mm, &b.positions_mm, &b.configurable) {
+        (Some(d), None, None) => Ok(Kind::Fixed(d, calibrate)),
+        (Some(d), Some(_), _) => Err(src.error(
+            d.span(),
+            "a beam takes distance_mm (a fixed beam) or positions_mm (a configurable one), not both",
+        )),
+        (None, None, _) => Err(src.error(
+            b.wall.span(),
+            "the beam needs distance_mm = [min, max], or positions_mm with configurable",
+        )),
+        (Some(_), None, Some(c)) => Err(src.error(
+            c.span(),
+            "configurable = \"first\" or \"any\" goes with positions_mm = [[min, max], ...], the places the beam may sit at",
+        )),
+        (None, Some(p), None) => Err(src.error(
+            p.span(),
+            "positions_mm needs configurable = \"first\" (placed before the first tilt) or \"any\" (moved at any step)",
+        )),
+        (None, Some(_), Some(_)) if calibrate.is_some() => Err(src.error(
+            calibrate.unwrap_or(0..0),
+            "calibrate = true is for a fixed beam (distance_mm), not a configurable one",
+        )),
+        (None, Some(p), Some(c)) => match c.get_ref().as_str() {
+            "first" => Ok(Kind::Places(p, When::First)),
+            "any" => Ok(Kind::Places(p, When::Any)),
+            other => Err(src.error(
+                c.span(),
+                format!(
+                    "configurable = \"{other}\" is not known; expected \"first\" (placed before the first tilt) or \"any\" (moved at any step)"
+                ),
+            )),
+        },
+    }
+}
+
 /// The beams, each across the tray from its wall (`dims`: width, height),
-/// and the one beam that can be moved, if any (it starts at its first
-/// listed place).
+/// and the one beam that is configurable (it starts at its first listed
+/// place) or calibrated, if any.
 fn beams(
     src: &Source,
     t: &TraySection,
@@ -249,88 +301,64 @@ fn beams(
             Wall::North | Wall::South => dims[1],
             Wall::East | Wall::West => dims[0],
         };
-        let when = match (&b.distance_mm, &b.positions_mm, &b.configurable) {
-            (Some(_), None, None) => None,
-            (Some(d), Some(_), _) => {
-                return Err(src.error(
-                    d.span(),
-                    "a beam takes distance_mm (a fixed beam) or positions_mm (a configurable one), not both",
-                ))
+        let kind = beam_kind(src, b)?;
+        let (places, when, at) = match kind {
+            Kind::Fixed(d, None) => {
+                let [near, far] = distance(src, d, across)?;
+                beams.push(Beam { wall: w, near, far });
+                continue;
             }
-            (None, None, _) => {
-                return Err(src.error(
-                    b.wall.span(),
-                    "the beam needs distance_mm = [min, max], or positions_mm with configurable",
-                ))
-            }
-            (Some(_), None, Some(_)) | (None, Some(_), None) => {
-                let at = b.configurable.as_ref().map_or_else(
-                    || b.positions_mm.as_ref().map_or(0..0, |p| p.span()),
-                    |c| c.span(),
-                );
-                return Err(src.error(
-                    at,
-                    "configurable = \"first\" or \"any\" goes with positions_mm = [[min, max], ...], the places the beam may sit at",
-                ));
-            }
-            (None, Some(_), Some(c)) => Some(match c.get_ref().as_str() {
-                "first" => When::First,
-                "any" => When::Any,
-                other => {
+            Kind::Fixed(d, Some(at)) => {
+                let [near, far] = distance(src, d, across)?;
+                if far <= near {
                     return Err(src.error(
-                        c.span(),
-                        format!(
-                            "configurable = \"{other}\" is not known; expected \"first\" (placed before the first tilt) or \"any\" (moved at any step)"
-                        ),
-                    ))
+                        d.span(),
+                        "a beam to calibrate needs a range of distances, distance_mm = [min, max] with min < max",
+                    ));
                 }
-            }),
-        };
-        let Some(when) = when else {
-            let d = b
-                .distance_mm
-                .as_ref()
-                .expect("a fixed beam has its distance");
-            let [near, far] = distance(src, d, across)?;
-            beams.push(Beam { wall: w, near, far });
-            continue;
-        };
-        let places = b
-            .positions_mm
-            .as_ref()
-            .expect("a configurable beam has places");
-        if let (Some(c), Some(_)) = (&b.configurable, &placement) {
-            return Err(src.error(c.span(), "only one beam may be configurable"));
-        }
-        if places.get_ref().is_empty() || places.get_ref().len() > MAX_PLACES {
-            return Err(src.error(
-                places.span(),
-                format!(
-                    "positions_mm lists {} places; a configurable beam has 1 to {MAX_PLACES}",
-                    places.get_ref().len()
-                ),
-            ));
-        }
-        let mut at = Vec::new();
-        for p in places.get_ref() {
-            let d = distance(src, p, across)?;
-            if at.contains(&d) {
-                return Err(src.error(p.span(), "this place is listed twice"));
+                (vec![[near, far]], When::Unknown, at)
             }
-            at.push(d);
+            Kind::Places(list, when) => (places(src, list, across)?, when, list.span()),
+        };
+        if placement.is_some() {
+            return Err(src.error(at, "only one beam may be configurable or calibrated"));
         }
         beams.push(Beam {
             wall: w,
-            near: at[0][0],
-            far: at[0][1],
+            near: places[0][0],
+            far: places[0][1],
         });
         placement = Some(Placement {
             beam: k,
-            places: at,
+            places,
             when,
         });
     }
     Ok((beams, placement))
+}
+
+/// A configurable beam's places, each a distance inside the tray.
+fn places(
+    src: &Source,
+    list: &Spanned<Vec<Spanned<Pair>>>,
+    across: f64,
+) -> Result<Vec<[f64; 2]>, TaskError> {
+    let n = list.get_ref().len();
+    if n == 0 || n > MAX_PLACES {
+        return Err(src.error(
+            list.span(),
+            format!("positions_mm lists {n} places; a configurable beam has 1 to {MAX_PLACES}"),
+        ));
+    }
+    let mut at = Vec::new();
+    for p in list.get_ref() {
+        let d = distance(src, p, across)?;
+        if at.contains(&d) {
+            return Err(src.error(p.span(), "this place is listed twice"));
+        }
+        at.push(d);
+    }
+    Ok(at)
 }
 
 /// A beam's distance `[min, max]` from its wall, inside the tray

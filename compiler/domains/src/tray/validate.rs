@@ -22,21 +22,19 @@
 //!    engine's frequency ([`calibrate`]).
 
 mod calibrate;
+mod planned;
 mod rig;
 mod several;
+
+use planned::Planned;
 
 pub use several::validate_set;
 
 use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
-use super::servos::Servos;
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
 use crate::report::{Settings, Tally, Validation};
-use crate::simulate::RigFailure;
-use crate::task::Task;
 use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
-use gwn_planner::search::Options;
-use gwn_runtime::{Execution, Plan, Step};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -347,209 +345,6 @@ fn vertices(part: &Part) -> String {
         .map(|v| format!("[{:.3}, {:.3}]", v.x, v.y))
         .collect();
     format!("[{}]", v.join(", "))
-}
-
-/// A task with its compiled plan.
-struct Planned {
-    /// Per part the tray may hold (one for a task of one part), the task
-    /// with that part: the physics tilts it.
-    tasks: Vec<TrayTask>,
-    model: TrayModel,
-    bytes: Vec<u8>,
-    /// The plan's figures under the model's probabilities.
-    success_probability: f64,
-    expected_steps: f64,
-}
-
-impl Planned {
-    fn new(t: &TrayTask) -> Option<Planned> {
-        let c = t.compile(&Options::default(), &mut |_| {}).ok()?;
-        Some(Planned {
-            tasks: vec![t.clone()],
-            model: TrayModel::new(t, true),
-            bytes: c.table?,
-            success_probability: c.summary.success_probability?,
-            expected_steps: c.summary.expected_steps?,
-        })
-    }
-
-    /// One run from a random start with random beam distances: the steps
-    /// it took (tilts and beam reads, up to a fault) and how it ended.
-    /// With several parts the true part is drawn first, uniformly.
-    fn run(
-        &self,
-        rng: &mut ChaCha8Rng,
-        params: TiltParams,
-        s: &Settings,
-    ) -> (usize, Result<(), PlanRunError>) {
-        let plan = match Plan::parse(&self.bytes) {
-            Ok(p) => p,
-            Err(e) => return (0, Err(e.into())),
-        };
-        let v = if self.tasks.len() > 1 {
-            rng.random_range(0..self.tasks.len())
-        } else {
-            0
-        };
-        let (t, model) = (&self.tasks[v], &self.model);
-        let tray = &model.members[v].tray;
-        let starts: Vec<Pose> = model
-            .finite
-            .initial
-            .iter()
-            .filter(|x| model.member_of[**x] == v)
-            .map(|x| model.poses[*x])
-            .collect();
-        let first = starts[rng.random_range(0..starts.len())];
-        let beams: Vec<f64> = t
-            .beams
-            .iter()
-            .map(|b| rng.random_range(b.near..=b.far))
-            .collect();
-        let moved = model.placement.as_ref().map(|p| (p, rng.random::<f64>()));
-        let pose = place(tray, &first, rng);
-        // Each tilt's errors in azimuth and magnitude, drawn ahead (a run
-        // tilts far fewer times).
-        let mut error = |deg: f64| {
-            let e = deg.to_radians();
-            if e > 0.0 {
-                rng.random_range(-e..=e)
-            } else {
-                0.0
-            }
-        };
-        let offsets = (0..256)
-            .map(|_| [error(s.tilt_noise_deg), error(s.tilt_magnitude_noise_deg)])
-            .collect();
-        let tilt = f64::from(t.rig.tilt_deg).to_radians();
-        let mut rig = rig::PhysicsRig {
-            setup: setup(t, tray),
-            params,
-            offsets,
-            servos: Servos::new(s.servo_deg_per_s, t.rig.settle_ms, tilt),
-            task: t,
-            tray,
-            beams,
-            moved,
-            pose,
-            at: Some(first),
-            touching: [false; 4],
-            unsettled: false,
-            tilts: 0,
-            diverged: None,
-        };
-        let mut exec = Execution::new(&plan);
-        let mut steps = 0;
-        let outcome = loop {
-            match exec.step(&mut rig) {
-                Ok(Step::Finished(o)) => break Ok(o),
-                Ok(_) => steps += 1,
-                Err(e) => break Err(e),
-            }
-        };
-        let result = outcome
-            .map_err(|fault| PlanRunError::Fault {
-                from: describe(&first),
-                fault,
-            })
-            .and_then(|o| self.judge(&rig, (v, &first), usize::from(o.goal)));
-        (steps, result)
-    }
-
-    /// Whether the run of part `v` from `first` that `rig` followed ended
-    /// in `goal`, and the goal names that part.
-    fn judge(
-        &self,
-        rig: &rig::PhysicsRig,
-        (v, first): (usize, &Pose),
-        goal: usize,
-    ) -> Result<(), PlanRunError> {
-        let model = &self.model;
-        let tray = &model.members[v].tray;
-        let identity = model.members[v].identity;
-        if let Some(Some(named)) = model.goal_parts.get(goal) {
-            if *named != identity {
-                let name = |i: usize| model.part_names.get(i).cloned().unwrap_or_default();
-                return Err(PlanRunError::WrongPart {
-                    from: describe(first),
-                    named: name(*named),
-                    truly: name(identity),
-                });
-            }
-        }
-        let goal = model.finite.goals.get(goal);
-        let own = |i: &&usize| model.member_of[**i] == v;
-        let hit = goal.is_some_and(|g| {
-            g.iter().filter(own).any(|i| {
-                matches(
-                    tray,
-                    rig.touching,
-                    &rig.pose,
-                    &model.poses[*i],
-                    PLAN_TOLERANCE_DEG,
-                )
-            })
-        });
-        if hit {
-            return Ok(());
-        }
-        let promised: Vec<String> = goal
-            .map(|g| {
-                g.iter()
-                    .filter(own)
-                    .map(|i| describe(&model.poses[*i]))
-                    .collect()
-            })
-            .unwrap_or_default();
-        Err(PlanRunError::Missed {
-            from: describe(first),
-            theta_deg: rig.pose.theta.rem_euclid(tray.period).to_degrees(),
-            x: rig.pose.center[0],
-            y: rig.pose.center[1],
-            unsettled: if rig.unsettled {
-                " (a tilt did not settle)"
-            } else {
-                ""
-            },
-            promised: promised.join(", "),
-            diverged: rig
-                .diverged
-                .as_ref()
-                .map(|d| format!("; first off the model at {d}"))
-                .unwrap_or_default(),
-        })
-    }
-}
-
-/// How a plan run went wrong.
-#[derive(Debug, thiserror::Error)]
-enum PlanRunError {
-    #[error("the table does not load: {0}")]
-    Load(#[from] gwn_runtime::LoadError),
-    /// The goal the run ended in names another part than the true one.
-    #[error("part \"{truly}\" from {from}: the plan ended naming part \"{named}\"")]
-    WrongPart {
-        from: String,
-        named: String,
-        truly: String,
-    },
-    #[error("from {from}: fault {fault:?}")]
-    Fault {
-        from: String,
-        fault: gwn_runtime::Fault<RigFailure>,
-    },
-    /// The run ended elsewhere than promised; `unsettled` and `diverged`
-    /// are notes, empty or led by their separator.
-    #[error("from {from}: ended at {theta_deg:.2}° near ({x:.1}, {y:.1}){unsettled}, the plan promised {{{promised}}}{diverged}")]
-    Missed {
-        from: String,
-        theta_deg: f64,
-        x: f64,
-        y: f64,
-        unsettled: &'static str,
-        promised: String,
-        diverged: String,
-    },
 }
 
 #[cfg(test)]
