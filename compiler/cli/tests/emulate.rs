@@ -119,10 +119,10 @@ fn bad_plans(dir: &Path) -> Vec<(PathBuf, &'static str, u8, &'static str)> {
         "truncated",
     );
     write("empty.gwn", &[], "cam-dial.toml", 2, "no-plan");
-    // A future table format: version 3, with a correct CRC.
+    // A future table format: version 4, with a correct CRC.
     let mut future = good.clone();
     assert_eq!(future[4], 1, "the version byte follows the magic");
-    future[4] = 3;
+    future[4] = 4;
     let n = future.len() - 4;
     let crc = crc32(&future[..n]).to_le_bytes();
     future[n..].copy_from_slice(&crc);

@@ -3,8 +3,11 @@
 //! line and value; the README's table of ranges is this one (a test keeps
 //! them in step). The part's own numbers are `crate::part`'s.
 
-use crate::part::MAX_SIZE_MM;
 use crate::source::{Source, TaskError};
+
+/// The largest part (mm across): beyond it, products of coordinates lose
+/// the precision the checks and models rely on, or overflow.
+pub const MAX_SIZE_MM: f64 = 1e6;
 use toml::Spanned;
 
 /// An interval of allowed values, each end closed or open.

@@ -177,6 +177,40 @@ fn promise(out: &mut String, plan: &Plan<'_>) {
     }
 }
 
+/// What goal `goal` holds beyond itself, where the table's identity
+/// section says: `; part J; beam 0 at 18.00 to 22.00 mm`.
+pub fn goal_identity(plan: &Plan<'_>, goal: u16) -> String {
+    use gwn_runtime::table::Calibration;
+    let Some(info) = plan.goal_info(goal) else {
+        return String::new();
+    };
+    let mut out = String::new();
+    if let Some(name) = info.part.and_then(|p| plan.part_name(p)) {
+        let _ = write!(out, "; part {name}");
+    }
+    match info.calibration {
+        Some(Calibration::Beam { beam, lo_mm, hi_mm }) => {
+            let _ = write!(out, "; beam {beam} at {lo_mm:.2} to {hi_mm:.2} mm");
+        }
+        Some(Calibration::Offset { lo_mm, hi_mm }) => {
+            let _ = write!(out, "; encoder offset {lo_mm:.2} to {hi_mm:.2} mm");
+        }
+        None => {}
+    }
+    out
+}
+
+/// The parts a version-3 table tells apart; nothing before version 3.
+fn identity(out: &mut String, plan: &Plan<'_>) {
+    if plan.part_count() == 0 {
+        return;
+    }
+    let names: Vec<&str> = (0..plan.part_count())
+        .filter_map(|p| plan.part_name(p))
+        .collect();
+    let _ = writeln!(out, "parts: {}", names.join(", "));
+}
+
 pub fn explain(plan: &Plan<'_>, names: &Labels) -> String {
     let h = plan.header();
     let mut out = String::new();
@@ -193,6 +227,7 @@ pub fn explain(plan: &Plan<'_>, names: &Labels) -> String {
         h.total_len
     );
     promise(&mut out, plan);
+    identity(&mut out, plan);
     for i in 0..plan.node_count() {
         let at = names
             .belief(i.into())
@@ -206,11 +241,21 @@ pub fn explain(plan: &Plan<'_>, names: &Labels) -> String {
         let _ = writeln!(out);
         match plan.node(i) {
             Some(Node::Done { goal }) => {
-                let _ = writeln!(out, "    DONE {}", names.goal(goal));
+                let _ = writeln!(
+                    out,
+                    "    DONE {}{}",
+                    names.goal(goal),
+                    goal_identity(plan, goal)
+                );
             }
             Some(Node::Hopeful { goal, leaf }) => {
                 let p = plan.leaf_probability(leaf).unwrap_or(f64::NAN);
-                let _ = writeln!(out, "    HOPE {} (p {p:.4}, leaf {leaf})", names.goal(goal));
+                let _ = writeln!(
+                    out,
+                    "    HOPE {} (p {p:.4}, leaf {leaf}){}",
+                    names.goal(goal),
+                    goal_identity(plan, goal)
+                );
             }
             Some(Node::GiveUp) => {
                 let _ = writeln!(out, "    GIVE UP");

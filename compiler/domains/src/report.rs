@@ -1,7 +1,6 @@
 //! What the checks report: `gwn verify`'s verdict, `gwn simulate`'s and
 //! `gwn validate`'s reports. Their field names are a contract (`--json`).
 
-use crate::simulate::Truth;
 use gwn_runtime::{Outcome, Plan};
 use serde::Serialize;
 
@@ -238,6 +237,15 @@ impl SimReport {
             ));
         }
     }
+}
+
+/// What a run truly had: the part (as the table's identity section
+/// numbers the parts) and the calibrated quantity (the beam's distance
+/// from its wall, or the encoder's zero offset, mm).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Truth {
+    pub part: Option<u8>,
+    pub calibration: Option<f64>,
 }
 
 /// Of the runs that ended naming a part (or a calibration), how many

@@ -14,6 +14,7 @@
 //! - `script:FILE`: choices read from a file, in order (see [`Script`]).
 
 use crate::report::SimReport;
+pub use crate::report::Truth;
 use crate::source::TaskError;
 use gwn_runtime::table::Reading;
 use gwn_runtime::{Action, End, Execution, Fault, Outcome, Plan, Rig, RigError, Sensor, Step};
@@ -159,15 +160,6 @@ pub trait World {
     fn truth(&self) -> Truth {
         Truth::default()
     }
-}
-
-/// What a run truly had: the part (as the table's identity section
-/// numbers the parts) and the calibrated quantity (the beam's distance
-/// from its wall, or the encoder's zero offset, mm).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Truth {
-    pub part: Option<u8>,
-    pub calibration: Option<f64>,
 }
 
 /// The executor's rig during a simulation: every command goes to the world,

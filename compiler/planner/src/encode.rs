@@ -5,9 +5,10 @@
 //! [`Encode::Frame`]); in domains without frames the two are the same.
 
 use crate::game::Encode;
+pub use crate::game::Identities;
 use crate::search::{Choice, Strategy};
 use gwn_runtime::table::{
-    self, identity, DomainKind, GoalInfo, Node, Parts, Promise, Sections, WriteError, NO_BRANCH,
+    self, identity, DomainKind, Node, Parts, Promise, Sections, WriteError, NO_BRANCH,
 };
 use indexmap::IndexSet;
 
@@ -171,16 +172,6 @@ pub fn encode_promised<D: Encode>(
         },
     };
     write(&parts)
-}
-
-/// The parts a plan tells apart and what each goal holds (the table's
-/// identity section, version 3).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Identities {
-    /// The parts' names, as the task file gives them.
-    pub parts: Vec<String>,
-    /// One per goal, in goal order.
-    pub goals: Vec<GoalInfo>,
 }
 
 /// The identity section (empty without identities: a version-1 or -2

@@ -10,6 +10,7 @@
 //! [`SubsetPruning`] is an optional speed-up a game may opt in to; its
 //! contract is checked by [`crate::prune::check`].
 
+use gwn_runtime::table::GoalInfo;
 use gwn_runtime::{Action, Sensor};
 use std::hash::Hash;
 
@@ -110,7 +111,7 @@ pub trait Encode: Game {
     /// and what it calibrated (the table's identity section); `None` for
     /// a task of one part and no calibration (the table stays version 1
     /// or 2).
-    fn identities(&self) -> Option<crate::encode::Identities> {
+    fn identities(&self) -> Option<Identities> {
         None
     }
 }
@@ -249,4 +250,14 @@ impl<D: Game + ?Sized> Expansion<D> {
         self.branches.extend(branches);
         self.sensings.push((s, start..self.branches.len()));
     }
+}
+
+/// The parts a plan tells apart and what each goal holds (the table's
+/// identity section, version 3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Identities {
+    /// The parts' names, as the task file gives them.
+    pub parts: Vec<String>,
+    /// One per goal, in goal order.
+    pub goals: Vec<GoalInfo>,
 }

@@ -7,7 +7,7 @@ use crate::io::{json, note, outln, parse, Failure, Input};
 use gwn_firmware::text;
 use gwn_runtime::clock::HostClock;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
-use gwn_runtime::{Code, DomainKind, End, Execution, Fault, Step};
+use gwn_runtime::{table, Code, DomainKind, End, Execution, Fault, Step};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -65,12 +65,38 @@ struct CanReport {
     steps: u32,
     /// How the part is held at the goal: the jaws' angle in its frame.
     grasp_deg: Option<f64>,
+    /// The part the goal names (plans that tell parts apart).
+    part: Option<String>,
+    /// The encoder offset range the goal names (mm), for plans that
+    /// calibrate it.
+    offset_mm: Option<[f32; 2]>,
     fault: Option<Named>,
     /// The node the fault stopped the run at.
     fault_node: Option<u16>,
     /// After a fault, whether the gripper confirmed its safe state.
     safe_state: Option<bool>,
     seconds: f64,
+}
+
+/// Fills `report` from a run that ended with `o`.
+fn ended(report: &mut CanReport, plan: &gwn_runtime::Plan<'_>, o: &gwn_runtime::Outcome) {
+    (report.end, report.probability) = match o.end {
+        End::Certain => (Some("certain"), None),
+        End::Hopeful { probability } => (Some("hopeful"), Some(probability)),
+        End::GiveUp => (Some("gave-up"), None),
+    };
+    report.goal = (!matches!(o.end, End::GiveUp)).then_some(o.goal);
+    report.steps = o.steps;
+    report.grasp_deg = text::grasp(plan, o.goal).map(|g| f64::from(g).to_degrees());
+    let info = plan.goal_info(o.goal).unwrap_or_default();
+    report.part = info
+        .part
+        .and_then(|p| plan.part_name(p))
+        .map(str::to_string);
+    report.offset_mm = match info.calibration {
+        Some(table::Calibration::Offset { lo_mm, hi_mm }) => Some([lo_mm, hi_mm]),
+        Some(table::Calibration::Beam { .. }) | None => None,
+    };
 }
 
 fn named(c: Code) -> Named {
@@ -129,15 +155,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
                 if let Step::Finished(o) = step {
                     let _ = text::held(&mut line, &plan, o.goal);
                     note!("gwn run: {line}");
-                    (report.end, report.probability) = match o.end {
-                        End::Certain => (Some("certain"), None),
-                        End::Hopeful { probability } => (Some("hopeful"), Some(probability)),
-                        End::GiveUp => (Some("gave-up"), None),
-                    };
-                    report.goal = (!matches!(o.end, End::GiveUp)).then_some(o.goal);
-                    report.steps = o.steps;
-                    report.grasp_deg =
-                        text::grasp(&plan, o.goal).map(|g| f64::from(g).to_degrees());
+                    ended(&mut report, &plan, &o);
                     break;
                 }
                 note!("gwn run: {line}");

@@ -25,9 +25,7 @@ pub const EPS_MM: f64 = 1e-9;
 /// line through its neighbours is collinear with them, for the symmetry.
 pub const COLLINEAR: f64 = 1e-12;
 
-/// The largest part (mm across): beyond it, products of coordinates lose
-/// the precision the checks and models rely on, or overflow.
-pub const MAX_SIZE_MM: f64 = 1e6;
+pub use crate::ranges::MAX_SIZE_MM;
 
 /// A part may lie at most this many of its sizes from the origin: its
 /// coordinates then still hold the shape to about 1e-7 of its size.
