@@ -5,10 +5,11 @@
 
 use crate::source::{Source, TaskError};
 
+use toml::Spanned;
+
 /// The largest part (mm across): beyond it, products of coordinates lose
 /// the precision the checks and models rely on, or overflow.
 pub const MAX_SIZE_MM: f64 = 1e6;
-use toml::Spanned;
 
 /// An interval of allowed values, each end closed or open.
 #[derive(Clone, Copy, Debug, PartialEq)]
