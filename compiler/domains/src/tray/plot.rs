@@ -94,6 +94,35 @@ pub fn tray_svg(t: &TrayTask, model: &TrayModel) -> String {
     out
 }
 
+/// A tray that may hold one of several parts: one drawing of the tray
+/// and its beams per part, one below the other, each with the part in
+/// every start pose (`parts`: each part's name, task and model).
+pub fn trays_svg(name: &str, parts: &[(String, TrayTask, TrayModel)]) -> String {
+    let w = 600.0;
+    let each = parts
+        .first()
+        .map_or(0.0, |(_, t, _)| w * t.height / t.width)
+        + 50.0;
+    let mut out = header(
+        w + 40.0,
+        40.0 + each * parts.len() as f64,
+        &format!("{name}: tray, beams and each part's start poses"),
+    );
+    for (k, (label, t, model)) in parts.iter().enumerate() {
+        let y = 40.0 + each * k as f64;
+        let _ = writeln!(
+            out,
+            "<text x=\"20\" y=\"{:.1}\">part {}: {} start poses</text>",
+            y + 12.0,
+            crate::svg::escape(label),
+            model.finite.initial.len()
+        );
+        draw_tray(&mut out, t, &model.tray, &model.starts(), 20.0, y + 20.0, w);
+    }
+    out.push_str("</svg>\n");
+    out
+}
+
 /// The plan graph, sensing or not.
 pub fn plan_svg(t: &TrayTask, sensing: bool) -> Result<String, PlanPictureError> {
     let model = TrayModel::new(t, sensing);

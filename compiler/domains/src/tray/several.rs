@@ -255,7 +255,12 @@ impl crate::task::Task for TraySet {
             c.summary.reason = Some(match &self.confusable {
                 Some(reason) => reason.clone(),
                 None => format!(
-                    "no tilts and beam readings tell parts {} apart from every start pose ({why})",
+                    "no {} tell parts {} apart from every start pose ({why})",
+                    if options.sensing && !self.base.beams.is_empty() {
+                        "tilts and beam readings"
+                    } else {
+                        "tilts"
+                    },
                     self.listed()
                 ),
             });
@@ -320,10 +325,28 @@ impl crate::task::Task for TraySet {
         super::labels_of(&t, &r, plan)
     }
 
-    fn plot(&self, _dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
-        Err(PlotError::Refused(
-            "plot draws tray tasks of one part (a task with several parts or a mirror is not drawn)",
-        ))
+    /// The tray, its beams and each part in every start pose, one
+    /// drawing per part (`tray.svg`; the plan is not drawn).
+    fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        let parts: Vec<(String, TrayTask, TrayModel)> = self
+            .members()
+            .iter()
+            .zip(&self.parts)
+            .map(|(m, p)| {
+                let task = TrayTask {
+                    part: p.part.clone(),
+                    ..self.base.clone()
+                };
+                let model = TrayModel::new(&task, true);
+                (
+                    m.label.clone().unwrap_or_else(|| "part".into()),
+                    task,
+                    model,
+                )
+            })
+            .collect();
+        let svg = super::plot::trays_svg(&self.base.name, &parts);
+        crate::svg::write_files(dir, vec![("tray.svg", svg)]).map_err(PlotError::Write)
     }
 
     fn validate(

@@ -190,6 +190,11 @@ impl Planned {
                     from: describe(first),
                     named: name(*named),
                     truly: name(identity),
+                    diverged: rig
+                        .diverged
+                        .as_ref()
+                        .map(|d| format!("; first off the model at {d}"))
+                        .unwrap_or_default(),
                 });
             }
         }
@@ -243,11 +248,12 @@ pub(super) enum PlanRunError {
     #[error("the table does not load: {0}")]
     Load(#[from] gwn_runtime::LoadError),
     /// The goal the run ended in names another part than the true one.
-    #[error("part \"{truly}\" from {from}: the plan ended naming part \"{named}\"")]
+    #[error("part \"{truly}\" from {from}: the plan ended naming part \"{named}\"{diverged}")]
     WrongPart {
         from: String,
         named: String,
         truly: String,
+        diverged: String,
     },
     #[error("the calibrated beam at {distance:.3} mm lies in no class of the model")]
     Uncovered { distance: f64 },
