@@ -46,15 +46,7 @@ pub fn resolve_with(
     task.actions.clear();
     task.odds.actions.clear();
     let trays: Vec<&Tray> = model.members.iter().map(|m| &m.tray).collect();
-    let own: Vec<Vec<Pose>> = (0..model.members.len())
-        .map(|v| {
-            (0..model.poses.len())
-                .filter(|x| model.member_of[*x] == v)
-                .map(|x| model.poses[x])
-                .collect()
-        })
-        .collect();
-    let critical = union_critical(&trays, &own);
+    let critical = critical_of(model, &trays);
     let mut actions = Vec::new();
     for i in 0..plan.action_count() {
         let azimuth = match plan.action(i) {
@@ -75,18 +67,7 @@ pub fn resolve_with(
             .enumerate()
             .map(|(x, p)| {
                 let tray = trays[model.member_of[x]];
-                let mut to: Vec<usize> = Vec::new();
-                for psi in &window {
-                    match tray.tilt(*p, gravity(*psi)) {
-                        Ok(qs) if !qs.is_empty() => {
-                            to.extend(qs.iter().map(|q| find(x, q).unwrap_or(sink)))
-                        }
-                        _ => to.push(sink),
-                    }
-                }
-                to.sort_unstable();
-                to.dedup();
-                to
+                tilted(tray, p, &window, sink, |q| find(x, q).unwrap_or(sink))
             })
             .collect();
         effect.push(vec![sink]);
@@ -128,6 +109,40 @@ pub fn resolve_with(
         })
         .collect();
     (task, Resolution { actions, sensors })
+}
+
+/// Every part's critical azimuths, each over its own poses.
+fn critical_of(model: &TrayModel, trays: &[&Tray]) -> Vec<f64> {
+    let own: Vec<Vec<Pose>> = (0..model.members.len())
+        .map(|v| {
+            (0..model.poses.len())
+                .filter(|x| model.member_of[*x] == v)
+                .map(|x| model.poses[x])
+                .collect()
+        })
+        .collect();
+    union_critical(trays, &own)
+}
+
+/// The states a tilt at each azimuth of `window` takes pose `p` to (by
+/// `index`), `sink` where the model has no outcome, sorted.
+fn tilted(
+    tray: &Tray,
+    p: &Pose,
+    window: &[f64],
+    sink: usize,
+    index: impl Fn(&Pose) -> usize,
+) -> Vec<usize> {
+    let mut to: Vec<usize> = Vec::new();
+    for psi in window {
+        match tray.tilt(*p, gravity(*psi)) {
+            Ok(qs) if !qs.is_empty() => to.extend(qs.iter().map(&index)),
+            _ => to.push(sink),
+        }
+    }
+    to.sort_unstable();
+    to.dedup();
+    to
 }
 
 /// The probabilities of a table's tilt at `azimuth`, by the model's odds

@@ -101,31 +101,10 @@ impl TrayModel {
         sensing: bool,
     ) -> TrayModel {
         let trays: Vec<&Tray> = members.iter().map(|m| &m.tray).collect();
-        let mut poses: Vec<Vec<Pose>> = trays
-            .iter()
-            .map(|tray| {
-                let mut own = Vec::new();
-                for w in &task.start {
-                    for theta in tray.stable(*w) {
-                        own.push(Pose {
-                            place: Place::Mid(*w),
-                            theta,
-                        });
-                    }
-                }
-                own
-            })
-            .collect();
+        let mut poses: Vec<Vec<Pose>> = trays.iter().map(|t| start_poses(t, task)).collect();
         let starts: Vec<usize> = poses.iter().map(Vec::len).collect();
         let (classes, outcomes) = close(&trays, &mut poses);
-        let offsets: Vec<usize> = poses
-            .iter()
-            .scan(0, |at, p| {
-                let o = *at;
-                *at += p.len();
-                Some(o)
-            })
-            .collect();
+        let offsets = offsets(&poses);
         let n: usize = poses.iter().map(Vec::len).sum();
         let azimuths: Vec<f64> = classes.iter().map(|c| c.0).collect();
         let exact: Vec<Vec<Vec<Outcome>>> = outcomes.iter().map(|o| sorted(o)).collect();
@@ -135,62 +114,35 @@ impl TrayModel {
             .collect();
         let rows = joined(&own_rows, &offsets, classes.len());
         let kept = keep(&classes, &rows, n);
-        let actions: Vec<FiniteAction> = kept
-            .iter()
-            .map(|a| FiniteAction {
-                name: format!("TILT {:.2}°", azimuths[*a].to_degrees()),
-                effect: rows[*a]
-                    .iter()
-                    .map(|r| r.clone().unwrap_or_default())
-                    .collect(),
-            })
-            .collect();
         let beams: &[Beam] = if sensing { &task.beams } else { &[] };
-        let confusions = kept
-            .iter()
-            .map(|a| {
-                rows[*a]
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(x, r)| r.as_ref().err().map(|c| (x, *c)))
-                    .collect()
-            })
-            .collect();
+        let (actions, confusions) = tilt_actions(&kept, &rows, &azimuths);
         let all: Vec<Pose> = poses.concat();
         let member_of: Vec<usize> = (0..members.len())
             .flat_map(|v| std::iter::repeat_n(v, poses[v].len()))
             .collect();
         let sensors = beam_sensors(&trays, &member_of, beams, &all);
-        let mut parts = Vec::new();
-        for v in 0..members.len() {
-            let local = |x: usize| x - offsets[v];
-            let range = offsets[v]..offsets[v] + poses[v].len();
-            let effects: Vec<Vec<Vec<usize>>> = actions
-                .iter()
-                .map(|a| {
-                    a.effect[range.clone()]
-                        .iter()
-                        .map(|e| e.iter().map(|y| local(*y)).collect())
-                        .collect()
-                })
-                .collect();
-            let readings: Vec<Vec<Vec<usize>>> = sensors
-                .iter()
-                .map(|s| s.consistent[range.clone()].to_vec())
-                .collect();
-            parts.push(odds::odds(&odds::Inputs {
-                tray: trays[v],
-                poses: &poses[v],
-                starts: starts[v],
-                classes: &classes,
-                exact: &exact[v],
-                slack: TILT_SLACK,
-                kept: &kept,
-                effects: &effects,
-                beams,
-                readings: &readings,
-            }));
-        }
+        let parts = (0..members.len())
+            .map(|v| {
+                let range = offsets[v]..offsets[v] + poses[v].len();
+                part_odds(
+                    &odds::Inputs {
+                        tray: trays[v],
+                        poses: &poses[v],
+                        starts: starts[v],
+                        classes: &classes,
+                        exact: &exact[v],
+                        slack: TILT_SLACK,
+                        kept: &kept,
+                        effects: &[],
+                        beams,
+                        readings: &[],
+                    },
+                    range,
+                    &actions,
+                    &sensors,
+                )
+            })
+            .collect();
         let odds = joined_odds(parts, &members);
         let initial: Vec<usize> = (0..members.len())
             .flat_map(|v| offsets[v]..offsets[v] + starts[v])
@@ -225,6 +177,93 @@ impl TrayModel {
             goal_calibrations: Vec::new(),
         }
     }
+}
+
+/// Where each part's states start: its poses follow the earlier parts'.
+fn offsets(poses: &[Vec<Pose>]) -> Vec<usize> {
+    poses
+        .iter()
+        .scan(0, |at, p| {
+            let o = *at;
+            *at += p.len();
+            Some(o)
+        })
+        .collect()
+}
+
+/// Per action, the states from which it is confusing, and how.
+type Confusions = Vec<Vec<(usize, Confusion)>>;
+
+/// The kept classes as tilt actions (effects from `rows`, confusing
+/// outcomes empty) and, per action, the states it confuses.
+fn tilt_actions(
+    kept: &[usize],
+    rows: &[Vec<Outcome>],
+    azimuths: &[f64],
+) -> (Vec<FiniteAction>, Confusions) {
+    let actions = kept
+        .iter()
+        .map(|a| FiniteAction {
+            name: format!("TILT {:.2}°", azimuths[*a].to_degrees()),
+            effect: rows[*a]
+                .iter()
+                .map(|r| r.clone().unwrap_or_default())
+                .collect(),
+        })
+        .collect();
+    let confusions = kept
+        .iter()
+        .map(|a| {
+            rows[*a]
+                .iter()
+                .enumerate()
+                .filter_map(|(x, r)| r.as_ref().err().map(|c| (x, *c)))
+                .collect()
+        })
+        .collect();
+    (actions, confusions)
+}
+
+/// The stable poses of the part of `tray` on each of `task`'s start walls.
+fn start_poses(tray: &Tray, task: &TrayTask) -> Vec<Pose> {
+    let mut own = Vec::new();
+    for w in &task.start {
+        for theta in tray.stable(*w) {
+            own.push(Pose {
+                place: Place::Mid(*w),
+                theta,
+            });
+        }
+    }
+    own
+}
+
+/// One part's odds: `inputs` with its effects and readings taken from
+/// the states `range` of `actions` and `sensors` (renumbered from 0).
+fn part_odds(
+    inputs: &odds::Inputs<'_>,
+    range: std::ops::Range<usize>,
+    actions: &[FiniteAction],
+    sensors: &[FiniteSensor],
+) -> Odds {
+    let effects: Vec<Vec<Vec<usize>>> = actions
+        .iter()
+        .map(|a| {
+            a.effect[range.clone()]
+                .iter()
+                .map(|e| e.iter().map(|y| y - range.start).collect())
+                .collect()
+        })
+        .collect();
+    let readings: Vec<Vec<Vec<usize>>> = sensors
+        .iter()
+        .map(|s| s.consistent[range.clone()].to_vec())
+        .collect();
+    odds::odds(&odds::Inputs {
+        effects: &effects,
+        readings: &readings,
+        ..*inputs
+    })
 }
 
 /// Each part's rows (over its own poses) as one row over every state.
@@ -284,12 +323,15 @@ fn joined_odds(mut parts: Vec<Odds>, members: &[Member]) -> Odds {
     out
 }
 
+/// The tilt classes, and per part, class and pose the outcome.
+type Closed = (Vec<(f64, f64)>, Vec<Vec<Vec<Outcome>>>);
+
 /// Adds to each part's `poses` every pose the tilts reach from them, and
 /// returns the tilt classes (of all parts' critical azimuths together)
 /// with each part's outcome from each of its poses. Corner poses add
 /// critical azimuths, so this repeats until neither the poses nor the
 /// classes change.
-fn close(trays: &[&Tray], poses: &mut [Vec<Pose>]) -> (Vec<(f64, f64)>, Vec<Vec<Vec<Outcome>>>) {
+fn close(trays: &[&Tray], poses: &mut [Vec<Pose>]) -> Closed {
     // Most classes survive a round unchanged: keep their outcomes.
     let mut memo: Vec<std::collections::HashMap<(u64, usize), Outcome>> =
         vec![Default::default(); trays.len()];

@@ -207,32 +207,8 @@ pub fn placed(mut models: Vec<TrayModel>, placement: &Placement) -> TrayModel {
             .map(|g| placed_copies.iter().flat_map(|c| shift(*c, g)).collect())
             .collect();
     }
-    for a in 0..tilts {
-        let own = out.finite.actions[a].effect.clone();
-        let rows = out.finite.odds.actions.get(a).cloned().unwrap_or_default();
-        out.finite.actions[a].effect = (0..copies)
-            .flat_map(|c| own.iter().map(move |e| shift(c, e)))
-            .collect();
-        if let Some(r) = out.finite.odds.actions.get_mut(a) {
-            *r = (0..copies).flat_map(|_| rows.iter().cloned()).collect();
-        }
-        let conf: Vec<(usize, Confusion)> = out.confusions[a].clone();
-        out.confusions[a] = (0..copies)
-            .flat_map(|c| conf.iter().map(move |(x, k)| (c * n + x, *k)))
-            .collect();
-    }
-    for (s, sensor) in out.finite.sensors.iter_mut().enumerate() {
-        let mut consistent = sensor.consistent.clone();
-        let mut rows = out.finite.odds.sensors.get(s).cloned().unwrap_or_default();
-        for m in &rest {
-            consistent.extend(m.finite.sensors[s].consistent.iter().cloned());
-            rows.extend(m.finite.odds.sensors.get(s).cloned().unwrap_or_default());
-        }
-        sensor.consistent = consistent;
-        if let Some(r) = out.finite.odds.sensors.get_mut(s) {
-            *r = rows;
-        }
-    }
+    copy_tilts(&mut out, copies, n, tilts);
+    copy_sensors(&mut out, &rest);
     let moves = if placement.calibrates() {
         0
     } else {
@@ -255,6 +231,42 @@ pub fn placed(mut models: Vec<TrayModel>, placement: &Placement) -> TrayModel {
     out.member_of = (0..copies).flat_map(|_| out.member_of.clone()).collect();
     out.placement = Some(placement.clone());
     out
+}
+
+/// Each tilt's effects, odds and confusions repeated in every copy.
+fn copy_tilts(out: &mut TrayModel, copies: usize, n: usize, tilts: usize) {
+    let shift = |c: usize, v: &[usize]| v.iter().map(|y| c * n + y).collect::<Vec<usize>>();
+    for a in 0..tilts {
+        let own = out.finite.actions[a].effect.clone();
+        let rows = out.finite.odds.actions.get(a).cloned().unwrap_or_default();
+        out.finite.actions[a].effect = (0..copies)
+            .flat_map(|c| own.iter().map(move |e| shift(c, e)))
+            .collect();
+        if let Some(r) = out.finite.odds.actions.get_mut(a) {
+            *r = (0..copies).flat_map(|_| rows.iter().cloned()).collect();
+        }
+        let conf: Vec<(usize, Confusion)> = out.confusions[a].clone();
+        out.confusions[a] = (0..copies)
+            .flat_map(|c| conf.iter().map(move |(x, k)| (c * n + x, *k)))
+            .collect();
+    }
+}
+
+/// Each sensor's readings and odds in every copy: copy 0's are `out`'s
+/// own, the others' from `rest`.
+fn copy_sensors(out: &mut TrayModel, rest: &[TrayModel]) {
+    for (s, sensor) in out.finite.sensors.iter_mut().enumerate() {
+        let mut consistent = sensor.consistent.clone();
+        let mut rows = out.finite.odds.sensors.get(s).cloned().unwrap_or_default();
+        for m in rest {
+            consistent.extend(m.finite.sensors[s].consistent.iter().cloned());
+            rows.extend(m.finite.odds.sensors.get(s).cloned().unwrap_or_default());
+        }
+        sensor.consistent = consistent;
+        if let Some(r) = out.finite.odds.sensors.get_mut(s) {
+            *r = rows;
+        }
+    }
 }
 
 fn defaults(mut d: Vec<String>, placement: &Placement) -> Vec<String> {

@@ -181,7 +181,25 @@ fn parse_file(src: &Source) -> Result<Parsed, TaskError> {
         (Goal::Set(goal), p) => (goal, p),
     };
     let (goal, placement) = goal;
-    let mut parts = Vec::new();
+    let parts = planned_parts(src, &catalog, &entries)?;
+    Ok(Parsed::Several(TraySet {
+        base,
+        names: catalog.identities.iter().map(|i| i.name.clone()).collect(),
+        parts,
+        goal: Goals::Set(goal),
+        placement,
+        confusable: catalog.confusable(),
+    }))
+}
+
+/// The parts the planner plans with: each identity's drawing (the tray
+/// domain plans no tolerance samples).
+fn planned_parts(
+    src: &Source,
+    catalog: &part::Catalog,
+    entries: &[Spanned<PartSection>],
+) -> Result<Vec<SetPart>, TaskError> {
+    let mut parts: Vec<SetPart> = Vec::new();
     for v in catalog.variants.iter().filter(|v| v.planned) {
         if parts.iter().any(|p: &SetPart| p.identity == v.identity) {
             let at = entries.first().map_or(0..0, |e| e.span());
@@ -195,14 +213,7 @@ fn parse_file(src: &Source) -> Result<Parsed, TaskError> {
             part: v.part.clone(),
         });
     }
-    Ok(Parsed::Several(TraySet {
-        base,
-        names: catalog.identities.iter().map(|i| i.name.clone()).collect(),
-        parts,
-        goal: Goals::Set(goal),
-        placement,
-        confusable: catalog.confusable(),
-    }))
+    Ok(parts)
 }
 
 /// The tray's width and height, each at least 3 part diameters (`size`).

@@ -38,6 +38,44 @@ impl Planned {
         })
     }
 
+    /// Part `v`'s start state and the beams' true distances of one run.
+    /// A calibrated beam's true place is drawn first: the part starts in
+    /// the copy of the states of its class.
+    fn start(&self, v: usize, rng: &mut ChaCha8Rng) -> Result<(usize, Vec<f64>), PlanRunError> {
+        let (t, model) = (&self.tasks[v], &self.model);
+        let mut starts: Vec<usize> = model
+            .finite
+            .initial
+            .iter()
+            .copied()
+            .filter(|x| model.member_of[*x] == v)
+            .collect();
+        let calibrated = model.placement.as_ref().filter(|p| p.calibrates());
+        let draw_beams = |rng: &mut ChaCha8Rng| -> Vec<f64> {
+            t.beams
+                .iter()
+                .map(|b| rng.random_range(b.near..=b.far))
+                .collect()
+        };
+        Ok(match calibrated {
+            None => {
+                let first = starts[rng.random_range(0..starts.len())];
+                (first, draw_beams(rng))
+            }
+            Some(p) => {
+                let beams = draw_beams(rng);
+                let d = beams[p.beam];
+                let per = model.poses.len() / p.copies();
+                let class = p.places.iter().position(|[a, b]| d >= *a && d <= *b);
+                starts.retain(|x| Some(x / per) == class);
+                if starts.is_empty() {
+                    return Err(PlanRunError::Uncovered { distance: d });
+                }
+                (starts[rng.random_range(0..starts.len())], beams)
+            }
+        })
+    }
+
     /// One run from a random start with random beam distances: the steps
     /// it took (tilts and beam reads, up to a fault) and how it ended.
     /// With several parts the true part is drawn first, uniformly.
@@ -58,38 +96,9 @@ impl Planned {
         };
         let (t, model) = (&self.tasks[v], &self.model);
         let tray = &model.members[v].tray;
-        let mut starts: Vec<usize> = model
-            .finite
-            .initial
-            .iter()
-            .copied()
-            .filter(|x| model.member_of[*x] == v)
-            .collect();
-        let calibrated = model.placement.as_ref().filter(|p| p.calibrates());
-        let draw_beams = |rng: &mut ChaCha8Rng| -> Vec<f64> {
-            t.beams
-                .iter()
-                .map(|b| rng.random_range(b.near..=b.far))
-                .collect()
-        };
-        // A calibrated beam's true place is drawn first: the part starts
-        // in the copy of the states of its class.
-        let (first, beams) = match calibrated {
-            None => {
-                let first = starts[rng.random_range(0..starts.len())];
-                (first, draw_beams(rng))
-            }
-            Some(p) => {
-                let beams = draw_beams(rng);
-                let d = beams[p.beam];
-                let per = model.poses.len() / p.copies();
-                let class = p.places.iter().position(|[a, b]| d >= *a && d <= *b);
-                starts.retain(|x| Some(x / per) == class);
-                if starts.is_empty() {
-                    return (0, Err(PlanRunError::Uncovered { distance: d }));
-                }
-                (starts[rng.random_range(0..starts.len())], beams)
-            }
+        let (first, beams) = match self.start(v, rng) {
+            Ok(s) => s,
+            Err(e) => return (0, Err(e)),
         };
         let first_state = first;
         let first = model.poses[first];
