@@ -17,7 +17,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
-/// A 300 x 240 mm tray with a beam along each wall at `d` mm.
+/// A 300 x 240 mm tray with a beam along each wall: south and west at
+/// `d` mm, north and east 16 mm farther.
 fn base(part: Part, d: [f64; 2]) -> TrayTask {
     TrayTask {
         name: "speed".into(),
@@ -28,10 +29,17 @@ fn base(part: Part, d: [f64; 2]) -> TrayTask {
         tilt_deg: 10.0,
         beams: WALLS
             .iter()
-            .map(|w| Beam {
-                wall: *w,
-                near: d[0],
-                far: d[1],
+            .map(|w| {
+                let off = if matches!(w, Wall::North | Wall::East) {
+                    16.0
+                } else {
+                    0.0
+                };
+                Beam {
+                    wall: *w,
+                    near: d[0] + off,
+                    far: d[1] + off,
+                }
             })
             .collect(),
         start: WALLS.to_vec(),
@@ -40,13 +48,14 @@ fn base(part: Part, d: [f64; 2]) -> TrayTask {
     }
 }
 
-/// `n` random parts of 4 to 7 vertices about 30 mm across.
+/// `n` random parts of 4 to 7 vertices, the `k`-th about `20 + 3k` mm
+/// across (sizes differ, as parts to tell apart usually do).
 fn parts(n: usize, seed: u64) -> Vec<Part> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::new();
     while out.len() < n {
-        let k = 4 + out.len() % 4;
-        if let Some(p) = Part::random(k, 15.0, &mut rng) {
+        let k = out.len();
+        if let Some(p) = Part::random(4 + k % 4, 10.0 + 1.5 * k as f64, &mut rng) {
             out.push(p);
         }
     }
@@ -58,7 +67,7 @@ fn measure(t: &TraySet) -> (f64, usize, Option<u32>, usize) {
     let states = t.model(true).finite.states.len();
     let start = Instant::now();
     let options = Options {
-        max_nodes: 2_000_000,
+        max_nodes: 500_000,
         ..Options::default()
     };
     let c = t.compile(&options, &mut |_| {});
@@ -70,6 +79,7 @@ fn measure(t: &TraySet) -> (f64, usize, Option<u32>, usize) {
             c.summary.worst_case_steps,
             c.table.map_or(0, |b| b.len()),
         ),
+        // The node limit: reported as no plan, the time as spent.
         Err(_) => (secs, states, None, 0),
     }
 }
