@@ -1,6 +1,6 @@
 //! How planning grows with the parts and beam places the state holds
 //! (issue 21): planning time, states and table size of identification
-//! among 2, 4, 8 and 16 random parts, and of sensor design over 2 to 16
+//! among 2, 4, 8 and 16 L-shaped parts, and of sensor design over 2 to 16
 //! places of one beam. Ignored by default; the figures in
 //! docs/identification-tray.md come from
 //! `cargo test --release -p gwn-domains --test tray_speed -- --ignored --nocapture`.
@@ -13,8 +13,6 @@ use gwn_domains::tray::several::SetPart;
 use gwn_domains::tray::{Beam, GoalKind, Goals, SetGoal, TraySet, TrayTask};
 use gwn_planner::search::Options;
 use gwn_runtime::tray::{TrayConfig, DEFAULT_SERVO};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
 /// A 300 x 240 mm tray with a beam along each wall: south and west at
@@ -48,18 +46,24 @@ fn base(part: Part, d: [f64; 2]) -> TrayTask {
     }
 }
 
-/// `n` random parts of 4 to 7 vertices, the `k`-th about `20 + 3k` mm
-/// across (sizes differ, as parts to tell apart usually do).
-fn parts(n: usize, seed: u64) -> Vec<Part> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = Vec::new();
-    while out.len() < n {
-        let k = out.len();
-        if let Some(p) = Part::random(4 + k % 4, 10.0 + 1.5 * k as f64, &mut rng) {
-            out.push(p);
-        }
-    }
-    out
+/// `n` L-shaped parts like the Allen wrench (6 mm thick, a 20 mm short
+/// arm), the `k`-th with a long arm of `30 + 3k` mm.
+fn parts(n: usize) -> Vec<Part> {
+    (0..n)
+        .map(|k| {
+            let a = 30.0 + 3.0 * k as f64;
+            let v = [[0., 0.], [a, 0.], [a, 6.], [6., 6.], [6., 20.], [0., 20.]];
+            Part::new(
+                v.iter()
+                    .map(|p| nalgebra::Vector2::new(p[0], p[1]))
+                    .collect(),
+                None,
+                None,
+                |m| panic!("{m}"),
+            )
+            .unwrap()
+        })
+        .collect()
 }
 
 /// Plans `t`: (seconds, states, worst case, table bytes).
@@ -89,9 +93,9 @@ fn measure(t: &TraySet) -> (f64, usize, Option<u32>, usize) {
 fn planning_time_and_table_size_grow_with_the_parts_and_places() {
     println!("parts | states | worst case | table bytes | plan s");
     for n in [2, 4, 8, 16] {
-        let ps = parts(n, 21);
+        let ps = parts(n);
         let t = TraySet {
-            base: base(ps[0].clone(), [10.0, 14.0]),
+            base: base(ps[0].clone(), [22.0, 26.0]),
             names: (0..n).map(|k| format!("P{k}")).collect(),
             parts: ps
                 .into_iter()
