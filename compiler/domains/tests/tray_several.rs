@@ -111,3 +111,36 @@ fn identifying_the_same_part_twice_is_refused_in_the_parts_terms() {
     let why = c.summary.reason.unwrap();
     assert!(why.contains("\"L\" and \"J\""), "{why}");
 }
+
+/// A table whose goal records name the other part fails verify, though
+/// every run still ends in a goal state: the controller would report the
+/// wrong wrench.
+#[test]
+fn goal_records_naming_the_wrong_part_fail_verify() {
+    use gwn_planner::encode::{regoal_identified, Identities};
+    use gwn_runtime::table::GoalInfo;
+    let t = wrench(SetGoal::IdentifyOrientation);
+    let table = plan(&t);
+    let p = Plan::parse(&table).unwrap();
+    let goals = usize::from(p.goal_count());
+    let swapped = Identities {
+        parts: t.names.clone(),
+        goals: (0..goals)
+            .map(|g| GoalInfo {
+                part: p.goal_info(g as u16).and_then(|i| i.part).map(|k| 1 - k),
+                calibration: None,
+            })
+            .collect(),
+    };
+    let rig = p.rig_config().to_vec();
+    let bad = regoal_identified(&table, |_, g| g, goals, &rig, Some(&swapped)).unwrap();
+    let (v, _) = t.verify(&Plan::parse(&bad).unwrap());
+    assert!(!v.ok);
+    assert!(
+        v.problems
+            .iter()
+            .any(|m| m.contains("record names part \"J\"")),
+        "{:?}",
+        v.problems
+    );
+}

@@ -2,8 +2,7 @@
 //! with several parts, which part it is (and in what pose or orientation).
 
 use super::mechanics::{Place, Pose, Tray, WALLS};
-use super::model::{Goals, Member};
-use super::{GoalKind, SetGoal};
+use super::{GoalKind, Goals, Member, SetGoal};
 
 /// The goal sets over the states (each part's `poses` in turn, starting
 /// at `offsets`), and the identity each names.

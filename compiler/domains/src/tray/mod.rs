@@ -36,7 +36,7 @@ mod task;
 pub mod validate;
 
 pub use domain::TrayDomain;
-pub use model::{beam_readings, Goals, Member, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
+pub use model::{beam_readings, TrayModel, MIN_CLASS, READINGS, TILT_SLACK};
 pub use several::TraySet;
 pub use task::{parse, parse_any};
 
@@ -76,6 +76,24 @@ pub enum SetGoal {
     IdentifyOrientation,
     /// Which part, and in which corner pose.
     IdentifyPose,
+}
+
+/// One part the tray may hold: its mechanics, the identity it is of, and
+/// the prefix its states are named with (none for a single part).
+#[derive(Clone, Debug)]
+pub struct Member {
+    pub label: Option<String>,
+    pub identity: usize,
+    pub tray: Tray,
+}
+
+/// What a model's goal sets are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Goals {
+    /// One part: its corner poses or orientations.
+    One(GoalKind),
+    /// Several parts.
+    Set(SetGoal),
 }
 
 #[derive(Clone, Debug)]

@@ -5,7 +5,7 @@
 use super::mechanics::{classes_between, gravity, union_critical, Confusion, Place, Pose, Tray};
 use super::odds::{self, window, Outcome};
 use super::placement::Placement;
-use super::{Beam, GoalKind, SetGoal, TrayTask};
+use super::{Beam, Goals, Member, TrayTask};
 use crate::explicit::{FiniteAction, FiniteSensor, FiniteTask, Odds};
 use gwn_runtime::table::Calibration;
 use gwn_runtime::tray::TrayConfig;
@@ -53,24 +53,6 @@ pub struct TrayModel {
     pub placement: Option<Placement>,
     /// Per goal set, the range its calibrated beam is known to lie in.
     pub goal_calibrations: Vec<Option<Calibration>>,
-}
-
-/// One part the tray may hold: its mechanics, the identity it is of, and
-/// the prefix its states are named with (none for a single part).
-#[derive(Clone, Debug)]
-pub struct Member {
-    pub label: Option<String>,
-    pub identity: usize,
-    pub tray: Tray,
-}
-
-/// What a model's goal sets are.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Goals {
-    /// One part: its corner poses or orientations.
-    One(GoalKind),
-    /// Several parts.
-    Set(SetGoal),
 }
 
 fn pose_name(p: &Pose) -> String {
@@ -450,7 +432,7 @@ fn sorted(outcomes: &[Vec<Outcome>]) -> Vec<Vec<Outcome>> {
 
 /// One sensor per beam, its readings in each state (`poses`, each of the
 /// part `member_of` says, whose mechanics `trays` holds).
-pub(super) fn beam_sensors(
+fn beam_sensors(
     trays: &[&Tray],
     member_of: &[usize],
     beams: &[Beam],

@@ -14,7 +14,6 @@
 //! the plan may move it at any step, each move a step.
 
 use super::mechanics::{Confusion, Tray};
-use super::model::beam_sensors;
 use super::odds::beam_rows;
 use super::{beam_readings, Beam, TrayModel};
 use crate::explicit::{FiniteAction, Odds};
@@ -152,8 +151,12 @@ pub fn at_place(base: &TrayModel, beams: &[Beam], beam: usize, place: [f64; 2]) 
         return m;
     }
     let trays: Vec<&Tray> = m.members.iter().map(|v| &v.tray).collect();
-    let sensor = beam_sensors(&trays, &m.member_of, std::slice::from_ref(&b), &m.poses);
-    let consistent = sensor[0].consistent.clone();
+    let consistent: Vec<Vec<usize>> = m
+        .poses
+        .iter()
+        .zip(&m.member_of)
+        .map(|(p, v)| beam_readings(trays[*v], &b, p))
+        .collect();
     let rows = beam_rows(&trays, &m.member_of, &b, &m.poses, &consistent);
     m.finite.sensors[beam].consistent = consistent;
     if let Some(r) = m.finite.odds.sensors.get_mut(beam) {

@@ -6,9 +6,8 @@
 //! part is in the tray, and (for the combined kinds) its orientation or
 //! pose.
 
-use super::model::{Goals, Member};
 use super::placement::{at_place, classes, placed, sensed, Placement, When};
-use super::{check, SetGoal, TrayModel, TrayTask, REGISTRATION};
+use super::{check, Goals, Member, SetGoal, TrayModel, TrayTask, REGISTRATION};
 use crate::explicit;
 use crate::part::Part;
 use crate::render::Labels;

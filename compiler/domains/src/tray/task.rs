@@ -452,7 +452,7 @@ fn goal_kind(src: &Source, goal: Option<&GoalSection>, several: bool) -> Result<
         return Err(src.error(
             g.kind.span(),
             format!(
-                "goal.kind \"{word}\" is not known; expected \"pose\", \"orientation\", \"identify\", \"identify+orientation\" or \"identify+pose\""
+                "goal.kind \"{word}\" is not known; expected \"pose\" or \"orientation\", or with several parts \"identify\", \"identify+orientation\" or \"identify+pose\""
             ),
         ));
     };
