@@ -375,6 +375,17 @@ fn simulate(step: &mut Step<'_>, lim: &Limits, w: u64) -> Result<(Value, bool), 
             ),
         ));
     }
+    // A goal that names a part or a calibration names the true one.
+    for what in ["identification", "calibration"] {
+        let a = &sj[what];
+        if a.is_object() && num(a, "right") != num(a, "runs") {
+            return Err(disagree(
+                &format!("simulate every: wrong {what}"),
+                &s,
+                format!("{} of {} runs right", a["right"], a["runs"]),
+            ));
+        }
+    }
     if num(&sj, "max_steps").is_none_or(|x| x > w) {
         return Err(disagree(
             "simulate every: longer than the worst case",

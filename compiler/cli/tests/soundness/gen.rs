@@ -12,12 +12,12 @@ pub type Rng8 = ChaCha8Rng;
 
 /// A float as TOML reads it back exactly (`{:?}` always has a `.` or an
 /// exponent, so TOML never takes it for an integer).
-fn f(x: f64) -> String {
+pub fn f(x: f64) -> String {
     format!("{x:?}")
 }
 
 /// A TOML basic string.
-fn q(s: &str) -> String {
+pub fn q(s: &str) -> String {
     let mut out = String::from("\"");
     for c in s.chars() {
         match c {
@@ -234,7 +234,7 @@ impl Finite {
 
 // ---- polygons ----------------------------------------------------------
 
-type P = (f64, f64);
+pub type P = (f64, f64);
 
 /// A star-shaped polygon about the origin: `n` angles, sorted and
 /// distinct, each at a radius in `[r * inner, r]`.
@@ -295,7 +295,7 @@ fn hull(points: &[P]) -> Vec<P> {
 
 /// The least and greatest width of a convex polygon (the squeeze's
 /// diameter function's range), by brute force.
-fn widths(h: &[P]) -> (f64, f64) {
+pub fn widths(h: &[P]) -> (f64, f64) {
     let n = h.len();
     let mut lo = f64::MAX;
     let mut hi: f64 = 0.0;
@@ -330,7 +330,7 @@ fn centroid(p: &[P]) -> P {
 /// (under 1 mm), ordinary or slender; either winding; sometimes far from
 /// the origin or with its own centre of mass. `max_n` bounds the vertices.
 /// Returns the `[part]` section and the part's hull.
-fn part(rng: &mut Rng8, max_n: usize) -> (String, Vec<P>) {
+pub fn part(rng: &mut Rng8, max_n: usize) -> (String, Vec<P>) {
     let size = match rng.random_range(0..10) {
         0 => rng.random_range(0.15..0.45), // tiny: under 1 mm across
         1 => rng.random_range(100.0..300.0),
@@ -393,6 +393,9 @@ const COUNTS_PER_MM: [f64; 6] = [1.0, 3.0, 10.0, 25.4, 30.0, 1000.0];
 
 /// `friction_sensing`: false leaves out the sensor of tasks with friction.
 pub fn squeeze(rng: &mut Rng8, title: &str, friction_sensing: bool) -> String {
+    if rng.random_bool(0.25) {
+        return crate::several::squeeze(rng, title);
+    }
     let (part, h) = part(rng, 60);
     let mut t = format!("domain = \"squeeze\"\nname = {}\n{part}", q(title));
     let mut mu = 0.0;
@@ -447,8 +450,14 @@ pub fn squeeze(rng: &mut Rng8, title: &str, friction_sensing: bool) -> String {
 const WALLS: [&str; 4] = ["north", "east", "south", "west"];
 
 pub fn tray(rng: &mut Rng8, title: &str) -> String {
-    let (part, h) = part(rng, 14);
-    let d = widths(&h).1;
+    let several = rng.random_bool(0.25);
+    let (part, hulls) = if several {
+        crate::several::parts(rng, 10)
+    } else {
+        let (p, h) = part(rng, 14);
+        (p, vec![h])
+    };
+    let d = hulls.iter().map(|h| widths(h).1).fold(0.0, f64::max);
     let mut t = format!("domain = \"tray\"\nname = {}\n{part}", q(title));
     // At least 3 part diameters, as the reader asks, with a margin.
     let width = 3.05 * d + rng.random_range(0.0..(4.0 * d).max(50.0));
@@ -472,6 +481,8 @@ pub fn tray(rng: &mut Rng8, title: &str) -> String {
     if let Some(a) = tilt {
         writeln!(t, "tilt_deg = {}", f(a)).unwrap();
     }
+    // At most one beam that is placed by the plan or calibrated by it.
+    let mut special = rng.random_bool(0.3);
     for _ in 0..rng.random_range(0..=4) {
         let wall = WALLS[rng.random_range(0..4)];
         let across = if matches!(wall, "north" | "south") {
@@ -479,6 +490,10 @@ pub fn tray(rng: &mut Rng8, title: &str) -> String {
         } else {
             width
         };
+        if std::mem::take(&mut special) {
+            crate::several::beam(rng, &mut t, wall, across);
+            continue;
+        }
         let near = rng.random_range(0.0..0.6 * across);
         let far = (near + rng.random_range(0.0..=(0.2 * across).min(12.0))).min(0.9 * across);
         writeln!(
@@ -495,16 +510,33 @@ pub fn tray(rng: &mut Rng8, title: &str) -> String {
         ws.truncate(rng.random_range(1..=4));
         writeln!(t, "[start]\nwalls = {}", list(ws.iter().map(|w| q(w)))).unwrap();
     }
-    match rng.random_range(0..3) {
-        0 => writeln!(t, "[goal]\nkind = \"pose\"").unwrap(),
-        1 => writeln!(t, "[goal]\nkind = \"orientation\"").unwrap(),
-        _ => {}
+    let kinds: &[&str] = if several {
+        &[
+            "pose",
+            "orientation",
+            "identify",
+            "identify+orientation",
+            "identify+pose",
+            "",
+        ]
+    } else {
+        &["pose", "orientation", ""]
+    };
+    match kinds[rng.random_range(0..kinds.len())] {
+        "" => {}
+        k => writeln!(t, "[goal]\nkind = {}", q(k)).unwrap(),
     }
+    rig(rng, &mut t, tilt);
+    t
+}
+
+/// An optional `[rig]` section; `tilt` is the task's tilt, if given.
+fn rig(rng: &mut Rng8, t: &mut String, tilt: Option<f64>) {
     if rng.random_bool(0.3) {
         let max_deg: f64 = rng.random_range(35.0..90.0);
         let limit = rng.random_range(tilt.unwrap_or(10.0) + 1.0..=max_deg.min(40.0));
         writeln!(
-            t,
+            *t,
             "[rig]\nsettle_ms = {}\nservo_min_us = {}\nservo_center_us = {}\nservo_max_us = {}\nservo_max_deg = {}\nservo_limit_deg = {}",
             rng.random_range(0..=1000),
             f(rng.random_range(500.0..1200.0)),
@@ -515,5 +547,4 @@ pub fn tray(rng: &mut Rng8, title: &str) -> String {
         )
         .unwrap();
     }
-    t
 }

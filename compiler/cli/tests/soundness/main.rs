@@ -19,6 +19,7 @@
 
 mod check;
 mod gen;
+mod several;
 
 use check::{Limits, Verdict};
 use rand::SeedableRng;
