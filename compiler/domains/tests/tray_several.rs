@@ -144,3 +144,45 @@ fn goal_records_naming_the_wrong_part_fail_verify() {
         v.problems
     );
 }
+
+/// The shipped calibration plan verifies, and with its goal records'
+/// ranges shifted it does not.
+#[test]
+fn goal_records_with_another_calibration_fail_verify() {
+    use gwn_planner::encode::{regoal_identified, Identities};
+    use gwn_runtime::table::{Calibration, GoalInfo};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../plans");
+    let task = gwn_domains::registry::load(&dir.join("tray-beam-calibrate.toml")).unwrap();
+    let table = std::fs::read(dir.join("tray-beam-calibrate.gwn")).unwrap();
+    let p = Plan::parse(&table).unwrap();
+    assert!(task.verify(&p).0.ok);
+    let goals = usize::from(p.goal_count());
+    let shifted = Identities {
+        parts: vec!["part".into()],
+        goals: (0..goals)
+            .map(|g| GoalInfo {
+                part: None,
+                calibration: p
+                    .goal_info(g as u16)
+                    .and_then(|i| i.calibration)
+                    .map(|c| match c {
+                        Calibration::Beam { beam, lo_mm, hi_mm } => Calibration::Beam {
+                            beam,
+                            lo_mm: lo_mm + 1.0,
+                            hi_mm: hi_mm + 1.0,
+                        },
+                        other => other,
+                    }),
+            })
+            .collect(),
+    };
+    let rig = p.rig_config().to_vec();
+    let bad = regoal_identified(&table, |_, g| g, goals, &rig, Some(&shifted)).unwrap();
+    let (v, _) = task.verify(&Plan::parse(&bad).unwrap());
+    assert!(!v.ok);
+    assert!(
+        v.problems.iter().any(|m| m.contains("calibrates")),
+        "{:?}",
+        v.problems
+    );
+}

@@ -94,7 +94,7 @@ impl TrayModel {
             .iter()
             .map(|e| widen(e, &classes, TILT_SLACK))
             .collect();
-        let rows = joined(&own_rows, &offsets, classes.len());
+        let rows = joined(own_rows, &offsets, classes.len());
         let kept = keep(&classes, &rows, n);
         let beams: &[Beam] = if sensing { &task.beams } else { &[] };
         let (actions, confusions) = tilt_actions(&kept, &rows, &azimuths);
@@ -249,9 +249,9 @@ fn part_odds(
 }
 
 /// Each part's rows (over its own poses) as one row over every state.
-fn joined(own: &[Vec<Vec<Outcome>>], offsets: &[usize], classes: usize) -> Vec<Vec<Outcome>> {
+fn joined(mut own: Vec<Vec<Vec<Outcome>>>, offsets: &[usize], classes: usize) -> Vec<Vec<Outcome>> {
     if own.len() == 1 {
-        return own[0].clone();
+        return own.pop().unwrap_or_default();
     }
     (0..classes)
         .map(|k| {

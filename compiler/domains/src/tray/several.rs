@@ -181,7 +181,7 @@ impl TraySet {
     /// hold: the parts' names, and for each goal the part every one of
     /// its states is of.
     fn goal_problems(&self, model: &TrayModel, plan: &Plan<'_>) -> Vec<String> {
-        let mut out = Vec::new();
+        let mut out = calibration_problems(model, plan);
         if model.part_names.is_empty() {
             return out;
         }
@@ -221,6 +221,22 @@ impl TraySet {
         }
         out
     }
+}
+
+/// Whether each goal record carries the range the model's goal knows its
+/// calibrated beam to lie in.
+fn calibration_problems(model: &TrayModel, plan: &Plan<'_>) -> Vec<String> {
+    let mut out = Vec::new();
+    for (g, want) in model.goal_calibrations.iter().enumerate() {
+        let Ok(goal) = u16::try_from(g) else { break };
+        let got = plan.goal_info(goal).and_then(|i| i.calibration);
+        if got != *want {
+            out.push(format!(
+                "goal {g}'s record calibrates {got:?}, the task's goal {want:?}"
+            ));
+        }
+    }
+    out
 }
 
 impl crate::task::Task for TraySet {
