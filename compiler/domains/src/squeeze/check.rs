@@ -290,14 +290,14 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         worst,
         labels,
         ends,
-    } = walk(t, plan);
+    } = walk(t, plan, true);
     let mut verdict = Verdict::of_runs(plan, pairs, worst, problems).with_ends(ends);
     if let Some(f) = figures::figures(t, plan, &at) {
         verdict.add(figures::promise_problems(t, plan, &at, &f));
         verdict.success_probability = Some(f.success_probability);
         verdict.expected_steps = Some(f.expected_steps);
     }
-    verdict.add(gripper_problems(t, plan, &at));
+    verdict.add(gripper_problems(t, plan, &at, true));
     verdict.add(super::fields::problems(t, plan));
     let steps_to_go = steps_to_go(plan, &at);
     (
@@ -310,8 +310,41 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     )
 }
 
-/// Follows the whole circle and the samples through the table.
-fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
+/// One part's runs through a table of a several-part task
+/// ([`super::several::check`]): what [`verify`] finds of them, with the
+/// goal rule (one orientation at each goal) and the gripper section's
+/// grasps only when `oriented`.
+pub(crate) struct Followed {
+    pub problems: Vec<String>,
+    pub pairs: usize,
+    pub worst: u32,
+    /// The `Done` nodes the runs end at.
+    pub ends: Vec<u16>,
+    pub labels: Vec<String>,
+    pub steps_to_go: Vec<u32>,
+}
+
+pub(crate) fn follow(t: &SqueezeTask, plan: &Plan<'_>, oriented: bool) -> Followed {
+    let w = walk(t, plan, oriented);
+    let mut problems = w.problems;
+    problems.extend(gripper_problems(t, plan, &w.at, oriented));
+    let ends = (0..plan.node_count())
+        .filter(|i| matches!(plan.node(*i), Some(Node::Done { .. })))
+        .filter(|i| !w.at[usize::from(*i)].is_empty())
+        .collect();
+    Followed {
+        problems,
+        pairs: w.pairs,
+        worst: w.worst,
+        ends,
+        steps_to_go: steps_to_go(plan, &w.at),
+        labels: w.labels,
+    }
+}
+
+/// Follows the whole circle and the samples through the table; `goals`:
+/// whether each goal must hold one orientation.
+fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
     let settler = Settler::new(&t.part.hull, t.friction);
     let n = usize::from(plan.node_count());
     let mut problems: Vec<String> = Vec::new();
@@ -349,7 +382,10 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>) -> Walk {
         };
         if node.is_leaf() {
             match node {
-                Node::Done { .. } => problems.extend(goal_problems(t, i, &items, &labels[i])),
+                Node::Done { .. } if goals => {
+                    problems.extend(goal_problems(t, i, &items, &labels[i]))
+                }
+                Node::Done { .. } => {}
                 // A hopeful leaf's goal holds where the orientation is
                 // known there, as a goal's must; not holding is no problem.
                 Node::Hopeful { .. } => {
@@ -447,7 +483,13 @@ fn goal_problems(t: &SqueezeTask, i: usize, items: &[Item], label: &str) -> Vec<
 /// task's calibration and a grasp per goal, its wrist range reaches every
 /// squeeze, and each goal's grasp is how the runs that end there hold the
 /// part.
-fn gripper_problems(t: &SqueezeTask, plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<String> {
+/// (`grasps`: whether to hold the goals' grasps to the runs.)
+fn gripper_problems(
+    t: &SqueezeTask,
+    plan: &Plan<'_>,
+    at: &[Vec<Item>],
+    grasps: bool,
+) -> Vec<String> {
     let Some(c) = config::GripperConfig::decode(plan.rig_config()) else {
         return vec!["the gripper section does not decode".into()];
     };
@@ -481,7 +523,7 @@ fn gripper_problems(t: &SqueezeTask, plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<S
             }
         }
     }
-    for (i, items) in at.iter().enumerate() {
+    for (i, items) in at.iter().enumerate().filter(|_| grasps) {
         let Some(Node::Done { goal }) = plan.node(i as u16) else {
             continue;
         };
@@ -532,7 +574,7 @@ fn steps_to_go(plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<u32> {
 /// and the jaws' angle in the part's frame at the last squeeze (how the
 /// part is held, or was before a release).
 pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f64>)>> {
-    let w = walk(t, plan);
+    let w = walk(t, plan, true);
     w.at.iter()
         .enumerate()
         .map(|(i, items)| match plan.node(i as u16) {

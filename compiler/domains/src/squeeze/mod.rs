@@ -58,6 +58,7 @@ pub mod prior;
 pub mod sensing;
 pub mod sensorless;
 pub mod settle;
+pub mod several;
 pub mod sim;
 mod task;
 pub mod validate;

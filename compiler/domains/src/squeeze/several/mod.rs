@@ -1,0 +1,164 @@
+//! Squeeze tasks with several parts (issue 21): which of some known parts
+//! is in the jaws, and how it lies, from squeezes and finger-separation
+//! readings (Rao & Goldberg, "Shape from diameter", IJRR 1994).
+//!
+//! Frictionless only. The state is (part, orientation); after the first
+//! squeeze it is (part, minimum of that part's squeeze function) in the
+//! jaws' frame, a finite set ([`model`]). The planner is the AND/OR search
+//! on bitsets of those states ([`game`]); the table holds absolute squeeze
+//! angles, followed through the jaws' frames, and its goals name the part
+//! they hold. `verify` follows every part through the table with the
+//! single-part point check ([`crate::squeeze::check`]), independent of the
+//! model ([`check`]); `simulate` draws the true part ([`sim`]).
+
+pub mod check;
+pub mod game;
+pub mod model;
+#[allow(dead_code)]
+pub mod shim;
+pub mod sim;
+
+use super::{SensorSpec, SqueezeTask};
+use crate::part::Part;
+use crate::report::{Reach, Verdict};
+use crate::simulate::{Nature, SimError, World};
+use crate::task::Registration;
+use gwn_planner::compile::{CompileError, Compiled};
+use gwn_planner::search::{Options, Stats};
+use gwn_runtime::Plan;
+
+/// What a several-part task's goals ask for (`[goal] kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GoalKind {
+    /// `"identify"`: which part, whatever its orientation.
+    Identify,
+    /// `"orientation"`: how the part is held, whichever part it is.
+    Orientation,
+    /// `"identify+orientation"` (the default): both.
+    IdentifyOrientation,
+}
+
+impl GoalKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            GoalKind::Identify => "identify",
+            GoalKind::Orientation => "orientation",
+            GoalKind::IdentifyOrientation => "identify+orientation",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<GoalKind> {
+        [
+            GoalKind::Identify,
+            GoalKind::Orientation,
+            GoalKind::IdentifyOrientation,
+        ]
+        .into_iter()
+        .find(|k| k.name() == s)
+    }
+
+    /// Whether a goal must know the orientation.
+    pub fn oriented(self) -> bool {
+        self != GoalKind::Identify
+    }
+}
+
+/// One part (identity) of the task.
+#[derive(Clone, Debug)]
+pub struct Shape {
+    pub name: String,
+    pub part: Part,
+    /// Period of its orientation circle (radians).
+    pub period: f64,
+}
+
+/// A validated squeeze task with several parts.
+#[derive(Clone, Debug)]
+pub struct SeveralTask {
+    pub name: String,
+    pub shapes: Vec<Shape>,
+    pub sensor: Option<SensorSpec>,
+    pub kind: GoalKind,
+    pub release: bool,
+    /// Why the parts cannot be told apart, where two are congruent.
+    pub confusable: Option<String>,
+    /// Each part as a single-part task (for the point check and the
+    /// simulator).
+    pub singles: Vec<SqueezeTask>,
+}
+
+impl SeveralTask {
+    pub fn new(
+        name: String,
+        shapes: Vec<Shape>,
+        sensor: Option<SensorSpec>,
+        kind: GoalKind,
+        release: bool,
+        confusable: Option<String>,
+    ) -> SeveralTask {
+        let singles = shapes
+            .iter()
+            .map(|s| SqueezeTask {
+                name: format!("{} ({})", name, s.name),
+                part: s.part.clone(),
+                friction: 0.0,
+                sensor: sensor.clone(),
+                period: s.period,
+                prior: Default::default(),
+                release,
+            })
+            .collect();
+        SeveralTask {
+            name,
+            shapes,
+            sensor,
+            kind,
+            release,
+            confusable,
+            singles,
+        }
+    }
+
+    /// The parts' names, as the table lists them.
+    pub fn part_names(&self) -> Vec<String> {
+        self.shapes.iter().map(|s| s.name.clone()).collect()
+    }
+}
+
+impl crate::task::Task for SeveralTask {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn registration(&self) -> &'static Registration {
+        &super::REGISTRATION
+    }
+
+    fn compile(
+        &self,
+        options: &Options,
+        progress: &mut dyn FnMut(&Stats),
+    ) -> Result<Compiled, CompileError> {
+        game::compile(self, options, progress)
+    }
+
+    fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
+        check::verify(self, plan)
+    }
+
+    fn world<'a>(
+        &'a self,
+        plan: &'a Plan<'a>,
+        nature: &'a Nature,
+        trials: usize,
+        seed: u64,
+    ) -> Result<Box<dyn World + 'a>, SimError> {
+        Ok(Box::new(sim::SeveralWorld::new(
+            self, plan, nature, trials, seed,
+        )?))
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
