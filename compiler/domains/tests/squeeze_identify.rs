@@ -78,3 +78,44 @@ fn scratch() {
         }
     }
 }
+
+#[test]
+fn scratch2() {
+    let t = SeveralTask::new(
+        "three".into(),
+        three(),
+        None,
+        GoalKind::Identify,
+        false,
+        None,
+    );
+    let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
+    println!("{:?} {:?}", c.summary.solvable, c.summary.reason);
+    let mut s = sensor(16);
+    s.tolerance_mm = 8.0;
+    let t = SeveralTask::new(
+        "three".into(),
+        three(),
+        Some(s),
+        GoalKind::Identify,
+        false,
+        None,
+    );
+    let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
+    println!("{:?} {:?}", c.summary.solvable, c.summary.reason);
+    let mut s = sensor(16);
+    s.tolerance_mm = 3.0;
+    let t = SeveralTask::new(
+        "three".into(),
+        three(),
+        Some(s),
+        GoalKind::Identify,
+        false,
+        None,
+    );
+    let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
+    println!(
+        "{:?} {:?} {:?}",
+        c.summary.solvable, c.summary.reason, c.summary.worst_case_steps
+    );
+}

@@ -3,14 +3,18 @@
 //! levels; and `gwn plan` for such a task.
 
 use super::model::{GoalSet, Model};
-use super::{check, SeveralTask};
+use super::{check, greedy, SeveralTask};
 use crate::squeeze::arcs::{self, TICKS};
 use crate::squeeze::REGISTRATION;
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::compile::{self, CompileError, Compiled, Found, Rejected};
 use gwn_planner::encode::{regoal, EncodeError};
 use gwn_planner::objective::Objective;
-use gwn_planner::search::{Options, Stats};
+use gwn_planner::search::{Options, SearchError, Stats};
+
+/// The exact search runs to this many nodes before the greedy plan
+/// ([`greedy`]) takes over.
+pub const EXACT_NODES: usize = 500_000;
 use gwn_planner::{Describe, Encode, Expansion, Game};
 use gwn_runtime::gripper::config;
 use gwn_runtime::table::encode_threshold;
@@ -280,8 +284,45 @@ pub fn compile(
         }
     }
     let d = SeveralDomain::new(t).map_err(format_error)?;
+    if t.kind != super::GoalKind::Orientation {
+        if let Some(why) = d.model.inseparable(t) {
+            return refused(t, why, start);
+        }
+    }
     let goals = d.model.goals.len();
-    let mut c = crate::task::plan(&REGISTRATION, &d, &t.name, goals, options, progress)?;
+    let small = Options {
+        max_nodes: options.max_nodes.min(EXACT_NODES),
+        ..*options
+    };
+    let mut c = match crate::task::plan(&REGISTRATION, &d, &t.name, goals, &small, progress) {
+        Err(CompileError::Search(SearchError::TooLarge { .. }))
+            if options.max_nodes > EXACT_NODES =>
+        {
+            let (strategy, stats) = greedy::plan(&d).ok_or_else(|| {
+                format_error(format!(
+                    "the exact search passed {EXACT_NODES} nodes and the greedy plan got stuck (a set of states no move shrinks)"
+                ))
+            })?;
+            let found = Found {
+                strategy: Some(strategy),
+                stats,
+                reason: None,
+                method: "greedy",
+                proven_shortest: false,
+                lower_bound: None,
+            };
+            compile::finish(
+                &d,
+                REGISTRATION.kind,
+                REGISTRATION.name,
+                &t.name,
+                goals,
+                found,
+                start,
+            )?
+        }
+        c => c?,
+    };
     if let Some(table) = c.table.take() {
         let held = gripper_section(t, &d.model.goals, &table)?;
         c.replace_table(held)?;

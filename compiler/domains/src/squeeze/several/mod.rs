@@ -13,6 +13,7 @@
 
 pub mod check;
 pub mod game;
+pub mod greedy;
 pub mod model;
 #[allow(dead_code)]
 pub mod shim;

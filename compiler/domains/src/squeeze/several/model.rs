@@ -297,3 +297,64 @@ fn goal_sets(
         }
     }
 }
+
+impl Model {
+    /// Why the sensor can never tell two of the parts apart, in the parts'
+    /// terms: no sensor at all, or two parts every stable width of which
+    /// reads, within the tolerance, in a bin the other part's every stable
+    /// width may read in too (so nature can keep both after any reading).
+    pub fn inseparable(&self, t: &SeveralTask) -> Option<String> {
+        let names = |p: usize, q: usize| (&t.shapes[p].name, &t.shapes[q].name);
+        if self.levels.is_empty() {
+            let (a, b) = names(0, 1);
+            return Some(format!(
+                "the task has no [sensor], and squeezes alone cannot tell part \"{a}\" from part \"{b}\""
+            ));
+        }
+        let of = |p: usize| (0..self.states.len()).filter(move |x| self.states[*x].0 == p);
+        for p in 0..self.parts.len() {
+            for q in p + 1..self.parts.len() {
+                let overlap = self.levels.iter().all(|l| {
+                    of(p).all(|x| {
+                        of(q).all(|y| {
+                            let (a, b) = (l.readings[x], l.readings[y]);
+                            a.0 <= b.1 && b.0 <= a.1
+                        })
+                    })
+                });
+                if overlap {
+                    let (a, b) = names(p, q);
+                    return Some(format!(
+                        "parts \"{a}\" and \"{b}\" cannot be told apart: each of their widths at a stable orientation may give the same separation reading as each of the other's, within the sensor's tolerance of {} mm",
+                        crate::ranges::number(t.sensor.as_ref().map_or(0.0, |s| s.tolerance_mm))
+                    ));
+                }
+            }
+        }
+        None
+    }
+}
+
+/// The most sensings any run of `plan` makes (Rao & Goldberg count
+/// these: at most `n` to identify one of `n` parts).
+pub fn worst_sensings(plan: &gwn_runtime::Plan<'_>) -> u32 {
+    use gwn_runtime::Node;
+    let n = usize::from(plan.node_count());
+    let mut most = vec![0u32; n];
+    // Children come after parents in a table: fill from the back.
+    for i in (0..n).rev() {
+        most[i] = match plan.node(i as u16) {
+            Some(Node::Act { next, .. }) => most.get(usize::from(next)).copied().unwrap_or(0),
+            Some(Node::Sense { sensor, first_edge }) => {
+                let count = plan.sensor(sensor).map_or(0, |s| s.branches());
+                1 + (0..count)
+                    .filter_map(|b| plan.child(first_edge, b))
+                    .map(|c| most.get(usize::from(c)).copied().unwrap_or(0))
+                    .max()
+                    .unwrap_or(0)
+            }
+            _ => 0,
+        };
+    }
+    most.get(usize::from(plan.root())).copied().unwrap_or(0)
+}
