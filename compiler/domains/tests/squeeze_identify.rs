@@ -5,6 +5,8 @@ use gwn_domains::part::geometry::Vec2;
 use gwn_domains::part::Part;
 use gwn_domains::source::TaskError;
 use gwn_domains::squeeze::mechanics::period;
+use gwn_domains::simulate::Nature;
+use gwn_domains::squeeze::several::model::worst_sensings;
 use gwn_domains::squeeze::several::{GoalKind, SeveralTask, Shape};
 use gwn_domains::squeeze::SensorSpec;
 use gwn_domains::task::Task;
@@ -54,68 +56,104 @@ fn sensor(bins: u8) -> SensorSpec {
     }
 }
 
+fn task(shapes: Vec<Shape>, sensor: Option<SensorSpec>, kind: GoalKind) -> SeveralTask {
+    SeveralTask::new("t".into(), shapes, sensor, kind, false, None)
+}
+
+fn plan(t: &SeveralTask) -> Vec<u8> {
+    let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
+    assert!(c.summary.checked, "{:?}", c.summary.rejected);
+    c.table.expect("a winning strategy")
+}
+
+/// One of three parts is told apart, within Rao & Goldberg's bound of n
+/// measurements, and the independent check passes the table for every
+/// goal kind; a plan that orients is longer than one that only
+/// identifies.
 #[test]
-fn scratch() {
+fn three_parts_are_identified_within_rao_and_goldbergs_bound() {
+    let mut steps = Vec::new();
     for kind in [
         GoalKind::Identify,
         GoalKind::IdentifyOrientation,
         GoalKind::Orientation,
     ] {
-        let t = SeveralTask::new("three".into(), three(), Some(sensor(16)), kind, false, None);
-        let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
-        println!(
-            "{kind:?} {:?} {:?} rejected {:?}",
-            c.summary.worst_case_steps, c.summary.reason, c.summary.rejected
-        );
-        if let Some(table) = &c.table {
-            let plan = Plan::parse(table).unwrap();
-            let (v, _) = t.verify(&plan);
-            println!(
-                "verify {} {:?}",
-                v.ok,
-                &v.problems[..v.problems.len().min(5)]
-            );
+        let t = task(three(), Some(sensor(16)), kind);
+        let table = plan(&t);
+        let p = Plan::parse(&table).unwrap();
+        let (v, _) = t.verify(&p);
+        assert!(v.ok, "{kind:?}: {:?}", v.problems);
+        assert!(worst_sensings(&p) <= 3, "{kind:?}");
+        steps.push(v.worst_case_steps);
+    }
+    assert!(steps[0] < steps[1], "{steps:?}");
+}
+
+/// The table's goals name the parts: checked against a task whose parts
+/// carry each other's names, the same table fails.
+#[test]
+fn verify_refuses_a_table_whose_goals_name_the_wrong_part() {
+    let t = task(three(), Some(sensor(16)), GoalKind::Identify);
+    let table = plan(&t);
+    let p = Plan::parse(&table).unwrap();
+    let mut swapped = three();
+    swapped[0].name = "rectangle".into();
+    swapped[1].name = "triangle".into();
+    let wrong = task(swapped, Some(sensor(16)), GoalKind::Identify);
+    let (v, _) = wrong.verify(&p);
+    assert!(!v.ok);
+    assert!(
+        v.problems.iter().any(|m| m.contains("which says part \"triangle\"")),
+        "{:?}",
+        v.problems
+    );
+}
+
+/// Simulated runs end at a goal naming the true part (and, orienting,
+/// holding it as the goal says), under random and every nature.
+#[test]
+fn simulated_runs_end_knowing_the_true_part() {
+    for kind in [GoalKind::Identify, GoalKind::IdentifyOrientation] {
+        let t = task(three(), Some(sensor(16)), kind);
+        let table = plan(&t);
+        let p = Plan::parse(&table).unwrap();
+        for nature in [Nature::Random, Nature::Every] {
+            let r = t.simulate(&p, &nature, 600, 1).unwrap();
+            assert_eq!(r.successes, r.trials, "{kind:?} {:?}", r.first_failure);
+            assert!(r.trials >= 300);
         }
     }
 }
 
+/// Without a sensor nothing tells the parts apart: no winning strategy,
+/// said in the parts' names.
 #[test]
-fn scratch2() {
-    let t = SeveralTask::new(
-        "three".into(),
-        three(),
-        None,
-        GoalKind::Identify,
-        false,
-        None,
-    );
+fn without_a_sensor_identification_is_refused() {
+    let t = task(three(), None, GoalKind::Identify);
     let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
-    println!("{:?} {:?}", c.summary.solvable, c.summary.reason);
-    let mut s = sensor(16);
-    s.tolerance_mm = 8.0;
-    let t = SeveralTask::new(
-        "three".into(),
-        three(),
-        Some(s),
-        GoalKind::Identify,
-        false,
-        None,
-    );
+    assert!(c.table.is_none());
+    let why = c.summary.reason.unwrap();
+    assert!(why.contains("\"triangle\"") && why.contains("[sensor]"), "{why}");
+}
+
+/// Two equilateral triangles 0.5 mm apart in side: every stable width of
+/// one reads like the other's within a 1 mm tolerance, so no plan can tell
+/// them apart; with a 0.05 mm tolerance one can.
+#[test]
+fn parts_whose_widths_read_alike_are_refused() {
+    let tri = |name: &str, side: f64| {
+        let h = side * 3f64.sqrt() / 2.0;
+        shape(name, &[(0.0, 0.0), (side, 0.0), (side / 2.0, h)])
+    };
+    let pair = || vec![tri("small", 30.0), tri("large", 30.5)];
+    let t = task(pair(), Some(sensor(16)), GoalKind::Identify);
     let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
-    println!("{:?} {:?}", c.summary.solvable, c.summary.reason);
-    let mut s = sensor(16);
-    s.tolerance_mm = 3.0;
-    let t = SeveralTask::new(
-        "three".into(),
-        three(),
-        Some(s),
-        GoalKind::Identify,
-        false,
-        None,
-    );
-    let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
-    println!(
-        "{:?} {:?} {:?}",
-        c.summary.solvable, c.summary.reason, c.summary.worst_case_steps
-    );
+    assert!(c.table.is_none());
+    let why = c.summary.reason.unwrap();
+    assert!(why.contains("\"small\" and \"large\" cannot be told apart"), "{why}");
+    let mut fine = sensor(16);
+    fine.tolerance_mm = 0.05;
+    let t = task(pair(), Some(fine), GoalKind::Identify);
+    let table = plan(&t);
+    assert!(t.verify(&Plan::parse(&table).unwrap()).0.ok);
 }

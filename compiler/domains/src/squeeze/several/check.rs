@@ -71,27 +71,25 @@ pub fn verify(t: &SeveralTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     )
 }
 
-/// Part `p` ends at goal node `node`: the goal must name it (an
-/// orientation goal may name none, when parts share its grasp).
-fn goal_problem(
-    t: &SeveralTask,
-    plan: &Plan<'_>,
-    node: u16,
-    goal: u16,
-    p: usize,
-) -> Option<String> {
+/// Part `p` ends at goal node `node`: the goal must name it, by the
+/// table's list of part names (an orientation goal may name none, when
+/// parts share its grasp).
+fn goal_problem(t: &SeveralTask, plan: &Plan<'_>, node: u16, goal: u16, p: usize) -> Option<String> {
     let name = &t.shapes[p].name;
-    let info = plan.goal_info(goal);
-    let named = info.as_ref().and_then(|g| g.part);
-    match named {
-        Some(q) if usize::from(q) == p => None,
-        None if !t.kind.oriented() || info.is_none() => Some(format!(
+    let Some(info) = plan.goal_info(goal) else {
+        return Some(format!(
+            "node {node}: goal {goal} names no part (the table has no goals section)"
+        ));
+    };
+    match info.part.map(|q| plan.part_name(q)) {
+        Some(Some(n)) if n == name => None,
+        None if t.kind.oriented() => None,
+        None => Some(format!(
             "node {node}: part \"{name}\" ends at goal {goal}, which names no part"
         )),
-        None => None,
-        Some(q) => Some(format!(
+        Some(n) => Some(format!(
             "node {node}: part \"{name}\" ends at goal {goal}, which says part \"{}\"",
-            plan.part_name(q).unwrap_or("?")
+            n.unwrap_or("(not in the table's list)")
         )),
     }
 }

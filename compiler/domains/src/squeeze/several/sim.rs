@@ -98,19 +98,17 @@ impl World for SeveralWorld<'_> {
             Some(Node::Done { goal }) => goal,
             _ => return Some(format!("part \"{name}\" ended at node {node}, not a goal")),
         };
-        let info = self.plan.goal_info(goal);
-        match info.as_ref().and_then(|g| g.part) {
-            Some(q) if usize::from(q) == self.part => {}
-            None if self.task.kind.oriented() && info.is_some() => {}
-            Some(q) => {
+        let Some(info) = self.plan.goal_info(goal) else {
+            return Some(format!("part \"{name}\" ended at goal {goal}, which names no part"));
+        };
+        match info.part.map(|q| self.plan.part_name(q)) {
+            Some(Some(n)) if n == name => {}
+            None if self.task.kind.oriented() => {}
+            None => return Some(format!("part \"{name}\" ended at goal {goal}, which names no part")),
+            Some(n) => {
                 return Some(format!(
                     "part \"{name}\" ended at goal {goal}, which says part \"{}\"",
-                    self.plan.part_name(q).unwrap_or("?")
-                ))
-            }
-            None => {
-                return Some(format!(
-                    "part \"{name}\" ended at goal {goal}, which names no part"
+                    n.unwrap_or("?")
                 ))
             }
         }
