@@ -3,9 +3,9 @@
 
 use gwn_domains::part::geometry::Vec2;
 use gwn_domains::part::Part;
+use gwn_domains::simulate::Nature;
 use gwn_domains::source::TaskError;
 use gwn_domains::squeeze::mechanics::period;
-use gwn_domains::simulate::Nature;
 use gwn_domains::squeeze::several::model::worst_sensings;
 use gwn_domains::squeeze::several::{GoalKind, SeveralTask, Shape};
 use gwn_domains::squeeze::SensorSpec;
@@ -103,7 +103,9 @@ fn verify_refuses_a_table_whose_goals_name_the_wrong_part() {
     let (v, _) = wrong.verify(&p);
     assert!(!v.ok);
     assert!(
-        v.problems.iter().any(|m| m.contains("which says part \"triangle\"")),
+        v.problems
+            .iter()
+            .any(|m| m.contains("which says part \"triangle\"")),
         "{:?}",
         v.problems
     );
@@ -133,7 +135,10 @@ fn without_a_sensor_identification_is_refused() {
     let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
     assert!(c.table.is_none());
     let why = c.summary.reason.unwrap();
-    assert!(why.contains("\"triangle\"") && why.contains("[sensor]"), "{why}");
+    assert!(
+        why.contains("\"triangle\"") && why.contains("[sensor]"),
+        "{why}"
+    );
 }
 
 /// Two equilateral triangles 0.5 mm apart in side: every stable width of
@@ -150,10 +155,36 @@ fn parts_whose_widths_read_alike_are_refused() {
     let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
     assert!(c.table.is_none());
     let why = c.summary.reason.unwrap();
-    assert!(why.contains("\"small\" and \"large\" cannot be told apart"), "{why}");
+    assert!(
+        why.contains("\"small\" and \"large\" cannot be told apart"),
+        "{why}"
+    );
     let mut fine = sensor(16);
     fine.tolerance_mm = 0.05;
     let t = task(pair(), Some(fine), GoalKind::Identify);
     let table = plan(&t);
     assert!(t.verify(&Plan::parse(&table).unwrap()).0.ok);
+}
+
+/// The physics validation draws the true part for every case and run; the
+/// shipped kind of plan identifies and orients the part in rapier2d too.
+#[test]
+fn the_physics_validation_draws_the_true_part() {
+    let t = task(three(), Some(sensor(16)), GoalKind::IdentifyOrientation);
+    let s = gwn_domains::report::Settings {
+        cases: 30,
+        random_parts: false,
+        plan_trials: 12,
+        seed: 7,
+        governor: true,
+        whole_class: false,
+        tilt_noise_deg: 0.0,
+        tilt_magnitude_noise_deg: 0.0,
+        servo_deg_per_s: 0.0,
+    };
+    let (v, what) = t.validate(&s, &mut |_, _, _| {}).unwrap();
+    assert_eq!(what, "squeezes");
+    assert_eq!(v.cases, 30);
+    assert!(v.agreement > 0.9, "{:?}", v.disagreements);
+    assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
 }

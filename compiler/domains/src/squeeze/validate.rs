@@ -28,7 +28,7 @@ pub const TOLERANCE_DEG: f64 = 1.0;
 /// How close (degrees) a plan's physical end must be to its promise.
 pub const PLAN_TOLERANCE_DEG: f64 = 2.0;
 
-fn setup(part: &Part, friction: f64) -> SqueezeSetup {
+pub(super) fn setup(part: &Part, friction: f64) -> SqueezeSetup {
     SqueezeSetup {
         hull: part.hull.iter().map(|v| [v.x, v.y]).collect(),
         center_of_mass: [part.center_of_mass.x, part.center_of_mass.y],
@@ -87,7 +87,12 @@ pub fn validate_squeeze(
 
 /// Squeezes `task`'s part once from a random orientation at a random
 /// angle, in the physics and in `domain`'s model.
-fn one_case(task: &SqueezeTask, domain: &SqueezeDomain, rng: &mut ChaCha8Rng, tally: &mut Tally) {
+pub(super) fn one_case(
+    task: &SqueezeTask,
+    domain: &SqueezeDomain,
+    rng: &mut ChaCha8Rng,
+    tally: &mut Tally,
+) {
     let theta = rng.random_range(0.0..std::f64::consts::TAU);
     let alpha = rng.random_range(0.0..std::f64::consts::PI);
     let d = &domain.diameter;
@@ -195,12 +200,12 @@ fn plans(
 
 /// Nature is rapier2d: squeezes are simulated, the separation is the
 /// simulated jaw distance plus sensor noise.
-struct PhysicsRig<'a> {
-    setup: SqueezeSetup,
-    task: &'a SqueezeTask,
-    rng: &'a mut ChaCha8Rng,
-    theta: f64,
-    separation: Option<f64>,
+pub(super) struct PhysicsRig<'a> {
+    pub setup: SqueezeSetup,
+    pub task: &'a SqueezeTask,
+    pub rng: &'a mut ChaCha8Rng,
+    pub theta: f64,
+    pub separation: Option<f64>,
 }
 
 impl Rig for PhysicsRig<'_> {

@@ -74,7 +74,13 @@ pub fn verify(t: &SeveralTask, plan: &Plan<'_>) -> (Verdict, Reach) {
 /// Part `p` ends at goal node `node`: the goal must name it, by the
 /// table's list of part names (an orientation goal may name none, when
 /// parts share its grasp).
-fn goal_problem(t: &SeveralTask, plan: &Plan<'_>, node: u16, goal: u16, p: usize) -> Option<String> {
+fn goal_problem(
+    t: &SeveralTask,
+    plan: &Plan<'_>,
+    node: u16,
+    goal: u16,
+    p: usize,
+) -> Option<String> {
     let name = &t.shapes[p].name;
     let Some(info) = plan.goal_info(goal) else {
         return Some(format!(

@@ -18,12 +18,13 @@ pub mod model;
 #[allow(dead_code)]
 pub mod shim;
 pub mod sim;
+pub mod validate;
 
 use super::{SensorSpec, SqueezeTask};
 use crate::part::Part;
-use crate::report::{Reach, Verdict};
+use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
-use crate::task::Registration;
+use crate::task::{Registration, ValidateError};
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::Plan;
@@ -157,6 +158,19 @@ impl crate::task::Task for SeveralTask {
         Ok(Box::new(sim::SeveralWorld::new(
             self, plan, nature, trials, seed,
         )?))
+    }
+
+    fn validate(
+        &self,
+        settings: &Settings,
+        progress: &mut dyn FnMut(&str, usize, usize),
+    ) -> Result<(Validation, &'static str), ValidateError> {
+        if settings.random_parts {
+            return Err(ValidateError::Refused(
+                "--random-parts draws one random part; a squeeze task with several parts is validated on its own parts",
+            ));
+        }
+        Ok((validate::validate(self, settings, progress), "squeezes"))
     }
 
     fn as_any(&self) -> &dyn std::any::Any {

@@ -99,12 +99,18 @@ impl World for SeveralWorld<'_> {
             _ => return Some(format!("part \"{name}\" ended at node {node}, not a goal")),
         };
         let Some(info) = self.plan.goal_info(goal) else {
-            return Some(format!("part \"{name}\" ended at goal {goal}, which names no part"));
+            return Some(format!(
+                "part \"{name}\" ended at goal {goal}, which names no part"
+            ));
         };
         match info.part.map(|q| self.plan.part_name(q)) {
             Some(Some(n)) if n == name => {}
             None if self.task.kind.oriented() => {}
-            None => return Some(format!("part \"{name}\" ended at goal {goal}, which names no part")),
+            None => {
+                return Some(format!(
+                    "part \"{name}\" ended at goal {goal}, which names no part"
+                ))
+            }
             Some(n) => {
                 return Some(format!(
                     "part \"{name}\" ended at goal {goal}, which says part \"{}\"",

@@ -1,0 +1,134 @@
+//! `gwn validate --physics` for a squeeze task with several parts: the
+//! single-part agreement cases ([`crate::squeeze::validate`]) on a part
+//! drawn at random for each case, then the plan on the physics rig with
+//! the true part drawn for each run. A run succeeds when its goal names
+//! the true part and, for the kinds that orient, the part ends within
+//! [`PLAN_TOLERANCE_DEG`] of the orientation the plan promises it;
+//! identification failures are named apart in the failures.
+
+use super::shim::PlanShim;
+use super::SeveralTask;
+use crate::report::{Settings, Tally, Validation};
+use crate::squeeze::check::goal_orientations;
+use crate::squeeze::mechanics::wrap;
+use crate::squeeze::validate::{one_case, setup, PhysicsRig, PLAN_TOLERANCE_DEG, TOLERANCE_DEG};
+use crate::squeeze::SqueezeDomain;
+use crate::task::Task;
+use gwn_planner::search::Options;
+use gwn_runtime::{Execution, Node, Plan, Step};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+pub fn validate(
+    t: &SeveralTask,
+    s: &Settings,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Validation {
+    let start = std::time::Instant::now();
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    let mut tally = Tally::default();
+    let domains: Vec<SqueezeDomain<'_>> = t
+        .singles
+        .iter()
+        .map(|x| SqueezeDomain::with_sensing(x, false))
+        .collect();
+    while tally.done < s.cases {
+        let p = rng.random_range(0..t.singles.len());
+        one_case(&t.singles[p], &domains[p], &mut rng, &mut tally);
+        tally.progress(s, progress);
+    }
+    let plans = plans(t, s, &mut rng, progress);
+    tally.validation(s, (TOLERANCE_DEG, 0.0), plans, start)
+}
+
+/// Runs the task's plan on the physics rig, a part drawn for each run.
+fn plans(
+    t: &SeveralTask,
+    s: &Settings,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> (Option<f64>, Vec<String>) {
+    let Ok(c) = t.compile(&Options::default(), &mut |_| {}) else {
+        return (None, vec!["the plan could not be compiled".into()]);
+    };
+    let Some(bytes) = c.table else {
+        return (None, Vec::new());
+    };
+    let Ok(plan) = Plan::parse(&bytes) else {
+        return (None, vec!["the compiled table does not load".into()]);
+    };
+    let goals: Vec<Vec<Option<f64>>> = t
+        .singles
+        .iter()
+        .map(|x| goal_orientations(x, &plan))
+        .collect();
+    let mut ok = 0;
+    let mut failures = Vec::new();
+    for trial in 0..s.plan_trials {
+        let p = rng.random_range(0..t.singles.len());
+        let single = &t.singles[p];
+        let theta0 = rng.random_range(0.0..std::f64::consts::TAU);
+        let mut rig = PhysicsRig {
+            setup: setup(&single.part, 0.0),
+            task: single,
+            rng: &mut *rng,
+            theta: theta0,
+            separation: None,
+        };
+        let mut exec = Execution::new(&plan);
+        let outcome = loop {
+            match exec.step(&mut rig) {
+                Ok(Step::Finished(o)) => break Ok(o),
+                Ok(_) => {}
+                Err(e) => break Err(e),
+            }
+        };
+        let node = exec.node();
+        let named = match plan.node(node) {
+            Some(Node::Done { goal }) => plan
+                .goal_info(goal)
+                .and_then(|g| g.part)
+                .and_then(|q| plan.part_name(q)),
+            _ => None,
+        };
+        let name = &t.shapes[p].name;
+        let why = match outcome {
+            Err(f) => Some(format!("fault {f:?}")),
+            Ok(_) if named.is_some_and(|n| n != name) => Some(format!(
+                "part \"{name}\" identified as \"{}\"",
+                named.unwrap_or_default()
+            )),
+            Ok(_) if named.is_none() && !t.kind.oriented() => Some(format!(
+                "part \"{name}\" ended at a goal that names no part"
+            )),
+            Ok(_) if !t.kind.oriented() => None,
+            Ok(_) => match goals[p].get(usize::from(node)).copied().flatten() {
+                Some(g) => {
+                    let off = wrap(rig.theta - g, single.period);
+                    let off = off.min(single.period - off).to_degrees();
+                    (off > PLAN_TOLERANCE_DEG).then(|| {
+                        format!(
+                            "part \"{name}\" ended {off:.2}° from the promised {:.2}°",
+                            g.to_degrees()
+                        )
+                    })
+                }
+                None => Some(format!(
+                    "part \"{name}\" ended at a goal the verifier cannot place"
+                )),
+            },
+        };
+        match why {
+            None => ok += 1,
+            Some(w) if failures.len() < 10 => failures.push(format!(
+                "trial {trial} from {:.2}°: {w}",
+                theta0.to_degrees()
+            )),
+            Some(_) => {}
+        }
+        if (trial + 1) % (s.plan_trials / 5).max(1) == 0 {
+            progress("plan runs", trial + 1, s.plan_trials);
+        }
+    }
+    (Some(ok as f64 / s.plan_trials.max(1) as f64), failures)
+}
