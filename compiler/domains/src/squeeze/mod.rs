@@ -64,7 +64,7 @@ mod task;
 pub mod validate;
 
 pub use domain::{Belief, Level, Squeeze, SqueezeDomain, COCKED_GRID, END_MARGIN, FRICTION_BEAM};
-pub use task::parse;
+pub use task::{parse, parse_any};
 
 use crate::part::Part;
 use crate::report::{Reach, Settings, Validation, Verdict};
@@ -110,7 +110,7 @@ pub const DEFAULT_COUNTS_PER_MM: f64 = 1000.0;
 pub const REGISTRATION: Registration = Registration {
     name: "squeeze",
     kind: DomainKind::Squeeze,
-    parse: |src| Ok(Box::new(parse(src)?)),
+    parse: parse_any,
 };
 
 impl crate::task::Task for SqueezeTask {

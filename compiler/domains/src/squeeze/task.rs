@@ -1,6 +1,7 @@
 //! The `domain = "squeeze"` task file: schema and validation.
 
 use super::prior::{self, Prior};
+use super::several::{GoalKind, SeveralTask, Shape};
 use super::{mechanics, SensorSpec, SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use crate::part;
 use crate::part::PartSection;
@@ -15,14 +16,14 @@ struct File {
     #[allow(dead_code)]
     domain: String,
     name: Spanned<String>,
-    part: Spanned<SqueezePart>,
+    part: Spanned<part::Entries<SqueezePart>>,
     gripper: Option<Gripper>,
     sensor: Option<Spanned<SensorSection>>,
     goal: Option<Goal>,
 }
 
-/// The shared `[part]` keys ([`PartSection`]) and the prior over the
-/// orientation ([`prior`]).
+/// The shared `[part]` keys ([`PartSection`]), those that name a part
+/// among several, and the prior over the orientation ([`prior`]).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SqueezePart {
@@ -30,6 +31,9 @@ struct SqueezePart {
     svg: Option<Spanned<String>>,
     center_of_mass: Option<Spanned<Pair>>,
     prior: Option<Spanned<Vec<Spanned<Vec<f64>>>>>,
+    name: Option<Spanned<String>>,
+    mirror: Option<Spanned<bool>>,
+    tolerance_mm: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -54,40 +58,111 @@ struct Goal {
     release: Option<bool>,
 }
 
+/// A squeeze task: one part as before issue 21 ([`SqueezeTask`]), or
+/// several ([`SeveralTask`]).
+pub fn parse_any(src: &Source) -> Result<Box<dyn crate::task::Task>, TaskError> {
+    let File {
+        name,
+        part,
+        gripper,
+        sensor,
+        goal,
+        ..
+    } = src.parse()?;
+    let dir = src.file.parent().unwrap_or(std::path::Path::new("."));
+    let whole = part.span();
+    let mut entries = part.into_inner().into_vec(whole);
+    let sections: Vec<Spanned<PartSection>> = entries
+        .iter_mut()
+        .map(|e| {
+            let span = e.span();
+            let p = e.get_mut();
+            let section =
+                PartSection::new(p.vertices.take(), p.svg.take(), p.center_of_mass.take())
+                    .with_identity(p.name.take(), p.mirror.take(), p.tolerance_mm.take());
+            Spanned::new(span, section)
+        })
+        .collect();
+    let catalog = part::load_all(src, &sections, dir)?;
+    if let Some(one) = catalog.single() {
+        let p = entries.pop().map(Spanned::into_inner);
+        let prior = p.and_then(|p| p.prior);
+        let one = one.clone();
+        return Ok(Box::new(single(
+            src, name, one, prior, gripper, sensor, goal,
+        )?));
+    }
+    let keys = Keys {
+        name,
+        gripper,
+        sensor,
+        goal,
+    };
+    let several = several_task(src, keys, &entries, &sections, &catalog)?;
+    Ok(Box::new(several))
+}
+
+/// The one-part task, as it was parsed before several parts existed.
 pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
     let file: File = src.parse()?;
     let dir = src.file.parent().unwrap_or(std::path::Path::new("."));
-    let span = file.part.span();
-    let p = file.part.into_inner();
-    let orientation = p
-        .prior
+    let whole = file.part.span();
+    let mut entries = file.part.into_inner().into_vec(whole);
+    if entries.len() != 1 {
+        let span = entries.get(1).map_or(0..0, Spanned::span);
+        return Err(src.error(
+            span,
+            "this task names several parts; plan it with `gwn plan`, which takes [[part]] entries",
+        ));
+    }
+    let e = entries.remove(0);
+    let span = e.span();
+    let p = e.into_inner();
+    let section = Spanned::new(span, PartSection::new(p.vertices, p.svg, p.center_of_mass));
+    let part = part::load(src, &section, dir)?;
+    single(
+        src,
+        file.name,
+        part,
+        p.prior,
+        file.gripper,
+        file.sensor,
+        file.goal,
+    )
+}
+
+fn single(
+    src: &Source,
+    name: Spanned<String>,
+    part: crate::part::Part,
+    prior: Option<Spanned<Vec<Spanned<Vec<f64>>>>>,
+    gripper: Option<Gripper>,
+    sensor: Option<Spanned<SensorSection>>,
+    goal: Option<Goal>,
+) -> Result<SqueezeTask, TaskError> {
+    let orientation = prior
         .as_ref()
         .map(|pr| prior::parse(src, pr))
         .transpose()?
         .unwrap_or_else(Prior::uniform);
-    let section = Spanned::new(span, PartSection::new(p.vertices, p.svg, p.center_of_mass));
-    let part = part::load(src, &section, dir)?;
     let friction =
-        ranges::FRICTION.check_or(src, file.gripper.and_then(|g| g.friction).as_ref(), 0.0)?;
-    if let Some(g) = &file.goal {
+        ranges::FRICTION.check_or(src, gripper.and_then(|g| g.friction).as_ref(), 0.0)?;
+    if let Some(g) = &goal {
         if g.kind.get_ref() != "orientation" {
             return Err(src.error(g.kind.span(), format!("goal.kind \"{}\" is not known here; the squeeze domain's goal is \"orientation\"", g.kind.get_ref())));
         }
     }
     let period = mechanics::period(part.symmetry);
     let widths = mechanics::Diameter::new(&part.hull, period).range();
-    let sensor = file
-        .sensor
-        .map(|s| sensor_spec(src, s, widths))
-        .transpose()?;
+    let sensor = sensor.map(|s| sensor_spec(src, s, widths)).transpose()?;
     Ok(SqueezeTask {
-        name: file.name.into_inner(),
+        name: name.into_inner(),
         period,
         part,
         friction,
         sensor,
         prior: orientation,
-        release: file.goal.as_ref().and_then(|g| g.release).unwrap_or(false),
+        release: goal.as_ref().and_then(|g| g.release).unwrap_or(false),
     })
 }
 
@@ -167,4 +242,74 @@ fn sensor_spec(
         variable,
         counts_per_mm,
     })
+}
+
+/// A task of several parts (or one with a mirror image): frictionless,
+/// without a prior or a tolerance (documented limits), with the goal
+/// kinds of [`GoalKind`].
+/// The file's keys beside `[part]`.
+struct Keys {
+    name: Spanned<String>,
+    gripper: Option<Gripper>,
+    sensor: Option<Spanned<SensorSection>>,
+    goal: Option<Goal>,
+}
+
+fn several_task(
+    src: &Source,
+    file: Keys,
+    entries: &[Spanned<SqueezePart>],
+    sections: &[Spanned<PartSection>],
+    catalog: &part::Catalog,
+) -> Result<SeveralTask, TaskError> {
+    for (e, s) in entries.iter().zip(sections) {
+        if let Some(p) = &e.get_ref().prior {
+            return Err(src.error(p.span(), "part.prior is for a task of one part; with several parts (or a mirror image) every orientation of every part is taken as possible"));
+        }
+        if let Some(t) = &s.get_ref().tolerance_mm {
+            return Err(src.error(t.span(), "part.tolerance_mm is not planned for by the squeeze domain yet; plan the drawing without it (the tray domain takes tolerances)"));
+        }
+    }
+    let friction = file.gripper.and_then(|g| g.friction);
+    if let Some(f) = &friction {
+        if ranges::FRICTION.check(src, f)? > 0.0 {
+            return Err(src.error(f.span(), format!("gripper.friction = {}: a squeeze task with several parts (or a mirror image) is planned without friction only; set gripper.friction = 0 or name one part", number(*f.get_ref()))));
+        }
+    }
+    let kind = match &file.goal {
+        None => GoalKind::IdentifyOrientation,
+        Some(g) => GoalKind::parse(g.kind.get_ref()).ok_or_else(|| {
+            src.error(g.kind.span(), format!("goal.kind \"{}\" is not known here; with several parts it is \"identify\", \"orientation\" or \"identify+orientation\" (the default)", g.kind.get_ref()))
+        })?,
+    };
+    let shapes: Vec<Shape> = catalog
+        .identities
+        .iter()
+        .enumerate()
+        .map(|(i, id)| {
+            let part = catalog.drawing(i).clone();
+            Shape {
+                name: id.name.clone(),
+                period: mechanics::period(part.symmetry),
+                part,
+            }
+        })
+        .collect();
+    let widths = shapes.iter().fold((f64::MAX, f64::MIN), |(lo, hi), s| {
+        let (a, b) = mechanics::Diameter::new(&s.part.hull, s.period).range();
+        (lo.min(a), hi.max(b))
+    });
+    let sensor = file
+        .sensor
+        .map(|s| sensor_spec(src, s, widths))
+        .transpose()?;
+    let release = file.goal.as_ref().and_then(|g| g.release).unwrap_or(false);
+    Ok(SeveralTask::new(
+        file.name.into_inner(),
+        shapes,
+        sensor,
+        kind,
+        release,
+        catalog.confusable(),
+    ))
 }

@@ -8,7 +8,6 @@
 //! part's widths.
 
 use super::model::{bin_counts, edges, width_range};
-use super::shim::PlanShim;
 use super::SeveralTask;
 use crate::report::{Reach, Verdict};
 use crate::squeeze::check::follow;

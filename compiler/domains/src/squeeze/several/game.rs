@@ -8,7 +8,7 @@ use crate::squeeze::arcs::{self, TICKS};
 use crate::squeeze::REGISTRATION;
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::compile::{self, CompileError, Compiled, Found, Rejected};
-use gwn_planner::encode::{regoal, EncodeError};
+use gwn_planner::encode::{regoal_identified, EncodeError, Identities};
 use gwn_planner::objective::Objective;
 use gwn_planner::search::{Options, SearchError, Stats};
 
@@ -17,7 +17,7 @@ use gwn_planner::search::{Options, SearchError, Stats};
 pub const EXACT_NODES: usize = 500_000;
 use gwn_planner::{Describe, Encode, Expansion, Game};
 use gwn_runtime::gripper::config;
-use gwn_runtime::table::encode_threshold;
+use gwn_runtime::table::{encode_threshold, GoalInfo};
 use gwn_runtime::{Action, Plan};
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -193,6 +193,25 @@ impl Encode for SeveralDomain<'_> {
     fn release(&self) -> Option<Action> {
         self.task.release.then_some(Action::Open)
     }
+
+    /// The parts' names, and per goal the part it names (none for an
+    /// orientation goal that parts share).
+    fn identities(&self) -> Option<Identities> {
+        Some(identities(self.task, &self.model.goals))
+    }
+}
+
+fn identities(t: &SeveralTask, goals: &[GoalSet]) -> Identities {
+    Identities {
+        parts: t.part_names(),
+        goals: goals
+            .iter()
+            .map(|g| GoalInfo {
+                part: g.part.map(|p| p as u8),
+                calibration: None,
+            })
+            .collect(),
+    }
 }
 
 impl Describe for SeveralDomain<'_> {
@@ -323,6 +342,14 @@ pub fn compile(
         }
         c => c?,
     };
+    c.summary.parts = t.part_names();
+    c.summary.notes.push(format!(
+        "{} parts, {} (part, stable orientation) states, {} classes of squeeze angle; goal kind {}",
+        t.shapes.len(),
+        d.model.states.len(),
+        d.model.actions.len(),
+        t.kind.name()
+    ));
     if let Some(table) = c.table.take() {
         let held = gripper_section(t, &d.model.goals, &table)?;
         c.replace_table(held)?;
@@ -385,5 +412,12 @@ fn gripper_section(
             grasps.len()
         ))
     })?;
-    Ok(regoal(table, |_, g| g, grasps.len(), &rig)?)
+    let ids = identities(t, goals);
+    Ok(regoal_identified(
+        table,
+        |_, g| g,
+        grasps.len(),
+        &rig,
+        Some(&ids),
+    )?)
 }

@@ -15,8 +15,6 @@ pub mod check;
 pub mod game;
 pub mod greedy;
 pub mod model;
-#[allow(dead_code)]
-pub mod shim;
 pub mod sim;
 pub mod validate;
 

@@ -5,9 +5,8 @@
 //! names the true part and, for the kinds that orient, when the part lies
 //! as that goal says.
 
-use super::shim::PlanShim;
 use super::SeveralTask;
-use crate::simulate::{Nature, SimError, World};
+use crate::simulate::{Nature, SimError, Truth, World};
 use crate::squeeze::sim::SqueezeWorld;
 use gwn_runtime::table::Reading;
 use gwn_runtime::{Action, Node, Outcome, Plan, Sensor};
@@ -124,6 +123,13 @@ impl World for SeveralWorld<'_> {
                 .map(|why| format!("part \"{name}\" {why}"));
         }
         None
+    }
+
+    fn truth(&self) -> Truth {
+        Truth {
+            part: Some(self.part as u8),
+            calibration: None,
+        }
     }
 
     fn safe(&mut self) {

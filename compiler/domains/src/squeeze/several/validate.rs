@@ -6,7 +6,6 @@
 //! [`PLAN_TOLERANCE_DEG`] of the orientation the plan promises it;
 //! identification failures are named apart in the failures.
 
-use super::shim::PlanShim;
 use super::SeveralTask;
 use crate::report::{Settings, Tally, Validation};
 use crate::squeeze::check::goal_orientations;
