@@ -1,0 +1,136 @@
+//! `gwn plan`, `simulate` and `validate --physics` on squeeze tasks with
+//! several parts (issue 21): the shipped three-part task, a part and its
+//! mirror image, and the refusals.
+
+use assert_cmd::Command;
+use std::path::PathBuf;
+
+fn gwn() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gwn"))
+}
+
+fn plan_path(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../plans")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// Writes `text` as a task file in `dir`.
+fn task(dir: &tempfile::TempDir, text: &str) -> String {
+    let p = dir.path().join("t.toml");
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+/// An L of two bars, asymmetric: its mirror image is another shape.
+const L: &str = r#"
+domain = "squeeze"
+name = "l-or-j"
+
+[part]
+name = "L"
+vertices = [[0, 0], [40, 0], [40, 8], [8, 8], [8, 25], [0, 25]]
+mirror = true
+
+[sensor]
+tolerance_mm = 0.5
+bins = 16
+"#;
+
+#[test]
+fn the_shipped_three_parts_plan_names_its_parts_and_notes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.gwn");
+    let a = gwn()
+        .args(["plan", &plan_path("squeeze-identify-three.toml"), "-o"])
+        .arg(&out)
+        .arg("--json")
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert_eq!(
+        v["parts"],
+        serde_json::json!(["triangle", "rectangle", "quadrilateral"])
+    );
+    assert_eq!(v["checked"], true);
+    assert!(v["worst_case_steps"].as_u64().unwrap() <= 4);
+    assert!(v["notes"][0].as_str().unwrap().contains("3 parts"));
+    let s = gwn()
+        .args(["simulate", out.to_str().unwrap()])
+        .arg(plan_path("squeeze-identify-three.toml"))
+        .args(["--nature", "random", "--trials", "300"])
+        .assert()
+        .success();
+    let text = String::from_utf8_lossy(&s.get_output().stdout).into_owned();
+    assert!(text.contains("300 of 300 runs right"), "{text}");
+}
+
+/// A part that may come flipped: the plan tells the L from its mirror
+/// image (the J) and `verify` passes it.
+#[test]
+fn a_part_and_its_mirror_image_are_told_apart() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = task(&dir, L);
+    let out = dir.path().join("p.gwn");
+    let a = gwn()
+        .args(["plan", &t, "-o"])
+        .arg(&out)
+        .arg("--json")
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert_eq!(v["parts"], serde_json::json!(["L", "L-mirror"]));
+    gwn()
+        .args(["verify", out.to_str().unwrap(), &t])
+        .assert()
+        .success();
+    gwn()
+        .args(["validate", &t, "--physics", "--cases", "20", "--plan-trials", "10"])
+        .assert()
+        .success();
+}
+
+/// A symmetric part is its own mirror image: no winning strategy (exit
+/// 2), said in the part's name.
+#[test]
+fn a_symmetric_part_with_mirror_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = task(&dir, &L.replace("[[0, 0], [40, 0], [40, 8], [8, 8], [8, 25], [0, 25]]", "[[0, 0], [40, 0], [40, 20], [0, 20]]"));
+    let a = gwn()
+        .args(["plan", &t, "-o"])
+        .arg(dir.path().join("p.gwn"))
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(err.contains("part \"L\" is its own mirror image"), "{err}");
+}
+
+/// Friction, a prior and an unknown goal kind with several parts are
+/// refused as bad input (exit 1), each naming its key.
+#[test]
+fn unsupported_keys_with_several_parts_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    for (extra, key) in [
+        ("\n[gripper]\nfriction = 0.2\n", "gripper.friction"),
+        ("\n[goal]\nkind = \"pose\"\n", "goal.kind"),
+    ] {
+        let t = task(&dir, &format!("{L}{extra}"));
+        let a = gwn()
+            .args(["plan", &t, "-o"])
+            .arg(dir.path().join("p.gwn"))
+            .assert()
+            .code(1);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+        assert!(err.contains(key) && err.contains("t.toml"), "{err}");
+    }
+    let t = task(&dir, &L.replace("mirror = true", "mirror = true\nprior = [[0, 90]]"));
+    let a = gwn()
+        .args(["plan", &t, "-o"])
+        .arg(dir.path().join("p.gwn"))
+        .assert()
+        .code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(err.contains("part.prior"), "{err}");
+}
