@@ -87,7 +87,15 @@ fn a_part_and_its_mirror_image_are_told_apart() {
         .assert()
         .success();
     gwn()
-        .args(["validate", &t, "--physics", "--cases", "20", "--plan-trials", "10"])
+        .args([
+            "validate",
+            &t,
+            "--physics",
+            "--cases",
+            "20",
+            "--plan-trials",
+            "10",
+        ])
         .assert()
         .success();
 }
@@ -97,7 +105,13 @@ fn a_part_and_its_mirror_image_are_told_apart() {
 #[test]
 fn a_symmetric_part_with_mirror_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let t = task(&dir, &L.replace("[[0, 0], [40, 0], [40, 8], [8, 8], [8, 25], [0, 25]]", "[[0, 0], [40, 0], [40, 20], [0, 20]]"));
+    let t = task(
+        &dir,
+        &L.replace(
+            "[[0, 0], [40, 0], [40, 8], [8, 8], [8, 25], [0, 25]]",
+            "[[0, 0], [40, 0], [40, 20], [0, 20]]",
+        ),
+    );
     let a = gwn()
         .args(["plan", &t, "-o"])
         .arg(dir.path().join("p.gwn"))
@@ -125,7 +139,10 @@ fn unsupported_keys_with_several_parts_are_named() {
         let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
         assert!(err.contains(key) && err.contains("t.toml"), "{err}");
     }
-    let t = task(&dir, &L.replace("mirror = true", "mirror = true\nprior = [[0, 90]]"));
+    let t = task(
+        &dir,
+        &L.replace("mirror = true", "mirror = true\nprior = [[0, 90]]"),
+    );
     let a = gwn()
         .args(["plan", &t, "-o"])
         .arg(dir.path().join("p.gwn"))

@@ -77,8 +77,8 @@ impl<'t> Greedy<'_, 't> {
         let choice = if let Some((k, _)) = best_sensing(size, &exp) {
             let (sensor, range) = exp.sensings[k].clone();
             let mut branches = Vec::new();
-            for (bin, x) in exp.branches[range].to_vec() {
-                branches.push((bin, self.solve(&x)?));
+            for (bin, x) in &exp.branches[range] {
+                branches.push((*bin, self.solve(x)?));
             }
             Choice::Sense { sensor, branches }
         } else {

@@ -82,40 +82,9 @@ fn plans(
                 Err(e) => break Err(e),
             }
         };
-        let node = exec.node();
-        let named = match plan.node(node) {
-            Some(Node::Done { goal }) => plan
-                .goal_info(goal)
-                .and_then(|g| g.part)
-                .and_then(|q| plan.part_name(q)),
-            _ => None,
-        };
-        let name = &t.shapes[p].name;
         let why = match outcome {
             Err(f) => Some(format!("fault {f:?}")),
-            Ok(_) if named.is_some_and(|n| n != name) => Some(format!(
-                "part \"{name}\" identified as \"{}\"",
-                named.unwrap_or_default()
-            )),
-            Ok(_) if named.is_none() && !t.kind.oriented() => Some(format!(
-                "part \"{name}\" ended at a goal that names no part"
-            )),
-            Ok(_) if !t.kind.oriented() => None,
-            Ok(_) => match goals[p].get(usize::from(node)).copied().flatten() {
-                Some(g) => {
-                    let off = wrap(rig.theta - g, single.period);
-                    let off = off.min(single.period - off).to_degrees();
-                    (off > PLAN_TOLERANCE_DEG).then(|| {
-                        format!(
-                            "part \"{name}\" ended {off:.2}° from the promised {:.2}°",
-                            g.to_degrees()
-                        )
-                    })
-                }
-                None => Some(format!(
-                    "part \"{name}\" ended at a goal the verifier cannot place"
-                )),
-            },
+            Ok(_) => judge(t, &plan, &goals[p], p, exec.node(), rig.theta),
         };
         match why {
             None => ok += 1,
@@ -130,4 +99,51 @@ fn plans(
         }
     }
     (Some(ok as f64 / s.plan_trials.max(1) as f64), failures)
+}
+
+/// Why a run of part `p` that ended at `node` with the part at `theta`
+/// failed: a goal naming another part (or none, for an identification),
+/// or, for the kinds that orient, the part away from the goal's promise.
+fn judge(
+    t: &SeveralTask,
+    plan: &Plan<'_>,
+    goals: &[Option<f64>],
+    p: usize,
+    node: u16,
+    theta: f64,
+) -> Option<String> {
+    let named = match plan.node(node) {
+        Some(Node::Done { goal }) => plan
+            .goal_info(goal)
+            .and_then(|g| g.part)
+            .and_then(|q| plan.part_name(q)),
+        _ => None,
+    };
+    let name = &t.shapes[p].name;
+    let period = t.singles[p].period;
+    match named {
+        Some(n) if n != name => return Some(format!("part \"{name}\" identified as \"{n}\"")),
+        None if !t.kind.oriented() => {
+            return Some(format!(
+                "part \"{name}\" ended at a goal that names no part"
+            ))
+        }
+        _ if !t.kind.oriented() => return None,
+        _ => {}
+    }
+    match goals.get(usize::from(node)).copied().flatten() {
+        Some(g) => {
+            let off = wrap(theta - g, period);
+            let off = off.min(period - off).to_degrees();
+            (off > PLAN_TOLERANCE_DEG).then(|| {
+                format!(
+                    "part \"{name}\" ended {off:.2}° from the promised {:.2}°",
+                    g.to_degrees()
+                )
+            })
+        }
+        None => Some(format!(
+            "part \"{name}\" ended at a goal the verifier cannot place"
+        )),
+    }
 }
