@@ -394,3 +394,16 @@ pub fn write_all(t: &SqueezeTask, dir: &Path) -> Result<Vec<PathBuf>, String> {
     ];
     write_files(dir, files)
 }
+
+/// The part's own pictures (outline, diameter and squeeze functions),
+/// without a plan: one part of a several-part task
+/// ([`super::several::SeveralTask`]), whose plan is not this part's.
+pub fn write_part(t: &SqueezeTask, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let d = SqueezeDomain::new(t);
+    let files = vec![
+        ("part.svg", part_svg(t)),
+        ("diameter.svg", diameter_svg(&d)),
+        ("squeeze.svg", squeeze_svg(&d)),
+    ];
+    write_files(dir, files)
+}

@@ -22,7 +22,7 @@ use super::{SensorSpec, SqueezeTask};
 use crate::part::Part;
 use crate::report::{Reach, Settings, Validation, Verdict};
 use crate::simulate::{Nature, SimError, World};
-use crate::task::{Registration, ValidateError};
+use crate::task::{PlotError, Registration, ValidateError};
 use gwn_planner::compile::{CompileError, Compiled};
 use gwn_planner::search::{Options, Stats};
 use gwn_runtime::Plan;
@@ -99,7 +99,7 @@ impl SeveralTask {
         let singles = shapes
             .iter()
             .map(|s| SqueezeTask {
-                name: format!("{} ({})", name, s.name),
+                name: s.name.clone(),
                 part: s.part.clone(),
                 friction: 0.0,
                 sensor: sensor.clone(),
@@ -156,6 +156,24 @@ impl crate::task::Task for SeveralTask {
         Ok(Box::new(sim::SeveralWorld::new(
             self, plan, nature, trials, seed,
         )?))
+    }
+
+    /// Each part's outline, diameter and squeeze function, in a folder
+    /// per part (`1-triangle/`, ...).
+    fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
+        let mut out = Vec::new();
+        for (k, (s, single)) in self.shapes.iter().zip(&self.singles).enumerate() {
+            let safe: String = s
+                .name
+                .chars()
+                .map(|c| if c.is_alphanumeric() || c == '-' { c } else { '_' })
+                .collect();
+            let sub = dir.join(format!("{}-{safe}", k + 1));
+            std::fs::create_dir_all(&sub)
+                .map_err(|e| PlotError::Write(format!("{}: {e}", sub.display())))?;
+            out.extend(super::plot::write_part(single, &sub).map_err(PlotError::Write)?);
+        }
+        Ok(out)
     }
 
     fn validate(
