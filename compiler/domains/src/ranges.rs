@@ -3,9 +3,13 @@
 //! line and value; the README's table of ranges is this one (a test keeps
 //! them in step). The part's own numbers are `crate::part`'s.
 
-use crate::part::MAX_SIZE_MM;
 use crate::source::{Source, TaskError};
+
 use toml::Spanned;
+
+/// The largest part (mm across): beyond it, products of coordinates lose
+/// the precision the checks and models rely on, or overflow.
+pub const MAX_SIZE_MM: f64 = 1e6;
 
 /// An interval of allowed values, each end closed or open.
 #[derive(Clone, Copy, Debug, PartialEq)]
