@@ -1,26 +1,16 @@
 //! The several-part model as a game: beliefs are bitsets of (part,
 //! minimum) states, actions are the model's squeeze classes, sensings its
-//! levels; and `gwn plan` for such a task.
+//! levels.
 
 use super::model::{GoalSet, Model};
-use super::{check, greedy, SeveralTask};
+use super::SeveralTask;
 use crate::squeeze::arcs::{self, TICKS};
-use crate::squeeze::REGISTRATION;
 use gwn_planner::belief::{StateSet, Wide};
-use gwn_planner::compile::{self, CompileError, Compiled, Found, Rejected};
-use gwn_planner::encode::{regoal_identified, EncodeError, Identities};
-use gwn_planner::objective::Objective;
-use gwn_planner::search::{Options, SearchError, Stats};
-
-/// The exact search runs to this many nodes before the greedy plan
-/// ([`greedy`]) takes over.
-pub const EXACT_NODES: usize = 500_000;
+use gwn_planner::encode::Identities;
 use gwn_planner::{Describe, Encode, Expansion, Game};
-use gwn_runtime::gripper::config;
 use gwn_runtime::table::{encode_threshold, GoalInfo};
-use gwn_runtime::{Action, Plan};
+use gwn_runtime::Action;
 use std::f64::consts::PI;
-use std::time::Instant;
 
 /// A node: the states the part may be in, once squeezed.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -201,7 +191,8 @@ impl Encode for SeveralDomain<'_> {
     }
 }
 
-fn identities(t: &SeveralTask, goals: &[GoalSet]) -> Identities {
+/// The parts' names, and per goal the part it names.
+pub fn identities(t: &SeveralTask, goals: &[GoalSet]) -> Identities {
     Identities {
         parts: t.part_names(),
         goals: goals
@@ -254,170 +245,4 @@ impl Describe for SeveralDomain<'_> {
             (None, None) => "any".into(),
         }
     }
-}
-
-fn format_error(m: String) -> CompileError {
-    CompileError::Encode(EncodeError::Format(m))
-}
-
-/// No winning strategy, for `why` (exit 2).
-fn refused(t: &SeveralTask, why: String, start: Instant) -> Result<Compiled, CompileError> {
-    let d = SeveralDomain::new(t).map_err(format_error)?;
-    let found: Found<SeveralDomain<'_>> = Found {
-        strategy: None,
-        stats: Stats::default(),
-        reason: Some(why),
-        method: "search",
-        proven_shortest: true,
-        lower_bound: None,
-    };
-    compile::finish(
-        &d,
-        REGISTRATION.kind,
-        REGISTRATION.name,
-        &t.name,
-        1,
-        found,
-        start,
-    )
-}
-
-/// `gwn plan` for a several-part task: the search on the model, the goals
-/// renumbered in the order the table reaches them, the gripper section,
-/// and the table kept only once [`check::verify`] passes it.
-pub fn compile(
-    t: &SeveralTask,
-    options: &Options,
-    progress: &mut dyn FnMut(&Stats),
-) -> Result<Compiled, CompileError> {
-    let start = Instant::now();
-    if options.objective != Objective::Worst {
-        return Err(format_error(format!(
-            "--objective {}: a squeeze task with several parts is planned for the worst case only",
-            options.objective
-        )));
-    }
-    if t.kind != super::GoalKind::Orientation {
-        if let Some(why) = &t.confusable {
-            return refused(t, why.clone(), start);
-        }
-    }
-    let d = SeveralDomain::new(t).map_err(format_error)?;
-    if t.kind != super::GoalKind::Orientation {
-        if let Some(why) = d.model.inseparable(t) {
-            return refused(t, why, start);
-        }
-    }
-    let goals = d.model.goals.len();
-    let small = Options {
-        max_nodes: options.max_nodes.min(EXACT_NODES),
-        ..*options
-    };
-    let mut c = match crate::task::plan(&REGISTRATION, &d, &t.name, goals, &small, progress) {
-        Err(CompileError::Search(SearchError::TooLarge { .. }))
-            if options.max_nodes > EXACT_NODES =>
-        {
-            let (strategy, stats) = greedy::plan(&d).ok_or_else(|| {
-                format_error(format!(
-                    "the exact search passed {EXACT_NODES} nodes and the greedy plan got stuck (a set of states no move shrinks)"
-                ))
-            })?;
-            let found = Found {
-                strategy: Some(strategy),
-                stats,
-                reason: None,
-                method: "greedy",
-                proven_shortest: false,
-                lower_bound: None,
-            };
-            compile::finish(
-                &d,
-                REGISTRATION.kind,
-                REGISTRATION.name,
-                &t.name,
-                goals,
-                found,
-                start,
-            )?
-        }
-        c => c?,
-    };
-    c.summary.parts = t.part_names();
-    c.summary.notes.push(format!(
-        "{} parts, {} (part, stable orientation) states, {} classes of squeeze angle; goal kind {}",
-        t.shapes.len(),
-        d.model.states.len(),
-        d.model.actions.len(),
-        t.kind.name()
-    ));
-    if let Some(table) = c.table.take() {
-        let held = gripper_section(t, &d.model.goals, &table)?;
-        c.replace_table(held)?;
-        let plan = Plan::parse(c.table.as_deref().unwrap_or_default())
-            .map_err(|e| format_error(format!("the table does not load: {e}")))?;
-        let problems = check::verify(t, &plan).0.problems;
-        if problems.is_empty() {
-            c.summary.checked = true;
-        } else {
-            c.summary.rejected.push(Rejected {
-                method: c.summary.method,
-                problems,
-            });
-        }
-    }
-    Ok(c)
-}
-
-/// `table` with the gripper section: the encoder's calibration, the
-/// wrist's range, and each goal's grasp (0 for an identification goal,
-/// whose orientation is not known).
-fn gripper_section(
-    t: &SeveralTask,
-    goals: &[GoalSet],
-    table: &[u8],
-) -> Result<Vec<u8>, CompileError> {
-    let plan =
-        Plan::parse(table).map_err(|e| format_error(format!("the table does not load: {e}")))?;
-    let grasps: Vec<f32> = goals
-        .iter()
-        .map(|g| (g.grasp as f32).min(std::f32::consts::PI.next_down()))
-        .collect();
-    let angles: Vec<f64> = (0..plan.action_count())
-        .filter_map(|i| match plan.action(i) {
-            Some(Action::Squeeze { angle }) => Some(f64::from(angle).to_degrees()),
-            _ => None,
-        })
-        .collect();
-    let lo = angles.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = angles.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let wrist = if angles.is_empty() {
-        (0.0, 0.0)
-    } else {
-        (lo, hi)
-    };
-    let counts = t
-        .sensor
-        .as_ref()
-        .map_or(crate::squeeze::DEFAULT_COUNTS_PER_MM, |s| s.counts_per_mm);
-    let mut rig = vec![0u8; config::HEAD_BYTES + 4 * grasps.len()];
-    config::write(
-        counts as f32,
-        (wrist.0 as f32, wrist.1 as f32),
-        &grasps,
-        &mut rig,
-    )
-    .ok_or_else(|| {
-        format_error(format!(
-            "{} grasps do not fit the gripper section",
-            grasps.len()
-        ))
-    })?;
-    let ids = identities(t, goals);
-    Ok(regoal_identified(
-        table,
-        |_, g| g,
-        grasps.len(),
-        &rig,
-        Some(&ids),
-    )?)
 }

@@ -15,6 +15,7 @@ pub mod check;
 pub mod game;
 pub mod greedy;
 pub mod model;
+pub mod plan;
 pub mod sim;
 pub mod validate;
 
@@ -139,7 +140,7 @@ impl crate::task::Task for SeveralTask {
         options: &Options,
         progress: &mut dyn FnMut(&Stats),
     ) -> Result<Compiled, CompileError> {
-        game::compile(self, options, progress)
+        plan::compile(self, options, progress)
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
@@ -166,7 +167,13 @@ impl crate::task::Task for SeveralTask {
             let safe: String = s
                 .name
                 .chars()
-                .map(|c| if c.is_alphanumeric() || c == '-' { c } else { '_' })
+                .map(|c| {
+                    if c.is_alphanumeric() || c == '-' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
                 .collect();
             let sub = dir.join(format!("{}-{safe}", k + 1));
             std::fs::create_dir_all(&sub)
