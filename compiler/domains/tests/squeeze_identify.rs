@@ -188,3 +188,25 @@ fn the_physics_validation_draws_the_true_part() {
     assert!(v.agreement > 0.9, "{:?}", v.disagreements);
     assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
 }
+
+/// Symmetric parts, whose circles are π/2 (a square) and π/3 (an
+/// equilateral triangle): the model turns jaw angles into each part's own
+/// ticks, and the check (on the hull, not those ticks) passes the plan.
+#[test]
+fn symmetric_parts_are_identified_and_oriented() {
+    let h = 30.0 * 3f64.sqrt() / 2.0;
+    let shapes = vec![
+        shape("square", &[(0.0, 0.0), (30.0, 0.0), (30.0, 30.0), (0.0, 30.0)]),
+        shape("equilateral", &[(0.0, 0.0), (30.0, 0.0), (15.0, h)]),
+        shape("rectangle", &[(0.0, 0.0), (40.0, 0.0), (40.0, 20.0), (0.0, 20.0)]),
+    ];
+    assert_eq!(shapes[0].part.symmetry, 4);
+    assert_eq!(shapes[1].part.symmetry, 3);
+    let t = task(shapes, Some(sensor(16)), GoalKind::IdentifyOrientation);
+    let table = plan(&t);
+    let p = Plan::parse(&table).unwrap();
+    let (v, _) = t.verify(&p);
+    assert!(v.ok, "{:?}", v.problems);
+    let r = t.simulate(&p, &Nature::Every, 2000, 3).unwrap();
+    assert_eq!(r.successes, r.trials, "{:?}", r.first_failure);
+}
