@@ -151,3 +151,21 @@ fn unsupported_keys_with_several_parts_are_named() {
     let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
     assert!(err.contains("part.prior"), "{err}");
 }
+
+/// Without the sensor (`--no-sensing`) nothing tells the parts apart: no
+/// winning strategy, and the reason says why.
+#[test]
+fn identification_without_sensing_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = gwn()
+        .args(["plan", &plan_path("squeeze-identify-three.toml"), "-o"])
+        .arg(dir.path().join("p.gwn"))
+        .arg("--no-sensing")
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(
+        err.contains("--no-sensing") && err.contains("\"triangle\""),
+        "{err}"
+    );
+}

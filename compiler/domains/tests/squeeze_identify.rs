@@ -196,9 +196,15 @@ fn the_physics_validation_draws_the_true_part() {
 fn symmetric_parts_are_identified_and_oriented() {
     let h = 30.0 * 3f64.sqrt() / 2.0;
     let shapes = vec![
-        shape("square", &[(0.0, 0.0), (30.0, 0.0), (30.0, 30.0), (0.0, 30.0)]),
+        shape(
+            "square",
+            &[(0.0, 0.0), (30.0, 0.0), (30.0, 30.0), (0.0, 30.0)],
+        ),
         shape("equilateral", &[(0.0, 0.0), (30.0, 0.0), (15.0, h)]),
-        shape("rectangle", &[(0.0, 0.0), (40.0, 0.0), (40.0, 20.0), (0.0, 20.0)]),
+        shape(
+            "rectangle",
+            &[(0.0, 0.0), (40.0, 0.0), (40.0, 20.0), (0.0, 20.0)],
+        ),
     ];
     assert_eq!(shapes[0].part.symmetry, 4);
     assert_eq!(shapes[1].part.symmetry, 3);

@@ -33,10 +33,10 @@ pub struct SeveralDomain<'t> {
 }
 
 impl<'t> SeveralDomain<'t> {
-    pub fn new(task: &'t SeveralTask) -> Result<Self, String> {
+    pub fn new(task: &'t SeveralTask, sensing: bool) -> Result<Self, String> {
         Ok(SeveralDomain {
             task,
-            model: Model::new(task)?,
+            model: Model::with_sensing(task, sensing)?,
         })
     }
 

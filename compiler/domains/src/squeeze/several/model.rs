@@ -122,6 +122,12 @@ impl Piecewise {
 
 impl Model {
     pub fn new(t: &SeveralTask) -> Result<Model, ModelError> {
+        Model::with_sensing(t, true)
+    }
+
+    /// As [`Model::new`], without the sensor's readings when `sensing` is
+    /// false (`gwn plan --no-sensing`).
+    pub fn with_sensing(t: &SeveralTask, sensing: bool) -> Result<Model, ModelError> {
         let parts: Vec<Piecewise> = t
             .shapes
             .iter()
@@ -174,8 +180,8 @@ impl Model {
             .map(|&(p, k)| width(&t.shapes[p].part.hull, parts[p].grasp(k)))
             .collect();
         let levels = match &t.sensor {
-            Some(s) => levels(t, s, &widths),
-            None => Vec::new(),
+            Some(s) if sensing => levels(t, s, &widths),
+            _ => Vec::new(),
         };
         let goals = goal_sets(t.kind, &parts, &states, &first);
         Ok(Model {
@@ -307,8 +313,13 @@ impl Model {
         let names = |p: usize, q: usize| (&t.shapes[p].name, &t.shapes[q].name);
         if self.levels.is_empty() {
             let (a, b) = names(0, 1);
+            let why = if t.sensor.is_some() {
+                "the plan is made without the sensor (--no-sensing)"
+            } else {
+                "the task has no [sensor]"
+            };
             return Some(format!(
-                "the task has no [sensor], and squeezes alone cannot tell part \"{a}\" from part \"{b}\""
+                "{why}, and squeezes alone cannot tell part \"{a}\" from part \"{b}\""
             ));
         }
         let of = |p: usize| (0..self.states.len()).filter(move |x| self.states[*x].0 == p);

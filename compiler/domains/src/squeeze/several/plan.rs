@@ -25,7 +25,7 @@ fn format_error(m: String) -> CompileError {
 
 /// No winning strategy, for `why` (exit 2).
 fn refused(t: &SeveralTask, why: String, start: Instant) -> Result<Compiled, CompileError> {
-    let d = SeveralDomain::new(t).map_err(format_error)?;
+    let d = SeveralDomain::new(t, false).map_err(format_error)?;
     let found: Found<SeveralDomain<'_>> = Found {
         strategy: None,
         stats: Stats::default(),
@@ -65,7 +65,7 @@ pub fn compile(
             return refused(t, why.clone(), start);
         }
     }
-    let d = SeveralDomain::new(t).map_err(format_error)?;
+    let d = SeveralDomain::new(t, options.sensing).map_err(format_error)?;
     if t.kind != super::GoalKind::Orientation {
         if let Some(why) = d.model.inseparable(t) {
             return refused(t, why, start);
