@@ -169,3 +169,52 @@ fn identification_without_sensing_is_refused() {
         "{err}"
     );
 }
+
+/// Parts within a manufacturing tolerance, identified: planned for each
+/// drawing and its tolerance sample, verified on held-out outlines too;
+/// a tolerance with a goal that orients is refused, naming the key.
+#[test]
+fn parts_within_a_tolerance_are_identified() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(plan_path("squeeze-identify-three.toml"))
+        .unwrap()
+        .replace(
+            "name = \"rectangle\"",
+            "name = \"rectangle\"\ntolerance_mm = 0.2",
+        )
+        .replace(
+            "name = \"triangle\"",
+            "name = \"triangle\"\ntolerance_mm = 0.2",
+        );
+    let identify = text.replace("kind = \"identify+orientation\"", "kind = \"identify\"");
+    let t = task(&dir, &identify);
+    let out = dir.path().join("p.gwn");
+    let a = gwn()
+        .args(["plan", &t, "-o"])
+        .arg(&out)
+        .arg("--json")
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert_eq!(v["checked"], true);
+    let notes = v["notes"].to_string();
+    assert!(
+        notes.contains("17 outlines") && notes.contains("16 held-out"),
+        "{notes}"
+    );
+    gwn()
+        .args(["verify", out.to_str().unwrap(), &t])
+        .assert()
+        .success();
+    let t = task(&dir, &text);
+    let a = gwn()
+        .args(["plan", &t, "-o"])
+        .arg(dir.path().join("q.gwn"))
+        .assert()
+        .code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(
+        err.contains("part.tolerance_mm") && err.contains("\"identify\""),
+        "{err}"
+    );
+}

@@ -28,6 +28,7 @@ fn shape(name: &str, pts: &[(f64, f64)]) -> Shape {
     .unwrap();
     Shape {
         name: name.into(),
+        identity: 0,
         period: period(part.symmetry),
         part,
     }
@@ -56,7 +57,11 @@ fn sensor(bins: u8) -> SensorSpec {
     }
 }
 
-fn task(shapes: Vec<Shape>, sensor: Option<SensorSpec>, kind: GoalKind) -> SeveralTask {
+/// A task of `shapes`, each its own part (numbered in order).
+fn task(mut shapes: Vec<Shape>, sensor: Option<SensorSpec>, kind: GoalKind) -> SeveralTask {
+    for (k, s) in shapes.iter_mut().enumerate() {
+        s.identity = k;
+    }
     SeveralTask::new("t".into(), shapes, sensor, kind, false, None)
 }
 

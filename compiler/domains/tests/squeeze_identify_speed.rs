@@ -21,6 +21,7 @@ fn parts(n: usize, seed: u64) -> Vec<Shape> {
         if let Some(part) = Part::random(6, 30.0, &mut rng) {
             out.push(Shape {
                 name: format!("P{}", out.len()),
+                identity: out.len(),
                 period: period(part.symmetry),
                 part,
             });

@@ -262,12 +262,9 @@ fn several_task(
     sections: &[Spanned<PartSection>],
     catalog: &part::Catalog,
 ) -> Result<SeveralTask, TaskError> {
-    for (e, s) in entries.iter().zip(sections) {
+    for e in entries {
         if let Some(p) = &e.get_ref().prior {
             return Err(src.error(p.span(), "part.prior is for a task of one part; with several parts (or a mirror image) every orientation of every part is taken as possible"));
-        }
-        if let Some(t) = &s.get_ref().tolerance_mm {
-            return Err(src.error(t.span(), "part.tolerance_mm is not planned for by the squeeze domain yet; plan the drawing without it (the tray domain takes tolerances)"));
         }
     }
     let friction = file.gripper.and_then(|g| g.friction);
@@ -282,18 +279,39 @@ fn several_task(
             src.error(g.kind.span(), format!("goal.kind \"{}\" is not known here; with several parts it is \"identify\", \"orientation\" or \"identify+orientation\" (the default)", g.kind.get_ref()))
         })?,
     };
+    let tolerance = sections.iter().find_map(|s| {
+        s.get_ref()
+            .tolerance_mm
+            .as_ref()
+            .filter(|t| *t.get_ref() > 0.0)
+    });
+    if let (Some(t), true) = (tolerance, kind.oriented()) {
+        return Err(src.error(t.span(), format!("part.tolerance_mm: a squeeze task plans for tolerances with goal.kind = \"identify\" only (its variants' grasps differ, so a goal cannot name one); this task's kind is \"{}\"", kind.name())));
+    }
+    let shape = |v: &part::Variant| Shape {
+        name: catalog.identities[v.identity].name.clone(),
+        identity: v.identity,
+        period: mechanics::period(v.part.symmetry),
+        part: v.part.clone(),
+    };
     let shapes: Vec<Shape> = catalog
-        .identities
+        .variants
         .iter()
-        .enumerate()
-        .map(|(i, id)| {
-            let part = catalog.drawing(i).clone();
-            Shape {
-                name: id.name.clone(),
-                period: mechanics::period(part.symmetry),
-                part,
-            }
+        .filter(|v| v.planned)
+        .map(shape)
+        .collect();
+    let held: Vec<Shape> = (0..catalog.identities.len())
+        .flat_map(|i| {
+            catalog
+                .held_out(i, HELD_OUT, 21)
+                .into_iter()
+                .map(move |part| part::Variant {
+                    identity: i,
+                    part,
+                    planned: false,
+                })
         })
+        .map(|v| shape(&v))
         .collect();
     let widths = shapes.iter().fold((f64::MAX, f64::MIN), |(lo, hi), s| {
         let (a, b) = mechanics::Diameter::new(&s.part.hull, s.period).range();
@@ -311,5 +329,10 @@ fn several_task(
         kind,
         release,
         catalog.confusable(),
-    ))
+    )
+    .with_held_out(held))
 }
+
+/// Outlines per part, within its tolerance, that `verify` follows beside
+/// those planned with.
+pub const HELD_OUT: usize = 8;

@@ -11,6 +11,7 @@ use super::model::{bin_counts, edges, width_range};
 use super::SeveralTask;
 use crate::report::{Reach, Verdict};
 use crate::squeeze::check::follow;
+use crate::squeeze::SqueezeTask;
 use gwn_runtime::table::THRESHOLD_BYTES;
 use gwn_runtime::{Action, Node, Plan, Sensor};
 
@@ -25,8 +26,25 @@ pub fn verify(t: &SeveralTask, plan: &Plan<'_>) -> (Verdict, Reach) {
     let mut worst = 0;
     let mut labels = vec![String::new(); n];
     let mut steps_to_go = vec![0u32; n];
-    for (p, single) in t.singles.iter().enumerate() {
-        let name = &t.shapes[p].name;
+    // Every outline followed: (part, task, how it is named, whether its
+    // nodes are labelled); the first of each part is its drawing.
+    let mut outlines: Vec<(usize, &SqueezeTask, String, bool)> = Vec::new();
+    let mut count = vec![0usize; t.identities.len()];
+    for (s, single) in t.shapes.iter().zip(&t.singles) {
+        let k = count[s.identity];
+        count[s.identity] += 1;
+        let who = match k {
+            0 => format!("part \"{}\"", s.name),
+            _ => format!("part \"{}\" (planned outline {k})", s.name),
+        };
+        outlines.push((s.identity, single, who, k == 0));
+    }
+    for (k, (i, single)) in t.held_out.iter().enumerate() {
+        let who = format!("part \"{}\" (held-out outline {})", t.identities[*i], k + 1);
+        outlines.push((*i, single, who, false));
+    }
+    for (i, single, who, drawing) in outlines {
+        let name = &t.identities[i];
         let f = follow(single, plan, t.kind.oriented());
         for m in f.problems {
             // The gripper section's own fields are the same for every
@@ -34,7 +52,7 @@ pub fn verify(t: &SeveralTask, plan: &Plan<'_>) -> (Verdict, Reach) {
             let m = if m.starts_with("the gripper section") || m.starts_with("squeeze ") {
                 m
             } else {
-                format!("part \"{name}\": {m}")
+                format!("{who}: {m}")
             };
             if !problems.contains(&m) {
                 problems.push(m);
@@ -42,20 +60,20 @@ pub fn verify(t: &SeveralTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         }
         pairs += f.pairs;
         worst = worst.max(f.worst);
-        for (i, l) in f.labels.iter().enumerate() {
+        for (n, l) in f.labels.iter().enumerate().filter(|_| drawing) {
             if !l.is_empty() {
-                let sep = if labels[i].is_empty() { "" } else { "; " };
-                labels[i] = format!("{}{sep}{name} {l}", labels[i]);
+                let sep = if labels[n].is_empty() { "" } else { "; " };
+                labels[n] = format!("{}{sep}{name} {l}", labels[n]);
             }
         }
-        for (i, s) in f.steps_to_go.iter().enumerate() {
-            steps_to_go[i] = steps_to_go[i].max(*s);
+        for (n, s) in f.steps_to_go.iter().enumerate() {
+            steps_to_go[n] = steps_to_go[n].max(*s);
         }
         for node in f.ends {
             let Some(Node::Done { goal }) = plan.node(node) else {
                 continue;
             };
-            problems.extend(goal_problem(t, plan, node, goal, p));
+            problems.extend(goal_problem(t, plan, node, goal, name, &who));
         }
     }
     let mut verdict = Verdict::of_runs(plan, pairs, worst, problems);
@@ -78,9 +96,9 @@ fn goal_problem(
     plan: &Plan<'_>,
     node: u16,
     goal: u16,
-    p: usize,
+    name: &str,
+    who: &str,
 ) -> Option<String> {
-    let name = &t.shapes[p].name;
     let Some(info) = plan.goal_info(goal) else {
         return Some(format!(
             "node {node}: goal {goal} names no part (the table has no goals section)"
@@ -90,10 +108,10 @@ fn goal_problem(
         Some(Some(n)) if n == name => None,
         None if t.kind.oriented() => None,
         None => Some(format!(
-            "node {node}: part \"{name}\" ends at goal {goal}, which names no part"
+            "node {node}: {who} ends at goal {goal}, which names no part"
         )),
         Some(n) => Some(format!(
-            "node {node}: part \"{name}\" ends at goal {goal}, which says part \"{}\"",
+            "node {node}: {who} ends at goal {goal}, which says part \"{}\"",
             n.unwrap_or("(not in the table's list)")
         )),
     }

@@ -64,10 +64,14 @@ impl GoalKind {
     }
 }
 
-/// One part (identity) of the task.
+/// One outline the planner plans with: a part's drawing, or one of its
+/// tolerance variants ([`crate::part::Catalog::tolerance_sample`]).
 #[derive(Clone, Debug)]
 pub struct Shape {
+    /// The part's (identity's) name: variants share their part's.
     pub name: String,
+    /// The part's index in the table's part list.
+    pub identity: usize,
     pub part: Part,
     /// Period of its orientation circle (radians).
     pub period: f64,
@@ -83,9 +87,14 @@ pub struct SeveralTask {
     pub release: bool,
     /// Why the parts cannot be told apart, where two are congruent.
     pub confusable: Option<String>,
-    /// Each part as a single-part task (for the point check and the
+    /// Each shape as a single-part task (for the point check and the
     /// simulator).
     pub singles: Vec<SqueezeTask>,
+    /// The parts' names, as the table lists them.
+    pub identities: Vec<String>,
+    /// Outlines within a part's tolerance never planned with, which
+    /// `verify` also follows: (part, outline as a single-part task).
+    pub held_out: Vec<(usize, SqueezeTask)>,
 }
 
 impl SeveralTask {
@@ -97,20 +106,18 @@ impl SeveralTask {
         release: bool,
         confusable: Option<String>,
     ) -> SeveralTask {
-        let singles = shapes
-            .iter()
-            .map(|s| SqueezeTask {
-                name: s.name.clone(),
-                part: s.part.clone(),
-                friction: 0.0,
-                sensor: sensor.clone(),
-                period: s.period,
-                prior: Default::default(),
-                release,
-            })
-            .collect();
+        let singles = shapes.iter().map(|s| single(s, &sensor, release)).collect();
+        let mut identities: Vec<String> = Vec::new();
+        for s in &shapes {
+            if identities.len() <= s.identity {
+                identities.resize(s.identity + 1, String::new());
+            }
+            identities[s.identity].clone_from(&s.name);
+        }
         SeveralTask {
             name,
+            identities,
+            held_out: Vec::new(),
             shapes,
             sensor,
             kind,
@@ -122,7 +129,29 @@ impl SeveralTask {
 
     /// The parts' names, as the table lists them.
     pub fn part_names(&self) -> Vec<String> {
-        self.shapes.iter().map(|s| s.name.clone()).collect()
+        self.identities.clone()
+    }
+
+    /// With outlines held out for `verify` (shapes of their parts).
+    pub fn with_held_out(mut self, held: Vec<Shape>) -> SeveralTask {
+        self.held_out = held
+            .iter()
+            .map(|s| (s.identity, single(s, &self.sensor, self.release)))
+            .collect();
+        self
+    }
+}
+
+/// A shape as a single-part task.
+fn single(s: &Shape, sensor: &Option<SensorSpec>, release: bool) -> SqueezeTask {
+    SqueezeTask {
+        name: s.name.clone(),
+        part: s.part.clone(),
+        friction: 0.0,
+        sensor: sensor.clone(),
+        period: s.period,
+        prior: Default::default(),
+        release,
     }
 }
 
@@ -163,7 +192,14 @@ impl crate::task::Task for SeveralTask {
     /// per part (`1-triangle/`, ...).
     fn plot(&self, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, PlotError> {
         let mut out = Vec::new();
-        for (k, (s, single)) in self.shapes.iter().zip(&self.singles).enumerate() {
+        let drawings = self
+            .shapes
+            .iter()
+            .zip(&self.singles)
+            .enumerate()
+            .filter(|(k, (s, _))| !self.shapes[..*k].iter().any(|e| e.identity == s.identity));
+        for (_, (s, single)) in drawings {
+            let k = s.identity;
             let safe: String = s
                 .name
                 .chars()

@@ -183,7 +183,7 @@ impl Model {
             Some(s) if sensing => levels(t, s, &widths),
             _ => Vec::new(),
         };
-        let goals = goal_sets(t.kind, &parts, &states, &first);
+        let goals = goal_sets(t, &parts, &states);
         Ok(Model {
             parts,
             states,
@@ -258,17 +258,15 @@ fn levels(t: &SeveralTask, s: &SensorSpec, widths: &[f64]) -> Vec<Level> {
 
 /// The goal sets of each kind: per part (identify), per part and minimum
 /// (identify+orientation), or per grasp whatever the part (orientation).
-fn goal_sets(
-    kind: GoalKind,
-    parts: &[Piecewise],
-    states: &[(usize, usize)],
-    first: &[usize],
-) -> Vec<GoalSet> {
-    match kind {
-        GoalKind::Identify => (0..parts.len())
-            .map(|p| GoalSet {
-                part: Some(p),
-                states: (first[p]..first[p] + parts[p].points.minima()).collect(),
+fn goal_sets(t: &SeveralTask, parts: &[Piecewise], states: &[(usize, usize)]) -> Vec<GoalSet> {
+    let id = |p: usize| t.shapes[p].identity;
+    match t.kind {
+        GoalKind::Identify => (0..t.identities.len())
+            .map(|i| GoalSet {
+                part: Some(i),
+                states: (0..states.len())
+                    .filter(|x| id(states[*x].0) == i)
+                    .collect(),
                 grasp: 0.0,
             })
             .collect(),
@@ -276,7 +274,7 @@ fn goal_sets(
             .iter()
             .enumerate()
             .map(|(x, &(p, k))| GoalSet {
-                part: Some(p),
+                part: Some(id(p)),
                 states: vec![x],
                 grasp: parts[p].grasp(k),
             })
@@ -288,12 +286,12 @@ fn goal_sets(
                 match out.iter_mut().find(|s| (s.grasp - g).abs() < SAME_GRASP) {
                     Some(s) => {
                         s.states.push(x);
-                        if s.part != Some(p) {
+                        if s.part != Some(id(p)) {
                             s.part = None;
                         }
                     }
                     None => out.push(GoalSet {
-                        part: Some(p),
+                        part: Some(id(p)),
                         states: vec![x],
                         grasp: g,
                     }),
@@ -310,7 +308,7 @@ impl Model {
     /// reads, within the tolerance, in a bin the other part's every stable
     /// width may read in too (so nature can keep both after any reading).
     pub fn inseparable(&self, t: &SeveralTask) -> Option<String> {
-        let names = |p: usize, q: usize| (&t.shapes[p].name, &t.shapes[q].name);
+        let names = |p: usize, q: usize| (&t.identities[p], &t.identities[q]);
         if self.levels.is_empty() {
             let (a, b) = names(0, 1);
             let why = if t.sensor.is_some() {
@@ -322,9 +320,12 @@ impl Model {
                 "{why}, and squeezes alone cannot tell part \"{a}\" from part \"{b}\""
             ));
         }
-        let of = |p: usize| (0..self.states.len()).filter(move |x| self.states[*x].0 == p);
-        for p in 0..self.parts.len() {
-            for q in p + 1..self.parts.len() {
+        let of = |i: usize| {
+            (0..self.states.len()).filter(move |x| t.shapes[self.states[*x].0].identity == i)
+        };
+        let n = t.identities.len();
+        for p in 0..n {
+            for q in p + 1..n {
                 let overlap = self.levels.iter().all(|l| {
                     of(p).all(|x| {
                         of(q).all(|y| {

@@ -106,13 +106,7 @@ pub fn compile(
         c => c?,
     };
     c.summary.parts = t.part_names();
-    c.summary.notes.push(format!(
-        "{} parts, {} (part, stable orientation) states, {} classes of squeeze angle; goal kind {}",
-        t.shapes.len(),
-        d.model.states.len(),
-        d.model.actions.len(),
-        t.kind.name()
-    ));
+    c.summary.notes = notes(t, &d);
     if let Some(table) = c.table.take() {
         let held = gripper_section(t, &d.model.goals, &table)?;
         c.replace_table(held)?;
@@ -183,4 +177,24 @@ fn gripper_section(
         &rig,
         Some(&ids),
     )?)
+}
+
+/// What `gwn plan` says about the model: its size, and with tolerances
+/// which outlines it planned for and verify follows.
+fn notes(t: &SeveralTask, d: &SeveralDomain<'_>) -> Vec<String> {
+    let mut out = vec![format!(
+        "{} parts, {} (part, stable orientation) states, {} classes of squeeze angle; goal kind {}",
+        t.identities.len(),
+        d.model.states.len(),
+        d.model.actions.len(),
+        t.kind.name()
+    )];
+    if t.shapes.len() > t.identities.len() {
+        out.push(format!(
+            "planned for {} outlines (each part's drawing and its tolerance sample: every vertex moved by the tolerance towards and away from the centre of mass, one at a time); verify also follows {} held-out outlines drawn within the tolerance",
+            t.shapes.len(),
+            t.held_out.len()
+        ));
+    }
+    out
 }

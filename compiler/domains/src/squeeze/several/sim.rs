@@ -127,7 +127,7 @@ impl World for SeveralWorld<'_> {
 
     fn truth(&self) -> Truth {
         Truth {
-            part: Some(self.part as u8),
+            part: Some(self.task.shapes[self.part].identity as u8),
             calibration: None,
         }
     }
