@@ -21,7 +21,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let t = input.task(&a.task)?;
     let Some(info) = t.info() else {
         return Err(Failure::input(format!(
-            "{}: no information report for this {} task: its probabilities are not modelled (squeeze tasks with friction)",
+            "{}: no information report for this {} task: its probabilities are not modelled (squeeze tasks with friction or several parts)",
             a.task.display(),
             t.domain()
         )));

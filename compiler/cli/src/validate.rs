@@ -160,6 +160,14 @@ fn print(task: &str, v: &Validation, what: &str) -> Result<(), Failure> {
     for f in &v.plan_failures {
         outln!("  failed: {f}")?;
     }
+    if let Some(a) = &v.identification {
+        outln!(
+            "identification: {} of {} plan runs named the part truly there (accuracy {:.4})",
+            a.right,
+            a.runs,
+            a.rate()
+        )?;
+    }
     if let (Some(p), Some(e), Some(m)) = (
         v.plan_success_probability,
         v.plan_expected_steps,

@@ -375,6 +375,9 @@ pub struct Validation {
     pub plan_success_probability: Option<f64>,
     pub plan_expected_steps: Option<f64>,
     pub plan_mean_steps: Option<f64>,
+    /// For plans that name parts: of the plan runs that ended at a goal
+    /// naming one, how many named the part truly there (drawn per run).
+    pub identification: Option<Accuracy>,
 }
 
 /// One start pose and tilt of the model with several outcomes, tilted
@@ -467,6 +470,7 @@ impl Tally {
             plan_success_probability: None,
             plan_expected_steps: None,
             plan_mean_steps: None,
+            identification: None,
         }
     }
 }

@@ -192,6 +192,9 @@ fn the_physics_validation_draws_the_true_part() {
     assert_eq!(v.cases, 30);
     assert!(v.agreement > 0.9, "{:?}", v.disagreements);
     assert_eq!(v.plan_success, Some(1.0), "{:?}", v.plan_failures);
+    // Every run drew its part; every one ended naming it.
+    let id = v.identification.expect("the plan names parts");
+    assert_eq!((id.runs, id.right), (12, 12));
 }
 
 /// Symmetric parts, whose circles are π/2 (a square) and π/3 (an

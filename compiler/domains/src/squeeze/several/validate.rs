@@ -7,7 +7,7 @@
 //! identification failures are named apart in the failures.
 
 use super::SeveralTask;
-use crate::report::{Settings, Tally, Validation};
+use crate::report::{Accuracy, Identified, Settings, Tally, Truth, Validation};
 use crate::squeeze::check::goal_orientations;
 use crate::squeeze::mechanics::wrap;
 use crate::squeeze::validate::{one_case, setup, PhysicsRig, PLAN_TOLERANCE_DEG, TOLERANCE_DEG};
@@ -36,8 +36,10 @@ pub fn validate(
         one_case(&t.singles[p], &domains[p], &mut rng, &mut tally);
         tally.progress(s, progress);
     }
-    let plans = plans(t, s, &mut rng, progress);
-    tally.validation(s, (TOLERANCE_DEG, 0.0), plans, start)
+    let (success, failures, identification) = plans(t, s, &mut rng, progress);
+    let mut v = tally.validation(s, (TOLERANCE_DEG, 0.0), (success, failures), start);
+    v.identification = identification;
+    v
 }
 
 /// Runs the task's plan on the physics rig, a part drawn for each run.
@@ -46,16 +48,17 @@ fn plans(
     s: &Settings,
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(&str, usize, usize),
-) -> (Option<f64>, Vec<String>) {
+) -> (Option<f64>, Vec<String>, Option<Accuracy>) {
     let Ok(c) = t.compile(&Options::default(), &mut |_| {}) else {
-        return (None, vec!["the plan could not be compiled".into()]);
+        return (None, vec!["the plan could not be compiled".into()], None);
     };
     let Some(bytes) = c.table else {
-        return (None, Vec::new());
+        return (None, Vec::new(), None);
     };
     let Ok(plan) = Plan::parse(&bytes) else {
-        return (None, vec!["the compiled table does not load".into()]);
+        return (None, vec!["the compiled table does not load".into()], None);
     };
+    let mut identified = Identified::default();
     let goals: Vec<Vec<Option<f64>>> = t
         .singles
         .iter()
@@ -82,6 +85,14 @@ fn plans(
                 Err(e) => break Err(e),
             }
         };
+        if let Ok(o) = &outcome {
+            let name = t.shapes[p].name.as_str();
+            let truth = Truth {
+                part: (0..plan.part_count()).find(|q| plan.part_name(*q) == Some(name)),
+                calibration: None,
+            };
+            identified.count(&plan, o, &truth);
+        }
         let why = match outcome {
             Err(f) => Some(format!("fault {f:?}")),
             Ok(_) => judge(t, &plan, &goals[p], p, exec.node(), rig.theta),
@@ -98,7 +109,11 @@ fn plans(
             progress("plan runs", trial + 1, s.plan_trials);
         }
     }
-    (Some(ok as f64 / s.plan_trials.max(1) as f64), failures)
+    (
+        Some(ok as f64 / s.plan_trials.max(1) as f64),
+        failures,
+        identified.identification,
+    )
 }
 
 /// Why a run of part `p` that ended at `node` with the part at `theta`
