@@ -33,7 +33,7 @@ pub use several::validate_set;
 use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
-use crate::report::{Settings, Tally, Validation};
+use crate::report::{Accuracy, Settings, Tally, Validation};
 use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -204,6 +204,8 @@ struct Runs {
     mean_steps: Option<f64>,
     model_success: Option<f64>,
     model_steps: Option<f64>,
+    /// Of the runs whose goal names a part, how many named the true one.
+    identification: Option<Accuracy>,
 }
 
 /// Tilts `task`'s part once from a random model pose toward one of the
@@ -280,11 +282,13 @@ fn plans_of(
             mean_steps: None,
             model_success: None,
             model_steps: None,
+            identification: None,
         };
     }
     let (mut ok, mut runs, mut draws, mut failures) = (0, 0, 0, Vec::new());
     // Sums over the runs: steps taken, and each plan's own figures.
     let (mut steps, mut p_sum, mut e_sum) = (0usize, 0.0, 0.0);
+    let mut identification: Option<Accuracy> = None;
     // With random parts, each run plans a fresh orientable polygon.
     while runs < s.plan_trials && draws < 100 * s.plan_trials.max(1) {
         draws += 1;
@@ -308,8 +312,13 @@ fn plans_of(
         runs += 1;
         p_sum += p.success_probability;
         e_sum += p.expected_steps;
-        let (taken, result) = p.run(rng, params(s), s);
+        let (taken, result, named) = p.run(rng, params(s), s);
         steps += taken;
+        if let Some(right) = named {
+            let a = identification.get_or_insert_with(Accuracy::default);
+            a.runs += 1;
+            a.right += usize::from(right);
+        }
         match result {
             Ok(()) => ok += 1,
             Err(w) if failures.len() < 10 => failures.push(format!(
@@ -334,6 +343,7 @@ fn plans_of(
         mean_steps: Some(steps as f64 / n),
         model_success: Some(p_sum / n),
         model_steps: Some(e_sum / n),
+        identification,
     }
 }
 

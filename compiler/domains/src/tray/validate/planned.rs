@@ -77,17 +77,18 @@ impl Planned {
     }
 
     /// One run from a random start with random beam distances: the steps
-    /// it took (tilts and beam reads, up to a fault) and how it ended.
+    /// it took (tilts and beam reads, up to a fault), how it ended, and,
+    /// where its goal names a part, whether the true one.
     /// With several parts the true part is drawn first, uniformly.
     pub(super) fn run(
         &self,
         rng: &mut ChaCha8Rng,
         params: TiltParams,
         s: &Settings,
-    ) -> (usize, Result<(), PlanRunError>) {
+    ) -> (usize, Result<(), PlanRunError>, Option<bool>) {
         let plan = match Plan::parse(&self.bytes) {
             Ok(p) => p,
-            Err(e) => return (0, Err(e.into())),
+            Err(e) => return (0, Err(e.into()), None),
         };
         let v = if self.tasks.len() > 1 {
             rng.random_range(0..self.tasks.len())
@@ -98,7 +99,7 @@ impl Planned {
         let tray = &model.members[v].tray;
         let (first, beams) = match self.start(v, rng) {
             Ok(s) => s,
-            Err(e) => return (0, Err(e)),
+            Err(e) => return (0, Err(e), None),
         };
         let first_state = first;
         let first = model.poses[first];
@@ -143,6 +144,17 @@ impl Planned {
                 Err(e) => break Err(e),
             }
         };
+        // Whether the goal the run ended in names the true part, where it
+        // names one.
+        let named = outcome.as_ref().ok().and_then(|o| {
+            let part = self
+                .model
+                .goal_parts
+                .get(usize::from(o.goal))
+                .copied()
+                .flatten()?;
+            Some(part == self.model.members[v].identity)
+        });
         let result = outcome
             .map_err(|fault| PlanRunError::Fault {
                 from: describe(&first),
@@ -152,7 +164,7 @@ impl Planned {
                 self.judge(&rig, (v, &first), usize::from(o.goal))?;
                 self.calibrated(&rig, usize::from(o.goal), first_state)
             });
-        (steps, result)
+        (steps, result, named)
     }
 
     /// Whether the goal a run ended in names the range its calibrated

@@ -2,7 +2,8 @@
 //! ([`TraySet`]): each case tilts a part drawn uniformly, each plan run
 //! draws the true part (and its start pose) first. A run succeeds only if
 //! the goal it ends in names the true part and the part lies as promised;
-//! a wrong part is a failure of its own kind in the report.
+//! a wrong part is a failure of its own kind in the report, and the
+//! report's identification accuracy counts the runs naming the true part.
 
 use super::{one_case, plans_of, Planned, Runs};
 use crate::report::{Settings, Tally, Validation};
@@ -72,5 +73,6 @@ pub fn validate_set(
         v.plan_expected_steps,
         v.plan_mean_steps,
     ) = (runs.model_success, runs.model_steps, runs.mean_steps);
+    v.identification = runs.identification;
     v
 }
