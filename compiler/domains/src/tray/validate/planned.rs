@@ -235,7 +235,8 @@ impl Planned {
         if hit {
             return Ok(());
         }
-        let promised: Vec<String> = goal
+        // A goal over several beam places holds each pose once per place.
+        let mut promised: Vec<String> = goal
             .map(|g| {
                 g.iter()
                     .filter(own)
@@ -243,6 +244,8 @@ impl Planned {
                     .collect()
             })
             .unwrap_or_default();
+        promised.sort();
+        promised.dedup();
         Err(PlanRunError::Missed {
             from: describe(first),
             theta_deg: rig.pose.theta.rem_euclid(tray.period).to_degrees(),
