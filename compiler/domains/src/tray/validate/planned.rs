@@ -244,8 +244,8 @@ impl Planned {
                     .collect()
             })
             .unwrap_or_default();
-        promised.sort();
-        promised.dedup();
+        let mut seen = std::collections::HashSet::new();
+        promised.retain(|p| seen.insert(p.clone()));
         Err(PlanRunError::Missed {
             from: describe(first),
             theta_deg: rig.pose.theta.rem_euclid(tray.period).to_degrees(),
