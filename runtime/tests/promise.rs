@@ -11,7 +11,7 @@ mod common;
 
 use gwn_runtime::table::{
     self, crc32, LoadError, Node, Objective, Parts, Promise, Section, Sections, Wire, WriteError,
-    VERSION_1, VERSION_2,
+    VERSION_1, VERSION_2, VERSION_3,
 };
 use gwn_runtime::{Code, DomainKind, Plan};
 
@@ -59,12 +59,13 @@ fn rewritten(bytes: &[u8]) -> Vec<u8> {
     })
 }
 
-/// Every shipped worst-case table (`X.gwn`, `X.blind.gwn`) is version 1
+/// Every shipped worst-case table (`X.gwn`, `X.blind.gwn`) is version 1,
+/// or version 3 where it names parts or calibrations (without a promise),
 /// and every stochastic one (`X.OBJ.gwn`) version 2 with its promise;
 /// each rewrites byte for byte.
 #[test]
 fn every_shipped_table_is_of_its_version_and_rewrites_byte_for_byte() {
-    let (mut v1, mut v2) = (0, 0);
+    let (mut v1, mut v2, mut v3) = (0, 0, 0);
     for entry in std::fs::read_dir(common::plans_dir()).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|x| x != "gwn") {
@@ -88,6 +89,11 @@ fn every_shipped_table_is_of_its_version_and_rewrites_byte_for_byte() {
             assert_eq!(plan.version(), VERSION_2, "{}", path.display());
             assert!(plan.promise().is_some());
             v2 += 1;
+        } else if !plan.identity_section().is_empty() {
+            assert_eq!(plan.version(), VERSION_3, "{}", path.display());
+            assert_eq!(plan.promise(), None);
+            assert!(plan.part_count() > 0 && plan.goal_info(0).is_some());
+            v3 += 1;
         } else {
             assert_eq!(plan.version(), VERSION_1, "{}", path.display());
             assert_eq!(plan.promise(), None);
@@ -97,7 +103,10 @@ fn every_shipped_table_is_of_its_version_and_rewrites_byte_for_byte() {
         }
         assert!(rewritten(&bytes) == bytes, "{}", path.display());
     }
-    assert!(v1 >= 10 && v2 >= 1, "only {v1} and {v2} shipped tables");
+    assert!(
+        v1 >= 10 && v2 >= 1 && v3 >= 4,
+        "only {v1}, {v2} and {v3} shipped tables"
+    );
 }
 
 #[cfg(feature = "hopeful")]
