@@ -2,7 +2,7 @@
 //! (issue 21): planning time, states and table size of identification
 //! among 2, 4, 8 and 16 L-shaped parts, and of sensor design over 2 to 16
 //! places of one beam. Ignored by default; the figures in
-//! docs/identification-tray.md come from
+//! the README (section "Several parts, sensor design and calibration") come from
 //! `cargo test --release -p gwn-domains --test tray_speed -- --ignored --nocapture`.
 
 use gwn_domains::part::Part;
