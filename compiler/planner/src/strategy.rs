@@ -45,4 +45,40 @@ impl<D: Game> Strategy<D> {
     pub fn worst_case(&self) -> u32 {
         self.nodes.first().map_or(0, |n| n.steps_to_go)
     }
+
+    /// A strategy from nodes in any order whose root (node 0) has the
+    /// most steps to go: ordered by decreasing steps to go (so every child
+    /// follows its parent; ties by index, the root first), links
+    /// renumbered. For domains that build plans of their own.
+    pub fn from_unordered(nodes: Vec<PlanNode<D>>) -> Strategy<D> {
+        let mut order: Vec<usize> = (0..nodes.len()).collect();
+        order.sort_by_key(|i| (std::cmp::Reverse(nodes[*i].steps_to_go), *i));
+        let mut position = vec![0; nodes.len()];
+        for (k, i) in order.iter().enumerate() {
+            position[*i] = k;
+        }
+        let mut slots: Vec<Option<PlanNode<D>>> = nodes.into_iter().map(Some).collect();
+        let nodes = order
+            .iter()
+            .filter_map(|i| slots[*i].take())
+            .map(|mut n| {
+                n.choice = match n.choice {
+                    Choice::Act { action, next } => Choice::Act {
+                        action,
+                        next: position[next],
+                    },
+                    Choice::Sense { sensor, branches } => Choice::Sense {
+                        sensor,
+                        branches: branches
+                            .into_iter()
+                            .map(|(b, c)| (b, position[c]))
+                            .collect(),
+                    },
+                    end => end,
+                };
+                n
+            })
+            .collect();
+        Strategy { nodes }
+    }
 }

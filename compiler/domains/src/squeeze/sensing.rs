@@ -203,7 +203,7 @@ pub fn plan<'t>(d: &SqueezeDomain<'t>) -> Option<(Strategy<SqueezeDomain<'t>>, S
             .count(),
         ..Stats::default()
     };
-    Some((ordered(nodes), stats))
+    Some((Strategy::from_unordered(nodes), stats))
 }
 
 fn placeholder<'t>(b: &Belief, steps: u32) -> PlanNode<SqueezeDomain<'t>> {
@@ -212,38 +212,4 @@ fn placeholder<'t>(b: &Belief, steps: u32) -> PlanNode<SqueezeDomain<'t>> {
         steps_to_go: steps,
         choice: Choice::Done { goal: 0 },
     }
-}
-
-/// The nodes by decreasing steps to go (so every child follows its parent),
-/// their links renumbered.
-fn ordered<'t>(nodes: Vec<PlanNode<SqueezeDomain<'t>>>) -> Strategy<SqueezeDomain<'t>> {
-    let mut order: Vec<usize> = (0..nodes.len()).collect();
-    order.sort_by_key(|i| (std::cmp::Reverse(nodes[*i].steps_to_go), *i));
-    let mut position = vec![0; nodes.len()];
-    for (k, i) in order.iter().enumerate() {
-        position[*i] = k;
-    }
-    let mut slots: Vec<Option<PlanNode<SqueezeDomain<'t>>>> = nodes.into_iter().map(Some).collect();
-    let nodes = order
-        .iter()
-        .filter_map(|i| slots[*i].take())
-        .map(|mut n| {
-            n.choice = match n.choice {
-                Choice::Act { action, next } => Choice::Act {
-                    action,
-                    next: position[next],
-                },
-                Choice::Sense { sensor, branches } => Choice::Sense {
-                    sensor,
-                    branches: branches
-                        .into_iter()
-                        .map(|(b, c)| (b, position[c]))
-                        .collect(),
-                },
-                done => done,
-            };
-            n
-        })
-        .collect();
-    Strategy { nodes }
 }

@@ -142,39 +142,5 @@ pub fn plan<'t>(d: &SeveralDomain<'t>) -> Option<(Strategy<SeveralDomain<'t>>, S
         belief_nodes: g.index.len(),
         ..Stats::default()
     };
-    Some((ordered(g.nodes), stats))
-}
-
-/// The nodes by decreasing steps to go (every child then follows its
-/// parent), their links renumbered; the root (node 0) stays first.
-fn ordered<'t>(nodes: Vec<PlanNode<SeveralDomain<'t>>>) -> Strategy<SeveralDomain<'t>> {
-    let mut order: Vec<usize> = (0..nodes.len()).collect();
-    order.sort_by_key(|i| (std::cmp::Reverse(nodes[*i].steps_to_go), *i));
-    let mut position = vec![0; nodes.len()];
-    for (k, i) in order.iter().enumerate() {
-        position[*i] = k;
-    }
-    let mut slots: Vec<Option<PlanNode<SeveralDomain<'t>>>> = nodes.into_iter().map(Some).collect();
-    let nodes = order
-        .iter()
-        .filter_map(|i| slots[*i].take())
-        .map(|mut n| {
-            n.choice = match n.choice {
-                Choice::Act { action, next } => Choice::Act {
-                    action,
-                    next: position[next],
-                },
-                Choice::Sense { sensor, branches } => Choice::Sense {
-                    sensor,
-                    branches: branches
-                        .into_iter()
-                        .map(|(b, c)| (b, position[c]))
-                        .collect(),
-                },
-                done => done,
-            };
-            n
-        })
-        .collect();
-    Strategy { nodes }
+    Some((Strategy::from_unordered(g.nodes), stats))
 }
