@@ -370,6 +370,25 @@ pub fn load_all(
             ));
         }
     }
+    // A mirror's name may be an entry's own (`[[part]] name = "J-mirror"`).
+    for (i, a) in identities.iter().enumerate() {
+        if let Some(b) = identities[..i].iter().find(|b| b.name == a.name) {
+            let span = entries
+                .iter()
+                .filter_map(|e| e.get_ref().name.as_ref())
+                .find(|n| n.get_ref().trim() == a.name)
+                .map_or(0..0, |n| n.span());
+            let mirror = if a.mirror_of.is_some() { a } else { b };
+            return Err(src.error(
+                span,
+                format!(
+                    "part.name \"{}\" is also the name of part \"{}\"'s mirror image; names must differ",
+                    a.name,
+                    mirror.mirror_of.map_or("?", |m| identities[m].name.as_str())
+                ),
+            ));
+        }
+    }
     Ok(Catalog {
         identities,
         variants,
@@ -488,6 +507,11 @@ mod tests {
                      [[part]]\nname = \"a\"\nvertices = [[0,0],[10,0],[10,10],[0,10]]\n";
         let e = catalog(twice).unwrap_err();
         assert_eq!(e.line, 5, "{e}");
+        let clash = "[[part]]\nname = \"a-mirror\"\nvertices = [[0,0],[40,0],[10,25]]\n\
+                     [[part]]\nname = \"a\"\nmirror = true\nvertices = [[0,0],[50,0],[50,6],[6,6],[6,20],[0,20]]\n";
+        let e = catalog(clash).unwrap_err();
+        assert_eq!(e.line, 2, "{e}");
+        assert!(e.message.contains("part \"a\"'s mirror image"), "{e}");
         let iso = "[part]\nname = \"iso\"\nmirror = true\nvertices = [[0,0],[40,0],[20,30]]\n";
         let why = catalog(iso).unwrap().confusable().unwrap();
         assert!(why.contains("\"iso\" is its own mirror image"), "{why}");
