@@ -303,6 +303,34 @@ fn entry_name(
     })
 }
 
+/// A mirror's name may be an entry's own (`[[part]] name = "J-mirror"`):
+/// refused at that entry's name.
+fn distinct(
+    src: &Source,
+    entries: &[Spanned<PartSection>],
+    identities: &[Identity],
+) -> Result<(), TaskError> {
+    for (i, a) in identities.iter().enumerate() {
+        if let Some(b) = identities[..i].iter().find(|b| b.name == a.name) {
+            let span = entries
+                .iter()
+                .filter_map(|e| e.get_ref().name.as_ref())
+                .find(|n| n.get_ref().trim() == a.name)
+                .map_or(0..0, |n| n.span());
+            let mirror = if a.mirror_of.is_some() { a } else { b };
+            return Err(src.error(
+                span,
+                format!(
+                    "part.name \"{}\" is also the name of part \"{}\"'s mirror image; names must differ",
+                    a.name,
+                    mirror.mirror_of.map_or("?", |m| identities[m].name.as_str())
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Loads every entry: names (required and distinct when there are
 /// several), mirrors and tolerance samples.
 pub fn load_all(
@@ -370,25 +398,7 @@ pub fn load_all(
             ));
         }
     }
-    // A mirror's name may be an entry's own (`[[part]] name = "J-mirror"`).
-    for (i, a) in identities.iter().enumerate() {
-        if let Some(b) = identities[..i].iter().find(|b| b.name == a.name) {
-            let span = entries
-                .iter()
-                .filter_map(|e| e.get_ref().name.as_ref())
-                .find(|n| n.get_ref().trim() == a.name)
-                .map_or(0..0, |n| n.span());
-            let mirror = if a.mirror_of.is_some() { a } else { b };
-            return Err(src.error(
-                span,
-                format!(
-                    "part.name \"{}\" is also the name of part \"{}\"'s mirror image; names must differ",
-                    a.name,
-                    mirror.mirror_of.map_or("?", |m| identities[m].name.as_str())
-                ),
-            ));
-        }
-    }
+    distinct(src, entries, &identities)?;
     Ok(Catalog {
         identities,
         variants,
