@@ -218,3 +218,23 @@ fn parts_within_a_tolerance_are_identified() {
         "{err}"
     );
 }
+
+/// Neither a plan nor a proof that none exists (the exact search passes
+/// its limit, the greedy plan gets stuck) is a limit, exit 4, and says so;
+/// the campaign found it as exit 1.
+#[test]
+fn a_task_neither_planned_nor_proven_impossible_is_a_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let t =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/cases/squeeze-several-stuck.toml");
+    let a = gwn()
+        .arg("plan")
+        .arg(&t)
+        .arg("-o")
+        .arg(dir.path().join("p.gwn"))
+        .assert()
+        .code(4);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(err.contains("none was proven impossible"), "{err}");
+    assert!(!dir.path().join("p.gwn").exists());
+}

@@ -80,10 +80,13 @@ pub fn compile(
         Err(CompileError::Search(SearchError::TooLarge { .. }))
             if options.max_nodes > EXACT_NODES =>
         {
+            // Neither a plan nor a proof that none exists: a limit (exit 4).
             let (strategy, stats) = greedy::plan(&d).ok_or_else(|| {
-                format_error(format!(
-                    "the exact search passed {EXACT_NODES} nodes and the greedy plan got stuck (a set of states no move shrinks)"
-                ))
+                CompileError::Search(SearchError::Limit {
+                    what: format!(
+                        "the exact search passed {EXACT_NODES} belief nodes without a plan, and the greedy plan got stuck (a set of states no move shrinks); no plan was found and none was proven impossible"
+                    ),
+                })
             })?;
             let found = Found {
                 strategy: Some(strategy),
