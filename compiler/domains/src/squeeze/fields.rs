@@ -75,6 +75,15 @@ pub fn problems(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<String> {
             }
         }
     }
+    out.extend(table_problems(plan, read, t.release));
+    out
+}
+
+/// The data section holds the `read` thresholds the sensors read and
+/// nothing else, and the jaws open only if the task releases the part:
+/// for one part and for several.
+pub fn table_problems(plan: &Plan<'_>, read: usize, release: bool) -> Vec<String> {
+    let mut out = Vec::new();
     let held = plan.data().len() / THRESHOLD_BYTES;
     if plan.data().len() != read * THRESHOLD_BYTES {
         out.push(format!(
@@ -82,7 +91,7 @@ pub fn problems(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<String> {
             plan.data().len()
         ));
     }
-    if !t.release {
+    if !release {
         for i in 0..plan.action_count() {
             if let Some(Action::Open) = plan.action(i) {
                 out.push(format!(

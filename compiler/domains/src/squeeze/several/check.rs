@@ -12,8 +12,7 @@ use super::SeveralTask;
 use crate::report::{Reach, Verdict};
 use crate::squeeze::check::follow;
 use crate::squeeze::SqueezeTask;
-use gwn_runtime::table::THRESHOLD_BYTES;
-use gwn_runtime::{Action, Node, Plan, Sensor};
+use gwn_runtime::{Node, Plan, Sensor};
 
 /// How far (relative, at least 1 mm) a threshold's `f32` millimetres may
 /// be from the task's edge.
@@ -155,20 +154,8 @@ fn fields(t: &SeveralTask, plan: &Plan<'_>) -> Vec<String> {
             }
         }
     }
-    if plan.data().len() != read * THRESHOLD_BYTES {
-        out.push(format!(
-            "the data section holds {} bytes, the sensors read {read} thresholds",
-            plan.data().len()
-        ));
-    }
-    if !t.release {
-        for i in 0..plan.action_count() {
-            if let Some(Action::Open) = plan.action(i) {
-                out.push(format!(
-                    "action {i} opens the jaws, and the task does not release the part (goal.release)"
-                ));
-            }
-        }
-    }
+    out.extend(crate::squeeze::fields::table_problems(
+        plan, read, t.release,
+    ));
     out
 }
