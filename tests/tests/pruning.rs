@@ -68,6 +68,7 @@ fn squeeze_task(seed: u64) -> Option<SqueezeTask> {
         sensor: None,
         prior: Default::default(),
         release: false,
+        contact: gwn_domains::squeeze::mechanics::Contact::default(),
     })
 }
 

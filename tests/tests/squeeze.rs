@@ -34,6 +34,7 @@ fn task(points: Vec<Vec2>, friction: f64, sensor: Option<SensorSpec>) -> Squeeze
         sensor,
         prior: Default::default(),
         release: false,
+        contact: gwn_domains::squeeze::mechanics::Contact::default(),
     }
 }
 

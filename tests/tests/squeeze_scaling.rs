@@ -47,6 +47,7 @@ fn random_friction_task(
         sensor,
         prior: Default::default(),
         release: false,
+        contact: gwn_domains::squeeze::mechanics::Contact::default(),
     })
 }
 

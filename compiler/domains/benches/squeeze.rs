@@ -29,6 +29,7 @@ fn task(n: usize, sensor: Option<SensorSpec>) -> SqueezeTask {
         sensor,
         prior: Default::default(),
         release: false,
+        contact: gwn_domains::squeeze::mechanics::Contact::default(),
     }
 }
 

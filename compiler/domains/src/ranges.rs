@@ -56,6 +56,9 @@ const fn open(key: &'static str, min: f64, max: f64, unit: &'static str) -> Rang
 pub const PERIOD_US: f64 = 20_000.0;
 
 pub const FRICTION: Range = closed("gripper.friction", 0.0, 10.0, "");
+// squeeze (issue 22)
+pub const ANGLE_ERROR_DEG: Range = closed("gripper.angle_error_deg", 0.0, 5.0, "°");
+pub const SHALLOW_MM: Range = closed("gripper.shallow_mm", 0.0, MAX_SIZE_MM, "mm");
 pub const TOLERANCE_MM: Range = closed("sensor.tolerance_mm", 0.0, MAX_SIZE_MM, "mm");
 pub const BINS: Range = closed("sensor.bins", 2.0, 255.0, "");
 pub const COUNTS_PER_MM: Range = positive("sensor.counts_per_mm", 0.0, 1e6, "counts/mm");
@@ -76,8 +79,10 @@ pub const SENSOR_PROBABILITY: Range = closed("finite.sensor.probabilities", 0.0,
 pub const PART_TOLERANCE_MM: Range = closed("part.tolerance_mm", 0.0, MAX_SIZE_MM, "mm");
 
 /// Every row, in the README's order.
-pub const RANGES: [Range; 19] = [
+pub const RANGES: [Range; 21] = [
     FRICTION,
+    ANGLE_ERROR_DEG,
+    SHALLOW_MM,
     TOLERANCE_MM,
     BINS,
     COUNTS_PER_MM,

@@ -38,6 +38,11 @@ struct Item {
     jaw: Option<f64>,
     /// The last squeeze's jaw angle, kept after the jaws open.
     held: Option<f64>,
+    /// The jaws' angle in the part's frame at the last squeeze, the same
+    /// for every orientation the item stands for (a part that slid to a
+    /// stop, whatever the wrist's error): `None` where it follows from
+    /// `held - theta` (no error, or the part stayed cocked).
+    rel: Option<f64>,
     steps: u32,
     /// The probability of the runs the item stands for, under the task's
     /// prior (0 for the sampled orientations, which stand for none).
@@ -79,11 +84,14 @@ fn successors(
                 Ok(outcomes
                     .into_iter()
                     .map(|phi| {
+                        let stayed = settler.cocked(phi)
+                            && circular_gap(phi, a - it.theta, t.period) < 1e-12;
                         let item = Item {
                             theta: wrap(a - phi, t.period),
                             span: 0.0,
                             jaw: Some(a),
                             held: Some(a),
+                            rel: (!stayed).then_some(wrap(phi, t.period)),
                             steps: it.steps + 1,
                             mass,
                         };
@@ -108,7 +116,7 @@ fn successors(
         Node::Sense { sensor, first_edge } => {
             let s = plan.sensor(sensor).ok_or("unreadable sensor")?;
             let jaw = it.jaw.ok_or("sensing with the jaws open")?;
-            let w = mechanics::width(hull, jaw - it.theta);
+            let w = mechanics::width(hull, it.rel.unwrap_or(jaw - it.theta));
             let (lo, hi) = branches(t, plan, s, w).ok_or("the task has no sensor for this plan")?;
             (lo..=hi)
                 .map(|b| match plan.child(first_edge, b) {
@@ -221,6 +229,15 @@ fn expand(
     it: Item,
     cuts: &Cuts,
 ) -> Result<Vec<(u16, Item)>, String> {
+    let e = t.contact.angle_error;
+    let sensing = matches!(node, Node::Sense { .. });
+    if it.rel.is_some() && sensing {
+        // Every orientation of the item reads the same width.
+        return successors(t, settler, plan, node, it);
+    }
+    if e > 0.0 && (it.rel.is_none() || !sensing) {
+        return windowed(t, settler, plan, node, it, cuts);
+    }
     if it.span == 0.0 {
         return successors(t, settler, plan, node, it);
     }
@@ -264,6 +281,75 @@ fn expand(
                 }
             } else {
                 x
+            };
+            out.push((c, x));
+        }
+    }
+    Ok(out)
+}
+
+/// What a node does to an item when the wrist may be off by up to `±E`
+/// (`[gripper] angle_error_deg`), exactly: the node sees the item's jaw
+/// angles widened by `E` either side, cut where its behaviour may change.
+/// A piece that stays (cocked, or a reading) keeps the orientations of the
+/// item that some angle of the window puts in it; a piece that slides
+/// leaves the part at its stop in the jaws' frame, turned in the world by
+/// the errors that put an orientation of the item in the piece.
+fn windowed(
+    t: &SqueezeTask,
+    settler: &Settler<'_>,
+    plan: &Plan<'_>,
+    node: Node,
+    it: Item,
+    cuts: &Cuts,
+) -> Result<Vec<(u16, Item)>, String> {
+    let e = t.contact.angle_error;
+    let (jaw, cut) = match node {
+        Node::Act { action, .. } => match plan.action(action) {
+            Some(Action::Squeeze { angle }) => (f64::from(angle), &cuts.squeeze),
+            _ => return successors(t, settler, plan, node, it),
+        },
+        Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
+        Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
+    };
+    // Orientations seen through the window: θ − e for |e| ≤ E.
+    let seen = Item {
+        theta: it.theta - e,
+        span: it.span + 2.0 * e,
+        ..it
+    };
+    let (lo, hi) = (it.theta, it.theta + it.span);
+    let mut out = Vec::new();
+    for (start, span) in pieces(&seen, jaw, cut) {
+        let mass = it.mass * span / seen.span;
+        let one = Item {
+            theta: wrap(start + span / 2.0, t.period),
+            span: 0.0,
+            rel: None,
+            mass,
+            ..it
+        };
+        for (c, x) in successors(t, settler, plan, node, one)? {
+            let (a, b) = match x.rel {
+                // Slid: the errors e = θ − θ_seen that put the item here.
+                Some(_) => ((lo - start - span).max(-e), (hi - start).min(e)),
+                // Stayed: the orientations some error puts here.
+                None => ((start - e).max(lo), (start + span + e).min(hi)),
+            };
+            if a > b {
+                continue;
+            }
+            let x = match x.rel {
+                Some(_) => Item {
+                    theta: wrap(x.theta + a, t.period),
+                    span: b - a,
+                    ..x
+                },
+                None => Item {
+                    theta: wrap(a, t.period),
+                    span: b - a,
+                    ..x
+                },
             };
             out.push((c, x));
         }
@@ -345,7 +431,7 @@ pub(crate) fn follow(t: &SqueezeTask, plan: &Plan<'_>, oriented: bool) -> Follow
 /// Follows the whole circle and the samples through the table; `goals`:
 /// whether each goal must hold one orientation.
 fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
-    let settler = Settler::new(&t.part.hull, t.friction);
+    let settler = Settler::for_task(t);
     let n = usize::from(plan.node_count());
     let mut problems: Vec<String> = Vec::new();
     if plan.domain() != gwn_runtime::DomainKind::Squeeze {
@@ -362,6 +448,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
             span: if i == SAMPLES { t.period } else { 0.0 },
             jaw: None,
             held: None,
+            rel: None,
             steps: 0,
             mass: if i == SAMPLES { 1.0 } else { 0.0 },
         }));
@@ -439,6 +526,7 @@ fn dedup(items: &mut Vec<Item>) {
             x.span.to_bits(),
             b(x.jaw),
             b(x.held),
+            b(x.rel),
             x.steps,
         );
         match seen.get(&key) {
@@ -457,14 +545,32 @@ fn dedup(items: &mut Vec<Item>) {
 fn goal_problems(t: &SqueezeTask, i: usize, items: &[Item], label: &str) -> Vec<String> {
     let mut problems = Vec::new();
     if let Some(first) = items.first() {
-        let spread = items
-            .iter()
-            .map(|x| {
-                circular_gap(x.theta, first.theta, t.period)
-                    .max(circular_gap(x.theta + x.span, first.theta, t.period))
-                    .max(x.span)
-            })
-            .fold(0.0, f64::max);
+        // Held, the part is where the jaws hold it: in their frame. Let go,
+        // it lies where the last jaws were, known to the wrist's error.
+        let spread = if items.iter().all(|x| x.jaw.is_some()) {
+            let rel = |x: &Item| x.rel.unwrap_or(x.held.unwrap_or(0.0) - x.theta);
+            let r0 = rel(first);
+            items
+                .iter()
+                .map(|x| {
+                    circular_gap(rel(x), r0, t.period).max(if x.rel.is_some() {
+                        0.0
+                    } else {
+                        x.span
+                    })
+                })
+                .fold(0.0, f64::max)
+        } else {
+            let spread = items
+                .iter()
+                .map(|x| {
+                    circular_gap(x.theta, first.theta, t.period)
+                        .max(circular_gap(x.theta + x.span, first.theta, t.period))
+                        .max(x.span)
+                })
+                .fold(0.0, f64::max);
+            (spread - 2.0 * t.contact.angle_error).max(0.0)
+        };
         if spread > SAME {
             problems.push(format!(
                 "node {i} is a goal but the orientation may be any of {label}"
@@ -530,7 +636,7 @@ fn gripper_problems(
         let Some(grasp) = c.grasp(goal) else { continue };
         let held = items
             .iter()
-            .filter_map(|x| x.held.map(|j| wrap(j - x.theta, t.period)))
+            .filter_map(|x| x.rel.or(x.held.map(|j| wrap(j - x.theta, t.period))))
             .find(|g| circular_gap(*g, f64::from(grasp), t.period) > GRASP_SLACK);
         if let Some(g) = held {
             out.push(format!(
@@ -578,9 +684,10 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
     w.at.iter()
         .enumerate()
         .map(|(i, items)| match plan.node(i as u16) {
-            Some(Node::Done { .. }) => items
-                .first()
-                .map(|x| (x.theta, x.held.map(|j| wrap(j - x.theta, t.period)))),
+            Some(Node::Done { .. }) => items.first().map(|x| {
+                let rel = x.rel.or(x.held.map(|j| wrap(j - x.theta, t.period)));
+                (x.theta, rel)
+            }),
             // Hopeful leaves claim no pose: nothing proves where they end.
             Some(Node::Act { .. } | Node::Sense { .. } | Node::Hopeful { .. } | Node::GiveUp)
             | None => None,

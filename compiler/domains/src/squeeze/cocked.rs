@@ -105,6 +105,57 @@ fn monotone_hull(pieces: &mut [Piece]) {
     }
 }
 
+/// The relation tested `w` ticks either side of each orientation, on
+/// `pieces` (unwrapped, tiling, sorted): each new piece holds the outcomes
+/// of every piece its window meets, cocked (the orientation itself) if it
+/// meets a stop. The first and last `w` ticks lack neighbours and keep
+/// fewer outcomes; the turns used lie inside.
+fn windowed(pieces: &[Piece], w: i64) -> Vec<Piece> {
+    let (Some(first), Some(last)) = (pieces.first(), pieces.last()) else {
+        return Vec::new();
+    };
+    let mut cuts: Vec<i64> = pieces
+        .iter()
+        .flat_map(|p| [p.start - w, p.start + w])
+        .filter(|c| *c >= first.start && *c <= last.end)
+        .chain([first.start])
+        .collect();
+    cuts.sort_unstable();
+    cuts.dedup();
+    (0..cuts.len())
+        .map(|k| {
+            let start = cuts[k];
+            let end = cuts.get(k + 1).map_or(last.end, |c| c - 1);
+            let i = pieces
+                .partition_point(|p| p.start <= start - w)
+                .saturating_sub(1);
+            let meet = pieces[i..].iter().take_while(|p| p.start <= end + w);
+            let (mut ident, mut lo, mut hi) = (false, i64::MAX, i64::MIN);
+            for p in meet {
+                if p.ident {
+                    // Cocked somewhere in the window: the orientation itself.
+                    ident = true;
+                } else {
+                    lo = lo.min(p.lo);
+                    hi = hi.max(p.hi);
+                }
+            }
+            if ident {
+                // `lo_at(x) = min(x, lo)`: with no gap in the window, `x`.
+                lo = lo.min(end);
+                hi = hi.max(start);
+            }
+            Piece {
+                start,
+                end,
+                ident,
+                lo,
+                hi,
+            }
+        })
+        .collect()
+}
+
 /// An arc `[start, start + len]` of the jaws' frame (unwrapped ticks).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Good {
@@ -146,6 +197,9 @@ impl Cocked {
         let mut pieces: Vec<Piece> = (-1..=2)
             .flat_map(|k| lap.iter().map(move |p| p.shifted(k * T)))
             .collect();
+        if f.window > 0 {
+            pieces = windowed(&pieces, i64::from(f.window));
+        }
         if relax == Relax::Outer {
             monotone_hull(&mut pieces);
         }
@@ -166,7 +220,7 @@ impl Cocked {
     /// is the whole circle.
     fn lap(f: &SqueezeFn, more: bool) -> Option<Vec<Piece>> {
         let down = |from: i64, t: u32| from - i64::from(arcs::sub(from.rem_euclid(T) as u32, t));
-        let up = |from: i64, t: u32| from + i64::from(arcs::sub(t, from.rem_euclid(T) as u32));
+        let up_from = |from: i64, t: u32| from + i64::from(arcs::sub(t, from.rem_euclid(T) as u32));
         let mut lap = Vec::with_capacity(f.stops.len() + f.gaps.len() * 3);
         for s in &f.stops {
             if s.is_full() {
@@ -181,18 +235,34 @@ impl Cocked {
                 hi: start,
             });
         }
+        let spread = i64::from(f.spread);
         for g in &f.gaps {
             let s = i64::from(g.arc.start);
             let e = s + i64::from(g.arc.len);
+            // The lowest and highest place the targets leave a part at,
+            // seen from `from`; `spread` wider with the wrist's error.
+            let reach = |from: i64, targets: &mut dyn Iterator<Item = (u32, bool)>| {
+                let (lo, hi) = targets
+                    .filter(|(t, _)| more || *t == g.left || *t == g.right)
+                    .map(|(t, up)| if up { up_from(from, t) } else { down(from, t) })
+                    .fold((i64::MAX, i64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+                (lo - spread, hi + spread)
+            };
             let left = |from: i64| {
-                let near = down(from, g.left);
-                let far = g.left_more.filter(|_| more).map_or(near, |t| down(from, t));
-                (far.min(near), near)
+                let near = [(g.left, false)];
+                if more {
+                    reach(from, &mut g.left_targets())
+                } else {
+                    reach(from, &mut near.into_iter())
+                }
             };
             let right = |from: i64| {
-                let near = up(from, g.right);
-                let far = g.right_more.filter(|_| more).map_or(near, |t| up(from, t));
-                (near, far.max(near))
+                let near = [(g.right, true)];
+                if more {
+                    reach(from, &mut g.right_targets())
+                } else {
+                    reach(from, &mut near.into_iter())
+                }
             };
             let mut push = |start: i64, end: i64, (lo, hi): (i64, i64)| {
                 lap.push(Piece {
@@ -211,7 +281,7 @@ impl Cocked {
                     if m > s {
                         push(s, m - 1, left(s));
                     }
-                    push(m, m, (left(m).0, right(m).1));
+                    push(m, m, (left(m).0.min(right(m).0), left(m).1.max(right(m).1)));
                     if m < e {
                         push(m + 1, e, right(e));
                     }

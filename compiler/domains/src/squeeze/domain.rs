@@ -67,9 +67,9 @@ pub struct SqueezeDomain<'t> {
     pub levels: Vec<Level>,
     pub(super) margin: u32,
     grid: u32,
-    /// Without friction or sensing: `L_j` of the relation without
-    /// overshoot ([`Relax::Inner`]), for [`Game::lower_bound`].
-    pub(super) inner: Option<Vec<i64>>,
+    /// Without friction or sensing: `L_j` of the true relation when it is
+    /// monotone ([`Relax::Exact`]), for [`Game::lower_bound`].
+    pub(super) exact: Option<Vec<i64>>,
     /// Without friction: the sound monotone relation, its `L_j`, for
     /// sensorless plans from any set of minima.
     pub(super) outer: Option<(Intervals, Vec<i64>)>,
@@ -99,21 +99,21 @@ impl<'t> SqueezeDomain<'t> {
     /// As `new`, optionally ignoring the task's sensor.
     pub fn with_sensing(task: &'t SqueezeTask, sensing: bool) -> Self {
         let diameter = Diameter::new(&task.part.hull, task.period);
-        let squeeze = SqueezeFn::new(&diameter, task.friction);
+        let squeeze = SqueezeFn::new(&diameter, task.friction, &task.contact);
         let boundaries = squeeze.boundaries();
         let points = PointSqueeze::new(&squeeze);
         let levels = match (&task.sensor, sensing) {
             (Some(s), true) => levels(&diameter, s),
             _ => Vec::new(),
         };
-        let inner = points
+        let exact = points
             .as_ref()
             .filter(|_| levels.is_empty())
-            .and_then(|ps| Intervals::new(&squeeze, ps, Relax::Inner))
+            .and_then(|ps| Intervals::new(ps, Relax::Exact))
             .and_then(|i| i.good_lengths().ok());
         let outer = points
             .as_ref()
-            .and_then(|ps| Intervals::new(&squeeze, ps, Relax::Outer))
+            .and_then(|ps| Intervals::new(ps, Relax::Outer))
             .and_then(|i| i.good_lengths().ok().map(|l| (i, l)));
         let cocked = (points.is_none() && task.friction > 0.0)
             .then(|| Cocked::new(&squeeze, Relax::Outer, cocked::MARGIN))
@@ -133,7 +133,7 @@ impl<'t> SqueezeDomain<'t> {
             levels,
             margin,
             grid,
-            inner,
+            exact,
             outer,
             cocked,
             every_result: false,
@@ -421,13 +421,13 @@ impl Game for SqueezeDomain<'_> {
         (self.points.is_some() && !self.sensing()).then_some(self as _)
     }
 
-    /// Sets of minima: the squeezes the relation without overshoot needs
-    /// (fewer outcomes need no more steps); the whole circle needs one more.
+    /// Sets of minima: the squeezes the interval method on the true
+    /// relation needs (exact); the whole circle needs one more.
     fn lower_bound(&self, b: &Belief) -> u32 {
-        let Some(inner) = &self.inner else { return 0 };
-        let at = |span: i64| inner.iter().position(|l| span <= *l).unwrap_or(0) as u32;
+        let Some(exact) = &self.exact else { return 0 };
+        let at = |span: i64| exact.iter().position(|l| span <= *l).unwrap_or(0) as u32;
         match b.arcs.arcs() {
-            [a] if a.is_full() => inner.len() as u32,
+            [a] if a.is_full() => exact.len() as u32,
             arcs if arcs.iter().all(|a| a.len == 0) => {
                 at(interval::span_of(arcs.iter().map(|a| a.start)))
             }

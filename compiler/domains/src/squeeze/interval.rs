@@ -40,7 +40,6 @@
 //! (a test compares them on random parts).
 
 use super::arcs::{self, TICKS};
-use super::mechanics::{Flow, SqueezeFn};
 use super::points::PointSqueeze;
 use gwn_planner::belief::{StateSet, Wide};
 
@@ -73,7 +72,7 @@ pub enum Relax {
     /// More outcomes than the truth (sound: its plans work), monotone.
     Outer,
     /// Fewer (no overshoot past shallow minima): its plan lengths bound the
-    /// truth from below.
+    /// truth from below (friction only, [`super::cocked`]).
     Inner,
 }
 
@@ -123,17 +122,17 @@ pub struct IntervalPlan {
 }
 
 impl Intervals {
-    /// The pieces of `f` (frictionless: its stops are the minima of `ps`),
-    /// each with the run of minima it sends to, unwrapped: a part flowing
-    /// left ends below where it starts, flowing right above. `None` if a
-    /// piece's targets are not a run of neighbouring minima or the runs are
-    /// out of order (then the method does not apply).
-    pub fn new(f: &SqueezeFn, ps: &PointSqueeze, relax: Relax) -> Option<Intervals> {
+    /// The pieces of `ps`, each with the run of minima it sends to,
+    /// unwrapped: a part flowing left ends below where it starts, flowing
+    /// right above. `None` if a piece's targets are not a run of
+    /// neighbouring minima or (for [`Relax::Exact`]) the runs are out of
+    /// order (then the method does not apply).
+    pub fn new(ps: &PointSqueeze, relax: Relax) -> Option<Intervals> {
         let minima = ps.minima_ticks();
         let q = minima.len() as i64;
         let base = *minima.first()?;
         let rel: Vec<i64> = minima.iter().map(|m| arcs::sub(*m, base) as i64).collect();
-        let mut lap = Intervals::lap(f, &rel, base, relax != Relax::Inner)?;
+        let mut lap = Intervals::lap(ps, base)?;
         lap.sort_by_key(|p| p.0);
         let mut pieces = Vec::with_capacity(lap.len() * 4);
         for k in -1..=2 {
@@ -170,75 +169,27 @@ impl Intervals {
     }
 
     /// One turn of pieces, unsorted, as (start tick, lowest and highest
-    /// minimum index it sends to), relative to the first minimum at `base`:
-    /// each minimum's, and a gap's one to three (`more`: with the outcomes
-    /// past a shallow minimum). `None` as for [`Intervals::new`].
-    fn lap(f: &SqueezeFn, rel: &[i64], base: u32, more: bool) -> Option<Vec<(i64, i64, i64)>> {
-        let q = rel.len() as i64;
-        // An unwrapped tick (relative) of a minimum, to its unwrapped index.
-        let index = |u: i64| -> Option<i64> {
-            let k = rel.binary_search(&u.rem_euclid(T)).ok()? as i64;
-            Some(k + u.div_euclid(T) * q)
-        };
-        let down =
-            |s: i64, t: u32| s - arcs::sub((s.rem_euclid(T)) as u32, arcs::sub(t, base)) as i64;
-        let up =
-            |s: i64, t: u32| s + arcs::sub(arcs::sub(t, base), (s.rem_euclid(T)) as u32) as i64;
-        let mut lap: Vec<(i64, i64, i64)> = Vec::new();
-        let mut push = |s: i64, targets: &[i64]| -> Option<()> {
-            let lo = *targets.iter().min()?;
-            let hi = *targets.iter().max()?;
-            let mut sorted = targets.to_vec();
-            sorted.sort_unstable();
-            sorted.dedup();
-            if hi - lo + 1 != sorted.len() as i64 {
-                return None;
-            }
-            lap.push((
-                s.rem_euclid(T),
-                lo - q * s.div_euclid(T),
-                hi - q * s.div_euclid(T),
-            ));
-            Some(())
-        };
-        for (k, r) in rel.iter().enumerate() {
-            push(*r, &[k as i64])?;
-        }
-        for g in &f.gaps {
-            let s = arcs::sub(g.arc.start, base) as i64;
-            let e = s + i64::from(g.arc.len);
-            let left = |from: i64| -> Option<Vec<i64>> {
-                [Some(g.left), g.left_more.filter(|_| more)]
-                    .into_iter()
-                    .flatten()
-                    .map(|t| index(down(from, t)))
-                    .collect()
-            };
-            let right = |from: i64| -> Option<Vec<i64>> {
-                [Some(g.right), g.right_more.filter(|_| more)]
-                    .into_iter()
-                    .flatten()
-                    .map(|t| index(up(from, t)))
-                    .collect()
-            };
-            match g.flow {
-                Flow::Left => push(s, &left(s)?)?,
-                Flow::Right => push(s, &right(s)?)?,
-                Flow::Split(m) => {
-                    let m = s + i64::from(arcs::sub(m, g.arc.start));
-                    if m != s {
-                        push(s, &left(s)?)?;
-                    }
-                    let mut both = left(m)?;
-                    both.extend(right(m)?);
-                    push(m, &both)?;
-                    if m != e {
-                        push(m + 1, &right(m + 1)?)?;
-                    }
-                }
-            }
-        }
-        Some(lap)
+    /// minimum index it sends to), relative to the first minimum at `base`.
+    /// `None` as for [`Intervals::new`].
+    fn lap(ps: &PointSqueeze, base: u32) -> Option<Vec<(i64, i64, i64)>> {
+        let q = ps.minima() as i64;
+        ps.pieces()
+            .zip(ps.unwrapped())
+            .map(|((start, targets), (_, lo, hi))| {
+                let mut sorted: Vec<i64> = Vec::with_capacity(targets.len());
+                sorted.extend(targets.iter().map(|k| i64::from(*k)));
+                sorted.sort_unstable();
+                sorted.dedup();
+                // A run of neighbours: as many distinct minima as it spans
+                // (or every one, round the circle).
+                let run = hi - lo + 1 == sorted.len() as i64 || hi - lo + 1 >= q;
+                // Relative to the first minimum: a piece below it belongs
+                // to the turn before.
+                let s = i64::from(start);
+                let turn = i64::from(start < base);
+                run.then_some((s - i64::from(base) + turn * T, lo + turn * q, hi + turn * q))
+            })
+            .collect()
     }
 
     /// The tick of unwrapped minimum `u`, relative to the first minimum.

@@ -36,18 +36,85 @@
 //! the cocked arcs shrink to the maxima, which are unstable: there both
 //! neighbouring minima are possible outcomes.
 //!
-//! One addition to the rigid model: a minimum whose basin wall rises by less
-//! than [`SHALLOW`] of the part's largest width may be passed by a real,
-//! slightly compliant part, so both the minimum and the stop beyond the wall
-//! are outcomes. Without this, rapier2d (whose contacts penetrate by about
-//! 0.1 mm) disagreed on about 1% of random squeezes, all at such minima.
+//! # Departures from the rigid, exact model ([`Contact`], `[gripper]` keys)
+//! - *Shallow walls* (`shallow_mm`): a minimum whose basin wall on one side
+//!   rises by less than `shallow_mm` above it does not hold a real, slightly
+//!   compliant part against that wall. A part whose rigid outcome is that
+//!   minimum may also end at the next stop beyond each such wall, whichever
+//!   side it came from. Default: [`SHALLOW`] of the part's largest width.
+//!   Without it rapier2d (whose contacts sink about 0.2% of the width) disagreed
+//!   on about 1% of random squeezes, all at such minima. The rule depends on
+//!   the rigid outcome alone, so the squeeze relation stays monotone and the
+//!   interval method stays exact ([`super::interval`]).
+//! - *The wrist's error* (`angle_error_deg = E`): a squeeze lands anywhere
+//!   within ±E of its command, independently each time. Every outcome of
+//!   every angle in the window is an outcome ([`SqueezeFn::apply`]): the
+//!   squeeze function is tested `window` ticks either side of an
+//!   orientation, and a part that slid to a stop lies `spread` ticks either
+//!   side of where the commanded jaws would have left it. With friction the
+//!   sets are kept in the world frame (cocked parts do not move): window E,
+//!   spread E. Without friction they are kept in the frame of the jaws as
+//!   they actually were, where every result is a set of exact minima:
+//!   window 2E (the last squeeze's error and this one's), spread 0.
 
 use super::arcs::{self, Arcs, CircleArc, TICKS};
 pub use super::diameter::{period, width, wrap, Diameter, Piece};
 
-/// A basin wall lower than this fraction of the largest width counts as
-/// shallow (see [`SqueezeFn`]); 0.1% is 0.05 mm on a 50 mm part.
+/// The default shallow depth as a share of the part's largest width
+/// (`[gripper] shallow_mm`, see the module doc); 0.1% is 0.05 mm on a 50 mm
+/// part.
 pub const SHALLOW: f64 = 1e-3;
+
+/// The default wrist error (degrees, `[gripper] angle_error_deg`): one
+/// count of a 4,096-count servo encoder (0.088°, the Dynamixel X series'
+/// resolution), rounded up.
+pub const DEFAULT_ANGLE_ERROR_DEG: f64 = 0.1;
+
+/// How the gripper departs from the rigid, exact model (module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Walls lower than this (mm) do not hold the part; `None`: [`SHALLOW`]
+    /// of the largest width.
+    pub shallow_mm: Option<f64>,
+    /// The wrist's error, radians: each squeeze lands within ± this.
+    pub angle_error: f64,
+}
+
+impl Default for Contact {
+    fn default() -> Self {
+        Contact {
+            shallow_mm: None,
+            angle_error: DEFAULT_ANGLE_ERROR_DEG.to_radians(),
+        }
+    }
+}
+
+impl Contact {
+    /// The rigid model with an exact wrist (Goldberg's ideal mechanics).
+    pub const RIGID: Contact = Contact {
+        shallow_mm: Some(0.0),
+        angle_error: 0.0,
+    };
+
+    /// The default shallow rule with an exact wrist (several-part tasks).
+    pub const EXACT_WRIST: Contact = Contact {
+        shallow_mm: None,
+        angle_error: 0.0,
+    };
+
+    /// The shallow depth for a part whose largest width is `widest` (mm).
+    pub fn shallow(&self, widest: f64) -> f64 {
+        self.shallow_mm.unwrap_or(SHALLOW * widest)
+    }
+
+    /// As `self` with an exact wrist.
+    pub fn exact_wrist(self) -> Contact {
+        Contact {
+            angle_error: 0.0,
+            ..self
+        }
+    }
+}
 
 /// The squeeze function on the circle of ticks.
 #[derive(Clone, Debug)]
@@ -61,6 +128,13 @@ pub struct SqueezeFn {
     stop_starts: Vec<u32>,
     gap_starts: Vec<u32>,
     gap_order: Vec<usize>,
+    /// Ticks either side of an orientation at which the squeeze is tested,
+    /// and either side of a slid part's stop where it may lie (module doc).
+    pub window: u32,
+    pub spread: u32,
+    /// For each stop, where a part it holds may also end beyond its
+    /// shallow walls: (the stop below, the stop above).
+    pub beyond: Vec<(Option<u32>, Option<u32>)>,
 }
 
 /// An open gap between two stops, as closed ticks.
@@ -72,10 +146,44 @@ pub struct Gap {
     /// End of the stop before the gap and start of the one after it.
     pub left: u32,
     pub right: u32,
-    /// Where a part flowing left (right) may also end: past a shallow
-    /// minimum at the gap's end.
+    /// Where a part flowing left (right) may also end: past the far wall
+    /// of the stop it reaches, when that wall is shallow.
     pub left_more: Option<u32>,
     pub right_more: Option<u32>,
+    /// Whether a part flowing left (right) may also end back at the stop
+    /// on the gap's other side: the near wall of the stop it reaches (this
+    /// gap's own) is shallow seen from that stop.
+    pub left_back: bool,
+    pub right_back: bool,
+}
+
+impl SqueezeFn {
+    /// Where a part held at stop `k` (a minimum) may end: there, and past
+    /// its shallow walls (`(tick, upwards)`).
+    pub fn held_targets(&self, k: usize) -> impl Iterator<Item = (u32, bool)> + '_ {
+        let (down, up) = self.beyond.get(k).copied().unwrap_or((None, None));
+        let here = self.stops.get(k).map(|s| (s.start, true));
+        here.into_iter()
+            .chain(down.map(|t| (t, false)))
+            .chain(up.map(|t| (t, true)))
+    }
+}
+
+impl Gap {
+    /// Where a part flowing left may end: down to `left` and beyond, and
+    /// up to `right` (`(tick, upwards)`).
+    pub fn left_targets(&self) -> impl Iterator<Item = (u32, bool)> + '_ {
+        std::iter::once((self.left, false))
+            .chain(self.left_more.map(|t| (t, false)))
+            .chain(self.left_back.then_some((self.right, true)))
+    }
+
+    /// Where a part flowing right may end (as [`Gap::left_targets`]).
+    pub fn right_targets(&self) -> impl Iterator<Item = (u32, bool)> + '_ {
+        std::iter::once((self.right, true))
+            .chain(self.right_more.map(|t| (t, true)))
+            .chain(self.right_back.then_some((self.left, false)))
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -87,7 +195,7 @@ pub enum Flow {
 }
 
 impl SqueezeFn {
-    pub fn new(d: &Diameter, friction: f64) -> SqueezeFn {
+    pub fn new(d: &Diameter, friction: f64, contact: &Contact) -> SqueezeFn {
         let cone = friction.max(0.0).atan();
         let mut stops: Vec<CircleArc> = d
             .minima()
@@ -133,6 +241,8 @@ impl SqueezeFn {
                     right: next.start,
                     left_more: None,
                     right_more: None,
+                    left_back: false,
+                    right_back: false,
                 })
             })
             .collect();
@@ -140,30 +250,36 @@ impl SqueezeFn {
         let mut gap_order: Vec<usize> = (0..gaps.len()).collect();
         gap_order.sort_by_key(|k| gaps[*k].arc.start);
         let gap_starts = gap_order.iter().map(|k| gaps[*k].arc.start).collect();
+        let e = contact.angle_error.max(0.0) / d.period * f64::from(TICKS);
+        let e = e.ceil().min(f64::from(TICKS / 8)) as u32;
+        let (window, spread) = if cone > 0.0 { (e, e) } else { (2 * e, 0) };
         let mut f = SqueezeFn {
             stops,
             gaps,
             stop_starts,
             gap_starts,
             gap_order,
+            window,
+            spread,
+            beyond: vec![(None, None); n],
         };
-        f.mark_shallow(d);
+        f.mark_shallow(d, contact.shallow(d.range().1));
         f
     }
 
-    /// A minimum whose basin wall on one side rises by less than
-    /// [`SHALLOW`] of the largest width may be passed over by a real part
-    /// (compliance, overshoot); parts arriving from the other side may then
-    /// end at the next stop beyond the wall, so both outcomes are kept.
-    fn mark_shallow(&mut self, d: &Diameter) {
+    /// A minimum (a point stop between two gaps) whose wall on one side
+    /// rises by less than `shallow` (mm) above it does not hold the part
+    /// against that wall: every gap flowing into it may also end beyond
+    /// that wall (module doc).
+    fn mark_shallow(&mut self, d: &Diameter, shallow: f64) {
         let m = self.gaps.len();
-        if m < 2 {
+        if m < 2 || shallow <= 0.0 {
             return;
         }
-        let shallow = SHALLOW * d.range().1;
         let at = |t: u32| d.at(d.radians(t));
         for i in 0..m {
-            let (g, h) = (self.gaps[i], self.gaps[(i + 1) % m]);
+            let j = (i + 1) % m;
+            let (g, h) = (self.gaps[i], self.gaps[j]);
             if g.right != h.left {
                 continue;
             }
@@ -173,23 +289,36 @@ impl SqueezeFn {
                 Flow::Left => Some(h.right),
                 Flow::Right => None,
             };
-            if right_wall.is_some_and(|w| at(w) - bottom < shallow) {
-                self.gaps[i].right_more = Some(h.right);
-            }
             let left_wall = match g.flow {
                 Flow::Split(x) => Some(x),
                 Flow::Right => Some(g.left),
                 Flow::Left => None,
             };
-            if left_wall.is_some_and(|w| at(w) - bottom < shallow) {
-                self.gaps[(i + 1) % m].left_more = Some(g.left);
+            let low = |w: Option<u32>| w.is_some_and(|w| at(w) - bottom < shallow);
+            let k = self.stop_starts.partition_point(|s| *s < g.right);
+            if let Some(b) = self.beyond.get_mut(k) {
+                *b = (
+                    low(left_wall).then_some(g.left),
+                    low(right_wall).then_some(h.right),
+                );
+            }
+            if low(right_wall) {
+                // Beyond the right wall: h's right stop.
+                self.gaps[i].right_more = Some(h.right);
+                self.gaps[j].left_back = true;
+            }
+            if low(left_wall) {
+                // Beyond the left wall: g's left stop.
+                self.gaps[j].left_more = Some(g.left);
+                self.gaps[i].right_back = true;
             }
         }
     }
 
     /// Where a squeeze at jaw angle `alpha` (ticks) takes the orientations
-    /// `x`: `θ → α − s(α − θ)`. Each arc visits only the stops and gaps it
-    /// may meet, found by binary search.
+    /// `x`: `θ → α − s(α − θ)`, every angle within [`SqueezeFn::window`]
+    /// of `α` included. Each arc visits only the stops and gaps it may
+    /// meet, found by binary search.
     pub fn apply(&self, x: &Arcs, alpha: u32) -> Arcs {
         self.apply_visiting(x, alpha, false)
     }
@@ -199,6 +328,19 @@ impl SqueezeFn {
     fn apply_visiting(&self, x: &Arcs, alpha: u32, all: bool) -> Arcs {
         let mut out = Vec::new();
         let (mut near_stops, mut near_gaps) = (Vec::new(), Vec::new());
+        let widen = |a: CircleArc, by: u32| {
+            if a.is_full() || u64::from(a.len) + 2 * u64::from(by) >= u64::from(arcs::MASK) {
+                CircleArc::FULL
+            } else {
+                CircleArc {
+                    start: arcs::sub(a.start, by),
+                    len: a.len + 2 * by,
+                }
+            }
+        };
+        // A slid part's place: `spread` either side of where the
+        // commanded jaws would leave it.
+        let slid = |t: u32| widen(CircleArc::point(arcs::sub(alpha, t)), self.spread);
         for a in x.arcs() {
             let phi = if a.is_full() {
                 CircleArc::FULL
@@ -208,6 +350,7 @@ impl SqueezeFn {
                     len: a.len,
                 }
             };
+            let reach = widen(phi, self.window);
             let back = |i: CircleArc| CircleArc {
                 start: arcs::sub(alpha, i.end()),
                 len: i.len,
@@ -218,14 +361,25 @@ impl SqueezeFn {
                 near_stops.extend(0..self.stops.len());
                 near_gaps.extend(0..self.gaps.len());
             } else {
-                arcs::meeting(&self.stop_starts, phi, &mut near_stops);
-                arcs::meeting(&self.gap_starts, phi, &mut near_gaps);
+                arcs::meeting(&self.stop_starts, reach, &mut near_stops);
+                arcs::meeting(&self.gap_starts, reach, &mut near_gaps);
                 for k in near_gaps.iter_mut() {
                     *k = self.gap_order[*k];
                 }
             }
-            for s in near_stops.iter().map(|k| &self.stops[*k]) {
-                out.extend(phi.intersect(*s).into_iter().flatten().map(back));
+            for (k, s) in near_stops.iter().map(|k| (*k, &self.stops[*k])) {
+                if s.len == 0 {
+                    // A minimum holds the part there, or past its shallow
+                    // walls.
+                    if reach.intersect(*s)[0].is_some() {
+                        out.extend(self.held_targets(k).map(|(t, _)| slid(t)));
+                    }
+                } else {
+                    // Cocked: the part stays where it is, for every jaw
+                    // angle of the window inside the cone.
+                    let cone = widen(*s, self.window);
+                    out.extend(phi.intersect(cone).into_iter().flatten().map(back));
+                }
             }
             for g in near_gaps.iter().map(|k| &self.gaps[*k]) {
                 let (left, right): (Option<CircleArc>, Option<CircleArc>) = match g.flow {
@@ -245,15 +399,11 @@ impl SqueezeFn {
                         )
                     }
                 };
-                if left.is_some_and(|l| phi.intersect(l)[0].is_some()) {
-                    for t in std::iter::once(g.left).chain(g.left_more) {
-                        out.push(CircleArc::point(arcs::sub(alpha, t)));
-                    }
+                if left.is_some_and(|l| reach.intersect(l)[0].is_some()) {
+                    out.extend(g.left_targets().map(|(t, _)| slid(t)));
                 }
-                if right.is_some_and(|r| phi.intersect(r)[0].is_some()) {
-                    for t in std::iter::once(g.right).chain(g.right_more) {
-                        out.push(CircleArc::point(arcs::sub(alpha, t)));
-                    }
+                if right.is_some_and(|r| reach.intersect(r)[0].is_some()) {
+                    out.extend(g.right_targets().map(|(t, _)| slid(t)));
                 }
             }
         }
@@ -272,6 +422,13 @@ impl SqueezeFn {
             if let Flow::Split(m) = g.flow {
                 b.extend([m, arcs::add(m, 1)]);
             }
+        }
+        if self.window > 0 {
+            // The outcome changes where the window's either end crosses.
+            b = b
+                .iter()
+                .flat_map(|t| [arcs::sub(*t, self.window), arcs::add(*t, self.window)])
+                .collect();
         }
         b.sort_unstable();
         b.dedup();
@@ -315,7 +472,11 @@ mod tests {
         for case in 0..200 {
             let hull = convex_hull(&random_polygon(3 + case % 60, 40.0, &mut rng));
             let d = Diameter::new(&hull, std::f64::consts::PI);
-            let f = SqueezeFn::new(&d, [0.0, 0.03, 0.1, 0.3][case % 4]);
+            let contact = Contact {
+                angle_error: [0.0, 1e-3][case % 2],
+                ..Contact::default()
+            };
+            let f = SqueezeFn::new(&d, [0.0, 0.03, 0.1, 0.3][case % 4], &contact);
             for _ in 0..50 {
                 let arcs: Vec<CircleArc> = (0..rng.random_range(1..8))
                     .map(|_| CircleArc {

@@ -36,6 +36,42 @@ pub fn compile(
     if options.objective != Objective::Worst {
         return by_chance(t, options, progress);
     }
+    let mut c = worst(t, options, progress)?;
+    c.summary.notes.extend(wrist_cost(t, &c));
+    Ok(c)
+}
+
+/// Without friction or sensing, what the wrist's error costs: the steps
+/// of the interval method with an exact wrist beside the plan's.
+fn wrist_cost(t: &SqueezeTask, c: &Compiled) -> Option<String> {
+    let e = t.contact.angle_error;
+    let steps = c.summary.worst_case_steps?;
+    if e == 0.0 || t.friction > 0.0 || t.sensor.is_some() {
+        return None;
+    }
+    let exact = SqueezeTask {
+        contact: t.contact.exact_wrist(),
+        ..t.clone()
+    };
+    let d = SqueezeDomain::with_sensing(&exact, false);
+    let ps = d.points.as_ref()?;
+    let ideal = super::interval::Intervals::new(ps, super::interval::Relax::Exact)?
+        .steps()
+        .ok()? as u32;
+    let cost = steps.checked_sub(ideal)?;
+    Some(format!(
+        "the wrist's error of ±{:.3}° costs {cost} squeeze{} against an exact wrist ({ideal})",
+        e.to_degrees(),
+        if cost == 1 { "" } else { "s" }
+    ))
+}
+
+/// The plan for the worst case.
+fn worst(
+    t: &SqueezeTask,
+    options: &Options,
+    progress: &mut dyn FnMut(&Stats),
+) -> Result<Compiled, CompileError> {
     let start = Instant::now();
     let domain = SqueezeDomain::with_sensing(t, options.sensing);
     let mut rejected = Vec::new();
@@ -320,6 +356,7 @@ mod tests {
             sensor,
             prior: Default::default(),
             release: false,
+            contact: crate::squeeze::mechanics::Contact::default(),
         }
     }
 

@@ -89,6 +89,8 @@ pub struct SqueezeTask {
     /// End the plan by opening the jaws (`[goal] release = true`): the
     /// part is left oriented where it lies instead of grasped.
     pub release: bool,
+    /// Shallow walls and the wrist's error (`[gripper]`, [`mechanics::Contact`]).
+    pub contact: mechanics::Contact,
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -37,6 +37,15 @@ use gwn_planner::{Chance, Expansion, Game, Weighted};
 impl SqueezeDomain<'_> {
     /// Why the task's probabilities cannot be computed exactly, if not.
     pub fn chance_refusal(&self) -> Option<String> {
+        let e = self.task.contact.angle_error;
+        if e > 0.0 {
+            return Some(format!(
+                "the wrist's error (gripper.angle_error_deg = {:.3}) has no distribution in \
+                 the model, so outcome probabilities are not computed; plan with --objective \
+                 worst, or set gripper.angle_error_deg = 0",
+                e.to_degrees()
+            ));
+        }
         if self.task.friction > 0.0 {
             return Some(format!(
                 "with friction (gripper.friction = {}) a squeeze leaves cocked arcs whose inner \
@@ -111,8 +120,8 @@ impl SqueezeDomain<'_> {
                 0 => u64::from(TICKS),
                 n => u64::from(n),
             };
-            let left: Vec<u32> = std::iter::once(g.left).chain(g.left_more).collect();
-            let right: Vec<u32> = std::iter::once(g.right).chain(g.right_more).collect();
+            let left: Vec<u32> = g.left_targets().map(|(t, _)| t).collect();
+            let right: Vec<u32> = g.right_targets().map(|(t, _)| t).collect();
             let parts: Vec<(u64, u64, &[u32])> = match g.flow {
                 Flow::Left => vec![(0, total, &left)],
                 Flow::Right => vec![(0, total, &right)],
@@ -297,7 +306,7 @@ impl Chance for SqueezeDomain<'_> {
             .squeeze
             .gaps
             .iter()
-            .any(|g| g.left_more.is_some() || g.right_more.is_some());
+            .any(|g| g.left_targets().nth(1).is_some() || g.right_targets().nth(1).is_some());
         if shallow {
             notes.push(
                 "past a shallow minimum: the part stops there or beyond with probability 1/2 each"

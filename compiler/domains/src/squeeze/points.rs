@@ -14,7 +14,7 @@ use super::mechanics::{Flow, SqueezeFn};
 use gwn_planner::belief::StateSet;
 
 /// The squeeze function as a table of pieces, each sending its
-/// orientations (in the squeeze frame) to one or two minima.
+/// orientations (in the squeeze frame) to one or more minima.
 #[derive(Clone, Debug)]
 pub struct PointSqueeze {
     /// Minima ticks, ascending.
@@ -22,47 +22,62 @@ pub struct PointSqueeze {
     /// Piece starts, ascending; piece `k` ends where piece `k + 1` starts.
     starts: Vec<u32>,
     /// Piece `k` sends to `flat[ranges[k].0..ranges[k].1]` (minima indexes).
-    ranges: Vec<(u16, u16)>,
+    ranges: Vec<(u32, u32)>,
     flat: Vec<u16>,
+    /// For each entry of `flat`, the turn of the circle the minimum is in,
+    /// seen from the piece's start: -1 below 0, 0, or 1 beyond the period.
+    laps: Vec<i8>,
 }
+
+/// A piece while the table is built: start, end, and targets as (minimum
+/// index, turn).
+type Raw = (u32, u32, Vec<(u16, i8)>);
 
 impl PointSqueeze {
     /// `None` when the function has cocked arcs (friction), or its pieces do
-    /// not tile the circle (stops closer than two ticks).
+    /// not tile the circle (stops closer than two ticks). The pieces are
+    /// those of `f` tested [`SqueezeFn::window`] ticks either side.
     pub fn new(f: &SqueezeFn) -> Option<PointSqueeze> {
         if f.stops.is_empty() || f.stops.iter().any(|s| s.len != 0) || f.stops.len() > 1 << 15 {
             return None;
         }
         let minima: Vec<u32> = f.stops.iter().map(|s| s.start).collect();
         let index = |t: u32| minima.binary_search(&t).ok().map(|i| i as u16);
-        // (start, end, targets) of every piece.
-        let mut pieces: Vec<(u32, u32, Vec<u16>)> = Vec::new();
+        // A target seen from a piece starting at `from`: below it or above.
+        let target = |from: u32, (t, up): (u32, bool)| -> Option<(u16, i8)> {
+            let lap = match (up, t > from) {
+                (false, true) => -1,
+                (true, false) if t < from => 1,
+                _ => 0,
+            };
+            Some((index(t)?, lap))
+        };
+        let mut pieces: Vec<Raw> = Vec::new();
         for (k, m) in minima.iter().enumerate() {
-            pieces.push((*m, *m, vec![k as u16]));
+            let held = f
+                .held_targets(k)
+                .map(|t| target(*m, t))
+                .collect::<Option<_>>()?;
+            pieces.push((*m, *m, held));
         }
         for g in &f.gaps {
-            let left: Vec<u16> = [Some(g.left), g.left_more]
-                .into_iter()
-                .flatten()
-                .map(index)
-                .collect::<Option<_>>()?;
-            let right: Vec<u16> = [Some(g.right), g.right_more]
-                .into_iter()
-                .flatten()
-                .map(index)
-                .collect::<Option<_>>()?;
             let (s, e) = (g.arc.start, g.arc.end());
+            let towards = |from: u32, left: bool, right: bool| -> Option<Vec<(u16, i8)>> {
+                let l = g.left_targets().filter(|_| left);
+                let r = g.right_targets().filter(|_| right);
+                l.chain(r).map(|t| target(from, t)).collect()
+            };
             match g.flow {
-                Flow::Left => pieces.push((s, e, left)),
-                Flow::Right => pieces.push((s, e, right)),
+                Flow::Left => pieces.push((s, e, towards(s, true, false)?)),
+                Flow::Right => pieces.push((s, e, towards(s, false, true)?)),
                 Flow::Split(m) => {
                     if m != s {
-                        pieces.push((s, arcs::sub(m, 1), left.clone()));
+                        pieces.push((s, arcs::sub(m, 1), towards(s, true, false)?));
                     }
-                    let both = left.iter().chain(&right).copied().collect();
-                    pieces.push((m, m, both));
+                    pieces.push((m, m, towards(m, true, true)?));
                     if m != e {
-                        pieces.push((arcs::add(m, 1), e, right));
+                        let after = arcs::add(m, 1);
+                        pieces.push((after, e, towards(after, false, true)?));
                     }
                 }
             }
@@ -73,21 +88,44 @@ impl PointSqueeze {
         if !tiles {
             return None;
         }
+        if f.window > 0 {
+            pieces = windowed(&pieces, f.window);
+        }
         let mut out = PointSqueeze {
             minima,
-            starts: Vec::with_capacity(n),
-            ranges: Vec::with_capacity(n),
+            starts: Vec::with_capacity(pieces.len()),
+            ranges: Vec::with_capacity(pieces.len()),
             flat: Vec::new(),
+            laps: Vec::new(),
         };
         for (s, _, mut t) in pieces {
             t.sort_unstable();
             t.dedup();
-            let lo = out.flat.len() as u16;
-            out.flat.extend(t);
+            let lo = out.flat.len() as u32;
+            out.flat.extend(t.iter().map(|(k, _)| *k));
+            out.laps.extend(t.iter().map(|(_, l)| *l));
             out.starts.push(s);
-            out.ranges.push((lo, out.flat.len() as u16));
+            out.ranges.push((lo, out.flat.len() as u32));
         }
         Some(out)
+    }
+
+    /// Each piece's start and the lowest and highest minimum it sends to,
+    /// unwrapped: minimum `k` in turn `l` is `k + l·q` for `q` minima.
+    pub fn unwrapped(&self) -> impl Iterator<Item = (u32, i64, i64)> + '_ {
+        let q = self.minima.len() as i64;
+        self.starts
+            .iter()
+            .zip(&self.ranges)
+            .map(move |(s, (lo, hi))| {
+                let (lo, hi) = (*lo as usize, *hi as usize);
+                let u = self.flat[lo..hi]
+                    .iter()
+                    .zip(&self.laps[lo..hi])
+                    .map(|(k, l)| i64::from(*k) + i64::from(*l) * q);
+                let (a, b) = u.fold((i64::MAX, i64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+                (*s, a, b)
+            })
     }
 
     pub fn minima(&self) -> usize {
@@ -153,6 +191,46 @@ impl PointSqueeze {
     }
 }
 
+/// The pieces of the relation tested `w` ticks either side: each new piece
+/// sends to every target of the pieces its window meets. `pieces` tile
+/// the circle, sorted by start.
+fn windowed(pieces: &[Raw], w: u32) -> Vec<Raw> {
+    let t = i64::from(arcs::TICKS);
+    // Three turns of pieces, unwrapped, each with its turn added.
+    let line: Vec<(i64, &Raw, i8)> = (-1i8..=1)
+        .flat_map(|l| {
+            pieces
+                .iter()
+                .map(move |p| (i64::from(p.0) + i64::from(l) * t, p, l))
+        })
+        .collect();
+    let mut cuts: Vec<u32> = pieces
+        .iter()
+        .flat_map(|p| [arcs::sub(p.0, w), arcs::add(p.0, w)])
+        .collect();
+    cuts.sort_unstable();
+    cuts.dedup();
+    let m = cuts.len();
+    let w = i64::from(w);
+    (0..m)
+        .map(|k| {
+            let z = i64::from(cuts[k]);
+            let len = if m == 1 {
+                t
+            } else {
+                i64::from(arcs::sub(cuts[(k + 1) % m], cuts[k]))
+            };
+            let (from, to) = (z - w, z + len - 1 + w);
+            let first = line.partition_point(|(s, ..)| *s <= from).saturating_sub(1);
+            let mut targets = Vec::new();
+            for (_, p, l) in line[first..].iter().take_while(|(s, ..)| *s <= to) {
+                targets.extend(p.2.iter().map(|(i, pl)| (*i, pl + l)));
+            }
+            (cuts[k], arcs::add(cuts[k], (len - 1) as u32), targets)
+        })
+        .collect()
+}
+
 /// Of `results`, the distinct ones minimal under ⊆, smallest first; ties
 /// keep the earlier one.
 pub fn minimal<S: StateSet, A>(mut results: Vec<(S, A)>) -> Vec<(S, A)> {
@@ -191,7 +269,7 @@ mod tests {
                     continue;
                 };
                 let d = Diameter::new(&part.hull, period(part.symmetry));
-                let f = SqueezeFn::new(&d, 0.0);
+                let f = SqueezeFn::new(&d, 0.0, &crate::squeeze::mechanics::Contact::default());
                 let ps = PointSqueeze::new(&f).expect("frictionless pieces tile");
                 for _ in 0..50 {
                     let k = rng.random_range(1..6);
@@ -218,8 +296,18 @@ mod tests {
             crate::part::geometry::Vec2::new(0.0, 10.0),
         ];
         let d = Diameter::new(&sq, std::f64::consts::PI);
-        assert!(PointSqueeze::new(&SqueezeFn::new(&d, 0.5)).is_none());
-        assert!(PointSqueeze::new(&SqueezeFn::new(&d, 0.0)).is_some());
+        assert!(PointSqueeze::new(&SqueezeFn::new(
+            &d,
+            0.5,
+            &crate::squeeze::mechanics::Contact::default()
+        ))
+        .is_none());
+        assert!(PointSqueeze::new(&SqueezeFn::new(
+            &d,
+            0.0,
+            &crate::squeeze::mechanics::Contact::default()
+        ))
+        .is_some());
     }
 
     #[test]

@@ -139,15 +139,17 @@ impl<'t> SqueezeDomain<'t> {
 
     fn by_minima(&self) -> Option<Found<Self>> {
         let ps = self.points.as_ref()?;
-        let outer = Intervals::new(&self.squeeze, ps, Relax::Outer)?;
-        let inner = Intervals::new(&self.squeeze, ps, Relax::Inner).map(|i| i.steps());
-        let (strategy, stats, reason, lower) = match (outer.plan(ps), inner) {
-            (Ok(plan), inner) => {
+        let outer = Intervals::new(ps, Relax::Outer)?;
+        // The true relation is monotone (module doc of `mechanics`): then
+        // its plan length is exact, and bounds every plan from below.
+        let exact = Intervals::new(ps, Relax::Exact).map(|i| i.steps());
+        let (strategy, stats, reason, lower) = match (outer.plan(ps), exact) {
+            (Ok(plan), exact) => {
                 let (s, stats) = minima_strategy(ps, &plan);
-                let lower = inner.and_then(Result::ok).map(|l| l as u32);
+                let lower = exact.and_then(Result::ok).map(|l| l as u32);
                 (Some(s), stats, None, lower)
             }
-            // Not even with fewer outcomes: no plan at all.
+            // The exact relation proves no plan exists.
             (Err(_), Some(Err(why))) => (None, Stats::default(), Some(why.to_string()), None),
             (Err(_), _) => return None,
         };
@@ -184,7 +186,9 @@ impl<'t> SqueezeDomain<'t> {
         let outer = Cocked::new(f, Relax::Outer, cocked::MARGIN)?;
         let first = f.apply(&Arcs::full(), 0);
         let sigma = cocked::covering(&first).1;
-        let inner = Cocked::new(f, Relax::Inner, 0).map(|i| i.levels(sigma));
+        let inner = Cocked::new(f, Relax::Exact, 0)
+            .or_else(|| Cocked::new(f, Relax::Inner, 0))
+            .map(|i| i.levels(sigma));
         let (strategy, stats, reason, lower) = match (outer.plan(f, COCKED_TRIES), inner) {
             (Ok(plan), inner) => {
                 let mut chain = vec![(Squeeze { angle: 0, turn: 0 }, world(plan.first))];

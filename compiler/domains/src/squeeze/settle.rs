@@ -20,6 +20,9 @@ pub fn settle(hull: &[Vec2], friction: f64, phi: f64) -> Vec<f64> {
 pub struct Settler<'h> {
     hull: &'h [Vec2],
     cone: f64,
+    /// Walls lower than this (mm) above a minimum do not hold the part
+    /// (`[gripper] shallow_mm`, [`super::mechanics::Contact`]); 0: rigid.
+    shallow: f64,
     /// Both normals of every edge, in `[0, 2π)`, ascending.
     normals: Vec<f64>,
     /// The outward normal of every edge (in `[0, 2π)`, ascending) and the
@@ -49,9 +52,30 @@ impl<'h> Settler<'h> {
         Settler {
             hull,
             cone: friction.max(0.0).atan(),
+            shallow: 0.0,
             normals,
             support,
         }
+    }
+
+    /// The settler of a task: its hull, friction and shallow-wall rule.
+    pub fn for_task(t: &'h super::SqueezeTask) -> Self {
+        let s = Settler::new(&t.part.hull, t.friction);
+        let widest = s
+            .critical()
+            .into_iter()
+            .map(|phi| s.width(phi))
+            .fold(0.0, f64::max);
+        Settler {
+            shallow: t.contact.shallow(widest),
+            ..s
+        }
+    }
+
+    /// The hull's width between jaws along `u(φ)`.
+    pub fn width(&self, phi: f64) -> f64 {
+        let u = Vec2::new(phi.cos(), phi.sin());
+        (self.hull[self.farthest(phi)] - self.hull[self.farthest(phi + PI)]).dot(&u)
     }
 
     /// The hull vertex farthest along `u(φ)` (counter-clockwise hull).
@@ -107,9 +131,120 @@ impl<'h> Settler<'h> {
             .collect()
     }
 
+    /// Where a squeeze leaves the jaw angle `phi`: the rigid outcomes, and
+    /// past each wall lower than `shallow` of a minimum among them.
     pub fn settle(&self, phi: f64) -> Vec<f64> {
-        let (hull, cone) = (self.hull, self.cone);
+        let rigid = self.rigid(phi);
+        if self.shallow <= 0.0 {
+            return rigid;
+        }
+        let mut out = rigid.clone();
+        for m in rigid {
+            if !self.is_minimum(m) {
+                continue;
+            }
+            for dir in [-1.0, 1.0] {
+                if let Some((top, beyond)) = self.wall(m, dir) {
+                    if self.width(top) - self.width(m) < self.shallow {
+                        out.push(beyond);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The signed angle of the contact chord to the squeeze direction just
+    /// beside `phi` (`side` ±1): positive when the width falls as φ grows.
+    fn tilt_beside(&self, phi: f64, side: f64) -> f64 {
+        let x = phi + side * 1e-9;
+        let c = self.hull[self.farthest(x)] - self.hull[self.farthest(x + PI)];
+        let u = Vec2::new(x.cos(), x.sin());
+        cross(c, u).atan2(c.dot(&u))
+    }
+
+    /// Whether a part at `phi` is held by friction (in a cone on either
+    /// side), rather than slid to a stop or at a minimum.
+    pub fn cocked(&self, phi: f64) -> bool {
+        self.cone > 0.0
+            && (self.tilt_beside(phi, -1.0).abs() <= self.cone + 1e-12
+                || self.tilt_beside(phi, 1.0).abs() <= self.cone + 1e-12)
+    }
+
+    /// Whether `phi` is a minimum of the width outside every friction cone.
+    fn is_minimum(&self, phi: f64) -> bool {
+        let (l, r) = (self.tilt_beside(phi, -1.0), self.tilt_beside(phi, 1.0));
+        l > 0.0 && r <= 0.0 && l.abs() > self.cone && r.abs() > self.cone
+    }
+
+    /// The top of the wall beside the minimum `m` in direction `dir`, where
+    /// the width stops rising (a maximum, or a friction cone's edge), and
+    /// where a part carried over it ends: the next minimum beyond a
+    /// maximum, the cone's edge itself.
+    fn wall(&self, m: f64, dir: f64) -> Option<(f64, f64)> {
+        let mut phi = m;
+        for _ in 0..=self.normals.len() {
+            if self.tilt_beside(phi, dir).abs() <= self.cone && phi != m {
+                return Some((phi, phi));
+            }
+            let step = self.next_break(phi, dir);
+            let end = phi + dir * step;
+            // Within the piece the chord is fixed: the width peaks (or
+            // enters the cone) where the chord is within the cone of u.
+            let x = phi + dir * step / 2.0;
+            let c = self.hull[self.farthest(x)] - self.hull[self.farthest(x + PI)];
+            let a = c.y.atan2(c.x);
+            let a = x + (a - x + PI / 2.0).rem_euclid(PI) - PI / 2.0;
+            let edge = a - dir * self.cone;
+            if (edge - phi) * dir > 0.0 && (end - edge) * dir >= 0.0 {
+                let beyond = if self.cone > 0.0 {
+                    edge
+                } else {
+                    self.rigid(edge + dir * 1e-7).into_iter().next()?
+                };
+                return Some((edge, beyond));
+            }
+            phi = end;
+        }
+        None
+    }
+
+    /// The distance to the next breakpoint at least `eps` beyond φ in
+    /// direction `dir`. Normals come in pairs (and more, on parts with
+    /// parallel edges), so skip every one within `eps` of φ, however
+    /// many there are.
+    fn next_break(&self, phi: f64, dir: f64) -> f64 {
         let eps = 1e-9;
+        let (m, tau) = (self.normals.len(), 2.0 * PI);
+        let p = phi.rem_euclid(tau);
+        let at = |k: usize, turns: f64| self.normals[k] + turns * tau;
+        if dir > 0.0 {
+            let (mut k, mut turns) = (self.normals.partition_point(|a| *a < p + eps), 0.0);
+            loop {
+                if k == m {
+                    (k, turns) = (0, turns + 1.0);
+                }
+                if at(k, turns) - p >= eps {
+                    return at(k, turns) - p;
+                }
+                k += 1;
+            }
+        }
+        let (mut k, mut turns) = (self.normals.partition_point(|a| *a <= p - eps), 0.0);
+        loop {
+            if k == 0 {
+                (k, turns) = (m, turns - 1.0);
+            }
+            k -= 1;
+            if p - at(k, turns) >= eps {
+                return p - at(k, turns);
+            }
+        }
+    }
+
+    /// Where a squeeze leaves `phi` in the rigid model (no shallow walls).
+    pub fn rigid(&self, phi: f64) -> Vec<f64> {
+        let (hull, cone) = (self.hull, self.cone);
         // The contact chord (top minus bottom vertex) for jaws along u(φ).
         let chord = |phi: f64| hull[self.farthest(phi)] - hull[self.farthest(phi + PI)];
         // The angle of the chord to the squeeze direction, signed: positive
@@ -122,33 +257,7 @@ impl<'h> Settler<'h> {
         // direction `dir`. Normals come in pairs (and more, on parts with
         // parallel edges), so skip every one within `eps` of φ, however
         // many there are.
-        let next_break = |phi: f64, dir: f64| {
-            let (m, tau) = (self.normals.len(), 2.0 * PI);
-            let p = phi.rem_euclid(tau);
-            let at = |k: usize, turns: f64| self.normals[k] + turns * tau;
-            if dir > 0.0 {
-                let (mut k, mut turns) = (self.normals.partition_point(|a| *a < p + eps), 0.0);
-                loop {
-                    if k == m {
-                        (k, turns) = (0, turns + 1.0);
-                    }
-                    if at(k, turns) - p >= eps {
-                        return at(k, turns) - p;
-                    }
-                    k += 1;
-                }
-            }
-            let (mut k, mut turns) = (self.normals.partition_point(|a| *a <= p - eps), 0.0);
-            loop {
-                if k == 0 {
-                    (k, turns) = (m, turns - 1.0);
-                }
-                k -= 1;
-                if p - at(k, turns) >= eps {
-                    return p - at(k, turns);
-                }
-            }
-        };
+        let next_break = |phi: f64, dir: f64| self.next_break(phi, dir);
         // The contact on either side of φ, in case φ is a breakpoint.
         let h = 1e-9;
         let (tl, tr) = (tilt(phi - h, chord(phi - h)), tilt(phi + h, chord(phi + h)));

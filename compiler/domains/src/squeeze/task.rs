@@ -40,6 +40,8 @@ struct SqueezePart {
 #[serde(deny_unknown_fields)]
 struct Gripper {
     friction: Option<Spanned<f64>>,
+    angle_error_deg: Option<Spanned<f64>>,
+    shallow_mm: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -146,7 +148,8 @@ fn single(
         .transpose()?
         .unwrap_or_else(Prior::uniform);
     let friction =
-        ranges::FRICTION.check_or(src, gripper.and_then(|g| g.friction).as_ref(), 0.0)?;
+        ranges::FRICTION.check_or(src, gripper.as_ref().and_then(|g| g.friction.as_ref()), 0.0)?;
+    let contact = contact(src, gripper.as_ref())?;
     if let Some(g) = &goal {
         if g.kind.get_ref() != "orientation" {
             return Err(src.error(g.kind.span(), format!("goal.kind \"{}\" is not known here; the squeeze domain's goal is \"orientation\"", g.kind.get_ref())));
@@ -163,6 +166,24 @@ fn single(
         sensor,
         prior: orientation,
         release: goal.as_ref().and_then(|g| g.release).unwrap_or(false),
+        contact,
+    })
+}
+
+/// `[gripper] angle_error_deg` and `shallow_mm` ([`mechanics::Contact`]).
+fn contact(src: &Source, g: Option<&Gripper>) -> Result<mechanics::Contact, TaskError> {
+    let e = ranges::ANGLE_ERROR_DEG.check_or(
+        src,
+        g.and_then(|g| g.angle_error_deg.as_ref()),
+        mechanics::DEFAULT_ANGLE_ERROR_DEG,
+    )?;
+    let shallow_mm = g
+        .and_then(|g| g.shallow_mm.as_ref())
+        .map(|s| ranges::SHALLOW_MM.check(src, s))
+        .transpose()?;
+    Ok(mechanics::Contact {
+        shallow_mm,
+        angle_error: e.to_radians(),
     })
 }
 
@@ -266,6 +287,18 @@ fn several_task(
         if let Some(p) = &e.get_ref().prior {
             return Err(src.error(p.span(), "part.prior is for a task of one part; with several parts (or a mirror image) every orientation of every part is taken as possible"));
         }
+    }
+    if let Some(e) = file
+        .gripper
+        .as_ref()
+        .and_then(|g| g.angle_error_deg.as_ref())
+    {
+        if ranges::ANGLE_ERROR_DEG.check(src, e)? > 0.0 {
+            return Err(src.error(e.span(), format!("gripper.angle_error_deg = {}: a squeeze task with several parts (or a mirror image) is planned for an exact wrist; set gripper.angle_error_deg = 0 or name one part", number(*e.get_ref()))));
+        }
+    }
+    if let Some(s) = file.gripper.as_ref().and_then(|g| g.shallow_mm.as_ref()) {
+        return Err(src.error(s.span(), "gripper.shallow_mm: a squeeze task with several parts (or a mirror image) uses the default shallow-wall rule (0.1% of each part's largest width)"));
     }
     let friction = file.gripper.and_then(|g| g.friction);
     if let Some(f) = &friction {

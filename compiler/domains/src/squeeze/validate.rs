@@ -36,7 +36,11 @@ pub(super) fn setup(part: &Part, friction: f64) -> SqueezeSetup {
     }
 }
 
-fn random_task(rng: &mut ChaCha8Rng, friction: f64) -> Option<SqueezeTask> {
+fn random_task(
+    rng: &mut ChaCha8Rng,
+    friction: f64,
+    contact: mechanics::Contact,
+) -> Option<SqueezeTask> {
     let n = rng.random_range(3..=10);
     let part = Part::random(n, 40.0, rng)?;
     Some(SqueezeTask {
@@ -47,6 +51,7 @@ fn random_task(rng: &mut ChaCha8Rng, friction: f64) -> Option<SqueezeTask> {
         sensor: None,
         prior: Default::default(),
         release: false,
+        contact,
     })
 }
 
@@ -62,7 +67,7 @@ pub fn validate_squeeze(
     let own = SqueezeDomain::with_sensing(t, false);
     while tally.done < s.cases {
         let random = if s.random_parts {
-            random_task(&mut rng, t.friction)
+            random_task(&mut rng, t.friction, t.contact)
         } else {
             None
         };

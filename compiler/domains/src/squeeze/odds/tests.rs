@@ -32,6 +32,7 @@ fn task(points: Vec<Vec2>, prior: Prior, sensor: Option<SensorSpec>) -> Option<S
         sensor,
         prior,
         release: false,
+        contact: crate::squeeze::mechanics::Contact::EXACT_WRIST,
     })
 }
 
@@ -464,7 +465,11 @@ fn shipped(name: &str) -> SqueezeTask {
         limit: crate::source::DEFAULT_INPUT_LIMIT,
         deadline: None,
     };
-    crate::squeeze::parse(&src).unwrap()
+    // The odds model assumes an exact wrist.
+    crate::squeeze::SqueezeTask {
+        contact: crate::squeeze::mechanics::Contact::EXACT_WRIST,
+        ..crate::squeeze::parse(&src).unwrap()
+    }
 }
 
 /// The orientation (world radians) a sensorless chain of squeezes claims

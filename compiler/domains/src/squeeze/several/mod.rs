@@ -152,6 +152,7 @@ fn single(s: &Shape, sensor: &Option<SensorSpec>, release: bool) -> SqueezeTask 
         period: s.period,
         prior: Default::default(),
         release,
+        contact: super::mechanics::Contact::EXACT_WRIST,
     }
 }
 

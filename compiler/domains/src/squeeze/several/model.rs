@@ -20,7 +20,7 @@
 
 use super::{GoalKind, SeveralTask, Shape};
 use crate::squeeze::arcs::{self, MASK, TICKS};
-use crate::squeeze::mechanics::{width, Diameter, SqueezeFn};
+use crate::squeeze::mechanics::{width, Contact, Diameter, SqueezeFn};
 use crate::squeeze::points::PointSqueeze;
 use crate::squeeze::SensorSpec;
 use std::f64::consts::PI;
@@ -83,7 +83,7 @@ impl Piecewise {
     pub fn new(s: &Shape) -> Result<Piecewise, ModelError> {
         let m = (PI / s.period).round() as u64;
         let diameter = Diameter::new(&s.part.hull, s.period);
-        let f = SqueezeFn::new(&diameter, 0.0);
+        let f = SqueezeFn::new(&diameter, 0.0, &Contact::EXACT_WRIST);
         let points = PointSqueeze::new(&f).ok_or_else(|| {
             format!(
                 "part \"{}\": its squeeze function has minima closer than the planner's angle grid",
