@@ -460,7 +460,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
     let mut ends = Ends::default();
     for i in 0..n {
         let mut items = std::mem::take(&mut at[i]);
-        dedup(&mut items);
+        dedup(&mut items, t.period);
         pairs += items.len();
         labels[i] = labels::label(t, &items);
         let Some(node) = plan.node(i as u16) else {
@@ -515,12 +515,24 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
 }
 
 /// Merges repeated items, adding their masses: equal items have one
-/// future.
-fn dedup(items: &mut Vec<Item>) {
+/// future. Items of parts slid to the same stop (the same `rel`, jaws and
+/// steps) whose orientations overlap become one: the wrist's error would
+/// otherwise cut them finer at every squeeze.
+fn dedup(items: &mut Vec<Item>, period: f64) {
+    let b = |v: Option<f64>| v.map(f64::to_bits);
     let mut seen: std::collections::HashMap<_, usize> = std::collections::HashMap::new();
     let mut out: Vec<Item> = Vec::with_capacity(items.len());
+    let mut slid: std::collections::BTreeMap<_, Vec<Item>> = std::collections::BTreeMap::new();
     for x in items.drain(..) {
-        let b = |v: Option<f64>| v.map(f64::to_bits);
+        if x.rel.is_some() && x.span > 0.0 {
+            // Stops the descent reached by different paths differ in the
+            // last bits: one stop to within 0.1 µrad.
+            let stop = x.rel.map(|r| (wrap(r, period) * 1e7).round() as i64);
+            slid.entry((stop, b(x.jaw), b(x.held), x.steps))
+                .or_default()
+                .push(x);
+            continue;
+        }
         let key = (
             x.theta.to_bits(),
             x.span.to_bits(),
@@ -536,6 +548,24 @@ fn dedup(items: &mut Vec<Item>) {
                 out.push(x);
             }
         }
+    }
+    for (_, mut group) in slid {
+        group.sort_by(|p, q| wrap(p.theta, period).total_cmp(&wrap(q.theta, period)));
+        let mut merged: Vec<Item> = Vec::with_capacity(group.len());
+        for x in group {
+            let x = Item {
+                theta: wrap(x.theta, period),
+                ..x
+            };
+            match merged.last_mut() {
+                Some(m) if x.theta <= m.theta + m.span + 1e-12 => {
+                    m.span = m.span.max(x.theta + x.span - m.theta);
+                    m.mass += x.mass;
+                }
+                _ => merged.push(x),
+            }
+        }
+        out.extend(merged);
     }
     *items = out;
 }
@@ -686,7 +716,12 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
         .map(|(i, items)| match plan.node(i as u16) {
             Some(Node::Done { .. }) => items.first().map(|x| {
                 let rel = x.rel.or(x.held.map(|j| wrap(j - x.theta, t.period)));
-                (x.theta, rel)
+                // A slid part lies within the wrist's error of where the
+                // commanded jaws leave it: the middle.
+                let mid = x
+                    .rel
+                    .map_or(x.theta, |_| wrap(x.theta + x.span / 2.0, t.period));
+                (mid, rel)
             }),
             // Hopeful leaves claim no pose: nothing proves where they end.
             Some(Node::Act { .. } | Node::Sense { .. } | Node::Hopeful { .. } | Node::GiveUp)

@@ -34,9 +34,10 @@
 //!    current set's covering arc in the middle of an arc that gave the
 //!    next level down.
 //!
-//! The planning relation keeps [`MARGIN`] ticks at both ends of each arc
-//! (so its `L_j` are a little shorter than the truth's); the lower bound's
-//! relation keeps none, so a plan that meets it is shortest all the same.
+//! The planning relation keeps [`margin`] ticks at both ends of each arc
+//! (so its `L_j` are a little shorter than the truth's): [`MARGIN`] and the
+//! wrist's error window. The lower bound's relation keeps none and has an
+//! exact wrist, so a plan that meets it is shortest all the same.
 
 use super::arcs::{self, Arcs, TICKS};
 use super::interval::{best_step, NoPlan, Relax};
@@ -48,6 +49,14 @@ const T: i64 = TICKS as i64;
 /// 6 µrad on a circle of π): the true outcomes are not on ticks, and
 /// `gwn verify` finds plans failing without.
 pub const MARGIN: u32 = 32;
+
+/// The margin plans keep with the wrist's error: [`MARGIN`] and the
+/// squeeze's window ([`SqueezeFn::window`]). A set that far inside an arc
+/// is inside it at every angle of the window, so its outcomes (a cocked
+/// part where the window put it, a slid one at its stop) are the arc's.
+pub fn margin(f: &SqueezeFn) -> u32 {
+    MARGIN.saturating_add(f.window)
+}
 
 /// A piece of the unwrapped relation. On a stop (`ident`) the outcome is
 /// `φ` itself, clamped: `lo(φ) = min(φ, lo)`, `hi(φ) = max(φ, hi)`; in a
@@ -105,57 +114,6 @@ fn monotone_hull(pieces: &mut [Piece]) {
     }
 }
 
-/// The relation tested `w` ticks either side of each orientation, on
-/// `pieces` (unwrapped, tiling, sorted): each new piece holds the outcomes
-/// of every piece its window meets, cocked (the orientation itself) if it
-/// meets a stop. The first and last `w` ticks lack neighbours and keep
-/// fewer outcomes; the turns used lie inside.
-fn windowed(pieces: &[Piece], w: i64) -> Vec<Piece> {
-    let (Some(first), Some(last)) = (pieces.first(), pieces.last()) else {
-        return Vec::new();
-    };
-    let mut cuts: Vec<i64> = pieces
-        .iter()
-        .flat_map(|p| [p.start - w, p.start + w])
-        .filter(|c| *c >= first.start && *c <= last.end)
-        .chain([first.start])
-        .collect();
-    cuts.sort_unstable();
-    cuts.dedup();
-    (0..cuts.len())
-        .map(|k| {
-            let start = cuts[k];
-            let end = cuts.get(k + 1).map_or(last.end, |c| c - 1);
-            let i = pieces
-                .partition_point(|p| p.start <= start - w)
-                .saturating_sub(1);
-            let meet = pieces[i..].iter().take_while(|p| p.start <= end + w);
-            let (mut ident, mut lo, mut hi) = (false, i64::MAX, i64::MIN);
-            for p in meet {
-                if p.ident {
-                    // Cocked somewhere in the window: the orientation itself.
-                    ident = true;
-                } else {
-                    lo = lo.min(p.lo);
-                    hi = hi.max(p.hi);
-                }
-            }
-            if ident {
-                // `lo_at(x) = min(x, lo)`: with no gap in the window, `x`.
-                lo = lo.min(end);
-                hi = hi.max(start);
-            }
-            Piece {
-                start,
-                end,
-                ident,
-                lo,
-                hi,
-            }
-        })
-        .collect()
-}
-
 /// An arc `[start, start + len]` of the jaws' frame (unwrapped ticks).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Good {
@@ -197,9 +155,6 @@ impl Cocked {
         let mut pieces: Vec<Piece> = (-1..=2)
             .flat_map(|k| lap.iter().map(move |p| p.shifted(k * T)))
             .collect();
-        if f.window > 0 {
-            pieces = windowed(&pieces, i64::from(f.window));
-        }
         if relax == Relax::Outer {
             monotone_hull(&mut pieces);
         }
@@ -235,18 +190,17 @@ impl Cocked {
                 hi: start,
             });
         }
-        let spread = i64::from(f.spread);
         for g in &f.gaps {
             let s = i64::from(g.arc.start);
             let e = s + i64::from(g.arc.len);
             // The lowest and highest place the targets leave a part at,
-            // seen from `from`; `spread` wider with the wrist's error.
+            // seen from `from`.
             let reach = |from: i64, targets: &mut dyn Iterator<Item = (u32, bool)>| {
                 let (lo, hi) = targets
                     .filter(|(t, _)| more || *t == g.left || *t == g.right)
                     .map(|(t, up)| if up { up_from(from, t) } else { down(from, t) })
                     .fold((i64::MAX, i64::MIN), |(a, b), x| (a.min(x), b.max(x)));
-                (lo - spread, hi + spread)
+                (lo, hi)
             };
             let left = |from: i64| {
                 let near = [(g.left, false)];

@@ -116,7 +116,7 @@ impl<'t> SqueezeDomain<'t> {
             .and_then(|ps| Intervals::new(ps, Relax::Outer))
             .and_then(|i| i.good_lengths().ok().map(|l| (i, l)));
         let cocked = (points.is_none() && task.friction > 0.0)
-            .then(|| Cocked::new(&squeeze, Relax::Outer, cocked::MARGIN))
+            .then(|| Cocked::new(&squeeze, Relax::Outer, cocked::margin(&squeeze)))
             .flatten()
             .and_then(|c| {
                 let first = squeeze.apply(&Arcs::full(), 0);

@@ -47,15 +47,14 @@
 //!   the rigid outcome alone, so the squeeze relation stays monotone and the
 //!   interval method stays exact ([`super::interval`]).
 //! - *The wrist's error* (`angle_error_deg = E`): a squeeze lands anywhere
-//!   within ±E of its command, independently each time. Every outcome of
-//!   every angle in the window is an outcome ([`SqueezeFn::apply`]): the
-//!   squeeze function is tested `window` ticks either side of an
-//!   orientation, and a part that slid to a stop lies `spread` ticks either
-//!   side of where the commanded jaws would have left it. With friction the
-//!   sets are kept in the world frame (cocked parts do not move): window E,
-//!   spread E. Without friction they are kept in the frame of the jaws as
-//!   they actually were, where every result is a set of exact minima:
-//!   window 2E (the last squeeze's error and this one's), spread 0.
+//!   within ±E of its command, independently each time. Sets are kept in
+//!   the frame of the jaws as they actually were at the last squeeze,
+//!   where a part that slid to a stop lies exactly at it. Seen from there
+//!   the next squeeze is off by up to ±2E (the last error and its own), so
+//!   the squeeze function is tested [`SqueezeFn::window`] = 2E either side
+//!   of an orientation, and every outcome of the window is an outcome
+//!   ([`SqueezeFn::apply`]): a slid part at its stop, a cocked one where
+//!   the window put it.
 
 use super::arcs::{self, Arcs, CircleArc, TICKS};
 pub use super::diameter::{period, width, wrap, Diameter, Piece};
@@ -128,10 +127,9 @@ pub struct SqueezeFn {
     stop_starts: Vec<u32>,
     gap_starts: Vec<u32>,
     gap_order: Vec<usize>,
-    /// Ticks either side of an orientation at which the squeeze is tested,
-    /// and either side of a slid part's stop where it may lie (module doc).
+    /// Ticks either side of an orientation at which the squeeze is tested
+    /// (module doc).
     pub window: u32,
-    pub spread: u32,
     /// For each stop, where a part it holds may also end beyond its
     /// shallow walls: (the stop below, the stop above).
     pub beyond: Vec<(Option<u32>, Option<u32>)>,
@@ -252,7 +250,7 @@ impl SqueezeFn {
         let gap_starts = gap_order.iter().map(|k| gaps[*k].arc.start).collect();
         let e = contact.angle_error.max(0.0) / d.period * f64::from(TICKS);
         let e = e.ceil().min(f64::from(TICKS / 8)) as u32;
-        let (window, spread) = if cone > 0.0 { (e, e) } else { (2 * e, 0) };
+        let window = 2 * e;
         let mut f = SqueezeFn {
             stops,
             gaps,
@@ -260,7 +258,6 @@ impl SqueezeFn {
             gap_starts,
             gap_order,
             window,
-            spread,
             beyond: vec![(None, None); n],
         };
         f.mark_shallow(d, contact.shallow(d.range().1));
@@ -338,9 +335,7 @@ impl SqueezeFn {
                 }
             }
         };
-        // A slid part's place: `spread` either side of where the
-        // commanded jaws would leave it.
-        let slid = |t: u32| widen(CircleArc::point(arcs::sub(alpha, t)), self.spread);
+        let slid = |t: u32| CircleArc::point(arcs::sub(alpha, t));
         for a in x.arcs() {
             let phi = if a.is_full() {
                 CircleArc::FULL
@@ -375,10 +370,8 @@ impl SqueezeFn {
                         out.extend(self.held_targets(k).map(|(t, _)| slid(t)));
                     }
                 } else {
-                    // Cocked: the part stays where it is, for every jaw
-                    // angle of the window inside the cone.
-                    let cone = widen(*s, self.window);
-                    out.extend(phi.intersect(cone).into_iter().flatten().map(back));
+                    // Cocked: the part stays where the window put it.
+                    out.extend(reach.intersect(*s).into_iter().flatten().map(back));
                 }
             }
             for g in near_gaps.iter().map(|k| &self.gaps[*k]) {

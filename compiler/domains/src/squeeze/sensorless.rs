@@ -183,7 +183,7 @@ impl<'t> SqueezeDomain<'t> {
                 lower_bound: None,
             });
         }
-        let outer = Cocked::new(f, Relax::Outer, cocked::MARGIN)?;
+        let outer = Cocked::new(f, Relax::Outer, cocked::margin(f))?;
         let first = f.apply(&Arcs::full(), 0);
         let sigma = cocked::covering(&first).1;
         let inner = Cocked::new(f, Relax::Exact, 0)
