@@ -46,7 +46,7 @@ pub fn polar_inertia(p: &[Vec2]) -> f64 {
 /// monotone chain).
 pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
     let mut pts: Vec<Vec2> = points.to_vec();
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     pts.dedup();
     if pts.len() < 3 {
         return pts;
@@ -141,12 +141,14 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 /// a crossing (a test compares it with all pairs on degenerate polygons).
 pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
     let n = p.len();
-    // Centres worth trying for the certificate: a part's own centroid, and
-    // the origin of its drawing, which parts are often drawn around.
+    // Centres worth trying for the certificate: a part's own centroid, the
+    // origin of its drawing, which parts are often drawn around, and then
+    // points of its kernel found by linear programming (a spiky star).
     if n < 4
         || [centroid(p), Vec2::zeros()]
             .into_iter()
             .any(|c| radially_monotone(p, c))
+        || super::kernel::kernel_points(p).any(|c| radially_monotone(p, c))
     {
         return None;
     }
@@ -320,7 +322,7 @@ pub fn self_intersection_naive(p: &[Vec2]) -> Option<(usize, usize)> {
 /// few, so each comparison that fails costs O(1) amortised).
 pub fn near_duplicate(p: &[Vec2], eps: f64) -> Option<(usize, usize)> {
     let mut order: Vec<usize> = (0..p.len()).collect();
-    order.sort_by(|a, b| p[*a].x.total_cmp(&p[*b].x));
+    order.sort_unstable_by(|a, b| p[*a].x.total_cmp(&p[*b].x).then(a.cmp(b)));
     let key = |i: usize| (Total(p[i].y), i);
     let mut window: BTreeSet<(Total, usize)> = BTreeSet::new();
     let mut left = 0;
@@ -377,14 +379,20 @@ pub fn rotational_symmetry(p: &[Vec2], center: Vec2, eps: f64) -> usize {
         let d = v - center;
         center + Vec2::new(c * d.x - s * d.y, s * d.x + c * d.y)
     };
+    // Vertex 0's image is within `eps` of a vertex only if that vertex is
+    // within `eps` of its distance from the centre: the nearest vertex is
+    // sought among those (as among all, when it is near enough to pass).
+    let radius: Vec<f64> = p.iter().map(|v| (v - center).norm()).collect();
+    let near = |j: &usize| (radius[*j] - radius[0]).abs() <= eps;
     (2..=n)
         .rev()
         .filter(|k| n.is_multiple_of(*k))
         .find(|&k| {
             let sc = (std::f64::consts::TAU / k as f64).sin_cos();
             let first = turn(p[0], sc);
-            let Some(shift) =
-                (0..n).min_by(|a, b| (p[*a] - first).norm().total_cmp(&(p[*b] - first).norm()))
+            let Some(shift) = (0..n)
+                .filter(near)
+                .min_by(|a, b| (p[*a] - first).norm().total_cmp(&(p[*b] - first).norm()))
             else {
                 return false;
             };

@@ -6,6 +6,7 @@
 //! the rules: units, curves, precision).
 
 pub mod geometry;
+pub mod kernel;
 pub mod several;
 pub mod svg;
 
