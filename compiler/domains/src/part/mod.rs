@@ -3,10 +3,13 @@
 //! its centre of mass.
 //!
 //! SVG input is one closed shape, read by [`svg`] (its module doc gives
-//! the rules: units, curves, precision).
+//! the rules: units, curves, precision). An outline may also be a CSV file
+//! of `x,y` lines (`outline = "part.csv"`, read by [`outline`]): for large
+//! parts, much cheaper to read than a TOML array.
 
 pub mod geometry;
 pub mod kernel;
+pub mod outline;
 pub mod several;
 pub mod svg;
 
@@ -37,6 +40,8 @@ pub const MAX_OFFSET_SIZES: f64 = 1e8;
 pub struct PartSection {
     vertices: Option<Spanned<Vec<Pair>>>,
     svg: Option<Spanned<String>>,
+    /// A CSV file of the vertices, `x,y` a line ([`outline`]).
+    outline: Option<Spanned<String>>,
     center_of_mass: Option<Spanned<Pair>>,
     /// The part's name: required with several `[[part]]` entries.
     pub name: Option<Spanned<String>>,
@@ -66,6 +71,13 @@ impl PartSection {
         self
     }
 
+    /// The `outline` key (a CSV file of the vertices), for a domain that
+    /// builds its section with [`PartSection::new`].
+    pub fn with_outline(mut self, outline: Option<Spanned<String>>) -> PartSection {
+        self.outline = outline;
+        self
+    }
+
     /// A section from its fields, for a domain whose `[part]` has more
     /// keys of its own (the squeeze domain's `prior`).
     pub(crate) fn new(
@@ -76,6 +88,7 @@ impl PartSection {
         PartSection {
             vertices,
             svg,
+            outline: None,
             center_of_mass,
             name: None,
             mirror: None,
@@ -102,27 +115,21 @@ impl Part {
     fn extent(
         points: &[Vec2],
         com: Option<Vec2>,
-        at: &impl Fn(String) -> TaskError,
+        at: &impl Fn(String, &[usize]) -> TaskError,
     ) -> Result<f64, TaskError> {
         if points.len() < 3 {
-            return Err(at(format!(
-                "a part needs at least 3 vertices, found {}",
-                points.len()
-            )));
+            let m = format!("a part needs at least 3 vertices, found {}", points.len());
+            return Err(at(m, &[]));
         }
         for (i, p) in points.iter().enumerate() {
             if !p.x.is_finite() || !p.y.is_finite() {
-                return Err(at(format!(
-                    "vertex {i} has a non-finite coordinate ({}, {})",
-                    p.x, p.y
-                )));
+                let m = format!("vertex {i} has a non-finite coordinate ({}, {})", p.x, p.y);
+                return Err(at(m, &[i]));
             }
         }
         if let Some(c) = com.filter(|c| !c.x.is_finite() || !c.y.is_finite()) {
-            return Err(at(format!(
-                "the centre of mass ({}, {}) must be finite",
-                c.x, c.y
-            )));
+            let m = format!("the centre of mass ({}, {}) must be finite", c.x, c.y);
+            return Err(at(m, &[]));
         }
         let origin = points[0];
         let (lo, hi) = points
@@ -132,14 +139,14 @@ impl Part {
         if size > MAX_SIZE_MM {
             return Err(at(format!(
             "the part is {size:e} mm across; parts may be at most {MAX_SIZE_MM:e} mm across (are the coordinates in mm?)"
-        )));
+        ), &[]));
         }
         let far = lo.abs().max().max(hi.abs().max());
         // (A part of no size is refused below, for its duplicate points.)
         if size > 0.0 && far > MAX_OFFSET_SIZES * size {
             return Err(at(format!(
             "the part is {size:e} mm across but {far:e} mm from the origin: its coordinates cannot hold its shape accurately; draw it nearer the origin"
-        )));
+        ), &[]));
         }
         Ok(size)
     }
@@ -149,13 +156,24 @@ impl Part {
     /// a part drawn far from the origin is computed as accurately as one
     /// drawn at it. Its checks stop once past `limit` (`--time-limit`).
     pub fn new(
-        mut points: Vec<Vec2>,
-        mut com: Option<Vec2>,
+        points: Vec<Vec2>,
+        com: Option<Vec2>,
         limit: Option<Deadline>,
         at: impl Fn(String) -> TaskError,
     ) -> Result<Part, TaskError> {
+        Part::located(points, com, limit, |m, _| at(m))
+    }
+
+    /// [`Part::new`], `at` also given the indexes of the vertices an error
+    /// names (in the order given), to locate it by them.
+    pub fn located(
+        mut points: Vec<Vec2>,
+        mut com: Option<Vec2>,
+        limit: Option<Deadline>,
+        at: impl Fn(String, &[usize]) -> TaskError,
+    ) -> Result<Part, TaskError> {
         let deadline = |doing: &str| {
-            crate::source::check_deadline(limit, doing).map_err(|e| at(e.to_string()))
+            crate::source::check_deadline(limit, doing).map_err(|e| at(e.to_string(), &[]))
         };
         deadline("reading the part")?;
         let size = Part::extent(&points, com, &at)?;
@@ -165,26 +183,28 @@ impl Part {
         }
         com = com.map(|c| c - origin);
         if let Some((i, j)) = geometry::near_duplicate(&points, EPS_MM) {
-            return Err(at(format!(
+            let m = format!(
                 "vertices {i} and {j} are the same point ({}, {})",
                 points[i].x + origin.x,
                 points[i].y + origin.y
-            )));
+            );
+            return Err(at(m, &[i, j]));
         }
         deadline("checking the part's vertices")?;
         if let Some((i, j)) = geometry::self_intersection(&points) {
             let n = points.len();
-            return Err(at(format!(
+            let m = format!(
                 "the outline intersects itself: edge {i} (vertices {i}-{}) crosses edge {j} (vertices {j}-{})",
                 (i + 1) % n,
                 (j + 1) % n
-            )));
+            );
+            return Err(at(m, &[i, (i + 1) % n, j, (j + 1) % n]));
         }
         deadline("checking that the part's outline does not cross itself")?;
         let area = geometry::signed_area(&points);
         let scale = points.iter().map(|p| p.norm()).fold(1.0, f64::max);
         if area.abs() <= EPS_MM * scale {
-            return Err(at("the part has zero area".into()));
+            return Err(at("the part has zero area".into(), &[]));
         }
         let mut vertices = points;
         if area < 0.0 {
@@ -195,24 +215,26 @@ impl Part {
         let centroid = geometry::centroid(&vertices);
         let center_of_mass = com.unwrap_or(centroid);
         if !center_of_mass.x.is_finite() || !center_of_mass.y.is_finite() {
-            return Err(at("center_of_mass must be finite".into()));
+            return Err(at("center_of_mass must be finite".into(), &[]));
         }
         if !geometry::in_convex(&hull, center_of_mass, 1e-9 * scale) {
-            return Err(at(format!(
+            let m = format!(
                 "the centre of mass ({}, {}) lies outside the part's convex hull",
                 center_of_mass.x + origin.x,
                 center_of_mass.y + origin.y
-            )));
+            );
+            return Err(at(m, &[]));
         }
         // Relative to the part's size, and far above the rounding of the
         // products that test it (about 1e-16 of the size): a regular
         // polygon of up to three million vertices keeps them all.
         let simple = geometry::without_collinear(&vertices, COLLINEAR * size);
         if simple.len() < 3 {
-            return Err(at(format!(
+            let m = format!(
                 "the outline is a line: every vertex lies within {:.1e} mm of the line through its neighbours",
                 COLLINEAR * size
-            )));
+            );
+            return Err(at(m, &[]));
         }
         deadline("checking the part's symmetry")?;
         let symmetry = geometry::rotational_symmetry(&simple, center_of_mass, 1e-7 * scale);
@@ -255,8 +277,8 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
         Some(c) if e.message.contains("centre of mass") => src.error(c.span(), e.message),
         _ => e,
     };
-    match (&s.vertices, &s.svg) {
-        (Some(v), None) => {
+    match (&s.vertices, &s.svg, &s.outline) {
+        (Some(v), None, None) => {
             let points = v
                 .get_ref()
                 .iter()
@@ -264,7 +286,7 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
                 .collect();
             Part::new(points, com, src.deadline, |m| src.error(v.span(), m)).map_err(com_err)
         }
-        (None, Some(svg)) => {
+        (None, Some(svg), None) => {
             let path = dir.join(svg.get_ref());
             let text = crate::source::read_text(&path, src.limit)
                 .map_err(|e| src.error(svg.span(), e.to_string()))?;
@@ -280,13 +302,38 @@ pub fn load(src: &Source, section: &Spanned<PartSection>, dir: &Path) -> Result<
             })
             .map_err(com_err)
         }
-        (Some(v), Some(_)) => {
-            Err(src.error(v.span(), "give either part.vertices or part.svg, not both"))
+        (None, None, Some(csv)) => {
+            let path = dir.join(csv.get_ref());
+            let text = crate::source::read_text(&path, src.limit)
+                .map_err(|e| src.error(csv.span(), e.to_string()))?;
+            let mut outline = outline::Csv::parse(&path, &text)?;
+            let points = std::mem::take(&mut outline.points);
+            Part::located(points, com, src.deadline, |m, named| {
+                outline.error(m, named)
+            })
+            .map_err(com_err)
         }
-        (None, None) => Err(src.error(
+        (None, None, None) => Err(src.error(
             section.span(),
-            "the part needs vertices = [[x, y], ...] or svg = \"file.svg\"",
+            "the part needs vertices = [[x, y], ...], svg = \"file.svg\" or outline = \"file.csv\"",
         )),
+        _ => {
+            let given = [
+                s.vertices.as_ref().map(|v| ("vertices", v.span())),
+                s.svg.as_ref().map(|v| ("svg", v.span())),
+                s.outline.as_ref().map(|v| ("outline", v.span())),
+            ];
+            let given: Vec<_> = given.into_iter().flatten().collect();
+            let names: Vec<String> = given.iter().map(|(k, _)| format!("part.{k}")).collect();
+            let at = given.get(1).map_or(section.span(), |g| g.1.clone());
+            Err(src.error(
+                at,
+                format!(
+                    "give one of part.vertices, part.svg and part.outline, not {}",
+                    names.join(" and ")
+                ),
+            ))
+        }
     }
 }
 
