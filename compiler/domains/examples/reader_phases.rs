@@ -1,14 +1,16 @@
 //! What reading a task costs, phase by phase: for each task file given,
 //! the median over `--runs` runs (default 21) of reading the file, parsing
 //! its TOML, each of the outline checks `Part::new` makes, the whole load
-//! (`registry::load`: file, TOML, part and the domain's own set-up) and the
+//! (`registry::load`: file, TOML, part and the domain's own set-up), the
 //! plan (`Task::compile`, which for the squeeze domain includes its own
-//! check of the table). Then, per phase, the median and the worst of those
+//! check of the table), and reading the same vertices as a CSV outline
+//! (`[part] outline = "part.csv"`). Then, per phase, the median and the worst of those
 //! medians over the files. Times in ms.
 //!
 //! cargo run --release -p gwn-domains --example reader_phases -- /tmp/rb/n10000-p*.toml
 
 use gwn_domains::part::geometry::{self, Vec2};
+use gwn_domains::part::outline::Csv;
 use gwn_domains::part::PartSection;
 use gwn_domains::source::{self, Source, TaskError};
 use gwn_planner::search::Options;
@@ -21,7 +23,7 @@ struct Only {
     part: Spanned<PartSection>,
 }
 
-const PHASES: [&str; 12] = [
+const PHASES: [&str; 14] = [
     "read file",
     "TOML parse",
     "near_duplicate",
@@ -34,6 +36,8 @@ const PHASES: [&str; 12] = [
     "Part::new (all checks)",
     "registry::load (whole)",
     "compile (plan + check)",
+    "CSV: read + parse",
+    "CSV: part::load (whole)",
 ];
 
 fn ms(since: Instant) -> f64 {
@@ -56,8 +60,8 @@ fn plain(m: String) -> TaskError {
 }
 
 /// One run over `path`: each phase's time (ms).
-fn run(path: &Path) -> Result<[f64; 12], TaskError> {
-    let mut t = [0.0; 12];
+fn run(path: &Path) -> Result<[f64; 14], TaskError> {
+    let mut t = [0.0; 14];
     let (text, dt) = timed(|| source::read_text(path, source::DEFAULT_INPUT_LIMIT));
     let text = text?;
     t[0] = dt;
@@ -94,7 +98,37 @@ fn run(path: &Path) -> Result<[f64; 12], TaskError> {
     let (compiled, dt) = timed(|| task.compile(&Options::default(), &mut |_| {}));
     t[11] = dt;
     compiled.map_err(|e| plain(e.to_string()))?;
+    (t[12], t[13]) = csv(&p)?;
     Ok(t)
+}
+
+/// The same vertices as a CSV outline (written as `gwn bench` writes
+/// numbers): reading and parsing it, and the whole `part::load` of
+/// `[part] outline = "part.csv"`.
+fn csv(p: &[Vec2]) -> Result<(f64, f64), TaskError> {
+    let dir = tempfile::tempdir().map_err(|e| plain(e.to_string()))?;
+    let file = dir.path().join("part.csv");
+    let text: String = p.iter().map(|v| format!("{:?},{:?}\n", v.x, v.y)).collect();
+    std::fs::write(&file, text).map_err(|e| plain(e.to_string()))?;
+    let (parsed, read) = timed(|| {
+        let text = source::read_text(&file, source::DEFAULT_INPUT_LIMIT)?;
+        Csv::parse(&file, &text)
+    });
+    parsed?;
+    let task = "[part]\noutline = \"part.csv\"\n";
+    let toml_file = dir.path().join("t.toml");
+    let src = Source {
+        file: &toml_file,
+        text: task,
+        limit: source::DEFAULT_INPUT_LIMIT,
+        deadline: None,
+    };
+    let (part, whole) = timed(|| {
+        let only: Only = src.parse()?;
+        gwn_domains::part::load(&src, &only.part, dir.path())
+    });
+    part?;
+    Ok((read, whole))
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -126,10 +160,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("give task files".into());
     }
     // Per file, the median of each phase over the runs.
-    let mut per_file: Vec<[f64; 12]> = Vec::new();
+    let mut per_file: Vec<[f64; 14]> = Vec::new();
     for f in &files {
         let all = (0..runs).map(|_| run(f)).collect::<Result<Vec<_>, _>>()?;
-        let mut m = [0.0; 12];
+        let mut m = [0.0; 14];
         for (k, slot) in m.iter_mut().enumerate() {
             *slot = median(all.iter().map(|r| r[k]).collect());
         }

@@ -45,8 +45,15 @@ pub fn polar_inertia(p: &[Vec2]) -> f64 {
 /// Convex hull, counter-clockwise, without collinear points (Andrew's
 /// monotone chain).
 pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
-    let mut pts: Vec<Vec2> = points.to_vec();
-    pts.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    let mut keys: Vec<(u64, u64)> = points
+        .iter()
+        .map(|v| (ordered(v.x), ordered(v.y)))
+        .collect();
+    keys.sort_unstable();
+    let mut pts: Vec<Vec2> = keys
+        .into_iter()
+        .map(|(x, y)| Vec2::new(unordered(x), unordered(y)))
+        .collect();
     pts.dedup();
     if pts.len() < 3 {
         return pts;
@@ -321,12 +328,35 @@ pub fn self_intersection_naive(p: &[Vec2]) -> Option<(usize, usize)> {
 /// or below it, `O(n log n)` (points in that box more than `eps` apart are
 /// few, so each comparison that fails costs O(1) amortised).
 pub fn near_duplicate(p: &[Vec2], eps: f64) -> Option<(usize, usize)> {
-    let mut order: Vec<usize> = (0..p.len()).collect();
-    order.sort_unstable_by(|a, b| p[*a].x.total_cmp(&p[*b].x).then(a.cmp(b)));
+    let mut keyed: Vec<(u64, usize)> = p.iter().map(|v| ordered(v.x)).zip(0..).collect();
+    keyed.sort_unstable();
+    let order: Vec<usize> = keyed.into_iter().map(|(_, i)| i).collect();
+    // Runs of vertices each within `eps` in x of the one before: vertices
+    // of different runs are farther apart than that, so each run of two
+    // or more is swept alone (most vertices of a curved part are alone).
+    let mut start = 0;
+    for k in 1..=order.len() {
+        let apart = order
+            .get(k)
+            .is_none_or(|&i| p[i].x - p[order[k - 1]].x > eps);
+        if apart {
+            if k - start >= 2 {
+                if let Some(pair) = near_in_run(p, &order[start..k], eps) {
+                    return Some(pair);
+                }
+            }
+            start = k;
+        }
+    }
+    None
+}
+
+/// [`near_duplicate`] over the vertices `order` (sorted by x).
+fn near_in_run(p: &[Vec2], order: &[usize], eps: f64) -> Option<(usize, usize)> {
     let key = |i: usize| (Total(p[i].y), i);
     let mut window: BTreeSet<(Total, usize)> = BTreeSet::new();
     let mut left = 0;
-    for &i in &order {
+    for &i in order {
         while p[i].x - p[order[left]].x > eps {
             window.remove(&key(order[left]));
             left += 1;
@@ -341,6 +371,23 @@ pub fn near_duplicate(p: &[Vec2], eps: f64) -> Option<(usize, usize)> {
         window.insert(key(i));
     }
     None
+}
+
+/// `x`'s bits as an integer in the order of `f64::total_cmp` (the sign
+/// bit flipped for positive numbers, all bits for negative ones): integer
+/// keys sort faster than comparisons of floats.
+fn ordered(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
+}
+
+/// The `f64` of an [`ordered`] key.
+fn unordered(k: u64) -> f64 {
+    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
 
 /// An `f64` ordered by `total_cmp`, for keys.

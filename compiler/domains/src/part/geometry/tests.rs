@@ -249,3 +249,28 @@ fn hull_diameter_is_the_farthest_pair() {
         assert_eq!(hull_diameter(&h), brute, "{h:?}");
     }
 }
+
+/// The integer keys sort as `total_cmp` does and give back the number.
+#[test]
+fn ordered_keys_sort_as_total_cmp() {
+    let xs = [
+        f64::NEG_INFINITY,
+        -1e300,
+        -2.5,
+        -f64::MIN_POSITIVE,
+        -5e-324,
+        -0.0,
+        0.0,
+        5e-324,
+        1.0,
+        1e300,
+        f64::INFINITY,
+        f64::NAN,
+    ];
+    for a in xs {
+        assert_eq!(unordered(ordered(a)).to_bits(), a.to_bits());
+        for b in xs {
+            assert_eq!(ordered(a).cmp(&ordered(b)), a.total_cmp(&b), "{a} {b}");
+        }
+    }
+}
