@@ -1,10 +1,26 @@
 //! A point of a polygon's kernel (the points that see the whole outline),
 //! found by linear programming: the certificate of simplicity
-//! ([`super::geometry::radially_monotone`]) needs a centre the vertices go
+//! (`geometry::radially_monotone`) needs a centre the vertices go
 //! round, and a star-shaped part whose centroid is not in its kernel (a
 //! spiky random star) would otherwise go to the sweep.
 
-use super::geometry::{cross, signed_area, Vec2};
+use nalgebra::Vector2;
+
+type Vec2 = Vector2<f64>;
+
+/// z-component of the cross product (as [`super::geometry`] has it: this
+/// module stands below the geometry, which uses it).
+fn cross(a: Vec2, b: Vec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Twice the signed area (positive for counter-clockwise).
+fn twice_area(p: &[Vec2]) -> f64 {
+    p.iter()
+        .zip(p.iter().cycle().skip(1))
+        .map(|(a, b)| cross(*a, *b))
+        .sum()
+}
 
 /// A half-plane `n · c >= d`, `n` of unit length.
 #[derive(Clone, Copy)]
@@ -29,7 +45,7 @@ const WORK_PER_EDGE: usize = 64;
 /// certificate checks each.
 pub fn kernel_points(p: &[Vec2]) -> impl Iterator<Item = Vec2> + '_ {
     let n = p.len();
-    let sign = if signed_area(p) >= 0.0 { 1.0 } else { -1.0 };
+    let sign = if twice_area(p) >= 0.0 { 1.0 } else { -1.0 };
     let (lo, hi) = p
         .iter()
         .fold((p[0], p[0]), |(lo, hi), v| (lo.inf(v), hi.sup(v)));
@@ -134,49 +150,5 @@ fn shuffle(v: &mut [usize]) {
         state ^= state << 17;
         let j = usize::try_from(state % (i as u64 + 1)).unwrap_or(0);
         v.swap(i, j);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::part::geometry::{radially_monotone, random_polygon, self_intersection_naive};
-    use rand::SeedableRng;
-
-    /// A random star, moved so that neither its centroid nor the origin
-    /// is in its kernel often: the linear program finds a centre the
-    /// certificate accepts on every one.
-    #[test]
-    fn a_spiky_star_has_a_kernel_point_the_certificate_accepts() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        for n in [10, 100, 1000, 10_000] {
-            let p: Vec<Vec2> = random_polygon(n, 40.0, &mut rng)
-                .into_iter()
-                .map(|v| v + Vec2::new(17.0, -5.0))
-                .collect();
-            let mut cw = p.clone();
-            cw.reverse();
-            for q in [&p, &cw] {
-                let c = kernel_points(q).find(|c| radially_monotone(q, *c));
-                assert!(c.is_some(), "{n} vertices: no kernel point");
-            }
-        }
-    }
-
-    /// A comb (not star-shaped) has no kernel: none is offered.
-    #[test]
-    fn a_comb_has_no_kernel_point() {
-        let mut p = vec![Vec2::new(0.0, 0.0), Vec2::new(50.0, 0.0)];
-        for k in (0..5).rev() {
-            let x = 10.0 * f64::from(k);
-            p.extend([
-                Vec2::new(x + 10.0, 30.0),
-                Vec2::new(x + 6.0, 30.0),
-                Vec2::new(x + 6.0, 5.0),
-                Vec2::new(x, 5.0),
-            ]);
-        }
-        assert_eq!(self_intersection_naive(&p), None);
-        assert_eq!(kernel_points(&p).count(), 0, "{p:?}");
     }
 }

@@ -274,3 +274,46 @@ fn ordered_keys_sort_as_total_cmp() {
         }
     }
 }
+
+/// A random star, moved so that neither its centroid nor the origin
+/// is in its kernel often: the linear program finds a centre the
+/// certificate accepts on every one.
+#[test]
+fn a_spiky_star_has_a_kernel_point_the_certificate_accepts() {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for n in [10, 100, 1000, 10_000] {
+        let p: Vec<Vec2> = random_polygon(n, 40.0, &mut rng)
+            .into_iter()
+            .map(|v| v + Vec2::new(17.0, -5.0))
+            .collect();
+        let mut cw = p.clone();
+        cw.reverse();
+        for q in [&p, &cw] {
+            let c = crate::part::kernel::kernel_points(q).find(|c| radially_monotone(q, *c));
+            assert!(c.is_some(), "{n} vertices: no kernel point");
+            // The part's centroid does not do at this size: the sweep
+            // would have had to decide it.
+            if n >= 1000 {
+                assert!(!radially_monotone(q, centroid(q)), "{n} vertices");
+            }
+        }
+    }
+}
+
+/// A comb (not star-shaped) has no kernel: none is offered.
+#[test]
+fn a_comb_has_no_kernel_point() {
+    let mut p = vec![Vec2::new(0.0, 0.0), Vec2::new(50.0, 0.0)];
+    for k in (0..5).rev() {
+        let x = 10.0 * f64::from(k);
+        p.extend([
+            Vec2::new(x + 10.0, 30.0),
+            Vec2::new(x + 6.0, 30.0),
+            Vec2::new(x + 6.0, 5.0),
+            Vec2::new(x, 5.0),
+        ]);
+    }
+    assert_eq!(self_intersection_naive(&p), None);
+    assert_eq!(crate::part::kernel::kernel_points(&p).count(), 0, "{p:?}");
+}
