@@ -40,16 +40,18 @@ impl Csv {
             }
             let mut xy = [0.0; 2];
             let mut count = 0;
-            let mut column = 1;
+            // The byte where the field starts (its column is counted in
+            // characters, on an error only).
+            let mut at = 0;
             for field in data.split(',') {
                 if let Some(slot) = xy.get_mut(count) {
                     *slot = number(field).map_err(|m| {
                         let lead = field.len() - field.trim_start().len();
-                        error(line, column + lead, m)
+                        error(line, data[..at + lead].chars().count() + 1, m)
                     })?;
                 }
                 count += 1;
-                column += field.chars().count() + 1;
+                at += field.len() + 1;
             }
             if count != 2 {
                 return Err(error(
@@ -136,6 +138,8 @@ mod tests {
             ("0,0\nNaN,1\n", 2, 1, "\"NaN\" is not a finite number"),
             ("0,0\n1,\n", 2, 3, "a value is missing"),
             ("0,0\n1;2\n", 2, 1, "\"1;2\" is not a number"),
+            ("0,0\n1,\u{b5}m\n", 2, 3, "\"\u{b5}m\" is not a number"),
+            ("0,0\n\u{a0}1,x\n", 2, 4, "\"x\" is not a number"),
         ];
         for (text, line, column, what) in cases {
             let e = parse(text).err().expect(text);
