@@ -15,12 +15,16 @@
 
 mod figures;
 mod labels;
+mod grasp;
+mod window;
+
+use grasp::gripper_problems;
+use window::{dedup, windowed};
 
 use super::mechanics::{self, wrap};
 use super::settle::Settler;
-use super::{SqueezeTask, DEFAULT_COUNTS_PER_MM};
+use super::SqueezeTask;
 use crate::report::{Ends, Reach, Verdict};
-use gwn_runtime::gripper::config;
 use gwn_runtime::{Action, Node, Plan, Sensor};
 
 /// Orientations sampled by `verify`, evenly over one period.
@@ -288,75 +292,6 @@ fn expand(
     Ok(out)
 }
 
-/// What a node does to an item when the wrist may be off by up to `±E`
-/// (`[gripper] angle_error_deg`), exactly: the node sees the item's jaw
-/// angles widened by `E` either side, cut where its behaviour may change.
-/// A piece that stays (cocked, or a reading) keeps the orientations of the
-/// item that some angle of the window puts in it; a piece that slides
-/// leaves the part at its stop in the jaws' frame, turned in the world by
-/// the errors that put an orientation of the item in the piece.
-fn windowed(
-    t: &SqueezeTask,
-    settler: &Settler<'_>,
-    plan: &Plan<'_>,
-    node: Node,
-    it: Item,
-    cuts: &Cuts,
-) -> Result<Vec<(u16, Item)>, String> {
-    let e = t.contact.angle_error;
-    let (jaw, cut) = match node {
-        Node::Act { action, .. } => match plan.action(action) {
-            Some(Action::Squeeze { angle }) => (f64::from(angle), &cuts.squeeze),
-            _ => return successors(t, settler, plan, node, it),
-        },
-        Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
-        Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
-    };
-    // Orientations seen through the window: θ − e for |e| ≤ E.
-    let seen = Item {
-        theta: it.theta - e,
-        span: it.span + 2.0 * e,
-        ..it
-    };
-    let (lo, hi) = (it.theta, it.theta + it.span);
-    let mut out = Vec::new();
-    for (start, span) in pieces(&seen, jaw, cut) {
-        let mass = it.mass * span / seen.span;
-        let one = Item {
-            theta: wrap(start + span / 2.0, t.period),
-            span: 0.0,
-            rel: None,
-            mass,
-            ..it
-        };
-        for (c, x) in successors(t, settler, plan, node, one)? {
-            let (a, b) = match x.rel {
-                // Slid: the errors e = θ − θ_seen that put the item here.
-                Some(_) => ((lo - start - span).max(-e), (hi - start).min(e)),
-                // Stayed: the orientations some error puts here.
-                None => ((start - e).max(lo), (start + span + e).min(hi)),
-            };
-            if a > b {
-                continue;
-            }
-            let x = match x.rel {
-                Some(_) => Item {
-                    theta: wrap(x.theta + a, t.period),
-                    span: b - a,
-                    ..x
-                },
-                None => Item {
-                    theta: wrap(a, t.period),
-                    span: b - a,
-                    ..x
-                },
-            };
-            out.push((c, x));
-        }
-    }
-    Ok(out)
-}
-
 /// What [`verify`] follows: the items at each node, the problems met on
 /// the way, and the counts it reports.
 struct Walk {
@@ -514,62 +449,6 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
     }
 }
 
-/// Merges repeated items, adding their masses: equal items have one
-/// future. Items of parts slid to the same stop (the same `rel`, jaws and
-/// steps) whose orientations overlap become one: the wrist's error would
-/// otherwise cut them finer at every squeeze.
-fn dedup(items: &mut Vec<Item>, period: f64) {
-    let b = |v: Option<f64>| v.map(f64::to_bits);
-    let mut seen: std::collections::HashMap<_, usize> = std::collections::HashMap::new();
-    let mut out: Vec<Item> = Vec::with_capacity(items.len());
-    let mut slid: std::collections::BTreeMap<_, Vec<Item>> = std::collections::BTreeMap::new();
-    for x in items.drain(..) {
-        if x.rel.is_some() && x.span > 0.0 {
-            // Stops the descent reached by different paths differ in the
-            // last bits: one stop to within 0.1 µrad.
-            let stop = x.rel.map(|r| (wrap(r, period) * 1e7).round() as i64);
-            slid.entry((stop, b(x.jaw), b(x.held), x.steps))
-                .or_default()
-                .push(x);
-            continue;
-        }
-        let key = (
-            x.theta.to_bits(),
-            x.span.to_bits(),
-            b(x.jaw),
-            b(x.held),
-            b(x.rel),
-            x.steps,
-        );
-        match seen.get(&key) {
-            Some(&k) => out[k].mass += x.mass,
-            None => {
-                seen.insert(key, out.len());
-                out.push(x);
-            }
-        }
-    }
-    for (_, mut group) in slid {
-        group.sort_by(|p, q| wrap(p.theta, period).total_cmp(&wrap(q.theta, period)));
-        let mut merged: Vec<Item> = Vec::with_capacity(group.len());
-        for x in group {
-            let x = Item {
-                theta: wrap(x.theta, period),
-                ..x
-            };
-            match merged.last_mut() {
-                Some(m) if x.theta <= m.theta + m.span + 1e-12 => {
-                    m.span = m.span.max(x.theta + x.span - m.theta);
-                    m.mass += x.mass;
-                }
-                _ => merged.push(x),
-            }
-        }
-        out.extend(merged);
-    }
-    *items = out;
-}
-
 /// Whether the runs that end at goal node `i` (`items`, named `label`)
 /// end in one orientation, released if the task says so.
 fn goal_problems(t: &SqueezeTask, i: usize, items: &[Item], label: &str) -> Vec<String> {
@@ -615,74 +494,6 @@ fn goal_problems(t: &SqueezeTask, i: usize, items: &[Item], label: &str) -> Vec<
     problems
 }
 
-/// The gripper section against the task and the runs: it decodes, has the
-/// task's calibration and a grasp per goal, its wrist range reaches every
-/// squeeze, and each goal's grasp is how the runs that end there hold the
-/// part.
-/// (`grasps`: whether to hold the goals' grasps to the runs.)
-fn gripper_problems(
-    t: &SqueezeTask,
-    plan: &Plan<'_>,
-    at: &[Vec<Item>],
-    grasps: bool,
-) -> Vec<String> {
-    let Some(c) = config::GripperConfig::decode(plan.rig_config()) else {
-        return vec!["the gripper section does not decode".into()];
-    };
-    let mut out = Vec::new();
-    let counts = t
-        .sensor
-        .as_ref()
-        .map_or(DEFAULT_COUNTS_PER_MM, |s| s.counts_per_mm) as f32;
-    if c.counts_per_mm != counts {
-        out.push(format!(
-            "the gripper section's calibration is {} counts/mm, the task's {counts}",
-            c.counts_per_mm
-        ));
-    }
-    if c.goals() != plan.goal_count() {
-        out.push(format!(
-            "the gripper section has {} grasps for the table's {} goals",
-            c.goals(),
-            plan.goal_count()
-        ));
-    }
-    for i in 0..plan.action_count() {
-        if let Some(Action::Squeeze { angle }) = plan.action(i) {
-            if !c.reaches(angle) {
-                out.push(format!(
-                    "squeeze {i} at {:.3}° is outside the gripper section's wrist range [{}°, {}°]",
-                    f64::from(angle).to_degrees(),
-                    c.wrist_min_deg,
-                    c.wrist_max_deg
-                ));
-            }
-        }
-    }
-    for (i, items) in at.iter().enumerate().filter(|_| grasps) {
-        let Some(Node::Done { goal }) = plan.node(i as u16) else {
-            continue;
-        };
-        let Some(grasp) = c.grasp(goal) else { continue };
-        let held = items
-            .iter()
-            .filter_map(|x| x.rel.or(x.held.map(|j| wrap(j - x.theta, t.period))))
-            .find(|g| circular_gap(*g, f64::from(grasp), t.period) > GRASP_SLACK);
-        if let Some(g) = held {
-            out.push(format!(
-                "node {i}: the runs hold the part at {:.3}°, the gripper section says {:.3}° for goal {goal}",
-                g.to_degrees(),
-                f64::from(grasp).to_degrees()
-            ));
-        }
-    }
-    out
-}
-
-/// How far (radians) a goal's grasp may be from the runs': the section
-/// holds it as an `f32` from the sampled pose.
-const GRASP_SLACK: f64 = 1e-3;
-
 fn steps_to_go(plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<u32> {
     let n = at.len();
     let mut to_go = vec![0u32; n];
@@ -717,11 +528,12 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
             Some(Node::Done { .. }) => items.first().map(|x| {
                 let rel = x.rel.or(x.held.map(|j| wrap(j - x.theta, t.period)));
                 // A slid part lies within the wrist's error of where the
-                // commanded jaws leave it: the middle.
-                let mid = x
-                    .rel
-                    .map_or(x.theta, |_| wrap(x.theta + x.span / 2.0, t.period));
-                (mid, rel)
+                // commanded jaws leave it: there.
+                let nominal = match (x.rel, x.held) {
+                    (Some(r), Some(j)) => wrap(j - r, t.period),
+                    _ => x.theta,
+                };
+                (nominal, rel)
             }),
             // Hopeful leaves claim no pose: nothing proves where they end.
             Some(Node::Act { .. } | Node::Sense { .. } | Node::Hopeful { .. } | Node::GiveUp)

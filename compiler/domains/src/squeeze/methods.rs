@@ -58,7 +58,7 @@ fn wrist_cost(t: &SqueezeTask, c: &Compiled) -> Option<String> {
     let ideal = super::interval::Intervals::new(ps, super::interval::Relax::Exact)?
         .steps()
         .ok()? as u32;
-    let cost = steps.checked_sub(ideal)?;
+    let cost = steps.checked_sub(ideal).filter(|c| *c > 0)?;
     Some(format!(
         "the wrist's error of ±{:.3}° costs {cost} squeeze{} against an exact wrist ({ideal})",
         e.to_degrees(),

@@ -29,6 +29,7 @@ struct File {
 struct SqueezePart {
     vertices: Option<Spanned<Vec<Pair>>>,
     svg: Option<Spanned<String>>,
+    outline: Option<Spanned<String>>,
     center_of_mass: Option<Spanned<Pair>>,
     prior: Option<Spanned<Vec<Spanned<Vec<f64>>>>>,
     name: Option<Spanned<String>>,
@@ -81,7 +82,8 @@ pub fn parse_any(src: &Source) -> Result<Box<dyn crate::task::Task>, TaskError> 
             let p = e.get_mut();
             let section =
                 PartSection::new(p.vertices.take(), p.svg.take(), p.center_of_mass.take())
-                    .with_identity(p.name.take(), p.mirror.take(), p.tolerance_mm.take());
+                    .with_identity(p.name.take(), p.mirror.take(), p.tolerance_mm.take())
+                    .with_outline(p.outline.take());
             Spanned::new(span, section)
         })
         .collect();
@@ -120,7 +122,10 @@ pub fn parse(src: &Source) -> Result<SqueezeTask, TaskError> {
     let e = entries.remove(0);
     let span = e.span();
     let p = e.into_inner();
-    let section = Spanned::new(span, PartSection::new(p.vertices, p.svg, p.center_of_mass));
+    let section = Spanned::new(
+        span,
+        PartSection::new(p.vertices, p.svg, p.center_of_mass).with_outline(p.outline),
+    );
     let part = part::load(src, &section, dir)?;
     single(
         src,
@@ -276,6 +281,22 @@ struct Keys {
     goal: Option<Goal>,
 }
 
+/// Several parts are planned for an exact wrist and the default
+/// shallow-wall rule: the `[gripper]` keys that say otherwise are refused.
+fn exact_wrist_only(src: &Source, g: Option<&Gripper>) -> Result<(), TaskError> {
+    if let Some(e) = g
+        .and_then(|g| g.angle_error_deg.as_ref())
+    {
+        if ranges::ANGLE_ERROR_DEG.check(src, e)? > 0.0 {
+            return Err(src.error(e.span(), format!("gripper.angle_error_deg = {}: a squeeze task with several parts (or a mirror image) is planned for an exact wrist; set gripper.angle_error_deg = 0 or name one part", number(*e.get_ref()))));
+        }
+    }
+    if let Some(s) = g.and_then(|g| g.shallow_mm.as_ref()) {
+        return Err(src.error(s.span(), "gripper.shallow_mm: a squeeze task with several parts (or a mirror image) uses the default shallow-wall rule (0.1% of each part's largest width)"));
+    }
+    Ok(())
+}
+
 fn several_task(
     src: &Source,
     file: Keys,
@@ -288,18 +309,7 @@ fn several_task(
             return Err(src.error(p.span(), "part.prior is for a task of one part; with several parts (or a mirror image) every orientation of every part is taken as possible"));
         }
     }
-    if let Some(e) = file
-        .gripper
-        .as_ref()
-        .and_then(|g| g.angle_error_deg.as_ref())
-    {
-        if ranges::ANGLE_ERROR_DEG.check(src, e)? > 0.0 {
-            return Err(src.error(e.span(), format!("gripper.angle_error_deg = {}: a squeeze task with several parts (or a mirror image) is planned for an exact wrist; set gripper.angle_error_deg = 0 or name one part", number(*e.get_ref()))));
-        }
-    }
-    if let Some(s) = file.gripper.as_ref().and_then(|g| g.shallow_mm.as_ref()) {
-        return Err(src.error(s.span(), "gripper.shallow_mm: a squeeze task with several parts (or a mirror image) uses the default shallow-wall rule (0.1% of each part's largest width)"));
-    }
+    exact_wrist_only(src, file.gripper.as_ref())?;
     let friction = file.gripper.and_then(|g| g.friction);
     if let Some(f) = &friction {
         if ranges::FRICTION.check(src, f)? > 0.0 {

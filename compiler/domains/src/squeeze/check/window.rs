@@ -1,0 +1,139 @@
+//! Following items through a table when the wrist errs, and merging the
+//! items that then meet ([`super::verify`]).
+
+use super::{pieces, successors, Cuts, Item};
+use crate::squeeze::mechanics::wrap;
+use crate::squeeze::settle::Settler;
+use crate::squeeze::SqueezeTask;
+use gwn_runtime::{Action, Node, Plan};
+
+/// What a node does to an item when the wrist may be off by up to `±E`
+/// (`[gripper] angle_error_deg`), exactly: the node sees the item's jaw
+/// angles widened by `E` either side, cut where its behaviour may change.
+/// A piece that stays (cocked, or a reading) keeps the orientations of the
+/// item that some angle of the window puts in it; a piece that slides
+/// leaves the part at its stop in the jaws' frame, turned in the world by
+/// the errors that put an orientation of the item in the piece.
+pub(super) fn windowed(
+    t: &SqueezeTask,
+    settler: &Settler<'_>,
+    plan: &Plan<'_>,
+    node: Node,
+    it: Item,
+    cuts: &Cuts,
+) -> Result<Vec<(u16, Item)>, String> {
+    let e = t.contact.angle_error;
+    let (jaw, cut) = match node {
+        Node::Act { action, .. } => match plan.action(action) {
+            Some(Action::Squeeze { angle }) => (f64::from(angle), &cuts.squeeze),
+            _ => return successors(t, settler, plan, node, it),
+        },
+        Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
+        Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
+    };
+    // Orientations seen through the window: θ − e for |e| ≤ E, at most a
+    // period (beyond it every orientation is seen, and every error leaves
+    // a slid part anywhere in the world).
+    let full = it.span + 2.0 * e >= t.period;
+    let seen = Item {
+        theta: if full { it.theta } else { it.theta - e },
+        span: if full { t.period } else { it.span + 2.0 * e },
+        ..it
+    };
+    let (lo, hi) = (it.theta, it.theta + it.span);
+    let mut out = Vec::new();
+    for (start, span) in pieces(&seen, jaw, cut) {
+        let mass = it.mass * span / seen.span;
+        let one = Item {
+            theta: wrap(start + span / 2.0, t.period),
+            span: 0.0,
+            rel: None,
+            mass,
+            ..it
+        };
+        for (c, x) in successors(t, settler, plan, node, one)? {
+            let (a, b) = match x.rel {
+                Some(_) if full => (0.0, t.period),
+                // Slid: the errors e = θ − θ_seen that put the item here.
+                Some(_) => ((lo - start - span).max(-e), (hi - start).min(e)),
+                None if full => (lo, hi),
+                // Stayed: the orientations some error puts here.
+                None => ((start - e).max(lo), (start + span + e).min(hi)),
+            };
+            if a > b {
+                continue;
+            }
+            let x = match x.rel {
+                Some(_) => Item {
+                    theta: wrap(x.theta + a, t.period),
+                    span: b - a,
+                    ..x
+                },
+                None => Item {
+                    theta: wrap(a, t.period),
+                    span: b - a,
+                    ..x
+                },
+            };
+            out.push((c, x));
+        }
+    }
+    Ok(out)
+}
+
+/// Merges repeated items, adding their masses: equal items have one
+/// future. Items of parts slid to the same stop (the same `rel`, jaws and
+/// steps) whose orientations overlap become one: the wrist's error would
+/// otherwise cut them finer at every squeeze.
+pub(super) fn dedup(items: &mut Vec<Item>, period: f64) {
+    let b = |v: Option<f64>| v.map(f64::to_bits);
+    let mut seen: std::collections::HashMap<_, usize> = std::collections::HashMap::new();
+    let mut out: Vec<Item> = Vec::with_capacity(items.len());
+    let mut slid: std::collections::BTreeMap<_, Vec<Item>> = std::collections::BTreeMap::new();
+    for x in items.drain(..) {
+        if x.rel.is_some() && x.span > 0.0 {
+            // Stops the descent reached by different paths differ in the
+            // last bits: one stop to within 0.1 µrad.
+            let stop = x.rel.map(|r| (wrap(r, period) * 1e7).round() as i64);
+            slid.entry((stop, b(x.jaw), b(x.held), x.steps))
+                .or_default()
+                .push(x);
+            continue;
+        }
+        let key = (
+            x.theta.to_bits(),
+            x.span.to_bits(),
+            b(x.jaw),
+            b(x.held),
+            b(x.rel),
+            x.steps,
+        );
+        match seen.get(&key) {
+            Some(&k) => out[k].mass += x.mass,
+            None => {
+                seen.insert(key, out.len());
+                out.push(x);
+            }
+        }
+    }
+    for (_, mut group) in slid {
+        group.sort_by(|p, q| wrap(p.theta, period).total_cmp(&wrap(q.theta, period)));
+        let mut merged: Vec<Item> = Vec::with_capacity(group.len());
+        for x in group {
+            let x = Item {
+                theta: wrap(x.theta, period),
+                ..x
+            };
+            match merged.last_mut() {
+                Some(m) if x.theta <= m.theta + m.span + 1e-12 => {
+                    m.span = m.span.max(x.theta + x.span - m.theta);
+                    m.mass += x.mass;
+                }
+                _ => merged.push(x),
+            }
+        }
+        out.extend(merged);
+    }
+    *items = out;
+}
+
