@@ -1,5 +1,6 @@
-//! The tray rig on mock hardware (embedded-hal-mock): the duty cycles, the
-//! settle delay and the pin reads a shipped plan must produce.
+//! The tray rig on mock hardware (embedded-hal-mock): the duty cycles of
+//! the servos' in-step path, the waits and the pin reads a shipped plan
+//! must produce.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -12,7 +13,7 @@ mod common;
 use embedded_hal_mock::eh1::delay::{CheckedDelay, Transaction as DelayTx};
 use embedded_hal_mock::eh1::digital::{Mock as PinMock, State, Transaction as PinTx};
 use embedded_hal_mock::eh1::pwm::{Mock as PwmMock, Transaction as PwmTx};
-use gwn_runtime::tray::{TrayConfig, TrayRig, DEFAULT_SERVO};
+use gwn_runtime::tray::{TrayConfig, TrayRig, DEFAULT_SERVO, STEP_DEG};
 use gwn_runtime::{run, Action, Fault, Node, Plan};
 
 /// The duty (of 20,000, so in µs) for an angle, from the default
@@ -30,6 +31,42 @@ fn angles(azimuth: f64, tilt_deg: f64) -> (f64, f64) {
     (a.to_degrees(), b.to_degrees())
 }
 
+/// The in-step path's set-points (degrees) from a tilt of `from` to one of
+/// `to` toward `azimuth`: one per degree of tilt, the last at `to`.
+fn path(azimuth: f64, from: f64, to: f64) -> Vec<(f64, f64)> {
+    let n = ((to - from).abs() / f64::from(STEP_DEG)).ceil().max(1.0) as usize;
+    (1..=n)
+        .map(|k| angles(azimuth, from + (to - from) * k as f64 / n as f64))
+        .collect()
+}
+
+/// Gravity's azimuth in the tray (radians) at gimbal angles (degrees).
+fn azimuth_at(a_deg: f64, b_deg: f64) -> f64 {
+    let (a, b) = (a_deg.to_radians(), b_deg.to_radians());
+    (-a.sin()).atan2(b.sin() * a.cos())
+}
+
+/// The servo and delay transactions of a path: each set-point's duties,
+/// then one PWM period's wait (the 1° steps' travel at 300°/s is shorter).
+fn drive(
+    points: &[(f64, f64)],
+    outer: &mut Vec<PwmTx>,
+    inner: &mut Vec<PwmTx>,
+    delays: &mut Vec<DelayTx>,
+) {
+    for (a, b) in points {
+        outer.extend([
+            PwmTx::max_duty_cycle(20_000),
+            PwmTx::set_duty_cycle(duty(*a)),
+        ]);
+        inner.extend([
+            PwmTx::max_duty_cycle(20_000),
+            PwmTx::set_duty_cycle(duty(*b)),
+        ]);
+        delays.push(DelayTx::delay_us(20_000));
+    }
+}
+
 #[test]
 fn the_rectangle_plan_drives_servos_and_reads_the_west_beam() {
     let bytes = common::shipped("tray-rectangle.gwn");
@@ -42,7 +79,6 @@ fn the_rectangle_plan_drives_servos_and_reads_the_west_beam() {
     let Some(Action::Tilt { azimuth }) = plan.action(action) else {
         panic!("not a tilt");
     };
-    let (a, b) = angles(f64::from(azimuth), 10.0);
     let Some(Node::Sense { first_edge, .. }) = plan.node(next) else {
         panic!("then a sensing");
     };
@@ -50,17 +86,18 @@ fn the_rectangle_plan_drives_servos_and_reads_the_west_beam() {
     let Some(Node::Done { goal }) = plan.child(first_edge, 0).and_then(|c| plan.node(c)) else {
         panic!("branch 0 ends the plan");
     };
-    let outer = PwmMock::new(&[
-        PwmTx::max_duty_cycle(20_000),
-        PwmTx::set_duty_cycle(duty(a)),
-    ]);
-    let inner = PwmMock::new(&[
-        PwmTx::max_duty_cycle(20_000),
-        PwmTx::set_duty_cycle(duty(b)),
-    ]);
+    let (mut outer, mut inner, mut delays) = (vec![], vec![], vec![]);
+    drive(
+        &path(f64::from(azimuth), 0.0, 10.0),
+        &mut outer,
+        &mut inner,
+        &mut delays,
+    );
+    delays.push(DelayTx::delay_ms(500));
+    let (outer, inner) = (PwmMock::new(&outer), PwmMock::new(&inner));
     let south = PinMock::new(&[]);
     let west = PinMock::new(&[PinTx::get(State::Low)]);
-    let delay = CheckedDelay::new(&[DelayTx::delay_ms(500)]);
+    let delay = CheckedDelay::new(&delays);
     let mut rig = TrayRig::new(outer, inner, [south, west], delay, config);
     let outcome = run(&plan, &mut rig).unwrap();
     assert_eq!(outcome.goal, goal);
@@ -98,8 +135,10 @@ fn a_tilt_beyond_the_servo_limit_is_refused_and_the_tray_levelled() {
     rig.delay.done();
 }
 
-/// Between two tilts the rig levels the tray and waits: each tilt starts
-/// from level. The trapezoid's sensorless plan tilts nine times.
+/// Each tilt moves the servos in step, along set-points that keep
+/// gravity's azimuth; between two tilts the rig levels the tray the same
+/// way and waits: each tilt starts from level. The trapezoid's sensorless
+/// plan tilts nine times.
 #[test]
 fn the_rig_levels_the_tray_between_tilts() {
     let bytes = common::shipped("tray-trapezoid.blind.gwn");
@@ -111,26 +150,29 @@ fn the_rig_levels_the_tray_between_tilts() {
         let Some(Action::Tilt { azimuth }) = plan.action(action) else {
             panic!("not a tilt");
         };
-        tilts.push(angles(f64::from(azimuth), f64::from(config.tilt_deg)));
+        tilts.push(f64::from(azimuth));
         at = next;
     }
     assert_eq!(tilts.len(), 9);
-    let (mut outer, mut inner) = (vec![], vec![]);
-    let mut delays = vec![];
-    for (k, (a, b)) in tilts.iter().enumerate() {
+    let (mut outer, mut inner, mut delays) = (vec![], vec![], vec![]);
+    let tilt = f64::from(config.tilt_deg);
+    for (k, azimuth) in tilts.iter().enumerate() {
         if k > 0 {
-            outer.extend([PwmTx::max_duty_cycle(20_000), PwmTx::set_duty_cycle(1500)]);
-            inner.extend([PwmTx::max_duty_cycle(20_000), PwmTx::set_duty_cycle(1500)]);
+            let down = path(tilts[k - 1], tilt, 0.0);
+            assert_eq!(down.last(), Some(&(0.0, 0.0)));
+            drive(&down, &mut outer, &mut inner, &mut delays);
             delays.push(DelayTx::delay_ms(config.settle_ms));
         }
-        outer.extend([
-            PwmTx::max_duty_cycle(20_000),
-            PwmTx::set_duty_cycle(duty(*a)),
-        ]);
-        inner.extend([
-            PwmTx::max_duty_cycle(20_000),
-            PwmTx::set_duty_cycle(duty(*b)),
-        ]);
+        let up = path(*azimuth, 0.0, tilt);
+        assert_eq!(up.len(), 10);
+        // Servos in step: at every set-point gravity points at the
+        // commanded azimuth (within 0.001°), only the tilt grows.
+        for (a, b) in &up {
+            let off = (azimuth_at(*a, *b) - azimuth).rem_euclid(std::f64::consts::TAU);
+            let off = off.min(std::f64::consts::TAU - off);
+            assert!(off.to_degrees() < 1e-3, "{azimuth} {a} {b}");
+        }
+        drive(&up, &mut outer, &mut inner, &mut delays);
         delays.push(DelayTx::delay_ms(config.settle_ms));
     }
     let mut rig = TrayRig::new(

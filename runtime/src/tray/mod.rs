@@ -14,13 +14,21 @@
 //! calibration (pulse at `-max_deg`, 0 and `+max_deg`) and never goes beyond
 //! `limit_deg`, whatever the plan says: a tilt that would is refused with an
 //! error, and the executor then sends the rig to its safe state (tray
-//! level). After each tilt the rig waits `settle_ms` for the part to come to
-//! rest. Between two tilts it levels the tray and waits `settle_ms` again
-//! (the servos' travel), so that a tilt always starts from level. A beam pin reads high where the beam is unbroken (reading 1).
+//! level). A tilt moves both servos in step ([`InStep`]): a set-point per
+//! [`STEP_DEG`] of tilt, each the inverse of the same azimuth, so gravity's
+//! direction in the tray stays the commanded one and only its size grows.
+//! After the last set-point the rig waits `settle_ms` for the part to come
+//! to rest. Between two tilts it levels the tray along the same kind of
+//! path (back along the last azimuth) and waits `settle_ms` again, so that
+//! a tilt always starts from level. A beam pin reads high where the beam is unbroken (reading 1).
 
+#[cfg(feature = "tray")]
+mod path;
 #[cfg(feature = "tray")]
 mod rig;
 
+#[cfg(feature = "tray")]
+pub use path::{InStep, SetPoint, SERVO_DEG_PER_S, STEP_DEG};
 #[cfg(feature = "tray")]
 pub use rig::{gimbal, gravity_in_tray, BeamStage, FixedBeams, TrayError, TrayRig};
 

@@ -2,6 +2,7 @@
 //! (checked against nalgebra rotations), servos on `embedded-hal` PWM, beam
 //! pins, the settle delay, and a [`BeamStage`] for beams a plan moves.
 
+use super::path::InStep;
 use super::{Servo, TrayConfig};
 use crate::code::{Code, RigError};
 use crate::exec::Rig;
@@ -84,8 +85,9 @@ pub struct TrayRig<A, B, P, D, const N: usize, M = FixedBeams> {
     pub delay: D,
     pub config: TrayConfig,
     pub stage: M,
-    /// Whether the servos were last sent to a tilt rather than level.
-    tilted: bool,
+    /// The azimuth of the tilt the servos were last sent to, unless they
+    /// were last sent to level.
+    tilted: Option<f32>,
 }
 
 fn drive<S: SetDutyCycle>(
@@ -122,7 +124,7 @@ where
             delay,
             config,
             stage: FixedBeams,
-            tilted: false,
+            tilted: None,
         }
     }
 
@@ -160,6 +162,15 @@ where
         drive(&mut self.outer, &ca, period, a_deg, 0)?;
         drive(&mut self.inner, &cb, period, b_deg, 1)
     }
+
+    /// Sends the servos along `path`, waiting after each set-point.
+    fn follow(&mut self, path: InStep) -> Result<(), TrayError> {
+        for p in path {
+            self.set_angles(p.a_deg, p.b_deg)?;
+            self.delay.delay_us(p.wait_us);
+        }
+        Ok(())
+    }
 }
 
 impl<A, B, P, D, const N: usize, M> Rig for TrayRig<A, B, P, D, N, M>
@@ -185,18 +196,26 @@ where
                 return Err(TrayError::NotATrayRecord)
             }
         };
-        let tilt = self.config.tilt_deg.to_radians();
-        let (a, b) = gimbal(azimuth, tilt);
+        let tilt = self.config.tilt_deg;
+        // Refuse before anything moves: the path's last set-point is its
+        // largest.
+        let (a, b) = InStep::new(azimuth, 0.0, tilt, self.config.period_us).end();
+        let [ca, cb] = self.config.servos;
+        for (k, (cal, deg)) in [(ca, a), (cb, b)].iter().enumerate() {
+            if cal.pulse_us(*deg).is_none() {
+                return Err(TrayError::BeyondLimit { servo: k as u8 });
+            }
+        }
         // Level first: gravity then turns from the last tilt to this one
         // through zero, never through the azimuths between them, where the
         // part at rest could move in ways no model of a tilt predicts.
-        if self.tilted {
-            self.set_angles(0.0, 0.0)?;
-            self.tilted = false;
+        if let Some(last) = self.tilted {
+            self.follow(InStep::new(last, tilt, 0.0, self.config.period_us))?;
+            self.tilted = None;
             self.delay.delay_ms(self.config.settle_ms);
         }
-        self.set_angles(a.to_degrees(), b.to_degrees())?;
-        self.tilted = true;
+        self.follow(InStep::new(azimuth, 0.0, tilt, self.config.period_us))?;
+        self.tilted = Some(azimuth);
         self.delay.delay_ms(self.config.settle_ms);
         Ok(())
     }
@@ -215,10 +234,11 @@ where
         Ok(Reading::from(high))
     }
 
-    /// Levels the tray.
+    /// Levels the tray at once (not along a path: this is the way out of
+    /// a fault).
     fn safe_state(&mut self) -> Result<(), TrayError> {
         self.set_angles(0.0, 0.0)?;
-        self.tilted = false;
+        self.tilted = None;
         Ok(())
     }
 }

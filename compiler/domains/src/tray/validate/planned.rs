@@ -123,7 +123,7 @@ impl Planned {
             setup: setup(t, tray),
             params,
             offsets,
-            servos: Servos::new(s.servo_deg_per_s, t.rig.settle_ms, tilt),
+            servos: Servos::new(s.servo_deg_per_s, t.rig.settle_ms, tilt, t.rig.period_us),
             task: t,
             tray,
             beams,
