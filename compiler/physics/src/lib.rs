@@ -6,3 +6,4 @@
 
 pub mod squeeze;
 pub mod tray;
+mod tray_bottom;

@@ -1,9 +1,10 @@
 //! Independent physics check of one tray tilt, simulated with `rapier2d`.
 //!
 //! # What it models
-//! The tray bottom is the simulation plane, frictionless, so the only
-//! forces on the part are gravity's in-plane component, the walls and a
-//! little velocity damping. The part is a dynamic body with its origin at
+//! The tray bottom is the simulation plane, frictionless unless the setup
+//! gives it Coulomb friction ([`crate::tray_bottom`]), so the forces on the
+//! part are gravity's in-plane component, the walls, the bottom's friction
+//! and a little velocity damping. The part is a dynamic body with its origin at
 //! the given centre of mass, its collider the convex hull, mass 1 and the
 //! polar inertia of a uniform hull. The four walls are fixed half-planes
 //! with Coulomb friction `friction` (both colliders carry it, combined with
@@ -30,6 +31,7 @@
 //!
 //! It shares no code with the planner's tray mechanics (`gwn_domains::tray::mechanics`).
 
+use crate::tray_bottom::Bottom;
 use rapier2d::prelude::*;
 
 /// The part and the tray, in millimetres and radians.
@@ -40,6 +42,10 @@ pub struct TraySetup {
     pub width: f64,
     pub height: f64,
     pub friction: f64,
+    /// Coulomb friction against the tray's bottom (`μb`; 0: frictionless,
+    /// see [`crate::tray_bottom`]); it acts only where the [`Transit`]
+    /// gives gravity's full magnitude.
+    pub bottom_friction: f64,
 }
 
 /// A part's pose in the tray: its centre of mass (mm) and rotation.
@@ -103,6 +109,10 @@ pub struct Transit<'a> {
     pub transit: &'a dyn Fn(f64) -> Option<[f64; 2]>,
     pub held: [f64; 2],
     pub reference: f64,
+    /// Gravity's full magnitude (mm/s²), whose part normal to the tray
+    /// (`sqrt(full² - |in-plane|²)`) presses the part on the bottom; 0:
+    /// the bottom is not modelled.
+    pub full: f64,
 }
 
 /// Tilts the tray toward azimuth `psi` with the part at rest in `start`,
@@ -117,6 +127,7 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
         transit: &|_| None,
         held: [psi.cos(), psi.sin()],
         reference: 1.0,
+        full: 0.0,
     };
     tilt_through(setup, start, &held, p)
 }
@@ -149,15 +160,30 @@ pub fn tilt_through(setup: &TraySetup, start: PartPose, g: &Transit, p: &TiltPar
     let real_seconds = (radius * p.gravity / g.reference.max(1e-12)).sqrt();
     let engine = |v: [f64; 2]| Vector::new((v[0] * to_engine) as Real, (v[1] * to_engine) as Real);
     let held = engine(g.held);
+    let bottom = Bottom::new(
+        setup.bottom_friction,
+        &scaled,
+        f64::from(polar_inertia(&scaled)),
+    );
+    let normal = |v: [f64; 2]| {
+        (g.full * g.full - v[0] * v[0] - v[1] * v[1])
+            .max(0.0)
+            .sqrt()
+            * to_engine
+    };
     let mut rest = Rest::new(start, radius);
     let mut steps = 0;
     while steps < p.max_steps {
         let moving = (g.transit)(steps as f64 * p.dt * real_seconds);
+        let Some(before) = world.bodies.get(world.part).map(|b| *b.position()) else {
+            return failed;
+        };
         world.step(moving.map_or(held, engine));
         steps += 1;
         let Some(body) = world.bodies.get_mut(world.part) else {
             return failed;
         };
+        bottom.apply(body, before, normal(moving.unwrap_or(g.held)), p.dt);
         govern(body, p);
         if !rest.track(body, moving.is_some(), p) {
             return failed;
@@ -416,6 +442,7 @@ mod tests {
             width: 200.0,
             height: 150.0,
             friction: 0.3,
+            bottom_friction: 0.0,
         }
     }
 
@@ -456,6 +483,7 @@ mod tests {
             transit: &|t| (t < 1.0).then(|| at(-30.0, 1.0)),
             held: at(-80.0, 1.0),
             reference: g,
+            full: 0.0,
         };
         let p = TiltParams::default();
         let r = tilt_through(&bar(), start, &swept, &p);
@@ -464,6 +492,7 @@ mod tests {
             transit: &|t| (t < 2.0).then(|| at(-80.0, (1.0 - t).abs())),
             held: at(-80.0, 1.0),
             reference: g,
+            full: 0.0,
         };
         let r = tilt_through(&bar(), start, &level, &p);
         assert!(r.settled && (r.pose.center[0] - 100.0).abs() < 0.5, "{r:?}");
@@ -501,6 +530,7 @@ mod tests {
             width: 200.0,
             height: 150.0,
             friction: 0.3,
+            bottom_friction: 0.0,
         };
         // Edge 0-1 flush against the north wall, 25 mm short of the east
         // wall; the tilt slides it east into the corner.

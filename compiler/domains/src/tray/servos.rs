@@ -149,6 +149,7 @@ impl Motion {
             transit: &transit,
             held: Motion::in_plane(self.to),
             reference: G * self.tilt.sin(),
+            full: G,
         })
     }
 }

@@ -49,6 +49,9 @@ fn setup(t: &TrayTask, tray: &Tray) -> TraySetup {
         width: t.width,
         height: t.height,
         friction: t.wall_friction,
+        // The tasks' bottom is frictionless (issue 23's `bottom_friction`
+        // is not in the model yet).
+        bottom_friction: 0.0,
     }
 }
 
