@@ -44,6 +44,17 @@ pub struct Args {
     /// does (0: the servos jump to their angles).
     #[arg(long, value_name = "DEG_PER_S", default_value_t = Settings::default().servo_deg_per_s)]
     servo_deg_per_s: f64,
+    // Issue 23 (tray fidelity): servo acceleration and backlash.
+    /// Tray tasks: each servo's acceleration and braking in plan runs,
+    /// degrees per second squared (0: no limit; default: reaching 300°/s
+    /// within one 20 ms PWM period, an assumption: datasheets do not say).
+    #[arg(long, value_name = "DEG_PER_S2", default_value_t = Settings::default().servo_accel_deg_per_s2)]
+    servo_accel: f64,
+    /// Tray tasks: each servo's backlash in plan runs, degrees: the tray
+    /// lags the servo by up to half of it either way (default: the
+    /// TowerPro MG996R datasheet's 5 µs dead band, at 500 µs per 45°).
+    #[arg(long, value_name = "DEG", default_value_t = Settings::default().servo_backlash_deg)]
+    servo_backlash_deg: f64,
     /// Minimum agreement; below it the command exits 3.
     #[arg(long, default_value_t = 0.0)]
     min_agreement: f64,
@@ -69,6 +80,8 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         tilt_noise_deg: a.tilt_noise_deg,
         tilt_magnitude_noise_deg: a.tilt_magnitude_noise_deg,
         servo_deg_per_s: a.servo_deg_per_s,
+        servo_accel_deg_per_s2: a.servo_accel,
+        servo_backlash_deg: a.servo_backlash_deg,
     };
     let mut report = |what: &str, done: usize, total: usize| {
         note!("gwn: validate: {done}/{total} {what}");
@@ -118,6 +131,23 @@ fn check_args(a: &Args) -> Result<(), Failure> {
         return Err(Failure::input(format!(
             "--servo-deg-per-s {}: use 0 (servos that jump) to 1e6",
             a.servo_deg_per_s
+        )));
+    }
+    check_servo(a)
+}
+
+/// Issue 23: the servos' acceleration and backlash.
+fn check_servo(a: &Args) -> Result<(), Failure> {
+    if !(0.0..=1e7).contains(&a.servo_accel) {
+        return Err(Failure::input(format!(
+            "--servo-accel {}: use 0 (no limit) to 1e7 degrees per second squared",
+            a.servo_accel
+        )));
+    }
+    if !(0.0..=5.0).contains(&a.servo_backlash_deg) {
+        return Err(Failure::input(format!(
+            "--servo-backlash-deg {}: use 0 to 5",
+            a.servo_backlash_deg
         )));
     }
     Ok(())

@@ -512,6 +512,13 @@ pub struct Settings {
     /// Tray tasks: each servo's speed in plan runs (degrees per second;
     /// 0: they jump to their angles).
     pub servo_deg_per_s: f64,
+    // Issue 23 (tray fidelity): the servos' acceleration and backlash.
+    /// Tray tasks: each servo's acceleration and braking in plan runs
+    /// (degrees per second squared; 0: no limit).
+    pub servo_accel_deg_per_s2: f64,
+    /// Tray tasks: each servo's backlash in plan runs (degrees): the tray
+    /// lags the servo by up to half of it either way.
+    pub servo_backlash_deg: f64,
 }
 
 impl Default for Settings {
@@ -527,6 +534,12 @@ impl Default for Settings {
             tilt_magnitude_noise_deg: 0.0,
             // A hobby servo's 0.2 s per 60°.
             servo_deg_per_s: 300.0,
+            // Issue 23: no hobby servo datasheet gives an acceleration;
+            // taken as reaching the 300°/s within one 20 ms PWM period.
+            servo_accel_deg_per_s2: 15_000.0,
+            // Issue 23: the TowerPro MG996R datasheet's dead band width,
+            // 5 µs, at the rig's default 500 µs per 45°.
+            servo_backlash_deg: 0.45,
         }
     }
 }

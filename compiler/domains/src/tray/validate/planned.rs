@@ -6,7 +6,7 @@ use crate::report::Settings;
 use crate::simulate::RigFailure;
 use crate::task::Task;
 use crate::tray::mechanics::Pose;
-use crate::tray::servos::Servos;
+use crate::tray::servos::{Drive, Servos};
 use crate::tray::{TrayModel, TrayTask};
 use gwn_physics::tray::TiltParams;
 use gwn_planner::search::Options;
@@ -123,7 +123,7 @@ impl Planned {
             setup: setup(t, tray),
             params,
             offsets,
-            servos: Servos::new(s.servo_deg_per_s, t.rig.settle_ms, tilt, t.rig.period_us),
+            servos: Servos::new(drive(s), t.rig.settle_ms, tilt, t.rig.period_us),
             task: t,
             tray,
             beams,
@@ -306,4 +306,13 @@ pub(super) enum PlanRunError {
         promised: String,
         diverged: String,
     },
+}
+
+/// The servos' drive `gwn validate`'s settings give.
+fn drive(s: &Settings) -> Drive {
+    Drive::new(
+        s.servo_deg_per_s,
+        s.servo_accel_deg_per_s2,
+        s.servo_backlash_deg,
+    )
 }
