@@ -26,13 +26,18 @@ impl Tray {
         out
     }
 
-    /// The wall directions, the friction cones' edges and tipping.
+    /// The wall directions, the friction cones' edges, the grazing slides'
+    /// limits ([`GRAZE`]) and tipping.
     fn wall_critical(&self, out: &mut Vec<f64>) {
         let cone = self.friction.atan();
         for w in WALLS {
             let d = w.out();
             let base = d.y.atan2(d.x);
             out.extend([base + PI / 2.0, base - PI / 2.0, base + cone, base - cone]);
+            if self.friction > 0.0 {
+                let graze = PI / 2.0 - GRAZE;
+                out.extend([base + graze, base - graze]);
+            }
         }
         // Tipping changes where the stick line from the centre of mass
         // passes a contact vertex: an end of a flush edge, or the vertex a

@@ -54,7 +54,8 @@
 //!   balance on a vertex; in a corner with friction it cannot balance (it
 //!   would turn, and may jam on two vertices); it tips while leaving a
 //!   corner (it may still touch the wall it leaves, or, sliding, it may
-//!   lose its race); it lands within a part size of a corner and tips or
+//!   lose its race); with wall friction it slides into a corner along a
+//!   wall it presses at less than [`GRAZE`]; it lands within a part size of a corner and tips or
 //!   sticks there, or lands on a vertex and may lose the race; it tips while
 //!   it slides from an unknown place on a wall; or a quantity is within
 //!   [`EPS`] of a boundary.
@@ -246,6 +247,14 @@ struct Tip {
     angle: f64,
     to: f64,
 }
+
+/// With wall friction, a part that slides into a corner along a wall it
+/// presses at less than this angle (radians, 25°) is undecided: it hits
+/// the wall ahead at speed and may turn off the wall it slid along, where
+/// the corner's balance would hold it at rest (`gwn validate --physics`
+/// found this at wall friction 0.6, pressed at 1.6° to 21°; see
+/// docs/tray-fidelity.md).
+pub const GRAZE: f64 = 25.0 * PI / 180.0;
 
 /// How much faster than the slide a tip must be to count as done first:
 /// the model's estimate of the times (from rest, each tip's least torque)

@@ -88,9 +88,14 @@ fn crossing_from_an_unknown_place_ends_in_the_corner_ahead() {
     assert!(out
         .iter()
         .all(|p| p.place == Place::Corner(Corner::SouthEast)));
-    // Nearly straight across, it may rest anywhere on the south wall.
-    assert_eq!(
+    // Nearly straight across, it may rest anywhere on the south wall, or
+    // graze along the east wall into the corner (undecided, `GRAZE`).
+    assert!(matches!(
         t.tilt(mid(Wall::North, on_north), gravity(deg(-89.0))),
+        Err(Confusion::NoContact | Confusion::Undecided)
+    ));
+    assert_eq!(
+        t.tilt(mid(Wall::North, on_north), gravity(deg(-91.0))),
         Err(Confusion::NoContact)
     );
 }

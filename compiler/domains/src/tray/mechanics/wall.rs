@@ -100,6 +100,12 @@ impl Tray {
                     return Err(Confusion::Undecided);
                 }
                 let corner = Corner::of(w, ahead).ok_or(Confusion::Undecided)?;
+                // Sliding along a wall it barely presses, a part hitting
+                // the wall ahead may turn off it there, though the corner
+                // could hold it at rest (see [`GRAZE`]).
+                if self.friction > 0.0 && u.dot(&w.out()) < GRAZE.sin() {
+                    return Err(Confusion::Undecided);
+                }
                 self.corner_rest(corner, s.theta, u)
             }
         }
