@@ -76,7 +76,8 @@ fn the_expected_objective_shortens_tray_expected_on_average() {
     assert!((worst.expected_steps.unwrap() - 7.0).abs() < 1e-9);
     assert_eq!(expected.worst_case_steps, Some(8));
     let e = expected.expected_steps.unwrap();
-    assert!((e - 6.451317).abs() < 1e-6, "{e}");
+    // 6.451317 before the grazing-slide rule (GRAZE, issue 23).
+    assert!((e - 6.568455).abs() < 1e-6, "{e}");
     assert!((expected.success_probability.unwrap() - 1.0).abs() < 1e-9);
     assert_eq!(expected.depth_bound, Some(9));
     assert_eq!(expected.method, "expectimax");
