@@ -6,4 +6,3 @@
 
 pub mod squeeze;
 pub mod tray;
-mod tray_bottom;

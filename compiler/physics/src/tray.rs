@@ -2,7 +2,7 @@
 //!
 //! # What it models
 //! The tray bottom is the simulation plane, frictionless unless the setup
-//! gives it Coulomb friction ([`crate::tray_bottom`]), so the forces on the
+//! gives it Coulomb friction ([`bottom`]), so the forces on the
 //! part are gravity's in-plane component, the walls, the bottom's friction
 //! and a little velocity damping. The part is a dynamic body with its origin at
 //! the given centre of mass, its collider the convex hull, mass 1 and the
@@ -31,7 +31,9 @@
 //!
 //! It shares no code with the planner's tray mechanics (`gwn_domains::tray::mechanics`).
 
-use crate::tray_bottom::Bottom;
+mod bottom;
+
+use bottom::Bottom;
 use rapier2d::prelude::*;
 
 /// The part and the tray, in millimetres and radians.
@@ -43,7 +45,7 @@ pub struct TraySetup {
     pub height: f64,
     pub friction: f64,
     /// Coulomb friction against the tray's bottom (`μb`; 0: frictionless,
-    /// see [`crate::tray_bottom`]); it acts only where the [`Transit`]
+    /// see [`bottom`]); it acts only where the [`Transit`]
     /// gives gravity's full magnitude.
     pub bottom_friction: f64,
 }

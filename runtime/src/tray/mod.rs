@@ -28,9 +28,9 @@ mod path;
 mod rig;
 
 #[cfg(feature = "tray")]
-pub use path::{InStep, SetPoint, SERVO_DEG_PER_S, STEP_DEG};
+pub use path::{gimbal, gravity_in_tray, InStep, SetPoint, SERVO_DEG_PER_S, STEP_DEG};
 #[cfg(feature = "tray")]
-pub use rig::{gimbal, gravity_in_tray, BeamStage, FixedBeams, TrayError, TrayRig};
+pub use rig::{BeamStage, FixedBeams, TrayError, TrayRig};
 
 /// One servo's calibration.
 #[derive(Clone, Copy, Debug, PartialEq)]

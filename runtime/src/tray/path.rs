@@ -1,11 +1,12 @@
-//! The servos' path in step: a tilt (or its levelling) as a sequence of
+//! The gimbal's kinematics (checked against nalgebra rotations) and the
+//! servos' path in step: a tilt (or its levelling) as a sequence of
 //! set-points on which gravity's direction in the tray stays the commanded
 //! azimuth and only the tilt's size changes.
 //!
 //! The rig sends set-points [`STEP_DEG`] of tilt apart, each after the last
 //! has had time to be reached: one PWM period, or the larger servo's travel
 //! at [`SERVO_DEG_PER_S`] if that is longer. Every set-point is the
-//! gimbal's inverse ([`super::gimbal`]) of the same azimuth, so at each
+//! gimbal's inverse ([`gimbal`]) of the same azimuth, so at each
 //! one gravity points at the azimuth exactly (to `f32` rounding). Between
 //! two set-points each servo moves on its own, so gravity may wander by
 //! about the servos' mismatch over one step: at most `STEP_DEG` of tilt,
@@ -15,8 +16,25 @@
 //! [`SERVO_DEG_PER_S`] without acceleration; a slower servo lags behind
 //! the set-points (and then its path is less coordinated).
 
-use super::rig::gimbal;
-use nalgebra::ComplexField;
+use nalgebra::{ComplexField, Rotation3, Vector3};
+
+/// Gimbal angles `(a, b)` (radians) that tilt the tray by `tilt` (radians)
+/// so that gravity pulls toward `azimuth`.
+pub fn gimbal(azimuth: f32, tilt: f32) -> (f32, f32) {
+    let st = ComplexField::sin(tilt);
+    let a = ComplexField::asin(-st * ComplexField::sin(azimuth));
+    let ratio = st * ComplexField::cos(azimuth) / ComplexField::cos(a);
+    let b = ComplexField::asin(ratio.clamp(-1.0, 1.0));
+    (a, b)
+}
+
+/// Unit gravity in the tray frame for gimbal angles `(a, b)`: the world's
+/// down direction seen through the tray's attitude `Rx(a)·Ry(b)`.
+pub fn gravity_in_tray(a: f32, b: f32) -> Vector3<f32> {
+    let attitude = Rotation3::from_axis_angle(&Vector3::x_axis(), a)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), b);
+    attitude.inverse() * Vector3::new(0.0, 0.0, -1.0)
+}
 
 /// Tilt between two set-points (degrees).
 pub const STEP_DEG: f32 = 1.0;
@@ -107,6 +125,29 @@ impl Iterator for InStep {
 mod tests {
     use super::*;
 
+    /// The closed-form inverse against the forward kinematics (nalgebra
+    /// rotations): gravity's in-plane part points at the azimuth with
+    /// magnitude sin(tilt).
+    #[test]
+    fn gimbal_inverts_the_attitude() {
+        for tilt_deg in [2.0f32, 10.0, 25.0] {
+            let tilt = tilt_deg.to_radians();
+            for k in 0..72 {
+                let azimuth = k as f32 * 5.0f32.to_radians();
+                let (a, b) = gimbal(azimuth, tilt);
+                let g = gravity_in_tray(a, b);
+                let (gx, gy) = (g.x, g.y);
+                let along = gx * ComplexField::cos(azimuth) + gy * ComplexField::sin(azimuth);
+                let across = -gx * ComplexField::sin(azimuth) + gy * ComplexField::cos(azimuth);
+                assert!(
+                    (along - ComplexField::sin(tilt)).abs() < 1e-5,
+                    "{tilt_deg} {k}"
+                );
+                assert!(across.abs() < 1e-5, "{tilt_deg} {k}");
+            }
+        }
+    }
+
     /// A 10° tilt: ten set-points of one PWM period each, the last at the
     /// tilt, each pointing gravity at the azimuth with the tilt so far.
     #[test]
@@ -118,7 +159,7 @@ mod tests {
         assert_eq!(last, Some(angles(azimuth, 10.0)));
         for (k, p) in path.enumerate() {
             assert_eq!(p.wait_us, 20_000);
-            let g = super::super::gravity_in_tray(p.a_deg.to_radians(), p.b_deg.to_radians());
+            let g = gravity_in_tray(p.a_deg.to_radians(), p.b_deg.to_radians());
             let off = nalgebra::RealField::atan2(g.y, g.x) - azimuth;
             assert!(ComplexField::abs(off) < 1e-4, "{k} {off}");
             let size = ComplexField::asin(ComplexField::sqrt(g.x * g.x + g.y * g.y));

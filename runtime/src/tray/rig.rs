@@ -1,6 +1,6 @@
-//! The tray rig itself (feature `tray`): the gimbal's inverse kinematics
-//! (checked against nalgebra rotations), servos on `embedded-hal` PWM, beam
-//! pins, the settle delay, and a [`BeamStage`] for beams a plan moves.
+//! The tray rig itself (feature `tray`): servos on `embedded-hal` PWM
+//! moved in step along [`InStep`] paths, beam pins, the settle delay, and a
+//! [`BeamStage`] for beams a plan moves.
 
 use super::path::InStep;
 use super::{Servo, TrayConfig};
@@ -10,25 +10,7 @@ use crate::table::{Action, Reading, Sensor};
 use embedded_hal::delay::DelayNs;
 use embedded_hal::digital::{self, InputPin};
 use embedded_hal::pwm::{self, SetDutyCycle};
-use nalgebra::{ComplexField, Rotation3, Vector3};
-
-/// Gimbal angles `(a, b)` (radians) that tilt the tray by `tilt` (radians)
-/// so that gravity pulls toward `azimuth`.
-pub fn gimbal(azimuth: f32, tilt: f32) -> (f32, f32) {
-    let st = ComplexField::sin(tilt);
-    let a = ComplexField::asin(-st * ComplexField::sin(azimuth));
-    let ratio = st * ComplexField::cos(azimuth) / ComplexField::cos(a);
-    let b = ComplexField::asin(ratio.clamp(-1.0, 1.0));
-    (a, b)
-}
-
-/// Unit gravity in the tray frame for gimbal angles `(a, b)`: the world's
-/// down direction seen through the tray's attitude `Rx(a)·Ry(b)`.
-pub fn gravity_in_tray(a: f32, b: f32) -> Vector3<f32> {
-    let attitude = Rotation3::from_axis_angle(&Vector3::x_axis(), a)
-        * Rotation3::from_axis_angle(&Vector3::y_axis(), b);
-    attitude.inverse() * Vector3::new(0.0, 0.0, -1.0)
-}
+use nalgebra::ComplexField;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TrayError {
@@ -240,33 +222,5 @@ where
         self.set_angles(0.0, 0.0)?;
         self.tilted = None;
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The closed-form inverse against the forward kinematics (nalgebra
-    /// rotations): gravity's in-plane part points at the azimuth with
-    /// magnitude sin(tilt).
-    #[test]
-    fn gimbal_inverts_the_attitude() {
-        for tilt_deg in [2.0f32, 10.0, 25.0] {
-            let tilt = tilt_deg.to_radians();
-            for k in 0..72 {
-                let azimuth = k as f32 * 5.0f32.to_radians();
-                let (a, b) = gimbal(azimuth, tilt);
-                let g = gravity_in_tray(a, b);
-                let (gx, gy) = (g.x, g.y);
-                let along = gx * ComplexField::cos(azimuth) + gy * ComplexField::sin(azimuth);
-                let across = -gx * ComplexField::sin(azimuth) + gy * ComplexField::cos(azimuth);
-                assert!(
-                    (along - ComplexField::sin(tilt)).abs() < 1e-5,
-                    "{tilt_deg} {k}"
-                );
-                assert!(across.abs() < 1e-5, "{tilt_deg} {k}");
-            }
-        }
     }
 }

@@ -1,5 +1,5 @@
-//! Coulomb friction between the part and the tray's bottom, for
-//! [`crate::tray`].
+//! Coulomb friction between the part and the tray's bottom, for the
+//! tray's harness ([`super`]).
 //!
 //! The bottom presses on the part with gravity's normal component
 //! `g cos θ` (per unit mass), so friction of up to `μb g cos θ` opposes the
