@@ -1,7 +1,8 @@
-//! The tray rig itself (feature `tray`): the gimbal's inverse kinematics
-//! (checked against nalgebra rotations), servos on `embedded-hal` PWM, beam
-//! pins, the settle delay, and a [`BeamStage`] for beams a plan moves.
+//! The tray rig itself (feature `tray`): servos on `embedded-hal` PWM
+//! moved in step along [`InStep`] paths, beam pins, the settle delay, and a
+//! [`BeamStage`] for beams a plan moves.
 
+use super::path::InStep;
 use super::{Servo, TrayConfig};
 use crate::code::{Code, RigError};
 use crate::exec::Rig;
@@ -9,25 +10,7 @@ use crate::table::{Action, Reading, Sensor};
 use embedded_hal::delay::DelayNs;
 use embedded_hal::digital::{self, InputPin};
 use embedded_hal::pwm::{self, SetDutyCycle};
-use nalgebra::{ComplexField, Rotation3, Vector3};
-
-/// Gimbal angles `(a, b)` (radians) that tilt the tray by `tilt` (radians)
-/// so that gravity pulls toward `azimuth`.
-pub fn gimbal(azimuth: f32, tilt: f32) -> (f32, f32) {
-    let st = ComplexField::sin(tilt);
-    let a = ComplexField::asin(-st * ComplexField::sin(azimuth));
-    let ratio = st * ComplexField::cos(azimuth) / ComplexField::cos(a);
-    let b = ComplexField::asin(ratio.clamp(-1.0, 1.0));
-    (a, b)
-}
-
-/// Unit gravity in the tray frame for gimbal angles `(a, b)`: the world's
-/// down direction seen through the tray's attitude `Rx(a)·Ry(b)`.
-pub fn gravity_in_tray(a: f32, b: f32) -> Vector3<f32> {
-    let attitude = Rotation3::from_axis_angle(&Vector3::x_axis(), a)
-        * Rotation3::from_axis_angle(&Vector3::y_axis(), b);
-    attitude.inverse() * Vector3::new(0.0, 0.0, -1.0)
-}
+use nalgebra::ComplexField;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TrayError {
@@ -84,8 +67,9 @@ pub struct TrayRig<A, B, P, D, const N: usize, M = FixedBeams> {
     pub delay: D,
     pub config: TrayConfig,
     pub stage: M,
-    /// Whether the servos were last sent to a tilt rather than level.
-    tilted: bool,
+    /// The azimuth of the tilt the servos were last sent to, unless they
+    /// were last sent to level.
+    tilted: Option<f32>,
 }
 
 fn drive<S: SetDutyCycle>(
@@ -122,7 +106,7 @@ where
             delay,
             config,
             stage: FixedBeams,
-            tilted: false,
+            tilted: None,
         }
     }
 
@@ -160,6 +144,15 @@ where
         drive(&mut self.outer, &ca, period, a_deg, 0)?;
         drive(&mut self.inner, &cb, period, b_deg, 1)
     }
+
+    /// Sends the servos along `path`, waiting after each set-point.
+    fn follow(&mut self, path: InStep) -> Result<(), TrayError> {
+        for p in path {
+            self.set_angles(p.a_deg, p.b_deg)?;
+            self.delay.delay_us(p.wait_us);
+        }
+        Ok(())
+    }
 }
 
 impl<A, B, P, D, const N: usize, M> Rig for TrayRig<A, B, P, D, N, M>
@@ -185,18 +178,26 @@ where
                 return Err(TrayError::NotATrayRecord)
             }
         };
-        let tilt = self.config.tilt_deg.to_radians();
-        let (a, b) = gimbal(azimuth, tilt);
+        let tilt = self.config.tilt_deg;
+        // Refuse before anything moves: the path's last set-point is its
+        // largest.
+        let (a, b) = InStep::new(azimuth, 0.0, tilt, self.config.period_us).end();
+        let [ca, cb] = self.config.servos;
+        for (k, (cal, deg)) in [(ca, a), (cb, b)].iter().enumerate() {
+            if cal.pulse_us(*deg).is_none() {
+                return Err(TrayError::BeyondLimit { servo: k as u8 });
+            }
+        }
         // Level first: gravity then turns from the last tilt to this one
         // through zero, never through the azimuths between them, where the
         // part at rest could move in ways no model of a tilt predicts.
-        if self.tilted {
-            self.set_angles(0.0, 0.0)?;
-            self.tilted = false;
+        if let Some(last) = self.tilted {
+            self.follow(InStep::new(last, tilt, 0.0, self.config.period_us))?;
+            self.tilted = None;
             self.delay.delay_ms(self.config.settle_ms);
         }
-        self.set_angles(a.to_degrees(), b.to_degrees())?;
-        self.tilted = true;
+        self.follow(InStep::new(azimuth, 0.0, tilt, self.config.period_us))?;
+        self.tilted = Some(azimuth);
         self.delay.delay_ms(self.config.settle_ms);
         Ok(())
     }
@@ -215,38 +216,11 @@ where
         Ok(Reading::from(high))
     }
 
-    /// Levels the tray.
+    /// Levels the tray at once (not along a path: this is the way out of
+    /// a fault).
     fn safe_state(&mut self) -> Result<(), TrayError> {
         self.set_angles(0.0, 0.0)?;
-        self.tilted = false;
+        self.tilted = None;
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The closed-form inverse against the forward kinematics (nalgebra
-    /// rotations): gravity's in-plane part points at the azimuth with
-    /// magnitude sin(tilt).
-    #[test]
-    fn gimbal_inverts_the_attitude() {
-        for tilt_deg in [2.0f32, 10.0, 25.0] {
-            let tilt = tilt_deg.to_radians();
-            for k in 0..72 {
-                let azimuth = k as f32 * 5.0f32.to_radians();
-                let (a, b) = gimbal(azimuth, tilt);
-                let g = gravity_in_tray(a, b);
-                let (gx, gy) = (g.x, g.y);
-                let along = gx * ComplexField::cos(azimuth) + gy * ComplexField::sin(azimuth);
-                let across = -gx * ComplexField::sin(azimuth) + gy * ComplexField::cos(azimuth);
-                assert!(
-                    (along - ComplexField::sin(tilt)).abs() < 1e-5,
-                    "{tilt_deg} {k}"
-                );
-                assert!(across.abs() < 1e-5, "{tilt_deg} {k}");
-            }
-        }
     }
 }
