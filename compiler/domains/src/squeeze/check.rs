@@ -53,6 +53,17 @@ struct Item {
     mass: f64,
 }
 
+impl Item {
+    /// Where the commanded jaws leave the part: for a part slid to a stop,
+    /// `held - rel` (the wrist's error aside); else the item's start.
+    fn nominal(&self, period: f64) -> f64 {
+        match (self.rel, self.held) {
+            (Some(r), Some(j)) => wrap(j - r, period),
+            _ => self.theta,
+        }
+    }
+}
+
 pub(crate) fn circular_gap(a: f64, b: f64, p: f64) -> f64 {
     let d = wrap(a - b, p);
     d.min(p - d)
@@ -529,11 +540,7 @@ pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f
                 let rel = x.rel.or(x.held.map(|j| wrap(j - x.theta, t.period)));
                 // A slid part lies within the wrist's error of where the
                 // commanded jaws leave it: there.
-                let nominal = match (x.rel, x.held) {
-                    (Some(r), Some(j)) => wrap(j - r, t.period),
-                    _ => x.theta,
-                };
-                (nominal, rel)
+                (x.nominal(t.period), rel)
             }),
             // Hopeful leaves claim no pose: nothing proves where they end.
             Some(Node::Act { .. } | Node::Sense { .. } | Node::Hopeful { .. } | Node::GiveUp)

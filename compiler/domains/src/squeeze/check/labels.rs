@@ -19,7 +19,9 @@ pub(super) fn label(t: &SqueezeTask, items: &[Item]) -> String {
     if items.is_empty() {
         return "{} (not reached)".into();
     }
-    let mut th: Vec<f64> = items.iter().map(|x| x.theta).collect();
+    // A slid part where the commanded jaws leave it (the wrist's error
+    // aside).
+    let mut th: Vec<f64> = items.iter().map(|x| x.nominal(t.period)).collect();
     th.sort_by(f64::total_cmp);
     let step = 2.5 * t.period / SAMPLES as f64;
     let mut runs: Vec<(f64, f64)> = Vec::new();
@@ -57,7 +59,7 @@ pub(super) fn label(t: &SqueezeTask, items: &[Item]) -> String {
     };
     let grasp = match items.first().and_then(|x| x.jaw) {
         Some(j) if runs.len() == 1 && runs[0].1 - runs[0].0 <= SAME => {
-            let rel = wrap(j - items[0].theta, t.period);
+            let rel = wrap(j - items[0].nominal(t.period), t.period);
             format!(
                 " grasped: jaws at {:.2}°, {:.2}° in the part's frame, separation {:.2} mm",
                 j.to_degrees(),

@@ -53,7 +53,8 @@ pub(super) fn windowed(
         };
         for (c, x) in successors(t, settler, plan, node, one)? {
             let (a, b) = match x.rel {
-                Some(_) if full => (0.0, t.period),
+                // Any error of the window: θ' = α + e − stop.
+                Some(_) if full => (-e, e.min(t.period - e)),
                 // Slid: the errors e = θ − θ_seen that put the item here.
                 Some(_) => ((lo - start - span).max(-e), (hi - start).min(e)),
                 None if full => (lo, hi),
