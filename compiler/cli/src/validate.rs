@@ -55,6 +55,10 @@ pub struct Args {
     /// TowerPro MG996R datasheet's 5 µs dead band, at 500 µs per 45°).
     #[arg(long, value_name = "DEG", default_value_t = Settings::default().servo_backlash_deg)]
     servo_backlash_deg: f64,
+    /// Squeeze tasks: plan runs squeeze off each commanded angle by up to
+    /// this, degrees, uniform (default: the task's gripper.angle_error_deg).
+    #[arg(long, value_name = "DEG")]
+    angle_noise_deg: Option<f64>,
     /// Minimum agreement; below it the command exits 3.
     #[arg(long, default_value_t = 0.0)]
     min_agreement: f64,
@@ -82,6 +86,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         servo_deg_per_s: a.servo_deg_per_s,
         servo_accel_deg_per_s2: a.servo_accel,
         servo_backlash_deg: a.servo_backlash_deg,
+        angle_noise_deg: a.angle_noise_deg,
     };
     let mut report = |what: &str, done: usize, total: usize| {
         note!("gwn: validate: {done}/{total} {what}");
@@ -142,6 +147,12 @@ fn check_servo(a: &Args) -> Result<(), Failure> {
         return Err(Failure::input(format!(
             "--servo-accel {}: use 0 (no limit) to 1e7 degrees per second squared",
             a.servo_accel
+        )));
+    }
+    if a.angle_noise_deg.is_some_and(|e| !(0.0..=5.0).contains(&e)) {
+        return Err(Failure::input(format!(
+            "--angle-noise-deg {}: use 0 to 5",
+            a.angle_noise_deg.unwrap_or_default()
         )));
     }
     if !(0.0..=5.0).contains(&a.servo_backlash_deg) {

@@ -519,6 +519,9 @@ pub struct Settings {
     /// Tray tasks: each servo's backlash in plan runs (degrees): the tray
     /// lags the servo by up to half of it either way.
     pub servo_backlash_deg: f64,
+    /// Squeeze tasks: plan runs squeeze off each commanded angle by up to
+    /// this (degrees, uniform); `None`: the task's `gripper.angle_error_deg`.
+    pub angle_noise_deg: Option<f64>,
 }
 
 impl Default for Settings {
@@ -540,6 +543,7 @@ impl Default for Settings {
             // Issue 23: the TowerPro MG996R datasheet's dead band width,
             // 5 µs, at the rig's default 500 µs per 45°.
             servo_backlash_deg: 0.45,
+            angle_noise_deg: None,
         }
     }
 }

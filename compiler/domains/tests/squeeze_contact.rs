@@ -212,3 +212,22 @@ fn bad_contact_keys_are_located() {
     let e = t.compile(&options, &mut |_| {}).err().unwrap().to_string();
     assert!(e.contains("angle_error_deg"), "{e}");
 }
+
+/// `[part] outline = "part.csv"` gives a squeeze task the part its
+/// vertices give.
+#[test]
+fn a_squeeze_part_may_be_a_csv_outline() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("p.csv"), "# x,y in mm\n0,0\n40,0\n10,25\n").unwrap();
+    let path = dir.path().join("t.toml");
+    let text = TRIANGLE.replace(
+        "vertices = [[0, 0], [40, 0], [10, 25]]",
+        "outline = \"p.csv\"",
+    );
+    std::fs::write(&path, &text).unwrap();
+    let from_csv = registry::load(&path).unwrap();
+    let a = from_csv.as_any().downcast_ref::<SqueezeTask>().unwrap();
+    let b = parse(TRIANGLE).unwrap();
+    let b = b.as_any().downcast_ref::<SqueezeTask>().unwrap();
+    assert_eq!(a.part.hull, b.part.hull);
+}

@@ -188,6 +188,7 @@ fn the_physics_validation_draws_the_true_part() {
         servo_deg_per_s: 0.0,
         servo_accel_deg_per_s2: 0.0,
         servo_backlash_deg: 0.0,
+        angle_noise_deg: None,
     };
     let (v, what) = t.validate(&s, &mut |_, _, _| {}).unwrap();
     assert_eq!(what, "squeezes");

@@ -14,8 +14,8 @@
 //! same way.
 
 mod figures;
-mod labels;
 mod grasp;
+mod labels;
 mod window;
 
 use grasp::gripper_problems;

@@ -284,9 +284,7 @@ struct Keys {
 /// Several parts are planned for an exact wrist and the default
 /// shallow-wall rule: the `[gripper]` keys that say otherwise are refused.
 fn exact_wrist_only(src: &Source, g: Option<&Gripper>) -> Result<(), TaskError> {
-    if let Some(e) = g
-        .and_then(|g| g.angle_error_deg.as_ref())
-    {
+    if let Some(e) = g.and_then(|g| g.angle_error_deg.as_ref()) {
         if ranges::ANGLE_ERROR_DEG.check(src, e)? > 0.0 {
             return Err(src.error(e.span(), format!("gripper.angle_error_deg = {}: a squeeze task with several parts (or a mirror image) is planned for an exact wrist; set gripper.angle_error_deg = 0 or name one part", number(*e.get_ref()))));
         }

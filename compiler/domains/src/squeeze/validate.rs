@@ -166,6 +166,9 @@ fn plans(
             rng: &mut *rng,
             theta: theta0,
             separation: None,
+            noise: s
+                .angle_noise_deg
+                .map_or(t.contact.angle_error, f64::to_radians),
         };
         let mut exec = Execution::new(&plan);
         let outcome = loop {
@@ -211,6 +214,8 @@ pub(super) struct PhysicsRig<'a> {
     pub rng: &'a mut ChaCha8Rng,
     pub theta: f64,
     pub separation: Option<f64>,
+    /// Each squeeze lands off its command by up to this (radians, uniform).
+    pub noise: f64,
 }
 
 impl Rig for PhysicsRig<'_> {
@@ -227,7 +232,12 @@ impl Rig for PhysicsRig<'_> {
                 return Err(RigFailure(format!("{action:?} is not a squeeze")))
             }
         };
-        let r = squeeze(&self.setup, self.theta, f64::from(angle));
+        let off = if self.noise > 0.0 {
+            self.rng.random_range(-self.noise..=self.noise)
+        } else {
+            0.0
+        };
+        let r = squeeze(&self.setup, self.theta, f64::from(angle) + off);
         self.theta = r.orientation;
         self.separation = Some(r.separation_mm);
         Ok(())

@@ -74,4 +74,3 @@ pub(super) fn gripper_problems(
 /// How far (radians) a goal's grasp may be from the runs': the section
 /// holds it as an `f32` from the sampled pose.
 const GRASP_SLACK: f64 = 1e-3;
-

@@ -137,4 +137,3 @@ pub(super) fn dedup(items: &mut Vec<Item>, period: f64) {
     }
     *items = out;
 }
-

@@ -76,6 +76,8 @@ fn plans(
             rng: &mut *rng,
             theta: theta0,
             separation: None,
+            // Several parts are planned for an exact wrist.
+            noise: 0.0,
         };
         let mut exec = Execution::new(&plan);
         let outcome = loop {
