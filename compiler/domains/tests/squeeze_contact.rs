@@ -204,7 +204,7 @@ fn bad_contact_keys_are_located() {
         .unwrap();
     assert!(e.contains("exact wrist"), "{e}");
     // The stochastic objectives assume an exact wrist: refused, with why.
-    let t = parse(TRIANGLE).unwrap();
+    let t = parse(&with("angle_error_deg = 0.1")).unwrap();
     let options = Options {
         objective: gwn_planner::objective::Objective::Expected,
         ..Options::default()

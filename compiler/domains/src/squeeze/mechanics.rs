@@ -64,10 +64,15 @@ pub use super::diameter::{period, width, wrap, Diameter, Piece};
 /// part.
 pub const SHALLOW: f64 = 1e-3;
 
-/// The default wrist error (degrees, `[gripper] angle_error_deg`): one
-/// count of a 4,096-count servo encoder (0.088°, the Dynamixel X series'
-/// resolution), rounded up.
-pub const DEFAULT_ANGLE_ERROR_DEG: f64 = 0.1;
+/// The default wrist error (degrees, `[gripper] angle_error_deg`): an
+/// exact wrist, as before the key existed. A typical servo wrist is
+/// [`TYPICAL_ANGLE_ERROR_DEG`]; the default stays 0 while the stochastic
+/// objectives, which assume an exact wrist, would refuse every task.
+pub const DEFAULT_ANGLE_ERROR_DEG: f64 = 0.0;
+
+/// One count of a 4,096-count servo encoder (0.088°, the Dynamixel X
+/// series' resolution), rounded up.
+pub const TYPICAL_ANGLE_ERROR_DEG: f64 = 0.1;
 
 /// How the gripper departs from the rigid, exact model (module doc).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -31,10 +31,10 @@ pub(super) fn windowed(
         Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
         Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
     };
-    // Orientations seen through the window: θ − e for |e| ≤ E, at most a
-    // period (beyond it every orientation is seen, and every error leaves
-    // a slid part anywhere in the world).
-    let full = it.span + 2.0 * e >= t.period;
+    // Orientations seen through the window: θ − e for |e| ≤ E; when the
+    // window alone spans a period, every orientation is seen from every
+    // one, and a slid part may lie anywhere in the world.
+    let full = 2.0 * e >= t.period;
     let seen = Item {
         theta: if full { it.theta } else { it.theta - e },
         span: if full { t.period } else { it.span + 2.0 * e },
