@@ -232,6 +232,30 @@ impl Cuts {
     }
 }
 
+/// How a node cuts an item: at a jaw angle, by the squeeze's or the
+/// reading's critical angles; not at all (a node acting on the whole item
+/// alike); or not at all because it ends the run.
+enum At<'c> {
+    Cut(f64, &'c [f64]),
+    Whole,
+    Leaf,
+}
+
+impl Cuts {
+    fn at(&self, plan: &Plan<'_>, node: Node, it: &Item) -> Result<At<'_>, String> {
+        Ok(match node {
+            Node::Act { action, .. } => match plan.action(action) {
+                Some(Action::Squeeze { angle }) => At::Cut(f64::from(angle), &self.squeeze),
+                _ => At::Whole,
+            },
+            Node::Sense { .. } => {
+                At::Cut(it.jaw.ok_or("sensing with the jaws open")?, &self.reading)
+            }
+            Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => At::Leaf,
+        })
+    }
+}
+
 /// What one node does to an item that stands for many orientations: split
 /// where the node's behaviour may change, each piece then treated as one
 /// (a squeeze either leaves a piece where it is, cocked, or takes all of
@@ -256,13 +280,10 @@ fn expand(
     if it.span == 0.0 {
         return successors(t, settler, plan, node, it);
     }
-    let (jaw, cut) = match node {
-        Node::Act { action, .. } => match plan.action(action) {
-            Some(Action::Squeeze { angle }) => (f64::from(angle), &cuts.squeeze),
-            _ => return successors(t, settler, plan, node, it),
-        },
-        Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
-        Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
+    let (jaw, cut) = match cuts.at(plan, node, &it)? {
+        At::Cut(jaw, cut) => (jaw, cut),
+        At::Whole => return successors(t, settler, plan, node, it),
+        At::Leaf => return Ok(Vec::new()),
     };
     let mut out = Vec::new();
     let whole = t.prior.folded(t.period, it.theta, it.span);

@@ -1,11 +1,11 @@
 //! Following items through a table when the wrist errs, and merging the
 //! items that then meet ([`super::verify`]).
 
-use super::{pieces, successors, Cuts, Item};
+use super::{pieces, successors, At, Cuts, Item};
 use crate::squeeze::mechanics::wrap;
 use crate::squeeze::settle::Settler;
 use crate::squeeze::SqueezeTask;
-use gwn_runtime::{Action, Node, Plan};
+use gwn_runtime::{Node, Plan};
 
 /// What a node does to an item when the wrist may be off by up to `±E`
 /// (`[gripper] angle_error_deg`), exactly: the node sees the item's jaw
@@ -23,13 +23,10 @@ pub(super) fn windowed(
     cuts: &Cuts,
 ) -> Result<Vec<(u16, Item)>, String> {
     let e = t.contact.angle_error;
-    let (jaw, cut) = match node {
-        Node::Act { action, .. } => match plan.action(action) {
-            Some(Action::Squeeze { angle }) => (f64::from(angle), &cuts.squeeze),
-            _ => return successors(t, settler, plan, node, it),
-        },
-        Node::Sense { .. } => (it.jaw.ok_or("sensing with the jaws open")?, &cuts.reading),
-        Node::Done { .. } | Node::Hopeful { .. } | Node::GiveUp => return Ok(Vec::new()),
+    let (jaw, cut) = match cuts.at(plan, node, &it)? {
+        At::Cut(jaw, cut) => (jaw, cut),
+        At::Whole => return successors(t, settler, plan, node, it),
+        At::Leaf => return Ok(Vec::new()),
     };
     // Orientations seen through the window: θ − e for |e| ≤ E; when the
     // window alone spans a period, every orientation is seen from every
