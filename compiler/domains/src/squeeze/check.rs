@@ -343,7 +343,7 @@ pub fn verify(t: &SqueezeTask, plan: &Plan<'_>) -> (Verdict, Reach) {
         worst,
         labels,
         ends,
-    } = walk(t, plan, true);
+    } = walk(t, plan, true, true);
     let mut verdict = Verdict::of_runs(plan, pairs, worst, problems).with_ends(ends);
     if let Some(f) = figures::figures(t, plan, &at) {
         verdict.add(figures::promise_problems(t, plan, &at, &f));
@@ -378,7 +378,7 @@ pub(crate) struct Followed {
 }
 
 pub(crate) fn follow(t: &SqueezeTask, plan: &Plan<'_>, oriented: bool) -> Followed {
-    let w = walk(t, plan, oriented);
+    let w = walk(t, plan, oriented, true);
     let mut problems = w.problems;
     problems.extend(gripper_problems(t, plan, &w.at, oriented));
     let ends = (0..plan.node_count())
@@ -395,9 +395,9 @@ pub(crate) fn follow(t: &SqueezeTask, plan: &Plan<'_>, oriented: bool) -> Follow
     }
 }
 
-/// Follows the whole circle and the samples through the table; `goals`:
-/// whether each goal must hold one orientation.
-fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
+/// Follows the whole circle (and the samples, if `samples`) through the
+/// table; `goals`: whether each goal must hold one orientation.
+fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool, samples: bool) -> Walk {
     let settler = Settler::for_task(t);
     let n = usize::from(plan.node_count());
     let mut problems: Vec<String> = Vec::new();
@@ -410,7 +410,8 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool) -> Walk {
     let mut at: Vec<Vec<Item>> = vec![Vec::new(); n];
     if let Some(root) = at.get_mut(usize::from(plan.root())) {
         // The whole circle, and evenly spread orientations beside it.
-        root.extend((0..=SAMPLES).map(|i| Item {
+        let first = if samples { 0 } else { SAMPLES };
+        root.extend((first..=SAMPLES).map(|i| Item {
             theta: i as f64 / SAMPLES as f64 * t.period,
             span: if i == SAMPLES { t.period } else { 0.0 },
             jaw: None,
@@ -553,7 +554,8 @@ fn steps_to_go(plan: &Plan<'_>, at: &[Vec<Item>]) -> Vec<u32> {
 /// and the jaws' angle in the part's frame at the last squeeze (how the
 /// part is held, or was before a release).
 pub fn goal_poses(t: &SqueezeTask, plan: &Plan<'_>) -> Vec<Option<(f64, Option<f64>)>> {
-    let w = walk(t, plan, true);
+    // The cut pieces alone: exact, and a goal's runs all end alike.
+    let w = walk(t, plan, true, false);
     w.at.iter()
         .enumerate()
         .map(|(i, items)| match plan.node(i as u16) {

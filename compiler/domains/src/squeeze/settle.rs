@@ -5,6 +5,8 @@
 //! and the tests can hold those to it.
 
 use crate::part::geometry::{cross, Vec2};
+use std::cell::RefCell;
+use rustc_hash::FxHashMap;
 use std::f64::consts::PI;
 
 /// Where a squeeze leaves the jaw angle `phi` (radians), computed point by
@@ -29,6 +31,14 @@ pub struct Settler<'h> {
     /// vertex the edge starts at: the hull's support in a direction is the
     /// start of the first edge whose normal is at or past it.
     support: Vec<(f64, usize)>,
+    /// What [`Settler::settle`] adds past the shallow walls of a rigid
+    /// outcome, by the outcome's bits: `verify`'s thousands of
+    /// orientations end at a few minima.
+    beyond: RefCell<FxHashMap<u64, Vec<f64>>>,
+    /// Where a descent goes on from a breakpoint (the angle's bits and
+    /// the direction): every orientation of a piece takes the same path
+    /// from its first breakpoint on.
+    descents: RefCell<FxHashMap<(u64, bool), f64>>,
 }
 
 impl<'h> Settler<'h> {
@@ -55,6 +65,8 @@ impl<'h> Settler<'h> {
             shallow: 0.0,
             normals,
             support,
+            beyond: RefCell::default(),
+            descents: RefCell::default(),
         }
     }
 
@@ -138,20 +150,32 @@ impl<'h> Settler<'h> {
         if self.shallow <= 0.0 {
             return rigid;
         }
-        let mut out = rigid.clone();
-        for m in rigid {
-            if !self.is_minimum(m) {
+        let mut out = rigid;
+        for k in 0..out.len() {
+            let m = out[k];
+            if let Some(b) = self.beyond.borrow().get(&m.to_bits()) {
+                out.extend(b);
                 continue;
             }
-            for dir in [-1.0, 1.0] {
-                if let Some((top, beyond)) = self.wall(m, dir) {
-                    if self.width(top) - self.width(m) < self.shallow {
-                        out.push(beyond);
-                    }
-                }
-            }
+            let b = self.past_shallow_walls(m);
+            out.extend(&b);
+            self.beyond.borrow_mut().insert(m.to_bits(), b);
         }
         out
+    }
+
+    /// Where a part whose rigid outcome is `m` may end past the walls of
+    /// `m` lower than `shallow`, if `m` is a minimum.
+    fn past_shallow_walls(&self, m: f64) -> Vec<f64> {
+        if !self.is_minimum(m) {
+            return Vec::new();
+        }
+        [-1.0, 1.0]
+            .into_iter()
+            .filter_map(|dir| self.wall(m, dir))
+            .filter(|(top, _)| self.width(*top) - self.width(m) < self.shallow)
+            .map(|(_, beyond)| beyond)
+            .collect()
     }
 
     /// The signed angle of the contact chord to the squeeze direction just
@@ -253,11 +277,6 @@ impl<'h> Settler<'h> {
             let u = Vec2::new(phi.cos(), phi.sin());
             cross(c, u).atan2(c.dot(&u))
         };
-        // The distance to the next breakpoint at least `eps` beyond φ in
-        // direction `dir`. Normals come in pairs (and more, on parts with
-        // parallel edges), so skip every one within `eps` of φ, however
-        // many there are.
-        let next_break = |phi: f64, dir: f64| self.next_break(phi, dir);
         // The contact on either side of φ, in case φ is a breakpoint.
         let h = 1e-9;
         let (tl, tr) = (tilt(phi - h, chord(phi - h)), tilt(phi + h, chord(phi + h)));
@@ -268,35 +287,42 @@ impl<'h> Settler<'h> {
         match (tl > 0.0, tr > 0.0) {
             // D falls to the left and rises to the right: a minimum.
             (true, false) => vec![phi],
-            (true, true) => vec![descend(phi, 1.0, &chord, &tilt, &next_break, cone)],
-            (false, false) => vec![descend(phi, -1.0, &chord, &tilt, &next_break, cone)],
+            (true, true) => vec![self.descend(phi, 1.0, &chord, &tilt)],
+            (false, false) => vec![self.descend(phi, -1.0, &chord, &tilt)],
             // An unstable maximum: either way.
             (false, true) => [-1.0, 1.0]
                 .into_iter()
-                .map(|dir| descend(phi, dir, &chord, &tilt, &next_break, cone))
+                .map(|dir| self.descend(phi, dir, &chord, &tilt))
                 .collect(),
         }
     }
-}
 
-fn descend(
-    mut phi: f64,
-    dir: f64,
-    chord: &impl Fn(f64) -> Vec2,
-    tilt: &impl Fn(f64, Vec2) -> f64,
-    next_break: &impl Fn(f64, f64) -> f64,
-    cone: f64,
-) -> f64 {
-    for _ in 0..10_000 {
-        let step = next_break(phi, dir);
-        phi += dir * step;
-        // Just past the breakpoint the contact is the new piece's chord.
-        let ahead = tilt(phi + dir * 1e-9, chord(phi + dir * 1e-9));
-        if ahead * dir <= 0.0 || ahead.abs() <= cone {
-            return phi;
+    /// Where the width's descent from `phi` in direction `dir` stops: the
+    /// first breakpoint past which the width rises, or the contact is in
+    /// the friction cone.
+    fn descend(
+        &self,
+        start: f64,
+        dir: f64,
+        chord: &impl Fn(f64) -> Vec2,
+        tilt: &impl Fn(f64, Vec2) -> f64,
+    ) -> f64 {
+        let mut phi = start + dir * self.next_break(start, dir);
+        let first = (phi.to_bits(), dir > 0.0);
+        if let Some(end) = self.descents.borrow().get(&first) {
+            return *end;
         }
+        for _ in 0..10_000 {
+            // Just past the breakpoint the contact is the new piece's chord.
+            let ahead = tilt(phi + dir * 1e-9, chord(phi + dir * 1e-9));
+            if ahead * dir <= 0.0 || ahead.abs() <= self.cone {
+                break;
+            }
+            phi += dir * self.next_break(phi, dir);
+        }
+        self.descents.borrow_mut().insert(first, phi);
+        phi
     }
-    phi
 }
 
 #[cfg(test)]

@@ -85,7 +85,8 @@ pub(super) fn windowed(
 /// otherwise cut them finer at every squeeze.
 pub(super) fn dedup(items: &mut Vec<Item>, period: f64) {
     let b = |v: Option<f64>| v.map(f64::to_bits);
-    let mut seen: std::collections::HashMap<_, usize> = std::collections::HashMap::new();
+    let mut seen: rustc_hash::FxHashMap<_, usize> = rustc_hash::FxHashMap::default();
+    seen.reserve(items.len());
     let mut out: Vec<Item> = Vec::with_capacity(items.len());
     let mut slid: std::collections::BTreeMap<_, Vec<Item>> = std::collections::BTreeMap::new();
     for x in items.drain(..) {
