@@ -12,6 +12,7 @@ use super::{SensorSpec, SqueezeTask, DEFAULT_COUNTS_PER_MM};
 use gwn_planner::belief::{StateSet, Wide};
 use gwn_planner::{Describe, Encode, Expansion, Game, SubsetPruning};
 use gwn_runtime::table::encode_threshold;
+use std::cell::Cell;
 
 /// How far inside a class's ends friction plans may squeeze (radians).
 pub const END_MARGIN: f64 = 1e-3;
@@ -23,6 +24,12 @@ pub const FRICTION_BEAM: usize = 6;
 /// planned with sensing by the bounded construction without trying the
 /// search first ([`SqueezeDomain::classes_are_few`]).
 pub const FEW_BOUNDARIES: usize = 64;
+/// With friction and sensing, the work the search may spend before the
+/// bounded construction is used instead ([`SqueezeDomain::limit_work`]):
+/// squeeze results computed, each counted by the arcs of the set it
+/// squeezes. About 0.15 µs a unit on the development machine, so about
+/// 0.15 s; a count, not a clock, so plans do not depend on the machine.
+pub const SEARCH_WORK: u64 = 1_000_000;
 /// Cocked arcs of a squeeze's result are widened outwards to multiples of
 /// this (radians, 0.5°) in the result's canonical frame. The widening is
 /// sound (a node only grows) and makes the friction search finite:
@@ -79,6 +86,11 @@ pub struct SqueezeDomain<'t> {
     /// larger set may hold its probability more concentrated, so the
     /// stochastic objectives need them all ([`SqueezeDomain::for_chance`]).
     every_result: bool,
+    /// Work left to the search with friction, `None`: unlimited
+    /// ([`SqueezeDomain::limit_work`]).
+    work_left: Cell<Option<u64>>,
+    /// Whether the work ran out: from then on no node has moves.
+    out_of_work: Cell<bool>,
 }
 
 impl<'t> SqueezeDomain<'t> {
@@ -137,12 +149,39 @@ impl<'t> SqueezeDomain<'t> {
             outer,
             cocked,
             every_result: false,
+            work_left: Cell::new(None),
+            out_of_work: Cell::new(false),
         }
     }
 
     /// Whether a node's squeezes are cheap to enumerate: always without
     /// friction (bitsets of minima), with friction when the squeeze
     /// function has at most [`FEW_BOUNDARIES`] boundaries.
+    /// Bounds the work of the squeezes with friction to `work` units
+    /// ([`SEARCH_WORK`]; `None`: unbounded), and says whether the bound set
+    /// before ran out (the search's result is then no proof of anything).
+    pub fn limit_work(&self, work: Option<u64>) -> bool {
+        self.work_left.set(work);
+        self.out_of_work.replace(false)
+    }
+
+    /// Takes `units` from the work left; `false` once it has run out.
+    fn charge(&self, units: usize) -> bool {
+        let Some(left) = self.work_left.get() else {
+            return true;
+        };
+        match left.checked_sub(units as u64) {
+            Some(rest) if !self.out_of_work.get() => {
+                self.work_left.set(Some(rest));
+                true
+            }
+            _ => {
+                self.out_of_work.set(true);
+                false
+            }
+        }
+    }
+
     pub fn classes_are_few(&self) -> bool {
         self.points.is_some() || self.boundaries.len() <= FEW_BOUNDARIES
     }
@@ -225,9 +264,13 @@ impl<'t> SqueezeDomain<'t> {
             }
             return;
         }
+        let candidates = self.candidate_angles(&b.arcs);
+        if !self.charge(candidates.len() * b.arcs.arcs().len()) {
+            return;
+        }
         let mut seen = std::collections::HashSet::new();
         let mut results = Vec::new();
-        for alpha in self.candidate_angles(&b.arcs) {
+        for alpha in candidates {
             let (r, turn) = self.squeeze_result(&b.arcs, alpha);
             if seen.insert(r.clone()) {
                 results.push((Squeeze { angle: alpha, turn }, r));
@@ -406,7 +449,9 @@ impl Game for SqueezeDomain<'_> {
             }
             _ => self.squeezes(b, out),
         }
-        self.sensings(b, out);
+        if !self.out_of_work.get() {
+            self.sensings(b, out);
+        }
     }
 
     fn sensor_rank(&self, s: &u8) -> u32 {

@@ -15,6 +15,7 @@
 //! their figures under the task's probabilities where the domain has them.
 
 use super::domain::SqueezeDomain;
+use super::domain::SEARCH_WORK;
 use super::{check, grasps, sensing, SqueezeTask, EXACT_NODES, REGISTRATION};
 use gwn_planner::compile::{self, CompileError, Compiled, Found, Rejected};
 use gwn_planner::encode::EncodeError;
@@ -299,7 +300,14 @@ fn first_choice(
             max_nodes: EXACT_NODES,
             ..*options
         };
-        match gwn_planner::search::solve(domain, &small) {
+        // With friction and sensing the search is a heuristic (below), so
+        // it gets a bounded amount of work; a node past it has no moves,
+        // and what it found is weighed against the construction as always.
+        let friction_sensing = t.friction > 0.0 && domain.sensing();
+        domain.limit_work(friction_sensing.then_some(SEARCH_WORK));
+        let searched = gwn_planner::search::solve(domain, &small);
+        domain.limit_work(None);
+        match searched {
             // With friction the search is not exact either: the
             // construction on arcs may be shorter.
             Ok(s) if s.worst_case().is_some() && t.friction > 0.0 && domain.sensing() => {
@@ -428,5 +436,47 @@ mod tests {
         assert!(!c.summary.checked);
         assert_eq!(c.summary.rejected.len(), 1);
         assert_eq!(c.summary.plan_id, id);
+    }
+
+    /// With friction and sensing the search's work is counted, not timed:
+    /// a small bound stops it (every node past it has no moves), the same
+    /// way every time, and the plan is then the construction's, verified.
+    #[test]
+    fn the_friction_search_stops_at_its_work_bound() {
+        let sensor = SensorSpec {
+            tolerance_mm: 0.5,
+            bins: 8,
+            variable: false,
+            counts_per_mm: 1000.0,
+        };
+        let hexagon = [
+            (30.0, 0.0),
+            (14.0, 22.0),
+            (-16.0, 25.0),
+            (-31.0, 1.0),
+            (-12.0, -24.0),
+            (17.0, -23.0),
+        ];
+        let t = SqueezeTask {
+            friction: 0.1,
+            ..task(&hexagon, Some(sensor))
+        };
+        let d = SqueezeDomain::new(&t);
+        let small = Options {
+            max_nodes: EXACT_NODES,
+            ..Options::default()
+        };
+        let runs: Vec<_> = (0..2)
+            .map(|_| {
+                d.limit_work(Some(100));
+                let s = gwn_planner::search::solve(&d, &small);
+                (d.limit_work(None), s.ok().and_then(|s| s.worst_case()))
+            })
+            .collect();
+        assert!(runs[0].0, "a bound of 100 units ran out");
+        assert_eq!(runs[0], runs[1]);
+        assert!(!d.limit_work(None), "unbounded work never runs out");
+        let c = compile(&t, &Options::default(), &mut |_| {}).unwrap();
+        assert!(c.summary.checked);
     }
 }

@@ -5,8 +5,8 @@
 //! and the tests can hold those to it.
 
 use crate::part::geometry::{cross, Vec2};
-use std::cell::RefCell;
 use rustc_hash::FxHashMap;
+use std::cell::RefCell;
 use std::f64::consts::PI;
 
 /// Where a squeeze leaves the jaw angle `phi` (radians), computed point by
