@@ -57,7 +57,7 @@ pub const PERIOD_US: f64 = 20_000.0;
 
 pub const FRICTION: Range = closed("gripper.friction", 0.0, 10.0, "");
 // squeeze (issue 22)
-pub const ANGLE_ERROR_DEG: Range = closed("gripper.angle_error_deg", 0.0, 0.25, "°");
+pub const ANGLE_ERROR_DEG: Range = closed("gripper.angle_error_deg", 0.0, 1.0, "°");
 pub const SHALLOW_MM: Range = closed("gripper.shallow_mm", 0.0, MAX_SIZE_MM, "mm");
 pub const TOLERANCE_MM: Range = closed("sensor.tolerance_mm", 0.0, MAX_SIZE_MM, "mm");
 pub const BINS: Range = closed("sensor.bins", 2.0, 255.0, "");

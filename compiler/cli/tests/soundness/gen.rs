@@ -407,6 +407,27 @@ pub fn squeeze(rng: &mut Rng8, title: &str, friction_sensing: bool) -> String {
         };
         writeln!(t, "[gripper]\nfriction = {}", f(mu)).unwrap();
     }
+    // The wrist's error and the shallow-wall rule, now and then.
+    let mut gripper = Vec::new();
+    if rng.random_bool(0.3) {
+        let e = match rng.random_range(0..3) {
+            0 => [0.01, 0.1, 0.25, 0.5, 1.0][rng.random_range(0..5)],
+            _ => rng.random_range(0.0..=1.0),
+        };
+        gripper.push(format!("angle_error_deg = {}", f(e)));
+    }
+    if rng.random_bool(0.15) {
+        let d = [0.0, 0.01, 0.1, 1.0][rng.random_range(0..4)];
+        gripper.push(format!("shallow_mm = {}", f(d)));
+    }
+    if !gripper.is_empty() {
+        if !t.contains("[gripper]") {
+            t.push_str("[gripper]\n");
+        }
+        for line in gripper {
+            writeln!(t, "{line}").unwrap();
+        }
+    }
     if rng.random_bool(0.7) && (friction_sensing || mu == 0.0) {
         let (lo, hi) = widths(&h);
         // Bins no narrower than an encoder count (with a margin for

@@ -428,7 +428,7 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool, samples: bool) -> Walk {
     let mut ends = Ends::default();
     for i in 0..n {
         let mut items = std::mem::take(&mut at[i]);
-        dedup(&mut items, t.period);
+        dedup(&mut items, t.period, t.contact.angle_error > 0.0);
         pairs += items.len();
         labels[i] = labels::label(t, &items);
         let Some(node) = plan.node(i as u16) else {

@@ -82,15 +82,18 @@ pub(super) fn windowed(
 /// Merges repeated items, adding their masses: equal items have one
 /// future. Items of parts slid to the same stop (the same `rel`, jaws and
 /// steps) whose orientations overlap become one: the wrist's error would
-/// otherwise cut them finer at every squeeze.
-pub(super) fn dedup(items: &mut Vec<Item>, period: f64) {
+/// otherwise cut them finer at every squeeze. When it errs (`windowed`),
+/// single orientations merge too: each sample meets the critical angles
+/// of its window as single errors, and at ±0.5° those points, kept apart,
+/// multiplied at every squeeze until the check ran out of memory.
+pub(super) fn dedup(items: &mut Vec<Item>, period: f64, windowed: bool) {
     let b = |v: Option<f64>| v.map(f64::to_bits);
     let mut seen: rustc_hash::FxHashMap<_, usize> = rustc_hash::FxHashMap::default();
     seen.reserve(items.len());
     let mut out: Vec<Item> = Vec::with_capacity(items.len());
     let mut slid: std::collections::BTreeMap<_, Vec<Item>> = std::collections::BTreeMap::new();
     for x in items.drain(..) {
-        if x.rel.is_some() && x.span > 0.0 {
+        if x.rel.is_some() && (x.span > 0.0 || windowed) {
             // Stops the descent reached by different paths differ in the
             // last bits: one stop to within 0.1 µrad.
             let stop = x.rel.map(|r| (wrap(r, period) * 1e7).round() as i64);
