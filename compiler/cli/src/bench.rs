@@ -34,6 +34,14 @@ pub struct Args {
     /// Jaw friction of every task.
     #[arg(long, default_value_t = 0.0)]
     friction: f64,
+    /// The wrist's error of every task, degrees (`[gripper]
+    /// angle_error_deg`; 0: an exact wrist, the default).
+    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    angle_error_deg: f64,
+    /// Write each part's outline as NAME.csv beside its task (`[part]
+    /// outline`), not as the task's `vertices`: the faster read.
+    #[arg(long)]
+    csv_outline: bool,
     /// A plan that takes longer is stopped and counted as timed out.
     #[arg(long, default_value_t = 60.0)]
     timeout_secs: f64,
@@ -81,6 +89,8 @@ struct BenchReport {
     seed: u64,
     bins: u8,
     friction: f64,
+    angle_error_deg: f64,
+    csv_outline: bool,
     rows: Vec<Row>,
     runs: Vec<Run>,
 }
@@ -114,13 +124,24 @@ fn part(n: usize, rng: &mut ChaCha8Rng) -> Result<Part, Failure> {
     )))
 }
 
-fn task_text(name: &str, p: &Part, friction: f64, bins: Option<u8>) -> String {
-    let mut s = format!("domain = \"squeeze\"\nname = \"{name}\"\n\n[part]\nvertices = [");
-    for (i, v) in p.vertices.iter().enumerate() {
-        let sep = if i == 0 { "" } else { ", " };
-        let _ = write!(s, "{sep}[{:?}, {:?}]", v.x, v.y);
+/// The task file of part `p`; with `csv`, the name of the outline file
+/// beside it, which [`outline_csv`] writes.
+fn task_text(name: &str, p: &Part, a: &Args, bins: Option<u8>) -> String {
+    let mut s = format!("domain = \"squeeze\"\nname = \"{name}\"\n\n[part]\n");
+    if a.csv_outline {
+        let _ = writeln!(s, "outline = \"{name}.csv\"");
+    } else {
+        s.push_str("vertices = [");
+        for (i, v) in p.vertices.iter().enumerate() {
+            let sep = if i == 0 { "" } else { ", " };
+            let _ = write!(s, "{sep}[{:?}, {:?}]", v.x, v.y);
+        }
+        s.push_str("]\n");
     }
-    let _ = write!(s, "]\n\n[gripper]\nfriction = {friction:?}\n");
+    let _ = write!(s, "\n[gripper]\nfriction = {:?}\n", a.friction);
+    if a.angle_error_deg > 0.0 {
+        let _ = writeln!(s, "angle_error_deg = {:?}", a.angle_error_deg);
+    }
     if let Some(b) = bins {
         let _ = write!(
             s,
@@ -128,6 +149,15 @@ fn task_text(name: &str, p: &Part, friction: f64, bins: Option<u8>) -> String {
         );
     }
     s.push_str("\n[goal]\nkind = \"orientation\"\n");
+    s
+}
+
+/// Part `p`'s outline as CSV (`x,y` a line, mm), for `[part] outline`.
+fn outline_csv(p: &Part) -> String {
+    let mut s = String::new();
+    for v in &p.vertices {
+        let _ = writeln!(s, "{:?},{:?}", v.x, v.y);
+    }
     s
 }
 
@@ -189,6 +219,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
         seed: a.seed,
         bins: a.bins,
         friction: a.friction,
+        angle_error_deg: a.angle_error_deg,
+        csv_outline: a.csv_outline,
         rows: rows(&a, &modes, &runs.runs),
         runs: runs.runs,
     };
@@ -228,6 +260,12 @@ fn prepare(a: &Args) -> Result<(), Failure> {
         return Err(Failure::input(format!(
             "--friction {}: use 0 to 10",
             a.friction
+        )));
+    }
+    if !(0.0..=1.0).contains(&a.angle_error_deg) {
+        return Err(Failure::input(format!(
+            "--angle-error-deg {}: use 0 to 1 (gripper.angle_error_deg's range)",
+            a.angle_error_deg
         )));
     }
     if a.bins == 1 {
@@ -281,8 +319,13 @@ fn plan_one(
     let limit = Duration::from_secs_f64(a.timeout_secs.max(0.001));
     let task = a.out.join(format!("{name}.toml"));
     let plan = a.out.join(format!("{name}.gwn"));
-    std::fs::write(&task, task_text(&name, p, a.friction, bins))
+    std::fs::write(&task, task_text(&name, p, a, bins))
         .map_err(|e| Failure::input(format!("{}: {e}", task.display())))?;
+    if a.csv_outline {
+        let csv = a.out.join(format!("{name}.csv"));
+        std::fs::write(&csv, outline_csv(p))
+            .map_err(|e| Failure::input(format!("{}: {e}", csv.display())))?;
+    }
     let _ = std::fs::remove_file(&plan);
     note!(
         "gwn bench: [{}/{total}] planning {name}",

@@ -88,7 +88,131 @@ pub fn planning(r: &Records) -> Result<String> {
     targets(&mut out, &all, &sizes)?;
     plan_time(&mut out, r, &all, &sizes)?;
     counts(&mut out, r, &all)?;
+    csv_outline(&mut out, r, &sizes)?;
+    wrist(&mut out, r, &sizes)?;
     Ok(out)
+}
+
+/// The sensorless times again with each part's outline in a CSV file.
+fn csv_outline(out: &mut String, r: &Records, sizes: &[u64]) -> Result<()> {
+    let rows = rows(r, "csv-outline")?;
+    let cells: Vec<String> = sizes
+        .iter()
+        .map(|v| {
+            Ok(format!(
+                "{}: {}",
+                thousands(*v),
+                cell(row(&rows, *v, false)?)?
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let worst = sizes
+        .iter()
+        .filter_map(|v| row(&rows, *v, false).ok()?["worst_wall_ms"].as_f64())
+        .fold(0.0, f64::max);
+    out.push_str(&format!(
+        "\n\nThe same parts sensorless with the outline in a CSV file (`gwn bench --parts 7 --bins 0 --csv-outline`, `[part] outline`), median / worst ms by size: {}. Sensorless ≤ 10 ms at every size with a CSV outline: {}.",
+        cells.join("; "),
+        met(worst <= 10.0)
+    ));
+    Ok(())
+}
+
+/// Steps of one record's runs by task name.
+fn steps_by_task(
+    r: &Records,
+    name: &str,
+) -> Result<std::collections::BTreeMap<String, Option<u64>>> {
+    Ok(get(r, name)?["result"]["runs"]
+        .as_array()
+        .ok_or(format!("{name}: no runs"))?
+        .iter()
+        .map(|x| {
+            (
+                x["task"].as_str().unwrap_or("").to_string(),
+                x["steps"].as_u64(),
+            )
+        })
+        .collect())
+}
+
+/// What a wrist error of 0.1° costs: each size and mode, the parts whose
+/// plan grew (by how many squeezes at most), and those planned only with
+/// an exact wrist.
+fn wrist(out: &mut String, r: &Records, sizes: &[u64]) -> Result<()> {
+    out.push_str("\n\nWhat a wrist error of ±0.1° (`--angle-error-deg 0.1`) costs, against the exact wrist on the same parts: parts whose plan is longer, of the parts planned both ways (most squeezes added); steps median/worst with the error:\n\n| vertices | sensorless | 16 bins | μ = 0.03 sensorless | μ = 0.03, 16 bins | μ = 0.1 sensorless | μ = 0.1, 16 bins |\n|---|---|---|---|---|---|---|\n");
+    let pairs = [
+        ("frictionless", "wrist-0.1"),
+        ("friction-0.03", "wrist-0.1-friction-0.03"),
+        ("friction-0.1", "wrist-0.1-friction-0.1"),
+    ];
+    let mut table = Vec::new();
+    for (exact, erring) in pairs {
+        table.push((
+            steps_by_task(r, exact)?,
+            steps_by_task(r, erring)?,
+            rows(r, erring)?,
+        ));
+    }
+    for v in sizes {
+        out.push_str(&format!("| {} |", thousands(*v)));
+        for (exact, erring, rows) in &table {
+            for sensing in [false, true] {
+                let mine = |t: &&String| {
+                    let p = t.strip_prefix(&format!("n{v}-p")).unwrap_or("");
+                    !p.is_empty() && p.contains("-b") == sensing
+                };
+                let (mut both, mut longer, mut most, mut lost) = (0, 0, 0, 0);
+                for (t, e) in erring.iter().filter(|(t, _)| mine(t)) {
+                    match (exact.get(t).copied().flatten(), *e) {
+                        (Some(a), Some(b)) => {
+                            both += 1;
+                            if b > a {
+                                longer += 1;
+                                most = most.max(b - a);
+                            }
+                        }
+                        (Some(_), None) => lost += 1,
+                        _ => {}
+                    }
+                }
+                let mut c = if both == 0 {
+                    "no plan".to_string()
+                } else if longer == 0 {
+                    format!("0 of {both}, {}", steps(row(rows, *v, sensing)?))
+                } else {
+                    format!(
+                        "{longer} of {both} (+{most}), {}",
+                        steps(row(rows, *v, sensing)?)
+                    )
+                };
+                if lost > 0 {
+                    c.push_str(&format!("; {lost} planned only exact"));
+                }
+                out.push_str(&format!(" {c} |"));
+            }
+        }
+        out.push('\n');
+    }
+    let (mut planned, mut verified, mut total) = (0, 0, 0);
+    for (_, erring) in pairs {
+        let runs = get(r, erring)?["result"]["runs"]
+            .as_array()
+            .ok_or("no runs")?
+            .clone();
+        total += runs.len();
+        planned += runs.iter().filter(|x| !x["steps"].is_null()).count();
+        verified += runs.iter().filter(|x| x["verified"] == true).count();
+    }
+    out.push_str(&format!(
+        "\nWith the error: {planned} of {total} tasks planned, {} verified (`gwn verify` follows each squeeze's whole ±0.1° window).",
+        if verified == planned {
+            "every plan".to_string()
+        } else {
+            format!("**{verified}**")
+        }
+    ));
+    Ok(())
 }
 
 /// The targets, judged on the worst part of each size, frictionless, and
@@ -127,6 +251,26 @@ fn targets(out: &mut String, all: &[Vec<Value>], sizes: &[u64]) -> Result<()> {
         },
         met(sensing_ok)
     ));
+    // With friction and 16 bins at 1,000 vertices, the median.
+    let rubbed: Vec<(f64, &str)> = all[1..]
+        .iter()
+        .zip(&COLUMNS[1..])
+        .filter_map(|(rows, (_, label))| {
+            let r = row(rows, 1000, true).ok()?;
+            Some((r["median_wall_ms"].as_f64()?, *label))
+        })
+        .collect();
+    if !rubbed.is_empty() {
+        let said: Vec<String> = rubbed
+            .iter()
+            .map(|(m, label)| format!("{label}: {}", ms(*m)))
+            .collect();
+        out.push_str(&format!(
+            " With friction and 16 bins at 1,000 vertices ≤ 200 ms median: {} ({}).",
+            met(rubbed.iter().all(|(m, _)| *m <= 200.0)),
+            said.join(", ")
+        ));
+    }
     let by_size = |sensing: bool| -> Result<String> {
         let s: Vec<String> = sizes
             .iter()

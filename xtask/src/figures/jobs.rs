@@ -151,6 +151,30 @@ fn squeeze_planning() -> Vec<Job> {
             None,
             "bench --parts 7 --friction 0.1 --timeout-secs 30 --out target/bench/squeeze-friction-0.1 --json",
         ),
+        gwn(
+            g,
+            "csv-outline",
+            None,
+            "bench --parts 7 --bins 0 --csv-outline --out target/bench/squeeze-csv --json",
+        ),
+        gwn(
+            g,
+            "wrist-0.1",
+            None,
+            "bench --parts 7 --angle-error-deg 0.1 --out target/bench/squeeze-wrist --json",
+        ),
+        gwn(
+            g,
+            "wrist-0.1-friction-0.03",
+            None,
+            "bench --parts 7 --friction 0.03 --angle-error-deg 0.1 --timeout-secs 30 --out target/bench/squeeze-wrist-friction --json",
+        ),
+        gwn(
+            g,
+            "wrist-0.1-friction-0.1",
+            None,
+            "bench --parts 7 --friction 0.1 --angle-error-deg 0.1 --timeout-secs 30 --out target/bench/squeeze-wrist-friction-0.1 --json",
+        ),
     ]
 }
 
@@ -169,6 +193,10 @@ fn squeeze_physics() -> Result<Vec<Job>> {
     for t in tasks_named("squeeze-")? {
         jobs.push(gwn(g, &stem(&t), Some(&t), shipped));
     }
+    // A wrist that errs: plan runs squeeze off each command by up to the
+    // task's angle_error_deg.
+    let t = "plans/figures/squeeze-wrist-0.25.toml";
+    jobs.push(gwn(g, &stem(t), Some(t), shipped));
     Ok(jobs)
 }
 
