@@ -110,7 +110,7 @@ fn sensorless_plans_are_proven_shortest_at_every_size() {
     let mut planned = 0;
     for (n, count) in [(10, 6), (100, 4), (1000, 2), (3000, 1)] {
         for (k, part) in stars(n, count, n as u64).into_iter().enumerate() {
-            for e in [0.0, 0.1, 0.25] {
+            for e in [0.0, 0.1, 0.25, 0.5] {
                 let t = task(part.clone(), degrees(e));
                 let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
                 let s = &c.summary;
@@ -124,7 +124,7 @@ fn sensorless_plans_are_proven_shortest_at_every_size() {
             }
         }
     }
-    assert_eq!(planned, 39);
+    assert_eq!(planned, 52);
 }
 
 /// The search over sets of minima (exact: every class of squeeze angles
@@ -134,7 +134,7 @@ fn sensorless_plans_are_proven_shortest_at_every_size() {
 fn the_search_agrees_with_the_interval_method() {
     let mut compared = 0;
     for part in stars(7, 12, 5) {
-        for e in [0.0, 0.1, 0.25] {
+        for e in [0.0, 0.1, 0.25, 0.5] {
             let t = task(part.clone(), degrees(e));
             let c = t.compile(&Options::default(), &mut |_| {}).unwrap();
             let d = SqueezeDomain::with_sensing(&t, false);
@@ -148,7 +148,7 @@ fn the_search_agrees_with_the_interval_method() {
             compared += 1;
         }
     }
-    assert_eq!(compared, 36);
+    assert_eq!(compared, 48);
 }
 
 /// A plan for an exact wrist fails the check of a wrist that errs (on
@@ -192,7 +192,7 @@ fn bad_contact_keys_are_located() {
     );
     let e = parse(&with("angle_error_deg = 7")).err().unwrap();
     assert!(
-        e.contains("gripper.angle_error_deg") && e.contains('5'),
+        e.contains("gripper.angle_error_deg") && e.contains("7") && e.contains('1'),
         "{e}"
     );
     let e = parse(&with("shallow_mm = -0.1")).err().unwrap();

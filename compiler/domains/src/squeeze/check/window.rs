@@ -85,7 +85,12 @@ pub(super) fn windowed(
 /// otherwise cut them finer at every squeeze. When it errs (`windowed`),
 /// single orientations merge too: each sample meets the critical angles
 /// of its window as single errors, and at ±0.5° those points, kept apart,
-/// multiplied at every squeeze until the check ran out of memory.
+/// multiplied at every squeeze until the check ran out of memory. Parts
+/// held cocked in the same jaws merge alike: each squeeze cuts them at its
+/// critical angles, and the next cuts them at its own, so the pieces of
+/// one squeeze need not stay apart (kept apart, a 270-squeeze friction
+/// plan carried 25,000 of them to a node and took 4.6 s to check).
+/// Merging never changes the orientations an item stands for.
 pub(super) fn dedup(items: &mut Vec<Item>, period: f64, windowed: bool) {
     let b = |v: Option<f64>| v.map(f64::to_bits);
     let mut seen: rustc_hash::FxHashMap<_, usize> = rustc_hash::FxHashMap::default();
@@ -93,7 +98,8 @@ pub(super) fn dedup(items: &mut Vec<Item>, period: f64, windowed: bool) {
     let mut out: Vec<Item> = Vec::with_capacity(items.len());
     let mut slid: std::collections::BTreeMap<_, Vec<Item>> = std::collections::BTreeMap::new();
     for x in items.drain(..) {
-        if x.rel.is_some() && (x.span > 0.0 || windowed) {
+        let cocked = x.rel.is_none() && x.jaw.is_some();
+        if cocked || (x.rel.is_some() && (x.span > 0.0 || windowed)) {
             // Stops the descent reached by different paths differ in the
             // last bits: one stop to within 0.1 µrad.
             let stop = x.rel.map(|r| (wrap(r, period) * 1e7).round() as i64);
@@ -137,4 +143,59 @@ pub(super) fn dedup(items: &mut Vec<Item>, period: f64, windowed: bool) {
         out.extend(merged);
     }
     *items = out;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Single orientations slid to a stop merge into that stop's item
+    /// that holds them when the wrist errs, and stay apart otherwise.
+    #[test]
+    fn points_merge_into_their_stops_item_when_the_wrist_errs() {
+        let item = |theta: f64, span: f64| Item {
+            theta,
+            span,
+            jaw: Some(0.5),
+            held: Some(0.5),
+            rel: Some(1.25),
+            steps: 3,
+            mass: 0.01,
+        };
+        let mut items = vec![item(0.1, 0.02)];
+        items.extend((0..100).map(|k| item(0.1 + f64::from(k) * 1e-4, 0.0)));
+        // One point beyond the item's end stays apart.
+        items.push(item(0.2, 0.0));
+        let period = 2.0 * std::f64::consts::PI;
+        let mut erring = items.clone();
+        dedup(&mut erring, period, true);
+        assert_eq!(erring.len(), 2);
+        assert!((erring.iter().map(|x| x.mass).sum::<f64>() - 1.02).abs() < 1e-9);
+        assert!((erring[0].span - 0.02).abs() < 1e-12);
+        dedup(&mut items, period, false);
+        assert_eq!(items.len(), 102);
+        // Cocked pieces in the same jaws merge where they touch, with the
+        // points between them; open jaws' items stay as they are.
+        let cocked = |theta: f64, span: f64, jaw: Option<f64>| Item {
+            rel: None,
+            jaw,
+            ..item(theta, span)
+        };
+        let j = Some(0.5);
+        let mut items = vec![
+            cocked(0.1, 0.01, j),
+            cocked(0.11, 0.0, j),
+            cocked(0.11, 0.02, j),
+            cocked(0.3, 0.01, j),
+            cocked(0.1, 0.01, None),
+            cocked(0.11, 0.02, None),
+        ];
+        dedup(&mut items, period, false);
+        assert_eq!(items.len(), 4, "{items:?}");
+        let joined = items
+            .iter()
+            .find(|x| x.jaw.is_some() && x.theta < 0.2)
+            .unwrap();
+        assert!((joined.span - 0.03).abs() < 1e-12);
+    }
 }
