@@ -62,6 +62,9 @@ struct Run {
     sensing: bool,
     wall_ms: f64,
     timed_out: bool,
+    /// `gwn plan` stopped at a limit (exit 4: e.g. a plan larger than
+    /// the board's region).
+    limited: bool,
     steps: Option<u64>,
     plan_ms: Option<f64>,
     method: Option<String>,
@@ -82,6 +85,7 @@ struct Row {
     proven_shortest: usize,
     verified: usize,
     timed_out: usize,
+    limited: usize,
 }
 
 #[derive(Serialize)]
@@ -347,13 +351,16 @@ fn plan_one(
     } else {
         None
     };
-    // No winning strategy and a timeout are results; the rest are failures.
+    // No winning strategy, a timeout and a limit are results; the rest are
+    // failures.
+    let limited = end == End::Exit(i32::from(Kind::Limit.code()));
     match (end, verified) {
         (End::Exit(0), Some(true)) => runs.planned += 1,
         (End::Exit(0), _) => runs
             .failed
             .push(format!("{name}: its plan fails gwn verify")),
         (End::TimedOut, _) => {}
+        (End::Exit(_), _) if limited => {}
         (End::Exit(c), _) if c == i32::from(Kind::NoStrategy.code()) => {}
         (End::Exit(c), _) => runs.failed.push(format!("{name}: gwn plan exited {c}")),
         (End::Signal, _) => runs.failed.push(format!("{name}: gwn plan was killed")),
@@ -365,6 +372,7 @@ fn plan_one(
         sensing: bins.is_some(),
         wall_ms: wall,
         timed_out: end == End::TimedOut,
+        limited,
         steps: field("worst_case_steps").and_then(|v| v.as_u64()),
         plan_ms: field("plan_ms").and_then(|v| v.as_f64()),
         method: field("method").and_then(|v| v.as_str().map(String::from)),
@@ -399,6 +407,7 @@ fn rows(a: &Args, modes: &[Option<u8>], runs: &[Run]) -> Vec<Row> {
                     .count(),
                 verified: these.iter().filter(|r| r.verified == Some(true)).count(),
                 timed_out: these.iter().filter(|r| r.timed_out).count(),
+                limited: these.iter().filter(|r| r.limited).count(),
             });
         }
     }
