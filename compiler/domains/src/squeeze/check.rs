@@ -455,20 +455,12 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool, samples: bool) -> Walk {
             at[i] = items;
             continue;
         }
-        let mut seen_problem = false;
-        for it in &items {
-            match expand(t, &settler, plan, node, *it, &cuts) {
-                Ok(next) => {
-                    for (c, x) in next {
-                        at[usize::from(c)].push(x);
-                    }
-                }
-                Err(p) if !seen_problem => {
-                    problems.push(format!("node {i}: {p}"));
-                    seen_problem = true;
-                }
-                Err(_) => {}
-            }
+        let (next, problem) = expand_all(t, &settler, plan, node, &items, &cuts);
+        for (c, x) in next {
+            at[usize::from(c)].push(x);
+        }
+        if let Some(p) = problem {
+            problems.push(format!("node {i}: {p}"));
         }
         at[i] = items;
     }
@@ -480,6 +472,57 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool, samples: bool) -> Walk {
         labels,
         ends,
     }
+}
+
+/// Items at a node from which the second half is expanded on a thread of
+/// its own: the root's samples, chiefly.
+const SPLIT_AT: usize = 2_000;
+
+/// Every item's successors at `node`, in the items' order, and the first
+/// problem met. Many items are split between two threads (each with a
+/// settler of its own); the result is the same as one thread's.
+fn expand_all(
+    t: &SqueezeTask,
+    settler: &Settler<'_>,
+    plan: &Plan<'_>,
+    node: Node,
+    items: &[Item],
+    cuts: &Cuts,
+) -> (Vec<(u16, Item)>, Option<String>) {
+    let run = |settler: &Settler<'_>, cuts: &Cuts, items: &[Item]| {
+        let mut out = Vec::with_capacity(items.len() * 2);
+        let mut problem = None;
+        for it in items {
+            match expand(t, settler, plan, node, *it, cuts) {
+                Ok(next) => out.extend(next),
+                Err(p) => {
+                    problem.get_or_insert(p);
+                }
+            }
+        }
+        (out, problem)
+    };
+    if items.len() < SPLIT_AT {
+        return run(settler, cuts, items);
+    }
+    let (first, second) = items.split_at(items.len() / 2);
+    std::thread::scope(|scope| {
+        let other = scope.spawn(|| {
+            let settler = Settler::for_task(t);
+            let cuts = Cuts::new(t, plan, &settler);
+            run(&settler, &cuts, second)
+        });
+        let (mut out, problem) = run(settler, cuts, first);
+        // A thread that cannot finish is a bug of the check: say so.
+        let (rest, later) = other.join().unwrap_or_else(|_| {
+            (
+                Vec::new(),
+                Some("internal: the check's thread failed".into()),
+            )
+        });
+        out.extend(rest);
+        (out, problem.or(later))
+    })
 }
 
 /// Whether the runs that end at goal node `i` (`items`, named `label`)
