@@ -13,13 +13,15 @@
 //! host rig of `gwn simulate` ([`super::sim`]) follows orientations the
 //! same way.
 
+mod expand;
 mod figures;
 mod grasp;
 mod labels;
 mod window;
 
+use expand::expand_all;
 use grasp::gripper_problems;
-use window::{dedup, windowed};
+use window::dedup;
 
 use super::mechanics::{self, wrap};
 use super::settle::Settler;
@@ -256,74 +258,6 @@ impl Cuts {
     }
 }
 
-/// What one node does to an item that stands for many orientations: split
-/// where the node's behaviour may change, each piece then treated as one
-/// (a squeeze either leaves a piece where it is, cocked, or takes all of
-/// it to the same place; a reading gives all of it the same branches).
-fn expand(
-    t: &SqueezeTask,
-    settler: &Settler<'_>,
-    plan: &Plan<'_>,
-    node: Node,
-    it: Item,
-    cuts: &Cuts,
-) -> Result<Vec<(u16, Item)>, String> {
-    let e = t.contact.angle_error;
-    let sensing = matches!(node, Node::Sense { .. });
-    if it.rel.is_some() && sensing {
-        // Every orientation of the item reads the same width.
-        return successors(t, settler, plan, node, it);
-    }
-    if e > 0.0 && (it.rel.is_none() || !sensing) {
-        return windowed(t, settler, plan, node, it, cuts);
-    }
-    if it.span == 0.0 {
-        return successors(t, settler, plan, node, it);
-    }
-    let (jaw, cut) = match cuts.at(plan, node, &it)? {
-        At::Cut(jaw, cut) => (jaw, cut),
-        At::Whole => return successors(t, settler, plan, node, it),
-        At::Leaf => return Ok(Vec::new()),
-    };
-    let mut out = Vec::new();
-    let whole = t.prior.folded(t.period, it.theta, it.span);
-    for (start, span) in pieces(&it, jaw, cut) {
-        // A piece's share of the item's runs: its prior measure (arcs are
-        // orientations that have not moved since the start).
-        let mass = if whole > 0.0 {
-            it.mass * t.prior.folded(t.period, start, span) / whole
-        } else {
-            0.0
-        };
-        let one = |theta: f64| Item {
-            theta: wrap(theta, t.period),
-            span: 0.0,
-            mass,
-            ..it
-        };
-        if span == 0.0 {
-            out.extend(successors(t, settler, plan, node, one(start))?);
-            continue;
-        }
-        let mid = start + span / 2.0;
-        for (c, x) in successors(t, settler, plan, node, one(mid))? {
-            // Still where it was (cocked, or a reading): the whole piece.
-            let stayed = circular_gap(x.theta, wrap(mid, t.period), t.period) < 1e-12;
-            let x = if stayed {
-                Item {
-                    theta: wrap(start, t.period),
-                    span,
-                    ..x
-                }
-            } else {
-                x
-            };
-            out.push((c, x));
-        }
-    }
-    Ok(out)
-}
-
 /// What [`verify`] follows: the items at each node, the problems met on
 /// the way, and the counts it reports.
 struct Walk {
@@ -456,6 +390,16 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool, samples: bool) -> Walk {
             continue;
         }
         let (next, problem) = expand_all(t, &settler, plan, node, &items, &cuts);
+        // Room first: the root's thousands of samples go to one child.
+        let mut room: rustc_hash::FxHashMap<u16, usize> = rustc_hash::FxHashMap::default();
+        for (c, _) in &next {
+            *room.entry(*c).or_default() += 1;
+        }
+        for (c, k) in room {
+            if let Some(v) = at.get_mut(usize::from(c)) {
+                v.reserve(k);
+            }
+        }
         for (c, x) in next {
             at[usize::from(c)].push(x);
         }
@@ -472,57 +416,6 @@ fn walk(t: &SqueezeTask, plan: &Plan<'_>, goals: bool, samples: bool) -> Walk {
         labels,
         ends,
     }
-}
-
-/// Items at a node from which the second half is expanded on a thread of
-/// its own: the root's samples, chiefly.
-const SPLIT_AT: usize = 2_000;
-
-/// Every item's successors at `node`, in the items' order, and the first
-/// problem met. Many items are split between two threads (each with a
-/// settler of its own); the result is the same as one thread's.
-fn expand_all(
-    t: &SqueezeTask,
-    settler: &Settler<'_>,
-    plan: &Plan<'_>,
-    node: Node,
-    items: &[Item],
-    cuts: &Cuts,
-) -> (Vec<(u16, Item)>, Option<String>) {
-    let run = |settler: &Settler<'_>, cuts: &Cuts, items: &[Item]| {
-        let mut out = Vec::with_capacity(items.len() * 2);
-        let mut problem = None;
-        for it in items {
-            match expand(t, settler, plan, node, *it, cuts) {
-                Ok(next) => out.extend(next),
-                Err(p) => {
-                    problem.get_or_insert(p);
-                }
-            }
-        }
-        (out, problem)
-    };
-    if items.len() < SPLIT_AT {
-        return run(settler, cuts, items);
-    }
-    let (first, second) = items.split_at(items.len() / 2);
-    std::thread::scope(|scope| {
-        let other = scope.spawn(|| {
-            let settler = Settler::for_task(t);
-            let cuts = Cuts::new(t, plan, &settler);
-            run(&settler, &cuts, second)
-        });
-        let (mut out, problem) = run(settler, cuts, first);
-        // A thread that cannot finish is a bug of the check: say so.
-        let (rest, later) = other.join().unwrap_or_else(|_| {
-            (
-                Vec::new(),
-                Some("internal: the check's thread failed".into()),
-            )
-        });
-        out.extend(rest);
-        (out, problem.or(later))
-    })
 }
 
 /// Whether the runs that end at goal node `i` (`items`, named `label`)
