@@ -154,9 +154,6 @@ impl<'t> SqueezeDomain<'t> {
         }
     }
 
-    /// Whether a node's squeezes are cheap to enumerate: always without
-    /// friction (bitsets of minima), with friction when the squeeze
-    /// function has at most [`FEW_BOUNDARIES`] boundaries.
     /// Bounds the work of the squeezes with friction to `work` units
     /// ([`SEARCH_WORK`]; `None`: unbounded), and says whether the bound set
     /// before ran out (the search's result is then no proof of anything).
@@ -182,6 +179,9 @@ impl<'t> SqueezeDomain<'t> {
         }
     }
 
+    /// Whether a node's squeezes are cheap to enumerate: always without
+    /// friction (bitsets of minima), with friction when the squeeze
+    /// function has at most [`FEW_BOUNDARIES`] boundaries.
     pub fn classes_are_few(&self) -> bool {
         self.points.is_some() || self.boundaries.len() <= FEW_BOUNDARIES
     }
