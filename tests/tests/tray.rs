@@ -31,6 +31,8 @@ fn random_task(n: usize, seed: u64, friction: f64) -> Option<TrayTask> {
         height: 200.0,
         wall_friction: friction,
         tilt_deg: 10.0,
+        bottom_friction: 0.0,
+        tilt_given: true,
         beams: vec![
             beam(Wall::South),
             beam(Wall::East),

@@ -66,6 +66,7 @@ pub const TRAY_WIDTH_MM: Range = positive("tray.width_mm", 0.0, MAX_SIZE_MM, "mm
 pub const TRAY_HEIGHT_MM: Range = positive("tray.height_mm", 0.0, MAX_SIZE_MM, "mm");
 pub const WALL_FRICTION: Range = closed("tray.wall_friction", 0.0, 10.0, "");
 pub const TILT_DEG: Range = open("tray.tilt_deg", 0.0, 90.0, "°");
+pub const BOTTOM_FRICTION: Range = closed("tray.bottom_friction", 0.0, 1.0, "");
 pub const BEAM_DISTANCE_MM: Range = closed("tray.beam.distance_mm", 0.0, MAX_SIZE_MM, "mm");
 pub const SETTLE_MS: Range = closed("rig.settle_ms", 0.0, 60_000.0, "ms");
 pub const SERVO_MIN_US: Range = open("rig.servo_min_us", 0.0, PERIOD_US, "µs");
@@ -79,7 +80,7 @@ pub const SENSOR_PROBABILITY: Range = closed("finite.sensor.probabilities", 0.0,
 pub const PART_TOLERANCE_MM: Range = closed("part.tolerance_mm", 0.0, MAX_SIZE_MM, "mm");
 
 /// Every row, in the README's order.
-pub const RANGES: [Range; 21] = [
+pub const RANGES: [Range; 22] = [
     FRICTION,
     ANGLE_ERROR_DEG,
     SHALLOW_MM,
@@ -90,6 +91,7 @@ pub const RANGES: [Range; 21] = [
     TRAY_HEIGHT_MM,
     WALL_FRICTION,
     TILT_DEG,
+    BOTTOM_FRICTION,
     BEAM_DISTANCE_MM,
     SETTLE_MS,
     SERVO_MIN_US,

@@ -25,6 +25,8 @@ fn base(part: Part, d: [f64; 2]) -> TrayTask {
         height: 240.0,
         wall_friction: 0.3,
         tilt_deg: 10.0,
+        bottom_friction: 0.0,
+        tilt_given: true,
         beams: WALLS
             .iter()
             .map(|w| {

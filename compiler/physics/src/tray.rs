@@ -134,6 +134,25 @@ pub fn tilt_with(setup: &TraySetup, start: PartPose, psi: f64, p: &TiltParams) -
     tilt_through(setup, start, &held, p)
 }
 
+/// A tilt of size `size` (radians) toward `psi` applied at once, at the
+/// engine's `gravity`; the bottom's friction presses with `cos size`.
+pub fn tilt_sized(
+    setup: &TraySetup,
+    start: PartPose,
+    psi: f64,
+    size: f64,
+    p: &TiltParams,
+) -> TiltResult {
+    let (s, c) = size.sin_cos();
+    let held = Transit {
+        transit: &|_| None,
+        held: [psi.cos() * s, psi.sin() * s],
+        reference: s,
+        full: s.hypot(c),
+    };
+    tilt_through(setup, start, &held, p)
+}
+
 /// A tilt whose in-plane gravity follows `g`.
 pub fn tilt_through(setup: &TraySetup, start: PartPose, g: &Transit, p: &TiltParams) -> TiltResult {
     let radius = setup

@@ -470,6 +470,34 @@ pub fn squeeze(rng: &mut Rng8, title: &str, friction_sensing: bool) -> String {
 
 const WALLS: [&str; 4] = ["north", "east", "south", "west"];
 
+/// The tray's walls' and bottom's friction and the tilt's size.
+fn surfaces(rng: &mut Rng8, t: &mut String) -> Option<f64> {
+    if rng.random_bool(0.85) {
+        let mu = match rng.random_range(0..4) {
+            0 => 0.0,
+            1 => [0.1, 0.3, 0.6, 1.0][rng.random_range(0..4)],
+            _ => rng.random_range(0.0..=1.0),
+        };
+        writeln!(t, "wall_friction = {}", f(mu)).unwrap();
+    }
+    let tilt = rng.random_bool(0.7).then(|| rng.random_range(2.0..29.0));
+    if let Some(a) = tilt {
+        writeln!(t, "tilt_deg = {}", f(a)).unwrap();
+    }
+    // A bottom with friction, below what holds the part at the given tilt
+    // (the slack is the model's); without a tilt, the planner chooses one.
+    if rng.random_bool(0.25) {
+        let most = tilt.map_or(0.2, |a: f64| a.to_radians().tan() / 1.1 * 0.95);
+        writeln!(
+            t,
+            "bottom_friction = {}",
+            f(rng.random_range(0.005..most.max(0.01)))
+        )
+        .unwrap();
+    }
+    tilt
+}
+
 pub fn tray(rng: &mut Rng8, title: &str) -> String {
     let several = rng.random_bool(0.25);
     let (part, hulls) = if several {
@@ -490,18 +518,7 @@ pub fn tray(rng: &mut Rng8, title: &str) -> String {
         f(height)
     )
     .unwrap();
-    if rng.random_bool(0.85) {
-        let mu = match rng.random_range(0..4) {
-            0 => 0.0,
-            1 => [0.1, 0.3, 0.6, 1.0][rng.random_range(0..4)],
-            _ => rng.random_range(0.0..=1.0),
-        };
-        writeln!(t, "wall_friction = {}", f(mu)).unwrap();
-    }
-    let tilt = rng.random_bool(0.7).then(|| rng.random_range(2.0..29.0));
-    if let Some(a) = tilt {
-        writeln!(t, "tilt_deg = {}", f(a)).unwrap();
-    }
+    let tilt = surfaces(rng, &mut t);
     // At most one beam that is placed by the plan or calibrated by it.
     let mut special = rng.random_bool(0.3);
     for _ in 0..rng.random_range(0..=4) {

@@ -46,6 +46,8 @@ pub fn default_tray() -> Result<TrayTask, TaskError> {
         height: 150.0,
         wall_friction: 0.3,
         tilt_deg: 10.0,
+        bottom_friction: 0.0,
+        tilt_given: true,
         beams: vec![
             beam(Wall::North),
             beam(Wall::East),

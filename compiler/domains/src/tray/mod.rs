@@ -33,6 +33,7 @@ pub mod plot;
 pub mod servos;
 pub mod several;
 mod task;
+pub mod tilt;
 pub mod validate;
 
 pub use domain::TrayDomain;
@@ -111,7 +112,13 @@ pub struct TrayTask {
     pub width: f64,
     pub height: f64,
     pub wall_friction: f64,
+    /// The size of every tilt (degrees); with a bottom of friction and no
+    /// `tilt_deg` in the file, the planner chooses it ([`tilt`]).
     pub tilt_deg: f64,
+    /// Coulomb friction against the tray's bottom, `μb`.
+    pub bottom_friction: f64,
+    /// Whether the file gives `tilt_deg`.
+    pub tilt_given: bool,
     pub beams: Vec<Beam>,
     /// Walls the part may start against (mid-wall, any stable orientation).
     pub start: Vec<Wall>,
@@ -135,6 +142,7 @@ impl TrayTask {
             self.wall_friction,
             self.part.symmetry,
         )
+        .with_bottom(self.bottom_friction, self.tilt_deg.to_radians())
     }
 }
 
@@ -222,14 +230,18 @@ impl crate::task::Task for TrayTask {
         options: &Options,
         progress: &mut dyn FnMut(&Stats),
     ) -> Result<Compiled, CompileError> {
-        compile_model(&TrayModel::new(self, options.sensing), options, progress)
+        tilt::choose(self, |deg| {
+            let t = self.at_tilt(deg);
+            compile_model(&TrayModel::new(&t, options.sensing), options, progress)
+        })
     }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
+        let t = self.for_plan(plan);
         verify_model(
-            &TrayModel::new(self, true),
-            &TrayModel::new(self, false),
-            &self.rig,
+            &TrayModel::new(&t, true),
+            &TrayModel::new(&t, false),
+            &t.rig,
             plan,
         )
     }
@@ -239,7 +251,7 @@ impl crate::task::Task for TrayTask {
     }
 
     fn node_info(&self, plan: &Plan<'_>) -> Option<Vec<explicit::figures::NodeInfo>> {
-        let (t, r) = check::resolve(self, plan);
+        let (t, r) = check::resolve(&self.for_plan(plan), plan);
         explicit::figures::node_info(&t, &r, plan)
     }
 
@@ -250,7 +262,7 @@ impl crate::task::Task for TrayTask {
         _trials: usize,
         seed: u64,
     ) -> Result<Box<dyn World + 'a>, SimError> {
-        let (t, r) = check::resolve(self, plan);
+        let (t, r) = check::resolve(&self.for_plan(plan), plan);
         Ok(Box::new(explicit::sim::FiniteWorld::new(
             Cow::Owned(t),
             r,
@@ -262,7 +274,7 @@ impl crate::task::Task for TrayTask {
     }
 
     fn labels(&self, plan: &Plan<'_>) -> Labels {
-        let (t, r) = check::resolve(self, plan);
+        let (t, r) = check::resolve(&self.for_plan(plan), plan);
         labels_of(&t, &r, plan)
     }
 

@@ -239,18 +239,25 @@ fn calibration_problems(model: &TrayModel, plan: &Plan<'_>) -> Vec<String> {
     out
 }
 
-impl crate::task::Task for TraySet {
-    fn name(&self) -> &str {
-        &self.base.name
+impl TraySet {
+    /// The set with every tilt of size `deg` ([`super::tilt`]).
+    fn at_tilt(&self, deg: f64) -> TraySet {
+        TraySet {
+            base: self.base.at_tilt(deg),
+            ..self.clone()
+        }
     }
 
-    fn registration(&self) -> &'static Registration {
-        &REGISTRATION
+    /// The set at the tilt size `plan` was made for ([`TrayTask::for_plan`]).
+    pub(crate) fn for_plan(&self, plan: &Plan<'_>) -> Cow<'_, TraySet> {
+        match self.base.for_plan(plan) {
+            Cow::Owned(b) => Cow::Owned(self.at_tilt(b.tilt_deg)),
+            Cow::Borrowed(_) => Cow::Borrowed(self),
+        }
     }
 
-    /// Plans the product model; identification that cannot be had is
-    /// refused with the reason in the parts' terms.
-    fn compile(
+    /// Plans the product model at the set's tilt size.
+    fn compile_at(
         &self,
         options: &Options,
         progress: &mut dyn FnMut(&Stats),
@@ -282,11 +289,34 @@ impl crate::task::Task for TraySet {
         }
         Ok(c)
     }
+}
+
+impl crate::task::Task for TraySet {
+    fn name(&self) -> &str {
+        &self.base.name
+    }
+
+    fn registration(&self) -> &'static Registration {
+        &REGISTRATION
+    }
+
+    /// Plans the product model; identification that cannot be had is
+    /// refused with the reason in the parts' terms.
+    fn compile(
+        &self,
+        options: &Options,
+        progress: &mut dyn FnMut(&Stats),
+    ) -> Result<Compiled, CompileError> {
+        super::tilt::choose(&self.base, |deg| {
+            self.at_tilt(deg).compile_at(options, progress)
+        })
+    }
 
     fn verify(&self, plan: &Plan<'_>) -> (Verdict, Reach) {
-        let model = self.model(true);
-        let (mut v, reach) = super::verify_model(&model, &self.model(false), &self.base.rig, plan);
-        v.add(self.goal_problems(&model, plan));
+        let s = self.for_plan(plan);
+        let model = s.model(true);
+        let (mut v, reach) = super::verify_model(&model, &s.model(false), &s.base.rig, plan);
+        v.add(s.goal_problems(&model, plan));
         (v, reach)
     }
 
@@ -295,10 +325,10 @@ impl crate::task::Task for TraySet {
     }
 
     fn node_info(&self, plan: &Plan<'_>) -> Option<Vec<explicit::figures::NodeInfo>> {
-        let (t, r) = check::resolve_with(&self.model(true), &self.model(false), plan);
+        let s = self.for_plan(plan);
+        let (t, r) = check::resolve_with(&s.model(true), &s.model(false), plan);
         explicit::figures::node_info(&t, &r, plan)
     }
-
     fn world<'a>(
         &'a self,
         plan: &'a Plan<'a>,
@@ -306,8 +336,9 @@ impl crate::task::Task for TraySet {
         _trials: usize,
         seed: u64,
     ) -> Result<Box<dyn World + 'a>, SimError> {
-        let model = self.model(true);
-        let (t, r) = check::resolve_with(&model, &self.model(false), plan);
+        let s = self.for_plan(plan);
+        let model = s.model(true);
+        let (t, r) = check::resolve_with(&model, &s.model(false), plan);
         // The CONFUSED state the check adds is of no part.
         let parts = (0..t.states.len())
             .map(|x| {
@@ -336,7 +367,8 @@ impl crate::task::Task for TraySet {
     }
 
     fn labels(&self, plan: &Plan<'_>) -> Labels {
-        let (t, r) = check::resolve_with(&self.model(true), &self.model(false), plan);
+        let s = self.for_plan(plan);
+        let (t, r) = check::resolve_with(&s.model(true), &s.model(false), plan);
         super::labels_of(&t, &r, plan)
     }
 

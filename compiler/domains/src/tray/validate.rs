@@ -34,7 +34,7 @@ use super::mechanics::{gravity, Place, Pose, Tray, Wall, CORNERS, WALLS};
 use super::{TrayModel, TrayTask};
 use crate::part::Part;
 use crate::report::{Accuracy, Settings, Tally, Validation};
-use gwn_physics::tray::{tilt_with, PartPose, TiltParams, TraySetup};
+use gwn_physics::tray::{tilt_sized, tilt_with, PartPose, TiltParams, TiltResult, TraySetup};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -49,9 +49,18 @@ fn setup(t: &TrayTask, tray: &Tray) -> TraySetup {
         width: t.width,
         height: t.height,
         friction: t.wall_friction,
-        // The tasks' bottom is frictionless (issue 23's `bottom_friction`
-        // is not in the model yet).
-        bottom_friction: 0.0,
+        bottom_friction: t.bottom_friction,
+    }
+}
+
+/// One tilt of `t`'s part in the engine toward `psi`, at once, from
+/// `start`: of the task's size where the bottom has friction (else the
+/// size does not matter).
+fn engine_tilt(t: &TrayTask, tray: &Tray, start: PartPose, psi: f64, p: &TiltParams) -> TiltResult {
+    if t.bottom_friction > 0.0 {
+        tilt_sized(&setup(t, tray), start, psi, t.tilt_deg.to_radians(), p)
+    } else {
+        tilt_with(&setup(t, tray), start, psi, p)
     }
 }
 
@@ -157,17 +166,35 @@ pub fn validate_tray(
     let start = std::time::Instant::now();
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let own = TrayModel::new(t, false);
+    // Where the planner chooses the tilt's size, each case tilts by one of
+    // the sizes it may choose.
+    let sized: Vec<(TrayTask, TrayModel)> = t
+        .tilt_choices()
+        .into_iter()
+        .filter(|_| t.chooses_tilt())
+        .map(|deg| {
+            let at = t.at_tilt(deg);
+            let m = TrayModel::new(&at, false);
+            (at, m)
+        })
+        .collect();
     let mut tally = Tally::default();
     let mut draws = 0;
     while tally.done < s.cases && draws < 100 * s.cases.max(1) {
         draws += 1;
         let fresh;
+        let size = (!sized.is_empty()).then(|| rng.random_range(0..sized.len()));
         let (task, model) = if s.random_parts {
-            let Some(r) = random_task(&mut rng, t) else {
+            let Some(mut r) = random_task(&mut rng, t) else {
                 continue;
             };
+            if let Some(k) = size {
+                r = r.at_tilt(sized[k].0.tilt_deg);
+            }
             fresh = (TrayModel::new(&r, false), r);
             (&fresh.1, &fresh.0)
+        } else if let Some(k) = size {
+            (&sized[k].0, &sized[k].1)
         } else {
             (t, &own)
         };
@@ -232,7 +259,7 @@ fn one_case(
     };
     tally.predictions += predicted.len();
     let from = place(&model.tray, &pose, rng);
-    let r = tilt_with(&setup(task, &model.tray), from, psi, &params(s));
+    let r = engine_tilt(task, &model.tray, from, psi, &params(s));
     let ok = r.settled
         && predicted
             .iter()

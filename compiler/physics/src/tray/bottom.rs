@@ -8,28 +8,33 @@
 //! area from its centre of mass (uniform pressure over a uniform part).
 //!
 //! rapier2d has no such force, so it is applied at the velocity level
-//! after each step: the velocity loses up to `μb g cos θ dt` against the
-//! motion; where that is all of it, the part sticks and is put back where
-//! the step began (else one step's drift would creep on), and likewise
-//! for the spin. A part pressed on a wall by a force the wall's friction
-//! does not hold thus slides only if the excess beats the bottom too.
-//! A sliding part's position lags by at most `μb g cos θ dt²` per step.
+//! after each step, over the part's area at once: the area is sampled
+//! (each fan triangle from the centre of mass cut into 16), each sample's
+//! velocity `v + ω × r` resisted along itself with an equal share of
+//! `μb g cos θ`, giving one force and one torque. A turn about a vertex is
+//! thus resisted as it is, by the mean distance of the area from the
+//! vertex, not as a slide plus a spin. Where one step's friction can
+//! dissipate the part's kinetic energy, it sticks and is put back where
+//! the step began (else one step's drift would creep on). A part pressed
+//! on a wall by a force the wall's friction does not hold thus slides only
+//! if the excess beats the bottom too.
 //!
-//! Simplified: sliding and spinning are resisted independently (a part
-//! that both slides and spins feels less of each, which this ignores, so
-//! it over-resists combined motion); static and dynamic friction are equal.
+//! Simplified: static and dynamic friction are equal; the pressure is
+//! uniform (the tilt's moment of the part's weight is ignored).
 
 use rapier2d::prelude::*;
 
 /// The bottom's friction on one part, in engine units.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct Bottom {
     /// `μb` times gravity's normal component per unit of the engine's
     /// in-plane gravity scale (radii/s² per (mm/s²)).
     mu: f64,
-    /// `r̄ / I`: angular deceleration per unit of linear deceleration
-    /// (1/radius), `I` the polar inertia per unit mass.
-    spin: f64,
+    /// Area samples relative to the centre of mass (radii, body frame)
+    /// with their shares of the area.
+    samples: Vec<[f64; 3]>,
+    /// Polar inertia per unit mass.
+    inertia: f64,
 }
 
 impl Bottom {
@@ -38,7 +43,12 @@ impl Bottom {
     pub(crate) fn new(mu: f64, scaled: &[Vector], inertia: f64) -> Bottom {
         Bottom {
             mu,
-            spin: mean_radius(scaled) / inertia.max(1e-12),
+            samples: if mu > 0.0 {
+                samples(scaled, 4)
+            } else {
+                Vec::new()
+            },
+            inertia: inertia.max(1e-12),
         }
     }
 
@@ -46,65 +56,75 @@ impl Bottom {
     /// the step began, `normal` being gravity's normal component in engine
     /// units (radii/s²).
     pub(crate) fn apply(&self, body: &mut RigidBody, before: Pose, normal: f64, dt: f64) {
-        if self.mu <= 0.0 {
+        if self.mu <= 0.0 || self.samples.is_empty() {
             return;
         }
         let decel = self.mu * normal * dt;
         let v = body.linvel();
-        let speed = f64::from(v.length());
-        if speed <= decel {
+        let (vx, vy, w) = (f64::from(v.x), f64::from(v.y), f64::from(body.angvel()));
+        let (s, c) = f64::from(body.rotation().angle()).sin_cos();
+        // Per unit mass: force (fx, fy), torque t, and the power lost.
+        let (mut fx, mut fy, mut t, mut power) = (0.0, 0.0, 0.0, 0.0);
+        for [bx, by, share] in &self.samples {
+            let (rx, ry) = (c * bx - s * by, s * bx + c * by);
+            let (ux, uy) = (vx - w * ry, vy + w * rx);
+            let speed = ux.hypot(uy);
+            if speed > 1e-12 {
+                let (dx, dy) = (-ux / speed * share, -uy / speed * share);
+                fx += dx;
+                fy += dy;
+                t += rx * dy - ry * dx;
+                power += speed * *share;
+            }
+        }
+        // Twice the kinetic energy per unit mass, against what one step's
+        // friction dissipates at this velocity.
+        let energy = vx * vx + vy * vy + self.inertia * w * w;
+        if power * decel >= energy {
             // It sticks: friction would have kept it where it was (the
             // step's substeps moved it by a share of its velocity).
             body.set_linvel(Vector::ZERO, true);
-            body.set_translation(before.translation, true);
-        } else {
-            body.set_linvel(v * (1.0 - decel / speed) as Real, true);
-        }
-        let w = f64::from(body.angvel());
-        let spin = decel * self.spin;
-        if w.abs() <= spin {
             body.set_angvel(0.0, true);
-            body.set_rotation(before.rotation, true);
+            body.set_position(before, true);
         } else {
-            body.set_angvel((w - spin * w.signum()) as Real, true);
+            let (nx, ny) = (vx + fx * decel, vy + fy * decel);
+            body.set_linvel(Vector::new(nx as Real, ny as Real), true);
+            body.set_angvel((w + t * decel / self.inertia) as Real, true);
         }
     }
 }
 
-/// The mean distance from the origin of the area of the convex polygon
-/// `v` (containing the origin), by a fan of triangles, each split into
-/// 64 sub-triangles evaluated at their centroids.
-pub(crate) fn mean_radius(v: &[Vector]) -> f64 {
-    const N: usize = 8;
-    let (mut area, mut moment) = (0.0, 0.0);
-    let p = |x: Vector| (f64::from(x.x), f64::from(x.y));
-    for (a, b) in v.iter().zip(v.iter().cycle().skip(1)) {
-        let ((ax, ay), (bx, by)) = (p(*a), p(*b));
-        let whole = (ax * by - ay * bx).abs() / 2.0;
-        let cell = whole / (N * N) as f64;
-        // Sub-triangles of the fan triangle (0, a, b) on an N-grid in
-        // barycentric coordinates: upright ones and inverted ones.
-        for i in 0..N {
-            for j in 0..N - i {
+/// Area samples of the convex polygon `v` (containing the origin), each
+/// `[x, y, weight]` with the weights summing to 1: each fan triangle
+/// `(0, a, b)` cut into `n²` sub-triangles, each taken at its centroid.
+fn samples(v: &[Vector], n: usize) -> Vec<[f64; 3]> {
+    let p = |x: Vector| [f64::from(x.x), f64::from(x.y)];
+    // Each fan triangle as [ax, ay, bx, by, twice its area].
+    let fan: Vec<[f64; 5]> = v
+        .iter()
+        .zip(v.iter().cycle().skip(1))
+        .map(|(a, b)| {
+            let ([ax, ay], [bx, by]) = (p(*a), p(*b));
+            [ax, ay, bx, by, (ax * by - ay * bx).abs()]
+        })
+        .collect();
+    let total: f64 = fan.iter().map(|f| f[4]).sum::<f64>().max(1e-300);
+    let mut out = Vec::new();
+    for [ax, ay, bx, by, twice] in fan {
+        let w = twice / total / (n * n) as f64;
+        let nf = n as f64;
+        for i in 0..n {
+            for j in 0..n - i {
                 let (fi, fj) = (i as f64, j as f64);
-                let mut add = |s: f64, t: f64| {
-                    let (x, y) = (s * ax + t * bx, s * ay + t * by);
-                    moment += cell * x.hypot(y);
-                    area += cell;
-                };
-                let n = N as f64;
-                add((fi + 1.0 / 3.0) / n, (fj + 1.0 / 3.0) / n);
-                if i + j + 1 < N {
-                    add((fi + 2.0 / 3.0) / n, (fj + 2.0 / 3.0) / n);
+                let mut add = |s: f64, t: f64| out.push([s * ax + t * bx, s * ay + t * by, w]);
+                add((fi + 1.0 / 3.0) / nf, (fj + 1.0 / 3.0) / nf);
+                if i + j + 1 < n {
+                    add((fi + 2.0 / 3.0) / nf, (fj + 2.0 / 3.0) / nf);
                 }
             }
         }
     }
-    if area > 0.0 {
-        moment / area
-    } else {
-        0.0
-    }
+    out
 }
 
 #[cfg(test)]
@@ -173,17 +193,30 @@ mod tests {
         assert!((at[0] - 180.0).abs() < 0.5, "{at:?}");
     }
 
-    /// The mean distance over a square of half-side 1 from its centre:
-    /// (√2 + ln(1 + √2)) / 3.
+    /// The samples' mean distance over a square of half-side 1 from its
+    /// centre, and from a corner, against the closed forms
+    /// (√2 + ln(1 + √2)) / 3 and twice that.
     #[test]
-    fn mean_radius_of_a_square() {
+    fn samples_give_the_mean_distance_of_a_square() {
         let square =
             [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vector::new(x, y));
         let exact = (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 3.0;
+        let s = samples(&square, 4);
+        let mean = |o: [f64; 2]| -> f64 {
+            s.iter()
+                .map(|[x, y, w]| w * (x - o[0]).hypot(y - o[1]))
+                .sum()
+        };
+        assert!((s.iter().map(|p| p[2]).sum::<f64>() - 1.0).abs() < 1e-12);
         assert!(
-            (mean_radius(&square) - exact).abs() < 2e-3,
+            (mean([0.0, 0.0]) - exact).abs() < 2e-2 * exact,
             "{}",
-            mean_radius(&square)
+            mean([0.0, 0.0])
+        );
+        assert!(
+            (mean([1.0, 1.0]) - 2.0 * exact).abs() < 1e-2 * exact,
+            "{}",
+            mean([1.0, 1.0])
         );
     }
 }

@@ -53,7 +53,8 @@ impl Tray {
                     theta,
                 }]);
             }
-            if low.abs() <= margin || high.abs() <= margin {
+            // The bottom resists the turn, which may stop on two vertices.
+            if low.abs() <= margin || high.abs() <= margin || self.bottom() > 0.0 {
                 return Err(Confusion::Undecided);
             }
             let dir = if low > 0.0 { 1.0 } else { -1.0 };

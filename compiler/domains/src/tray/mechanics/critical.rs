@@ -2,6 +2,7 @@
 //! circle of tilts falls into classes of equal outcome.
 
 use super::corner::holding_limits;
+use super::race::Race;
 use super::*;
 
 impl Tray {
@@ -43,20 +44,20 @@ impl Tray {
         // passes a contact vertex: an end of a flush edge, or the vertex a
         // translating part lands on.
         let n = self.hull.len();
+        let mut pivots = Vec::new();
         for w in WALLS {
             for i in 0..n {
                 let points = self.points(self.flush(w, i));
-                for p in [points[i], points[(i + 1) % n]] {
-                    out.push(p.y.atan2(p.x));
-                }
+                let j = (i + 1) % n;
+                pivots.extend([(points[i], i, w), (points[j], j, w)]);
                 for x in WALLS {
                     let (_, _, lo, hi) = self.contact(&points, x);
-                    for p in [points[lo], points[hi]] {
-                        out.push(p.y.atan2(p.x));
-                    }
+                    pivots.extend([(points[lo], lo, x), (points[hi], hi, x)]);
                 }
             }
         }
+        out.extend(pivots.iter().map(|(p, _, _)| p.y.atan2(p.x)));
+        self.bottom_critical(&pivots, out);
     }
 
     /// Corner balance limits, for every pose a part may turn through in
@@ -111,7 +112,17 @@ impl Tray {
                 }
                 let line = d + self.friction * sigma * t;
                 if let Ok((_, tips)) = self.tip_over(w, theta, line) {
-                    if !tips.is_empty() {
+                    if !tips.is_empty() && self.bottom() > 0.0 {
+                        let race = Race {
+                            w,
+                            sigma,
+                            theta,
+                            tips: &tips,
+                            center,
+                            gap,
+                        };
+                        self.race_on_bottom_critical(race, out);
+                    } else if !tips.is_empty() {
                         let x = self.race_limit(w, sigma, theta, &tips, center, gap);
                         // Below the cone it does not slide: no race.
                         if x > self.friction {
@@ -120,6 +131,34 @@ impl Tray {
                     }
                 }
             }
+        }
+    }
+
+    /// Where [`Tray::tips_win_on_bottom`] changes, found by scanning the
+    /// angles off the wall's normal (a degree apart, each change then
+    /// bisected).
+    fn race_on_bottom_critical(&self, race: Race<'_>, out: &mut Vec<f64>) {
+        let (d, t) = (race.w.out(), race.w.along());
+        let u = |a: f64| a.cos() * d + a.sin() * race.sigma * t;
+        let wins = |a: f64| self.tips_win_on_bottom(race, u(a));
+        let steps = 90;
+        let angle = |i: usize| (i as f64 / steps as f64) * (PI / 2.0 - 1e-6);
+        for i in 0..steps {
+            let (mut lo, mut hi) = (angle(i), angle(i + 1));
+            let at_lo = wins(lo);
+            if at_lo == wins(hi) {
+                continue;
+            }
+            for _ in 0..40 {
+                let mid = (lo + hi) / 2.0;
+                if wins(mid) == at_lo {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let g = u((lo + hi) / 2.0);
+            out.push(g.y.atan2(g.x));
         }
     }
 

@@ -3,11 +3,12 @@
 //! # Model
 //! After Erdmann & Mason (1988), simplified as stated here:
 //! - the part is a rigid polygon (only its convex hull touches walls) with a
-//!   known centre of mass; the tray bottom is frictionless and the walls have
-//!   Coulomb friction `μ`, static equal to dynamic;
+//!   known centre of mass; the walls have Coulomb friction `μ`, static
+//!   equal to dynamic; the bottom is frictionless, or has Coulomb friction
+//!   `μb` ([`bottom`]: then a tilt's size matters);
 //! - a tilt sets gravity in the tray plane to the unit direction `u`
-//!   (azimuth `ψ`); its magnitude does not matter quasi-statically, and
-//!   every tilt waits until the part is at rest;
+//!   (azimuth `ψ`); on a frictionless bottom its magnitude does not matter
+//!   quasi-statically, and every tilt waits until the part is at rest;
 //! - the tray is large against the part: a part in the middle of a wall can
 //!   tip in place without reaching another wall.
 //!
@@ -64,6 +65,8 @@
 //! that can have a confusing outcome from its node. `gwn validate --physics`
 //! checks all this against rapier2d (`gwn_physics::tray`).
 
+mod bottom;
+pub use bottom::{mean_distance, BOTTOM_SLACK};
 mod corner;
 mod critical;
 pub use critical::{classes_between, union_critical};
@@ -227,6 +230,12 @@ pub struct Tray {
     /// Polar moment of inertia per unit mass about the centre of mass, of
     /// the hull taken as uniform: only races use it.
     inertia: f64,
+    /// The bottom's friction against the in-plane gravity, `μb / tan θ`,
+    /// as the least and the most it may be ([`bottom`]); `[0, 0]`: a
+    /// frictionless bottom.
+    bottom: [f64; 2],
+    /// The mean distance of the hull's area from each hull vertex.
+    spread: Vec<f64>,
 }
 
 /// How a part settles on one wall.
@@ -241,8 +250,12 @@ struct Settled {
 struct Tip {
     /// The tangent direction it tips in (±1).
     dir: f64,
-    /// The vertex it turns about, relative to the centre of mass.
+    /// The vertex it turns about, relative to the centre of mass, before
+    /// and after the tip.
     pivot: Vec2,
+    pivot_end: Vec2,
+    /// The pivot's hull vertex.
+    vertex: usize,
     /// How far it turns (radians), and the orientation it ends in.
     angle: f64,
     to: f64,
@@ -276,6 +289,8 @@ impl Tray {
             size,
             flushes: Default::default(),
             inertia: 0.0,
+            bottom: [0.0; 2],
+            spread: Vec::new(),
         };
         tray.inertia = crate::part::geometry::polar_inertia(&tray.hull).abs();
         for w in WALLS {
@@ -391,6 +406,9 @@ impl Tray {
 
     /// The poses a part at rest in `pose` may reach under gravity `u`.
     pub fn tilt(&self, pose: Pose, u: Vec2) -> Outcome {
+        if let Some(held) = self.held_by_bottom(pose) {
+            return held;
+        }
         let mut out = match pose.place {
             Place::Mid(w) => self.tilt_mid(w, pose.theta, u),
             Place::Corner(c) => self.tilt_corner(c, pose.theta, u),

@@ -3,6 +3,19 @@
 
 use super::*;
 
+/// A race: a part from `center` at rest crossing `gap` to wall `w` (0 if
+/// on it) and sliding on it in direction `sigma` while it tips through
+/// `tips` from `theta`.
+#[derive(Clone, Copy)]
+pub(super) struct Race<'a> {
+    pub w: Wall,
+    pub sigma: f64,
+    pub theta: f64,
+    pub tips: &'a [Tip],
+    pub center: Vec2,
+    pub gap: f64,
+}
+
 impl Tray {
     /// For a part that starts from `center` at rest, crosses a gap `gap`
     /// to wall `w` (0 if it is on it) and slides on it in direction
@@ -36,13 +49,52 @@ impl Tray {
             root += (tip.angle * (self.inertia + tip.pivot.norm_squared()) / lever).sqrt();
         }
         let k = RACE_MARGIN * RACE_MARGIN * root * root;
-        let ahead = Wall::facing(sigma * t);
+        let room = self.room(w, sigma, theta, tips, center);
+        (room + k * self.friction) / (k + gap)
+    }
+
+    /// How far a part from `center` may slide on wall `w` in direction
+    /// `sigma` before it touches the wall ahead, in any pose of its tips.
+    fn room(&self, w: Wall, sigma: f64, theta: f64, tips: &[Tip], center: Vec2) -> f64 {
+        let ahead = Wall::facing(sigma * w.along());
         let reach = std::iter::once(theta)
             .chain(tips.iter().map(|tip| tip.to))
             .map(|th| Self::support(&self.points(th), ahead.out()))
             .fold(f64::MIN, f64::max);
-        let room = self.offset(ahead) - reach - center.dot(&ahead.out());
-        (room + k * self.friction) / (k + gap)
+        self.offset(ahead) - reach - center.dot(&ahead.out())
+    }
+
+    /// [`Self::race_limit`]'s race on a bottom with friction, at gravity
+    /// `u`: each tip's drive less the bottom's most moment about its pivot
+    /// (`mechanics::bottom`), the slide taken as on a frictionless bottom
+    /// (the bottom slows it too: this errs toward a lost race).
+    pub(super) fn tips_win_on_bottom(&self, r: Race<'_>, u: Vec2) -> bool {
+        let Race {
+            w,
+            sigma,
+            theta,
+            tips,
+            center,
+            gap,
+        } = r;
+        let (d, t) = (w.out(), w.along());
+        let press = u.dot(&d);
+        let x = u.dot(&t).abs() / press;
+        let line = d + self.friction * sigma * t;
+        let mut root = 0.0;
+        for tip in tips {
+            let lever = crate::part::geometry::cross(tip.pivot, line).abs();
+            let drive = press * lever - self.bottom() * self.spread[tip.vertex];
+            if drive < EPS * self.size {
+                return false;
+            }
+            root += (2.0 * tip.angle * (self.inertia + tip.pivot.norm_squared()) / drive).sqrt();
+        }
+        let length = self.room(w, sigma, theta, tips, center) - gap * x;
+        let accel = press * (x - self.friction);
+        length > 0.0
+            && accel > 0.0
+            && RACE_MARGIN * RACE_MARGIN * root * root * accel < 2.0 * length
     }
 
     /// Whether a part settled as `s` on wall `w` (from `theta`, see
@@ -62,6 +114,17 @@ impl Tray {
         };
         if s.tips.is_empty() {
             return true;
+        }
+        if self.bottom() > 0.0 {
+            let race = Race {
+                w,
+                sigma,
+                theta,
+                tips: &s.tips,
+                center,
+                gap,
+            };
+            return self.tips_win_on_bottom(race, u);
         }
         let x = u.dot(&w.along()).abs() / u.dot(&w.out());
         x < self.race_limit(w, sigma, theta, &s.tips, center, gap) - EPS

@@ -184,8 +184,15 @@ fn outcomes_are_constant_between_critical_azimuths() {
             .iter()
             .map(|p| p - com)
             .collect();
-        for friction in [0.0, 0.3] {
-            let t = Tray::new(hull.clone(), 400.0, 300.0, friction, 1);
+        // Wall friction, and the bottom's friction at a tilt size.
+        for (friction, bottom, tilt) in [
+            (0.0, 0.0, 10.0),
+            (0.3, 0.0, 10.0),
+            (0.0, 0.2, 20.0),
+            (0.3, 0.15, 15.0),
+        ] {
+            let t =
+                Tray::new(hull.clone(), 400.0, 300.0, friction, 1).with_bottom(bottom, deg(tilt));
             let mut poses: Vec<Pose> = Vec::new();
             for w in WALLS {
                 for theta in t.stable(w) {
@@ -220,13 +227,16 @@ fn outcomes_are_constant_between_critical_azimuths() {
                 for p in &poses {
                     let a = t.tilt(*p, gravity(psi));
                     let b = t.tilt(*p, gravity(rep));
-                    assert_eq!(a, b, "n {n} mu {friction} pose {p:?} at {psi} vs {rep}");
+                    assert_eq!(
+                        a, b,
+                        "n {n} mu {friction} bottom {bottom} pose {p:?} at {psi} vs {rep}"
+                    );
                     checked += 1;
                 }
             }
         }
     }
-    assert!(checked > 5000, "{checked}");
+    assert!(checked > 10000, "{checked}");
 }
 
 /// A crossing's shares against a grid of places along the wall, each
@@ -291,4 +301,111 @@ fn crossing_shares_are_the_fractions_of_places_reaching_each_wall_first() {
         compared >= 20 && mixed >= 5,
         "{compared} crossings compared, {mixed} mixed"
     );
+}
+
+/// The bottom's friction against the in-plane gravity, `μb / tan θ`: a
+/// part pressed on a frictionless wall slides along it only where the
+/// push along the wall beats it, with the model's slack either side.
+#[test]
+fn the_bottom_holds_a_part_until_the_push_along_the_wall_beats_it() {
+    let t = rectangle(60.0, 20.0, 0.0).with_bottom(0.2, deg(20.0));
+    let k = 0.2 / deg(20.0).tan();
+    let flat = mid(Wall::South, t.flush(Wall::South, 0));
+    // Gravity `a` off the south wall's normal, toward the east: the push
+    // along the wall is sin a.
+    let at = |a: f64| {
+        let down = Wall::South.out();
+        t.tilt(flat, gravity(down.y.atan2(down.x) + a))
+    };
+    let stays = at((k * (1.0 - BOTTOM_SLACK) * 0.99).asin()).unwrap();
+    assert_eq!(stays.len(), 1);
+    assert_eq!(stays[0].place, Place::Mid(Wall::South));
+    assert_eq!(at(k.asin()), Err(Confusion::Undecided));
+    let slides = at((k * (1.0 + BOTTOM_SLACK) * 1.01).asin()).unwrap();
+    assert!(
+        slides
+            .iter()
+            .all(|p| p.place == Place::Corner(Corner::SouthEast)),
+        "{slides:?}"
+    );
+    // On a frictionless bottom the least push slides it.
+    let free = rectangle(60.0, 20.0, 0.0);
+    let down = Wall::South.out();
+    let out = free
+        .tilt(flat, gravity(down.y.atan2(down.x) + deg(1.0)))
+        .unwrap();
+    assert!(out
+        .iter()
+        .all(|p| p.place == Place::Corner(Corner::SouthEast)));
+}
+
+/// Below the bottom's friction angle nothing moves, from any pose; at it
+/// the model will not say.
+#[test]
+fn below_the_friction_angle_nothing_moves() {
+    let t = rectangle(60.0, 20.0, 0.3);
+    let flat = mid(Wall::South, t.flush(Wall::South, 0));
+    let across = gravity(deg(120.0));
+    let held = t.clone().with_bottom(0.5, deg(20.0));
+    assert_eq!(held.tilt(flat, across), Ok(vec![flat]));
+    let edge = t.clone().with_bottom(deg(20.0).tan(), deg(20.0));
+    assert_eq!(edge.tilt(flat, across), Err(Confusion::Undecided));
+    // Across the tray to the north-west corner, sliding on either wall.
+    let free = t.with_bottom(0.05, deg(20.0));
+    let out = free.tilt(flat, across).unwrap();
+    assert!(
+        !out.is_empty()
+            && out
+                .iter()
+                .all(|p| p.place == Place::Corner(Corner::NorthWest)),
+        "{out:?}"
+    );
+}
+
+/// A tall bar standing on its end, gravity 20° off the wall's normal
+/// (wall friction 0.6 keeps it from sliding): on a frictionless bottom it
+/// tips over. With the bottom's friction `k` (against the in-plane
+/// gravity) it rests where the wall's least friction line meets its base,
+/// `sin a - (w/h) cos a <= k` at the bottom's least; it tips where
+/// gravity's moment about the base's corner `p`, `(h/2)(sin a - (w/h) cos
+/// a)`, beats `k r̄ₚ` at the bottom's most; in between, undecided.
+#[test]
+fn a_tip_must_beat_the_bottoms_moment() {
+    let (w, h) = (10.0, 60.0);
+    let bar = rectangle(w, h, 0.6);
+    let standing = mid(Wall::South, bar.flush(Wall::South, 0));
+    assert!(bar.same(standing.theta, 0.0));
+    let a = deg(20.0);
+    let down = Wall::South.out();
+    let u = gravity(down.y.atan2(down.x) + a);
+    let free = bar.tilt(standing, u).unwrap();
+    assert!(free.iter().all(|p| p.place == Place::Mid(Wall::South)));
+    assert!(free.iter().all(|p| !bar.same(p.theta, standing.theta)));
+    let excess = a.sin() - w / h * a.cos();
+    let p = Vec2::new(w / 2.0, -h / 2.0);
+    let about_p: Vec<Vec2> = bar.hull.iter().map(|q| q - p).collect();
+    let moment_k = (h / 2.0) * excess / mean_distance(&about_p);
+    // `k` such that the bottom's most is `k (1 + slack)`, its least
+    // `k (1 - slack)`; the tilt is 30°.
+    let tilt = deg(30.0);
+    let at = |k: f64| bar.clone().with_bottom(k * tilt.tan(), tilt).tilt(standing, u);
+    assert_eq!(at(moment_k / (1.0 + BOTTOM_SLACK) * 0.95), Ok(free));
+    let between = excess / (1.0 - BOTTOM_SLACK) * 0.95;
+    assert!(between * (1.0 + BOTTOM_SLACK) > moment_k, "{between} {moment_k}");
+    assert_eq!(at(between), Err(Confusion::Undecided));
+    assert_eq!(at(excess / (1.0 - BOTTOM_SLACK) * 1.05), Ok(vec![standing]));
+}
+
+/// The mean distance of a square's area from its centre, against its
+/// closed form `(√2 + ln(1 + √2)) / 3` per half side.
+#[test]
+fn mean_distance_of_a_square() {
+    let square = [
+        Vec2::new(-1.0, -1.0),
+        Vec2::new(1.0, -1.0),
+        Vec2::new(1.0, 1.0),
+        Vec2::new(-1.0, 1.0),
+    ];
+    let exact = (2f64.sqrt() + (1.0 + 2f64.sqrt()).ln()) / 3.0;
+    assert!((mean_distance(&square) - exact).abs() < 1e-6 * exact);
 }

@@ -17,14 +17,18 @@ impl Tray {
         if excess.abs() < EPS {
             return Err(Confusion::Undecided);
         }
-        let slide = (excess > 0.0).then_some(tang.signum());
+        let slide = self.slides(excess)?.then_some(tang.signum());
         // Direction from the centre of mass along the contact force's line
-        // to the wall.
+        // to the wall: sticking, the wall's friction holds what the bottom
+        // does not (all of it on a frictionless bottom).
         let line = match slide {
-            None => u,
+            None => d + self.least_friction(press, tang) * t,
             Some(s) => d + self.friction * s * t,
         };
         let (theta, tips) = self.tip_over(w, theta, line)?;
+        if slide.is_none() && !self.tips_beat_bottom(&tips, u) {
+            return Err(Confusion::Undecided);
+        }
         Ok(Settled { theta, slide, tips })
     }
 
@@ -63,16 +67,18 @@ impl Tray {
             }
             // Counter-clockwise, the edge after the +t end goes up on the
             // +t side; the edge before the -t end on the -t side.
-            let (edge, pivot) = if dir > 0.0 {
-                (ihi, points[ihi])
+            let (edge, at) = if dir > 0.0 {
+                (ihi, ihi)
             } else {
-                ((ilo + n - 1) % n, points[ilo])
+                ((ilo + n - 1) % n, ilo)
             };
             let to = self.flush(w, edge);
             let turn = (to - theta).rem_euclid(self.period);
             tips.push(Tip {
                 dir,
-                pivot,
+                pivot: points[at],
+                pivot_end: self.points(to)[at],
+                vertex: at,
                 angle: turn.min(self.period - turn),
                 to,
             });

@@ -7,9 +7,9 @@
 
 use super::super::mechanics::{Place, Pose, Tray};
 use super::super::{TrayModel, TrayTask, TILT_SLACK};
-use super::{describe, matches, params, place, setup, TOLERANCE_DEG};
+use super::{describe, matches, params, place, TOLERANCE_DEG};
 use crate::report::{Calibrated, Calibration, Settings};
-use gwn_physics::tray::{tilt_with, PartPose};
+use gwn_physics::tray::PartPose;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -72,7 +72,7 @@ fn pair(
     for _ in 0..runs {
         let az = psi + rng.random_range(-TILT_SLACK..=TILT_SLACK);
         let start = anywhere(&model.tray, &from, rng);
-        let r = tilt_with(&setup(t, &model.tray), start, az, &params(s));
+        let r = super::engine_tilt(t, &model.tray, start, az, &params(s));
         let hit = effect.iter().position(|y| {
             r.settled
                 && matches(

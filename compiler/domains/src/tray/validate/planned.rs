@@ -29,10 +29,13 @@ pub(super) struct Planned {
 impl Planned {
     pub(super) fn new(t: &TrayTask) -> Option<Planned> {
         let c = t.compile(&Options::default(), &mut |_| {}).ok()?;
+        let bytes = c.table?;
+        // At the tilt size the planner chose.
+        let t = t.for_plan(&Plan::parse(&bytes).ok()?).into_owned();
         Some(Planned {
-            tasks: vec![t.clone()],
-            model: TrayModel::new(t, true),
-            bytes: c.table?,
+            model: TrayModel::new(&t, true),
+            tasks: vec![t],
+            bytes,
             success_probability: c.summary.success_probability?,
             expected_steps: c.summary.expected_steps?,
         })

@@ -16,11 +16,13 @@ use rand_chacha::ChaCha8Rng;
 impl Planned {
     fn of_set(t: &TraySet) -> Option<Planned> {
         let c = t.compile(&Options::default(), &mut |_| {}).ok()?;
-        let model = t.model(true);
+        let bytes = c.table?;
+        // At the tilt size the planner chose.
+        let t = t.for_plan(&gwn_runtime::Plan::parse(&bytes).ok()?);
         Some(Planned {
-            tasks: tasks(t),
-            model,
-            bytes: c.table?,
+            tasks: tasks(&t),
+            model: t.model(true),
+            bytes,
             success_probability: c.summary.success_probability?,
             expected_steps: c.summary.expected_steps?,
         })
