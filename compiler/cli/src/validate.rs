@@ -196,6 +196,9 @@ fn print(task: &str, v: &Validation, what: &str) -> Result<(), Failure> {
                 v.plan_trials
             )?
         }
+        None if v.random_parts => {
+            outln!("plan: none (no random part drawn had a winning strategy)")?
+        }
         None => outln!("plan: none (the task has no winning strategy)")?,
     }
     for f in &v.plan_failures {

@@ -475,6 +475,17 @@ impl Tally {
     }
 }
 
+impl Validation {
+    /// Where `ran` plan runs were made of the [`Settings::plan_trials`]
+    /// asked (none: no plan), the counts and the interval say so.
+    pub fn ran(&mut self, ran: usize) {
+        if let Some(p) = self.plan_success.filter(|_| ran != self.plan_trials) {
+            self.plan_trials = ran;
+            self.plan_success_interval = Some(wilson((p * ran as f64).round() as usize, ran));
+        }
+    }
+}
+
 /// The 95% Wilson score interval of `k` successes in `n` trials.
 pub fn wilson(k: usize, n: usize) -> [f64; 2] {
     if n == 0 {

@@ -105,6 +105,7 @@ pub fn group(name: &str, all: &BTreeMap<String, Records>) -> Result<String> {
         "squeeze-physics" => super::render_squeeze::physics(r),
         "tray-planning" => tray_planning(r),
         "tray-physics" => super::render_tray::physics(r),
+        "tray-bottom" => super::render_tray::bottom(r),
         "tray-batch" => super::render_tray::batch(r),
         "emulate" => emulate(r),
         "vcan" => vcan(r),

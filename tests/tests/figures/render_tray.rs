@@ -43,13 +43,13 @@ pub fn physics(r: &Records) -> Result<String> {
         r,
         "`gwn validate TASK --physics --random-parts --cases 500 --plan-trials 200 --seed 7` for the table; TASK is `plans/tray-triangle.toml` (one beam along the south wall, wall friction 0.3) or, for the other frictions and for a beam along every wall, `plans/figures/tray-one-beam-F.toml` and `plans/figures/tray-four-beams-F.toml`",
     );
-    out.push_str("\n\nRandom 3- to 10-gons in the 200 x 150 mm tray, a fresh orientable one planned for every plan run; a tilt agrees within 1°, a plan run succeeds if the part ends in the promised corner pose within 2°; plan runs tilt as the rig does (from level, each servo at 300°/s on its own); 95% intervals:\n\n");
+    out.push_str("\n\nRandom 3- to 10-gons in the 200 x 150 mm tray, a fresh orientable one planned for every plan run; a tilt agrees within 1°, a plan run succeeds if the part ends in the promised corner pose within 2°; plan runs tilt as the rig does (from level, both servos in step at 300°/s with the default acceleration and backlash, levelling between tilts); 95% intervals:\n\n");
     out.push_str("| wall friction | one beam: tilts agreeing | plan runs succeeding | four beams: tilts agreeing | plan runs succeeding |\n|---|---|---|---|---|\n");
     friction_table(&mut out, r)?;
     let transit = &get(r, "table-tray-four-beams-0.3")?["result"];
     let jump = &get(r, "table-tray-four-beams-0.3-servos-jump")?["result"];
     out.push_str(&format!(
-        "The servos' transit, with four beams at friction 0.3: plan runs {} with servos at 300°/s, {} with servos that jump to their angles (`--servo-deg-per-s 0`, the same parts and starts): the servos' motion, gravity turning and growing while they move, each at its own pace, costs the difference.\n\n",
+        "The servos' transit, with four beams at friction 0.3: plan runs {} with servos in step at 300°/s, {} with servos that jump to their angles (`--servo-deg-per-s 0`, the same parts and starts).\n\n",
         runs(transit)?.0,
         runs(jump)?.0
     ));
@@ -92,18 +92,23 @@ fn friction_table(out: &mut String, r: &Records) -> Result<()> {
             let v = &get(r, name)?["result"];
             let (t, a) = tilts(v)?;
             let (p, s) = runs(v)?;
-            if a < 0.95 {
-                low_agreement.push(format!("{beams} at {f}"));
+            let lower = v["plan_success_interval"][0].as_f64().unwrap_or(0.0);
+            if a < 0.98 {
+                low_agreement.push(format!("{beams} at {f} ({})", pct(a)));
             }
-            if s < 0.98 {
-                low_plans.push(format!("{beams} at friction {f} ({})", pct(s)));
+            if s < 0.98 || lower < 0.96 {
+                low_plans.push(format!(
+                    "{beams} at friction {f} ({}, lower end {})",
+                    pct(s),
+                    pct(lower)
+                ));
             }
             out.push_str(&format!(" {t} | {p} |"));
         }
         out.push('\n');
     }
     out.push_str(&format!(
-        "\nTargets: agreement 95%: {}{}; plan success 98%: {}{}.\n\n",
+        "\nTargets: agreement 98%: {}{}; plan success 98% with the interval's lower end at 96%: {}{}.\n\n",
         met(low_agreement.is_empty()),
         if low_agreement.is_empty() {
             ", everywhere".to_string()
@@ -185,6 +190,93 @@ pub fn batch(r: &Records) -> Result<String> {
     }
     out.push_str(&format!(
         "\nWorst cases run from {lo} to {hi} steps (the histograms are in the record)."
+    ));
+    Ok(out)
+}
+
+/// Plan runs, or why there are none.
+fn runs_or_none(v: &Value) -> Result<(String, Option<f64>)> {
+    if v["plan_success"].is_null() {
+        return Ok(("no random part planned".into(), None));
+    }
+    let (text, p) = runs(v)?;
+    Ok((text, Some(p)))
+}
+
+/// Random parts on a bottom with friction, by wall friction, bottom and
+/// beams, with the targets, and the triangle's own plan.
+pub fn bottom(r: &Records) -> Result<String> {
+    let mut out = source(
+        "tray-bottom",
+        r,
+        "`gwn validate TASK --physics --random-parts --cases 50 --plan-trials N --seed 7`, TASK `plans/figures/tray-B-F-bottom-M.toml` (B one-beam or four-beams, F the wall friction, M the bottom's), N 25 at bottom friction 0.2 and 10 at 0.4",
+    );
+    out.push_str("\n\nRandom 3- to 10-gons in the 200 x 150 mm tray on a bottom with friction, a fresh one planned for every plan run (up to 100 drawn per run); no `tilt_deg`, so each plan's tilt size is the planner's choice among 10° to 30° (the servos' limit), and each drawn tilt is of one of the sizes it may choose; plan runs tilt as the rig does (in step at 300°/s, the default acceleration and backlash); 95% intervals:\n\n");
+    out.push_str("| wall friction | bottom friction | one beam: tilts agreeing | plan runs succeeding | four beams: tilts agreeing | plan runs succeeding |\n|---|---|---|---|---|---|\n");
+    // Settings (wall/bottom friction) by how they fared, either layout.
+    let (mut low_tilts, mut low_plans, mut none) = (Vec::new(), Vec::new(), Vec::new());
+    let add = |list: &mut Vec<String>, what: String| {
+        if !list.contains(&what) {
+            list.push(what);
+        }
+    };
+    for f in ["0", "0.3", "0.6"] {
+        for b in ["0.2", "0.4"] {
+            out.push_str(&format!("| {f} | {b} |"));
+            for beams in ["one-beam", "four-beams"] {
+                let v = &get(r, &format!("tray-{beams}-{f}-bottom-{b}"))?["result"];
+                let (t, a) = tilts(v)?;
+                let (p, s) = runs_or_none(v)?;
+                let what = format!("walls {f}, bottom {b}");
+                if a < 0.98 {
+                    add(&mut low_tilts, format!("{what} ({})", pct(a)));
+                }
+                match s {
+                    None => add(&mut none, what),
+                    Some(s) => {
+                        let lo = v["plan_success_interval"][0].as_f64().unwrap_or(0.0);
+                        if s < 0.98 || lo < 0.96 {
+                            add(
+                                &mut low_plans,
+                                format!("{what}: {}, lower end {}", pct(s), pct(lo)),
+                            );
+                        }
+                    }
+                }
+                out.push_str(&format!(" {t} | {p} |"));
+            }
+            out.push('\n');
+        }
+    }
+    let tilt_target = if low_tilts.is_empty() {
+        format!("{}, everywhere", met(true))
+    } else {
+        format!("{} ({})", met(false), low_tilts.join("; "))
+    };
+    let mut plan_misses = Vec::new();
+    if !low_plans.is_empty() {
+        plan_misses.push(low_plans.join("; "));
+    }
+    if !none.is_empty() {
+        plan_misses.push(format!(
+            "no drawn part could be planned at {}",
+            none.join("; ")
+        ));
+    }
+    let plan_target = if plan_misses.is_empty() {
+        format!("{}, everywhere", met(true))
+    } else {
+        format!("{} ({})", met(false), plan_misses.join("; "))
+    };
+    out.push_str(&format!(
+        "\nTargets: tilts agreeing 98%: {tilt_target}; plan runs 98% with the interval's lower end at 96%: {plan_target}.\n\n"
+    ));
+    let v = &get(r, "tray-triangle-bottom-0.1")?["result"];
+    out.push_str(&format!(
+        "The triangle of `plans/tray-triangle.toml` on a bottom of friction 0.1 (`plans/figures/tray-triangle-bottom-0.1.toml`, `gwn validate TASK --physics --cases 300 --plan-trials 100 --seed 7`; its plan tilts 30°): tilts {}, {}, plan runs {}.",
+        tilts(v)?.0,
+        abstained(v)?,
+        runs_or_none(v)?.0
     ));
     Ok(out)
 }

@@ -4,7 +4,7 @@ use crate::record::Kind;
 use crate::run::Result;
 use std::path::Path;
 
-pub const GROUPS: [&str; 12] = [
+pub const GROUPS: [&str; 13] = [
     "planner",
     "executor",
     "firmware",
@@ -13,6 +13,7 @@ pub const GROUPS: [&str; 12] = [
     "squeeze-physics",
     "tray-planning",
     "tray-physics",
+    "tray-bottom",
     "tray-batch",
     "emulate",
     "vcan",
@@ -94,6 +95,7 @@ pub fn of(group: &str) -> Result<Vec<Job>> {
         "squeeze-planning" => squeeze_planning(),
         "squeeze-physics" => squeeze_physics()?,
         "tray-planning" => vec![bench("four-beams", "tray")],
+        "tray-bottom" => tray_bottom(),
         "tray-physics" => [tray_tables(), tray_triangle(), tray_shipped()?]
             .into_iter()
             .flatten()
@@ -227,6 +229,31 @@ fn tray_tables() -> Vec<Job> {
         Some(t),
         &args,
     ));
+    jobs
+}
+
+/// Random parts on a bottom with friction, for each wall friction and
+/// beam layout, and the triangle's own plan on a bottom of 0.1.
+fn tray_bottom() -> Vec<Job> {
+    let g = "tray-bottom";
+    let table =
+        "validate {t} --physics --random-parts --cases 50 --seed 7 --min-plan-success 0 --json";
+    let mut jobs = Vec::new();
+    for beams in ["one-beam", "four-beams"] {
+        for wall in ["0", "0.3", "0.6"] {
+            // At 0.4 few parts can be planned: fewer runs (each run draws
+            // up to 100 parts to find one).
+            for (bottom, trials) in [("0.2", 25), ("0.4", 10)] {
+                let t = format!("plans/figures/tray-{beams}-{wall}-bottom-{bottom}.toml");
+                let args = format!("{table} --plan-trials {trials}");
+                jobs.push(gwn(g, &stem(&t), Some(&t), &args));
+            }
+        }
+    }
+    let t = "plans/figures/tray-triangle-bottom-0.1.toml";
+    let shipped =
+        "validate {t} --physics --cases 300 --plan-trials 100 --seed 7 --min-plan-success 0 --json";
+    jobs.push(gwn(g, &stem(t), Some(t), shipped));
     jobs
 }
 

@@ -16,8 +16,9 @@ use gwn_runtime::tray::TrayConfig;
 use gwn_runtime::Plan;
 use std::borrow::Cow;
 
-/// The tilt sizes (degrees) the planner chooses among.
-pub const TILT_CHOICES_DEG: [f64; 5] = [10.0, 15.0, 20.0, 25.0, 30.0];
+/// The tilt sizes (degrees) the planner chooses among, up to the rig's
+/// `servo_limit_deg` (30° by default).
+pub const TILT_CHOICES_DEG: [f64; 8] = [10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0];
 
 impl TrayTask {
     /// Whether the planner chooses the tilt's size.
@@ -125,6 +126,14 @@ pub fn choose(
     let Some((deg, mut c)) = best else {
         return compile(t.tilt_deg);
     };
+    if c.table.is_none() {
+        let why = c.summary.reason.take().unwrap_or_default();
+        c.summary.reason = Some(format!(
+            "no tilt size the servos reach has a plan ({}); at {deg}°: {why}",
+            tried.join(", ")
+        ));
+        return Ok(c);
+    }
     c.summary.notes.push(format!(
         "tilt size chosen for the bottom's friction {}: {deg}° ({})",
         t.bottom_friction,

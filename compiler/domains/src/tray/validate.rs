@@ -218,6 +218,7 @@ pub fn validate_tray(
         (runs.success, runs.failures),
         start,
     );
+    v.ran(runs.ran);
     v.calibration = calibration;
     (
         v.plan_success_probability,
@@ -230,6 +231,9 @@ pub fn validate_tray(
 /// What the plan runs did, and what their plans' figures say they should.
 struct Runs {
     success: Option<f64>,
+    /// How many runs there were: fewer than asked where random parts the
+    /// planner can orient were too rare to draw.
+    ran: usize,
     failures: Vec<String>,
     mean_steps: Option<f64>,
     model_success: Option<f64>,
@@ -305,15 +309,17 @@ fn plans_of(
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Runs {
+    let none = Runs {
+        success: None,
+        ran: 0,
+        failures: Vec::new(),
+        mean_steps: None,
+        model_success: None,
+        model_steps: None,
+        identification: None,
+    };
     if !s.random_parts && own.is_none() {
-        return Runs {
-            success: None,
-            failures: Vec::new(),
-            mean_steps: None,
-            model_success: None,
-            model_steps: None,
-            identification: None,
-        };
+        return none;
     }
     let (mut ok, mut runs, mut draws, mut failures) = (0, 0, 0, Vec::new());
     // Sums over the runs: steps taken, and each plan's own figures.
@@ -366,9 +372,14 @@ fn plans_of(
             progress("plan runs", runs, s.plan_trials);
         }
     }
-    let n = runs.max(1) as f64;
+    // Random parts the planner could not orient in any draw: no runs.
+    if runs == 0 {
+        return none;
+    }
+    let n = runs as f64;
     Runs {
         success: Some(ok as f64 / n),
+        ran: runs,
         failures,
         mean_steps: Some(steps as f64 / n),
         model_success: Some(p_sum / n),

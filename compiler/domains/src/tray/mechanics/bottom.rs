@@ -7,9 +7,7 @@
 //! the rules cannot, the outcome is undecided, which plans never use.
 //! - `k ≥ 1`: the bottom alone holds the part; nothing moves.
 //! - Pressed on a wall, a part slides only where the push along the wall
-//!   beyond the wall's friction, `|u·t| - μ u·d`, beats `k`. Where the
-//!   bottom holds a part the wall's friction would not, the wall force
-//!   lies on its cone's edge; if that line misses the contact, undecided.
+//!   beyond the wall's friction, `|u·t| - μ u·d`, beats `k`.
 //! - Pressed on a wall and not sliding, a part rests where the wall force
 //!   with the least friction the bottom leaves it (the line nearest the
 //!   wall's normal) meets the contact. Else it tips about a pivot `p`
@@ -18,10 +16,11 @@
 //!   `p`), at both ends of the tip (the moment is least at an end); the
 //!   wall's force at `p` has no moment about it. Else undecided.
 //! - A tip while sliding races the slide (`race`): each tip's drive less
-//!   `k r̄ₚ`, the slide taken as on a frictionless bottom (it errs toward
-//!   a lost race). A turn in a corner is undecided.
+//!   `k r̄ₚ`, the slide slowed by the bottom at its least. A turn in a
+//!   corner is undecided.
 //! - A part that moves off a wall or across the tray: its in-plane gravity
-//!   beats the bottom (`k < 1`), so it arrives as on a frictionless bottom.
+//!   beats the bottom (`k < 1`), so it arrives as on a frictionless bottom
+//!   (quasi-statically; it only arrives later).
 //!
 //! `k` is known within [`BOTTOM_SLACK`]: every rule above holds for the
 //! whole range, or the outcome is undecided.

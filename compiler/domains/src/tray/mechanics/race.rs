@@ -66,8 +66,7 @@ impl Tray {
 
     /// [`Self::race_limit`]'s race on a bottom with friction, at gravity
     /// `u`: each tip's drive less the bottom's most moment about its pivot
-    /// (`mechanics::bottom`), the slide taken as on a frictionless bottom
-    /// (the bottom slows it too: this errs toward a lost race).
+    /// (`mechanics::bottom`), the slide slowed by the bottom's least.
     pub(super) fn tips_win_on_bottom(&self, r: Race<'_>, u: Vec2) -> bool {
         let Race {
             w,
@@ -91,7 +90,8 @@ impl Tray {
             root += (2.0 * tip.angle * (self.inertia + tip.pivot.norm_squared()) / drive).sqrt();
         }
         let length = self.room(w, sigma, theta, tips, center) - gap * x;
-        let accel = press * (x - self.friction);
+        // The slide at its fastest: the bottom at its least.
+        let accel = press * (x - self.friction) - self.bottom[0];
         length > 0.0
             && accel > 0.0
             && RACE_MARGIN * RACE_MARGIN * root * root * accel < 2.0 * length

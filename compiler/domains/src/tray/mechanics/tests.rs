@@ -388,10 +388,17 @@ fn a_tip_must_beat_the_bottoms_moment() {
     // `k` such that the bottom's most is `k (1 + slack)`, its least
     // `k (1 - slack)`; the tilt is 30°.
     let tilt = deg(30.0);
-    let at = |k: f64| bar.clone().with_bottom(k * tilt.tan(), tilt).tilt(standing, u);
+    let at = |k: f64| {
+        bar.clone()
+            .with_bottom(k * tilt.tan(), tilt)
+            .tilt(standing, u)
+    };
     assert_eq!(at(moment_k / (1.0 + BOTTOM_SLACK) * 0.95), Ok(free));
     let between = excess / (1.0 - BOTTOM_SLACK) * 0.95;
-    assert!(between * (1.0 + BOTTOM_SLACK) > moment_k, "{between} {moment_k}");
+    assert!(
+        between * (1.0 + BOTTOM_SLACK) > moment_k,
+        "{between} {moment_k}"
+    );
     assert_eq!(at(between), Err(Confusion::Undecided));
     assert_eq!(at(excess / (1.0 - BOTTOM_SLACK) * 1.05), Ok(vec![standing]));
 }

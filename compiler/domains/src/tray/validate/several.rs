@@ -70,6 +70,7 @@ pub fn validate_set(
         (runs.success, runs.failures),
         start,
     );
+    v.ran(runs.ran);
     (
         v.plan_success_probability,
         v.plan_expected_steps,
