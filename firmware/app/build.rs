@@ -36,9 +36,13 @@ fn main() -> Result<(), String> {
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let (start, len) = memory_x::region(&script, "PLAN")
             .ok_or_else(|| format!("{}: no PLAN region", path.display()))?;
+        let keys = match memory_x::region(&script, "KEYS") {
+            Some((at, len)) => format!("Some(({at:#010x}, {len}))"),
+            None => "None".into(),
+        };
         let _ = writeln!(
             out,
-            "    PlanRegion {{ board: {name:?}, start: {start:#010x}, len: {len} }},"
+            "    PlanRegion {{ board: {name:?}, start: {start:#010x}, len: {len}, keys: {keys} }},"
         );
     }
     out.push_str("];\n");

@@ -24,6 +24,16 @@
 //! | 19 | `bad-promise` | a version-2 table's promise section is invalid |
 //! | 20 | `unsupported-leaf` | a hopeful or give-up leaf, in a controller built without them |
 //! | 21 | `bad-identity` | a version-3 table's identity section is invalid |
+//! | 22 | `unsigned` | a plan without a signature, on a controller provisioned with keys |
+//! | 23 | `unknown-key` | a plan signed by a key this controller does not hold |
+//! | 24 | `wrong-board` | a signed plan for another board |
+//! | 25 | `rollback` | a plan whose sequence number is below the running plan's |
+//! | 26 | `bad-signature` | the signature does not check out: a byte changed, or a forged key id |
+//! | 27 | `bad-envelope` | a signed envelope that does not decode (truncated, a size beyond its bytes, an unknown version) |
+//! | 28 | `update-busy` | another host's update is in progress |
+//! | 29 | `bad-chunk` | an update chunk out of order, or past the size begun or the slot's end |
+//! | 30 | `incomplete` | a commit before every chunk of the update arrived |
+//! | 31 | `flash-failed` | the plan store's flash refused an erase or a write |
 //! | 32 | `unexpected-reading` | a reading the plan's model says cannot occur |
 //! | 33 | `depth-exceeded` | more steps than the plan's stated depth |
 //! | 34 | `corrupt` | a record could not be read (impossible after loading) |
@@ -76,6 +86,16 @@ pub enum Code {
     BadPromise = 19,
     UnsupportedLeaf = 20,
     BadIdentity = 21,
+    Unsigned = 22,
+    UnknownKey = 23,
+    WrongBoard = 24,
+    Rollback = 25,
+    BadSignature = 26,
+    BadEnvelope = 27,
+    UpdateBusy = 28,
+    BadChunk = 29,
+    Incomplete = 30,
+    FlashFailed = 31,
     UnexpectedReading = 32,
     DepthExceeded = 33,
     Corrupt = 34,
@@ -99,7 +119,7 @@ pub enum Code {
 
 impl Code {
     /// Every code, in increasing order.
-    pub const ALL: [Code; 39] = [
+    pub const ALL: [Code; 49] = [
         Code::NoPlan,
         Code::Truncated,
         Code::BadMagic,
@@ -120,6 +140,16 @@ impl Code {
         Code::BadPromise,
         Code::UnsupportedLeaf,
         Code::BadIdentity,
+        Code::Unsigned,
+        Code::UnknownKey,
+        Code::WrongBoard,
+        Code::Rollback,
+        Code::BadSignature,
+        Code::BadEnvelope,
+        Code::UpdateBusy,
+        Code::BadChunk,
+        Code::Incomplete,
+        Code::FlashFailed,
         Code::UnexpectedReading,
         Code::DepthExceeded,
         Code::Corrupt,
@@ -172,6 +202,16 @@ impl Code {
             Code::BadPromise => "bad-promise",
             Code::UnsupportedLeaf => "unsupported-leaf",
             Code::BadIdentity => "bad-identity",
+            Code::Unsigned => "unsigned",
+            Code::UnknownKey => "unknown-key",
+            Code::WrongBoard => "wrong-board",
+            Code::Rollback => "rollback",
+            Code::BadSignature => "bad-signature",
+            Code::BadEnvelope => "bad-envelope",
+            Code::UpdateBusy => "update-busy",
+            Code::BadChunk => "bad-chunk",
+            Code::Incomplete => "incomplete",
+            Code::FlashFailed => "flash-failed",
             Code::UnexpectedReading => "unexpected-reading",
             Code::DepthExceeded => "depth-exceeded",
             Code::Corrupt => "corrupt",

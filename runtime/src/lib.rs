@@ -11,7 +11,8 @@
 //! holds the tilting tray's calibration, and with feature `tray` its rig
 //! over `embedded-hal` servos, pins and delays; [`gripper`] the gripper's
 //! CAN protocol and calibration, and with feature `gripper` its rig over
-//! `embedded-can`.
+//! `embedded-can`. [`envelope`] holds signed plans: the envelope around a
+//! table and the checks a controller makes before it runs one.
 //!
 //! It is `#![no_std]`, has no allocator and no `unsafe`, and its panicking
 //! paths are denied by lints, so the same code runs on a Cortex-M controller
@@ -27,6 +28,7 @@ pub mod asynch;
 pub mod clock;
 pub mod code;
 pub mod either;
+pub mod envelope;
 pub mod exec;
 pub mod gripper;
 pub mod table;

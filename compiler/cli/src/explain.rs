@@ -19,7 +19,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args, input: Input) -> Result<(), Failure> {
-    let bytes = crate::image::read_plan(input, &a.plan)?.bytes;
+    let table = crate::image::read_plan(input, &a.plan)?;
+    let bytes = table.bytes;
     let p = parse(&a.plan, &bytes)?;
     let (labels, task) = match &a.task {
         Some(t) => {
@@ -28,7 +29,12 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         }
         None => (Labels::of_plan(&p), None),
     };
-    let mut text = render::explain(&p, &labels);
+    let mut text = String::new();
+    if let Some(seal) = &table.seal {
+        text.push_str(&seal_line(seal));
+        text.push('\n');
+    }
+    text.push_str(&render::explain(&p, &labels));
     if let (true, Some(t)) = (a.info, &task) {
         let Some(nodes) = t.node_info(&p) else {
             return Err(Failure::input(format!(
@@ -50,4 +56,15 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     }
     crate::io::stdout(text.as_bytes())?;
     Ok(())
+}
+
+/// A signed plan's envelope, as `explain` and `verify` print it (the
+/// signature is checked only where a key is given: `gwn verify --key`).
+pub fn seal_line(seal: &gwn_runtime::envelope::Seal) -> String {
+    format!(
+        "signed: key {}, sequence {}, board {}",
+        hex::encode(seal.key_id),
+        seal.sequence,
+        seal.board()
+    )
 }

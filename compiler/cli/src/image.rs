@@ -3,6 +3,7 @@
 
 use crate::io::{Failure, Input};
 use gwn_firmware::board::{PlanRegion, PLAN_REGIONS};
+use gwn_runtime::envelope::{self, PublicKey, Seal};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -118,29 +119,87 @@ fn hex(table: &[u8], base: u32) -> Result<Vec<u8>, Failure> {
 }
 
 /// A plan file's table: the file as it is, or the data of the Intel HEX
-/// image `gwn plan --format hex` writes, with the image's address.
+/// image `gwn plan --format hex` writes, with the image's address; for a
+/// signed plan, the table inside its envelope.
 pub struct Table {
+    /// The table.
     pub bytes: Vec<u8>,
+    /// What goes into the PLAN region: the envelope of a signed plan, else
+    /// the table.
+    pub image: Vec<u8>,
+    /// A signed plan's envelope fields.
+    pub seal: Option<Seal>,
     pub hex_at: Option<u32>,
 }
 
 /// Reads the plan at `path`: a file whose first character is `:` is Intel
-/// HEX, whose records must check out and hold one run of bytes.
+/// HEX, whose records must check out and hold one run of bytes; a file
+/// (or HEX data) starting `GWNS` is a signed plan, whose envelope must
+/// decode (its signature is checked where a key is given: `gwn verify
+/// --key`).
 pub fn read_plan(input: Input, path: &std::path::Path) -> Result<Table, Failure> {
     let bytes = input.read(path)?;
-    if bytes.first() != Some(&b':') {
+    let (image, hex_at) = if bytes.first() == Some(&b':') {
+        let (table, at) = from_hex(&bytes).map_err(|(line, why)| {
+            Failure::input(format!("{}:{line}:1: Intel HEX: {why}", path.display()))
+        })?;
+        (table, Some(at))
+    } else {
+        (bytes, None)
+    };
+    if !envelope::is_envelope(&image) {
         return Ok(Table {
-            bytes,
-            hex_at: None,
+            bytes: image.clone(),
+            image,
+            seal: None,
+            hex_at,
         });
     }
-    let (table, at) = from_hex(&bytes).map_err(|(line, why)| {
-        Failure::input(format!("{}:{line}:1: Intel HEX: {why}", path.display()))
+    let env = envelope::Envelope::parse(&image).map_err(|c| {
+        Failure::input(format!(
+            "{}: a signed plan whose envelope does not decode: {c} (truncated, or a length beyond its {} bytes)",
+            path.display(),
+            image.len()
+        ))
+        .in_file(path)
     })?;
+    if env.len() != image.len() {
+        return Err(Failure::input(format!(
+            "{}: {} bytes after the signed plan's {}",
+            path.display(),
+            image.len() - env.len(),
+            env.len()
+        ))
+        .in_file(path));
+    }
     Ok(Table {
-        bytes: table,
-        hex_at: Some(at),
+        bytes: env.table.to_vec(),
+        seal: Some(env.seal),
+        hex_at,
+        image,
     })
+}
+
+/// Checks a signed plan's signature against `key`: `Ok` with the key id,
+/// else why not (an unsigned plan, another key, a bad signature).
+pub fn check_signature(table: &Table, key: &PublicKey) -> Result<(), String> {
+    let Some(seal) = table.seal else {
+        return Err("the plan is not signed".into());
+    };
+    if seal.key_id != envelope::key_id(key) {
+        return Err(format!(
+            "signed by key {}, not by the key given ({})",
+            hex::encode(seal.key_id),
+            hex::encode(envelope::key_id(key))
+        ));
+    }
+    match envelope::Envelope::parse(&table.image) {
+        Ok(env) if env.verify(key) => Ok(()),
+        _ => Err(format!(
+            "the signature does not check out under key {}: a byte of the envelope changed",
+            hex::encode(seal.key_id)
+        )),
+    }
 }
 
 /// The data of an Intel HEX image and its first address; else the line

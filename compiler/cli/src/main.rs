@@ -12,6 +12,7 @@ mod explain;
 mod image;
 mod info;
 mod io;
+mod keys;
 mod nature;
 mod plan;
 mod plot;
@@ -89,6 +90,14 @@ enum Command {
     /// prints the median and worst wall time per size and writes
     /// bench.json beside the tasks.
     Bench(bench::Args),
+    /// Make an ed25519 key pair for signing plans: the secret in FILE
+    /// (mode 0600, never printed, never replaced), the public key in
+    /// FILE.pub (provision controllers with it: `gwn emulate --key`).
+    Keygen(keys::KeygenArgs),
+    /// Sign a plan: an envelope holding the signer's key id, a sequence
+    /// number (anti-rollback), the board, the table and the signature over
+    /// all of them (`gwn_runtime::envelope`).
+    Sign(keys::SignArgs),
     /// Write the strategy as Graphviz (like the paper's Figure 2).
     Dot(dot::Args),
     /// Run the plan on the controller firmware, emulated in QEMU (board
@@ -160,6 +169,8 @@ fn main() -> ExitCode {
         Command::Batch(a) => batch::run(a, input),
         Command::Bench(a) => bench::run(a),
         Command::Dot(a) => dot::run(a, input),
+        Command::Keygen(a) => keys::keygen(a),
+        Command::Sign(a) => keys::sign(a, input),
         Command::Emulate(a) => emulate::run(a, input),
         #[cfg(feature = "can")]
         Command::Run(a) => can::run::run(a, input),

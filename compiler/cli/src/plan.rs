@@ -57,6 +57,12 @@ pub struct Args {
     /// optimum.
     #[arg(long, value_name = "D")]
     max_depth: Option<u32>,
+    /// Sign the plan with this secret key (from `gwn keygen`): the output
+    /// is the signed envelope (`gwn sign`), with --sequence and --board.
+    #[arg(long, value_name = "KEY")]
+    sign: Option<PathBuf>,
+    #[command(flatten)]
+    seal: crate::keys::SealArgs,
 }
 
 pub fn run(a: Args, input: Input) -> Result<(), Failure> {
@@ -80,16 +86,24 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         deadline: Some(deadline),
         ..input
     };
+    let key = match &a.sign {
+        Some(k) => Some(crate::keys::read_secret(k, input)?),
+        None => None,
+    };
     let t = input.task(&a.task)?;
     let mut compiled = compile(&a, &*t, deadline, start)?;
     check(&*t, &mut compiled, &a.task)?;
     let s = &compiled.summary;
     if let Some(table) = &compiled.table {
-        write(
-            &a.output,
-            &image::image(table, a.format, &base)?,
-            &[&a.task],
-        )?;
+        let signed;
+        let bytes = match &key {
+            Some(k) => {
+                signed = crate::keys::seal(table, k, &a.seal)?;
+                &signed
+            }
+            None => table,
+        };
+        write(&a.output, &image::image(bytes, a.format, &base)?, &[&a.task])?;
     }
     if a.json {
         json(s)?;

@@ -10,13 +10,37 @@ pub struct Args {
     /// The report as JSON on stdout (its fields: README, "--json fields").
     #[arg(long)]
     json: bool,
+    /// Also check that the plan is signed by this key (KEY.pub from `gwn
+    /// keygen`): exit 3 when it is unsigned, signed by another key, or any
+    /// byte of its envelope changed.
+    #[arg(long, value_name = "KEY.pub")]
+    key: Option<PathBuf>,
 }
 
 pub fn run(a: Args, input: Input) -> Result<(), Failure> {
-    let bytes = crate::image::read_plan(input, &a.plan)?.bytes;
+    let table = crate::image::read_plan(input, &a.plan)?;
+    let signature = match &a.key {
+        Some(k) => Some(crate::image::check_signature(
+            &table,
+            &crate::keys::read_public_key(k, input)?,
+        )),
+        None => None,
+    };
+    let bytes = table.bytes;
     let p = parse(&a.plan, &bytes)?;
     let t = input.task(&a.task)?;
     let (v, _) = t.verify(&p);
+    if let Some(seal) = &table.seal {
+        if !a.json {
+            outln!("{}", crate::explain::seal_line(seal))?;
+        }
+    }
+    if let Some(Err(why)) = &signature {
+        return Err(Failure::failed(format!("{}: {why}", a.plan.display())));
+    }
+    if let (Some(Ok(())), false) = (&signature, a.json) {
+        outln!("signature: ok")?;
+    }
     if a.json {
         json(&v)?;
     } else if v.ok {

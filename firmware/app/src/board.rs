@@ -6,6 +6,12 @@ pub trait Board {
     /// A short name, for logs.
     fn name(&self) -> &'static str;
 
+    /// The board name signed plans must carry (`gwn sign --board`): this
+    /// board's name, unless it stands in for another.
+    fn signed_for(&self) -> &'static str {
+        self.name()
+    }
+
     /// Whether this controller runs plans of `kind`.
     fn runs(&self, kind: DomainKind) -> bool;
 
@@ -56,6 +62,9 @@ pub struct PlanRegion {
     pub start: u32,
     /// Its length in bytes.
     pub len: u32,
+    /// The key region (start, length), on a board that reads its keys
+    /// from one ([`crate::keyring`]).
+    pub keys: Option<(u32, u32)>,
 }
 
 // Each board's memory.x is the owner of its PLAN region: build.rs reads them.

@@ -1,17 +1,35 @@
-//! Boot: the plan in its flash region, validated and checked against the
-//! board.
+//! Boot: a plan opened from its bytes (signed or not, as the controller's
+//! keys say), and checked against the board.
 
 use crate::board::Board;
+use gwn_runtime::envelope::{self, Opened, PublicKey, Trust};
 use gwn_runtime::{Code, DomainKind, Plan};
 
-/// The plan in `region`, or the fault code that refuses it: a load error
+/// The plan at the start of `region`, or the fault code that refuses it:
+/// an envelope's refusal ([`envelope::open`]: unsigned with keys, an
+/// unknown key, a bad signature, another board, a rollback), a load error
 /// ([`Plan::from_region`]: no plan, corrupt, a future format, records of
-/// another domain), [`Code::WrongDomain`] for a domain this board does not
-/// run, or [`Code::BadRigConfig`] for a rig section that is missing where
-/// the domain needs one (squeeze: the gripper section, tray: the servo
+/// another domain), or the board's ([`check`]).
+pub fn boot<'a, B: Board>(
+    region: &'a [u8],
+    board: &B,
+    keys: &[PublicKey],
+) -> Result<Opened<'a>, Code> {
+    let trust = Trust {
+        keys,
+        board: board.signed_for(),
+        running: None,
+    };
+    let opened = envelope::open(region, &trust)?;
+    check(&opened.plan, board)?;
+    Ok(opened)
+}
+
+/// [`Code::WrongDomain`] for a domain this board does not run, or
+/// [`Code::BadRigConfig`] for a rig section that is missing where the
+/// domain needs one (squeeze: the gripper section, tray: the servo
 /// calibration) or that does not suit the board.
-pub fn boot<'a, B: Board>(region: &'a [u8], board: &B) -> Result<Plan<'a>, Code> {
-    let plan = Plan::from_region(region).map_err(|e| e.code())?;
+pub fn check<B: Board>(plan: &Plan<'_>, board: &B) -> Result<(), Code> {
     if !board.runs(plan.domain()) {
         return Err(Code::WrongDomain);
     }
@@ -21,6 +39,5 @@ pub fn boot<'a, B: Board>(region: &'a [u8], board: &B) -> Result<Plan<'a>, Code>
     if needs_rig && plan.rig_config().is_empty() {
         return Err(Code::BadRigConfig);
     }
-    board.check_rig(plan.domain(), plan.rig_config())?;
-    Ok(plan)
+    board.check_rig(plan.domain(), plan.rig_config())
 }

@@ -6,9 +6,11 @@ use crate::board::Board;
 use crate::boot::boot;
 use crate::text;
 use core::fmt::Write;
+use gwn_runtime::envelope::PublicKey;
 use gwn_runtime::{Code, Execution, Plan, Rig, Step};
 
-/// Boots the plan in `region` on `board`, makes the rig for it (from its
+/// Boots the plan in `region` on `board` (signed by one of `keys`, if
+/// any), makes the rig for it (from its
 /// rig section, say) with `rig`, and runs it once, logging each step to
 /// `log`; returns 0 if the run finished (its goal reached, a hopeful end,
 /// or a give-up: the log line tells which), else the refusal or fault
@@ -16,10 +18,11 @@ use gwn_runtime::{Code, Execution, Plan, Rig, Step};
 pub fn run_local<B: Board, R: Rig, W: Write>(
     region: &[u8],
     board: &B,
+    keys: &[PublicKey],
     rig: impl FnOnce(&Plan<'_>) -> Result<R, Code>,
     log: &mut W,
 ) -> u8 {
-    let booted = boot(region, board).and_then(|plan| rig(&plan).map(|r| (plan, r)));
+    let booted = boot(region, board, keys).and_then(|o| rig(&o.plan).map(|r| (o.plan, r)));
     let (plan, mut rig) = match booted {
         Ok(p) => p,
         Err(code) => {

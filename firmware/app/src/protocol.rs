@@ -26,6 +26,7 @@
 //! give-up the controller sends [`Up::Safe`] before [`Up::Finished`], as
 //! it does before a fault's [`Up::Fault`].
 
+pub use crate::update::CHUNK;
 use gwn_runtime::table::crc32;
 use gwn_runtime::Code;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -94,6 +95,36 @@ pub enum Up {
     },
     /// One line of the controller's log.
     Log(heapless::String<LOG_LEN>),
+    /// Update `upload` holds its first `next` bytes: the offset of the
+    /// chunk to send next (0 after [`Down::Begin`], once the slot is
+    /// erased).
+    Ack { upload: u32, next: u32 },
+    /// Update `upload` is refused with `code` and, unless the code is
+    /// `update-busy` (another host's update goes on), abandoned. The plan
+    /// in force runs on; the controller boots again ([`Up::Boot`] or
+    /// [`Up::Refused`] follows).
+    Abandoned { upload: u32, code: u8 },
+    /// Update `upload` passed every check and is in force in `slot`; the
+    /// controller boots it ([`Up::Boot`] follows).
+    Committed {
+        upload: u32,
+        slot: u8,
+        plan_id: u32,
+        sequence: u32,
+    },
+    /// What is in force: the slot and its plan's id (none if refused) and
+    /// sequence number; `refused`, the code the plan in force was refused
+    /// with; `fell_back`, the code the other slot's plan was refused with
+    /// when the controller switched back to this one; `keys`, how many
+    /// keys the controller holds (0: it runs unsigned plans).
+    State {
+        slot: u8,
+        plan_id: Option<u32>,
+        sequence: u32,
+        refused: Option<u8>,
+        fell_back: Option<u8>,
+        keys: u8,
+    },
     /// The controller stops with exit status `status`.
     Bye { status: u8, stack_used: Option<u32> },
 }
@@ -142,6 +173,19 @@ pub enum Down {
     Reading { value: i32 },
     /// Stop.
     Shutdown,
+    /// Begin update `upload` (an id the host chose) of `size` bytes: a
+    /// signed envelope, or a table on a controller without keys.
+    Begin { upload: u32, size: u32 },
+    /// The bytes at `offset` of update `upload`.
+    Chunk {
+        upload: u32,
+        offset: u32,
+        data: heapless::Vec<u8, CHUNK>,
+    },
+    /// Check update `upload` and, if it passes, switch to it.
+    Commit { upload: u32 },
+    /// Which plan is in force (answered by [`Up::State`]).
+    Status,
 }
 
 /// Encodes `frame` into `out`, returning the bytes to send.

@@ -9,11 +9,19 @@
 //! nothing for [`Timeouts::idle_ms`] between runs, it stops with
 //! [`Code::Timeout`] too (unless an earlier fault already set the status).
 //! Nothing waits forever.
+//!
+//! Between runs the host may update the plan ([`Down::Begin`], chunks,
+//! [`Down::Commit`]: [`crate::update`]); the controller then boots again,
+//! into the new plan if it passed every check, else into the old one. A
+//! controller whose plan is refused still answers [`Down::Status`] and
+//! takes updates: that is how a blank or broken controller gets a plan.
 
 use crate::board::Board;
-use crate::boot::boot;
 use crate::link::{Clock, Link, LinkRig};
-use crate::protocol::{Down, Frame, Up, LOG_LEN};
+use crate::store::{Mapped, Store};
+use crate::update::Update;
+use embedded_storage::nor_flash::NorFlash;
+use crate::protocol::{Down, Up, LOG_LEN};
 use crate::text;
 use core::fmt::Write as _;
 use embedded_hal_nb::serial::{Read, Write};
@@ -47,26 +55,75 @@ fn log<S: Read<u8> + Write<u8>, C: Clock>(link: &mut Link<S, C>, f: impl FnOnce(
     let _ = link.send(Up::Log(line));
 }
 
-/// Boots the plan in `region` on `board`, then serves runs over `link`
-/// until the host shuts it down or goes quiet. Returns the exit status.
-pub fn serve<B: Board, S: Read<u8> + Write<u8>, C: Clock>(
-    region: &[u8],
+/// What a phase of the controller's life leads to.
+enum Next {
+    /// Stop with this status.
+    Stop(u16, u8),
+    /// The host began update `upload` of `size` bytes (request `seq`).
+    Update { seq: u16, upload: u32, size: u32 },
+}
+
+/// Boots the plan in force in `store` on `board`, then serves runs and
+/// updates over `link` until the host shuts it down or goes quiet; after
+/// each update, committed or abandoned, it boots again. Returns the exit
+/// status.
+pub fn serve<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
+    store: &mut Store<'_, F>,
     board: &B,
     link: &mut Link<S, C>,
     timeouts: &Timeouts,
 ) -> u8 {
-    let plan = match boot(region, board) {
-        Ok(p) => p,
-        Err(code) => {
-            log(link, |l| {
-                let _ = write!(l, "{}: plan refused: {code}", board.name());
-            });
-            let _ = link.send(Up::Refused {
-                code: code.number(),
-            });
-            return bye(link, board, 0, code.number());
+    if store.keys.is_empty() {
+        log(link, |l| {
+            let _ = write!(l, "{}: no keys: unsigned plans run", board.name());
+        });
+    }
+    let mut status = 0u8;
+    loop {
+        let next = match store.boot(board) {
+            Ok(booted) => match store.open(booted.slot, board, None) {
+                Ok(opened) => {
+                    let state = state_of(store, Some(&opened), None, booted.fell_back);
+                    status = 0;
+                    booted_plan(&opened.plan, board, link, &booted);
+                    runs(&opened.plan, &state, link, timeouts, &mut status)
+                }
+                Err(code) => refused(store, board, link, timeouts, code, &mut status),
+            },
+            Err(code) => refused(store, board, link, timeouts, code, &mut status),
+        };
+        match next {
+            Next::Stop(seq, status) => return bye(link, board, seq, status),
+            Next::Update { seq, upload, size } => {
+                update(store, board, link, timeouts, (seq, upload, size));
+            }
         }
-    };
+    }
+}
+
+/// The [`Up::State`] for what is in force.
+fn state_of<F: NorFlash + Mapped>(
+    store: &Store<'_, F>,
+    opened: Option<&gwn_runtime::envelope::Opened<'_>>,
+    refused: Option<Code>,
+    fell_back: Option<Code>,
+) -> Up {
+    Up::State {
+        slot: store.active(),
+        plan_id: opened.map(|o| o.plan.id()),
+        sequence: opened.and_then(|o| o.seal).map_or(0, |s| s.sequence),
+        refused: refused.map(Code::number),
+        fell_back: fell_back.map(Code::number),
+        keys: store.keys.len().min(255) as u8,
+    }
+}
+
+fn booted_plan<B: Board, S: Read<u8> + Write<u8>, C: Clock>(
+    plan: &Plan<'_>,
+    board: &B,
+    link: &mut Link<S, C>,
+    booted: &crate::store::Booted,
+) {
     let mut name = heapless::String::new();
     let _ = name.push_str(board.name());
     let _ = link.send(Up::Boot {
@@ -76,6 +133,11 @@ pub fn serve<B: Board, S: Read<u8> + Write<u8>, C: Clock>(
         nodes: plan.node_count(),
         depth: plan.max_depth(),
     });
+    if let Some(code) = booted.fell_back {
+        log(link, |l| {
+            let _ = write!(l, "{}: the other slot's plan was refused: {code}; slot {} runs", board.name(), booted.slot);
+        });
+    }
     log(link, |l| {
         let _ = write!(
             l,
@@ -87,44 +149,208 @@ pub fn serve<B: Board, S: Read<u8> + Write<u8>, C: Clock>(
             plan.max_depth()
         );
     });
-    let mut status = 0u8;
+}
+
+/// Runs on the host's command, until it stops or begins an update.
+fn runs<S: Read<u8> + Write<u8>, C: Clock>(
+    plan: &Plan<'_>,
+    state: &Up,
+    link: &mut Link<S, C>,
+    timeouts: &Timeouts,
+    status: &mut u8,
+) -> Next {
     loop {
-        match link.receive(timeouts.idle_ms) {
-            Ok(Some(Frame {
-                seq,
-                body: Down::Run { run },
-            })) => {
-                let report = run_once(&plan, link, run, timeouts);
+        let frame = match link.receive(timeouts.idle_ms) {
+            Ok(Some(f)) => f,
+            // Noise: wait on.
+            Err(Code::BadFrame) => continue,
+            Ok(None) | Err(_) => return quiet(link, status),
+        };
+        match frame.body {
+            Down::Run { run } => {
+                let report = run_once(plan, link, run, timeouts);
                 let lost =
                     matches!(report, Up::Fault { code, .. } if code == Code::Timeout.number());
                 if let Up::Fault { code, .. } = report {
-                    if status == 0 {
-                        status = code;
+                    if *status == 0 {
+                        *status = code;
                     }
                 }
-                let _ = link.reply(seq, report);
+                let _ = link.reply(frame.seq, report);
                 if lost {
                     // The host stopped answering mid-run: nobody to serve.
-                    return bye(link, board, 0, status);
+                    return Next::Stop(0, *status);
                 }
             }
-            Ok(Some(Frame {
-                seq,
-                body: Down::Shutdown,
-            })) => return bye(link, board, seq, status),
-            // A stray answer, or noise: wait on.
-            Ok(Some(_)) | Err(Code::BadFrame) => {}
-            Ok(None) | Err(_) => {
-                if status == 0 {
-                    status = Code::Timeout.number();
+            other => {
+                if let Some(next) = common(link, frame.seq, other, state, *status) {
+                    return next;
                 }
-                log(link, |l| {
-                    let _ = write!(l, "{}: the host went quiet; stopping", board.name());
-                });
-                return bye(link, board, 0, status);
             }
         }
     }
+}
+
+/// A controller whose plan was refused: it says so, and serves status
+/// requests and updates (the way to a plan) until the host stops.
+fn refused<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
+    store: &Store<'_, F>,
+    board: &B,
+    link: &mut Link<S, C>,
+    timeouts: &Timeouts,
+    code: Code,
+    status: &mut u8,
+) -> Next {
+    *status = code.number();
+    log(link, |l| {
+        let _ = write!(l, "{}: plan refused: {code}", board.name());
+    });
+    let _ = link.send(Up::Refused {
+        code: code.number(),
+    });
+    let state = state_of(store, None, Some(code), None);
+    loop {
+        let frame = match link.receive(timeouts.idle_ms) {
+            Ok(Some(f)) => f,
+            Err(Code::BadFrame) => continue,
+            Ok(None) | Err(_) => return quiet(link, status),
+        };
+        let body = match frame.body {
+            Down::Run { .. } => {
+                let _ = link.reply(frame.seq, Up::Refused { code: *status });
+                continue;
+            }
+            other => other,
+        };
+        if let Some(next) = common(link, frame.seq, body, &state, *status) {
+            return next;
+        }
+    }
+}
+
+/// The commands every phase but an update answers alike.
+fn common<S: Read<u8> + Write<u8>, C: Clock>(
+    link: &mut Link<S, C>,
+    seq: u16,
+    body: Down,
+    state: &Up,
+    status: u8,
+) -> Option<Next> {
+    match body {
+        Down::Shutdown => Some(Next::Stop(seq, status)),
+        Down::Begin { upload, size } => Some(Next::Update { seq, upload, size }),
+        Down::Status => {
+            let _ = link.reply(seq, state.clone());
+            None
+        }
+        Down::Chunk { upload, .. } | Down::Commit { upload } => {
+            // No update of that id is in progress.
+            let code = Code::BadChunk.number();
+            let _ = link.reply(seq, Up::Abandoned { upload, code });
+            None
+        }
+        // A stray answer: wait on.
+        Down::Run { .. } | Down::Acted | Down::Reading { .. } => None,
+    }
+}
+
+fn quiet<S: Read<u8> + Write<u8>, C: Clock>(link: &mut Link<S, C>, status: &mut u8) -> Next {
+    if *status == 0 {
+        *status = Code::Timeout.number();
+    }
+    log(link, |l| {
+        let _ = l.push_str("the host went quiet; stopping");
+    });
+    Next::Stop(0, *status)
+}
+
+/// Update `upload` of `size` bytes, begun by request `seq`: chunks until a
+/// commit, a refusal, or silence. Any end but a commit leaves the plan in
+/// force as it was.
+fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
+    store: &mut Store<'_, F>,
+    board: &B,
+    link: &mut Link<S, C>,
+    timeouts: &Timeouts,
+    (seq, upload, size): (u16, u32, u32),
+) {
+    let mut u = match Update::begin(store, upload, size) {
+        Ok(u) => u,
+        Err(code) => return abandon(link, board, seq, upload, code),
+    };
+    let _ = link.reply(seq, Up::Ack { upload, next: 0 });
+    loop {
+        let frame = match link.receive(timeouts.idle_ms) {
+            Ok(Some(f)) => f,
+            Err(Code::BadFrame) => continue,
+            Ok(None) | Err(_) => return abandon(link, board, 0, upload, Code::Timeout),
+        };
+        let seq = frame.seq;
+        match frame.body {
+            Down::Chunk {
+                upload: id,
+                offset,
+                data,
+            } if id == upload => match u.chunk(store, offset, &data) {
+                Ok(next) => {
+                    let _ = link.reply(seq, Up::Ack { upload, next });
+                }
+                Err(code) => return abandon(link, board, seq, upload, code),
+            },
+            Down::Commit { upload: id } if id == upload => {
+                match u.commit(store, board) {
+                    Ok(s) => {
+                        let _ = link.reply(
+                            seq,
+                            Up::Committed {
+                                upload,
+                                slot: s.slot,
+                                plan_id: s.plan_id,
+                                sequence: s.sequence,
+                            },
+                        );
+                        log(link, |l| {
+                            let _ = write!(l, "{}: plan {:08x} in force in slot {}", board.name(), s.plan_id, s.slot);
+                        });
+                        return;
+                    }
+                    Err(code) => return abandon(link, board, seq, upload, code),
+                }
+            }
+            Down::Shutdown => return abandon(link, board, seq, upload, Code::Aborted),
+            // Another host, or a run asked for mid-update.
+            Down::Begin { upload: id, .. }
+            | Down::Chunk { upload: id, .. }
+            | Down::Commit { upload: id } => {
+                let code = Code::UpdateBusy.number();
+                let _ = link.reply(seq, Up::Abandoned { upload: id, code });
+            }
+            Down::Run { .. } | Down::Status => {
+                let code = Code::UpdateBusy.number();
+                let _ = link.reply(seq, Up::Abandoned { upload, code });
+            }
+            Down::Acted | Down::Reading { .. } => {}
+        }
+    }
+}
+
+fn abandon<B: Board, S: Read<u8> + Write<u8>, C: Clock>(
+    link: &mut Link<S, C>,
+    board: &B,
+    seq: u16,
+    upload: u32,
+    code: Code,
+) {
+    let _ = link.reply(
+        seq,
+        Up::Abandoned {
+            upload,
+            code: code.number(),
+        },
+    );
+    log(link, |l| {
+        let _ = write!(l, "{}: update {upload:08x} abandoned: {code}", board.name());
+    });
 }
 
 fn bye<B: Board, S: Read<u8> + Write<u8>, C: Clock>(

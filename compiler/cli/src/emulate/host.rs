@@ -3,6 +3,9 @@
 
 use gwn_firmware::board::{built_for, check_rig_section, PLAN_REGIONS};
 use gwn_firmware::link::Link;
+use gwn_firmware::store::ram::RamFlash;
+use gwn_firmware::store::Store;
+use gwn_runtime::envelope::PublicKey;
 use gwn_firmware::Timeouts;
 use gwn_runtime::clock::HostClock;
 use gwn_runtime::{Code, DomainKind};
@@ -16,6 +19,11 @@ struct HostBoard;
 impl gwn_firmware::Board for HostBoard {
     fn name(&self) -> &'static str {
         "host"
+    }
+    /// It stands in for the board whose memory map it emulates, so that a
+    /// plan signed for that board runs here first.
+    fn signed_for(&self) -> &'static str {
+        PLAN_REGIONS[0].board
     }
     fn runs(&self, kind: DomainKind) -> bool {
         built_for(kind)
@@ -69,20 +77,35 @@ impl embedded_hal_nb::serial::Write<u8> for Port {
     }
 }
 
-/// Starts the controller on `plan` (the file's bytes, in a region as large
-/// as the emulated board's, erased to 0xFF beyond them as real flash is);
-/// returns the host's end of its link and the thread, whose result is the
-/// controller's exit status.
-pub fn start(plan: &[u8]) -> std::io::Result<(UnixStream, std::thread::JoinHandle<u8>)> {
-    let (host, controller) = UnixStream::pair()?;
-    controller.set_nonblocking(true)?;
+/// The emulated board's PLAN region holding `plan` (the file's bytes),
+/// erased to 0xFF beyond them as real flash is.
+pub fn region_with(plan: &[u8]) -> Vec<u8> {
     let len = PLAN_REGIONS[0].len as usize;
     let mut region = vec![0xFFu8; len];
     let n = plan.len().min(len);
     region[..n].copy_from_slice(&plan[..n]);
+    region
+}
+
+/// Starts the controller on `region` (its PLAN region: two slots and the
+/// journal, [`gwn_firmware::store`]) trusting `keys`; returns the host's
+/// end of its link and the thread, whose result is the controller's exit
+/// status and the region as it left it.
+pub fn start(
+    mut region: Vec<u8>,
+    keys: Vec<PublicKey>,
+) -> std::io::Result<(UnixStream, std::thread::JoinHandle<(u8, Vec<u8>)>)> {
+    let (host, controller) = UnixStream::pair()?;
+    controller.set_nonblocking(true)?;
     let thread = std::thread::spawn(move || {
         let mut link = Link::new(Port(controller), HostClock::start());
-        gwn_firmware::serve(&region, &HostBoard, &mut link, &Timeouts::default())
+        let status = match Store::new(RamFlash::new(&mut region), &keys) {
+            Some(mut store) => {
+                gwn_firmware::serve(&mut store, &HostBoard, &mut link, &Timeouts::default())
+            }
+            None => Code::Oversize.number(),
+        };
+        (status, region)
     });
     Ok((host, thread))
 }

@@ -58,6 +58,11 @@ pub struct Args {
     /// a value the model rules out).
     #[arg(long, value_name = "KIND=K")]
     fault: Vec<String>,
+    /// Provision the controller with this public key (KEY.pub from `gwn
+    /// keygen`; repeat for several): it then runs only plans signed by one
+    /// of them. Without, it runs unsigned plans, as before signing.
+    #[arg(long, value_name = "KEY.pub")]
+    key: Vec<PathBuf>,
     /// Show the controller's log lines on stderr.
     #[arg(long)]
     verbose: bool,
@@ -107,7 +112,8 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         (_, None) => 100,
     };
     let table = read_table(&a, input)?;
-    let bytes = table.bytes;
+    let keys = crate::keys::read_public(&a.key, input)?;
+    let bytes = table.bytes.clone();
     let t = input.task(&a.task)?;
     // For nature only: the controller decides whether the plan is valid.
     let plan = Plan::parse(&bytes).ok();
@@ -118,14 +124,14 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let mut report = EmulationReport::default();
     let unplayed;
     let outcome = if a.host {
-        let (stream, thread) = host::start(&bytes)?;
+        let (stream, thread) = host::start(host::region_with(&table.image), keys.clone())?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
         let r = s.play(plan.as_ref(), world, runs, &mut report);
         unplayed = s.unplayed();
         drop(s);
-        let status = thread
+        let (status, _) = thread
             .join()
             .map_err(|_| Failure::input("the host controller thread panicked".into()))?;
         report.exit_status = Some(status);
@@ -133,13 +139,15 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     } else {
         let elf = qemu::firmware(a.firmware.as_deref())?;
         let bin = qemu::qemu(a.qemu.as_deref())?;
-        // QEMU loads the table raw: a HEX image's data goes in a file.
-        let raw = match table.hex_at {
-            Some(_) => Some(raw_copy(&bytes)?),
-            None => None,
+        // QEMU loads the image raw: a HEX image's data goes in a file, and
+        // so do the keys, in the key region's format.
+        let raw = raw_copy(&table.image)?;
+        let key_file = match keys.is_empty() {
+            true => None,
+            false => Some(raw_copy(&crate::keys::region(&keys)?)?),
         };
-        let file = raw.as_ref().map_or(a.plan.as_path(), |f| f.path());
-        let (q, stream) = qemu::Qemu::start(&bin, &elf, file)?;
+        let (q, stream) =
+            qemu::Qemu::start(&bin, &elf, raw.path(), key_file.as_ref().map(|f| f.path()))?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;

@@ -89,7 +89,12 @@ impl Qemu {
     /// Boots `elf` with `plan` at the PLAN address (nothing there if the
     /// file is empty, as in a blank region); returns once the UART is
     /// connected (QEMU holds the CPU until then).
-    pub fn start(qemu: &Path, elf: &Path, plan: &Path) -> Result<(Qemu, UnixStream), QemuError> {
+    pub fn start(
+        qemu: &Path,
+        elf: &Path,
+        plan: &Path,
+        keys: Option<&Path>,
+    ) -> Result<(Qemu, UnixStream), QemuError> {
         let dir = tempfile::tempdir().map_err(QemuError::TempDir)?;
         let sock = dir.path().join("uart0");
         let mut cmd = Command::new(qemu);
@@ -119,6 +124,13 @@ impl Qemu {
                 "loader,file={},addr={:#010x},force-raw=on",
                 plan.display(),
                 PLAN_REGIONS[0].start
+            ));
+        }
+        if let Some(keys) = keys {
+            cmd.arg("-device").arg(format!(
+                "loader,file={},addr={:#010x},force-raw=on",
+                keys.display(),
+                PLAN_REGIONS[0].keys.map_or(0, |k| k.0)
             ));
         }
         let mut child = cmd

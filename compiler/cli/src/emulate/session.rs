@@ -262,7 +262,9 @@ impl<'a, S: Stream> Session<'a, S> {
                     code,
                     name: Code::from_number(code).map_or("unknown", Code::name).into(),
                 });
-                return self.bye(0, report);
+                // A refusing controller waits for updates: stop it.
+                let seq = self.request(Down::Shutdown)?;
+                return self.bye(seq, report);
             }
             Up::Boot {
                 board,

@@ -184,11 +184,11 @@ fn main() -> ! {
     };
     match dp.USART2.tx(gpioa.pa2, 115_200.bps(), &mut rcc) {
         Ok(mut log) => {
-            let s = gwn_firmware::run_local(plan_region(), &Stm32f407, rig, &mut log);
+            let s = gwn_firmware::run_local(plan_region(), &Stm32f407, &[], rig, &mut log);
             let _ = core::fmt::Write::write_fmt(&mut log, format_args!("exit status {s}\r\n"));
         }
         Err(_) => {
-            gwn_firmware::run_local(plan_region(), &Stm32f407, rig, &mut NoLog);
+            gwn_firmware::run_local(plan_region(), &Stm32f407, &[], rig, &mut NoLog);
         }
     }
     park()
