@@ -17,6 +17,7 @@ mod nature;
 mod plan;
 mod plot;
 mod simulate;
+mod upload;
 mod validate;
 mod verify;
 
@@ -98,6 +99,14 @@ enum Command {
     /// number (anti-rollback), the board, the table and the signature over
     /// all of them (`gwn_runtime::envelope`).
     Sign(keys::SignArgs),
+    /// Upload a plan into a running controller's store (over --serial, or
+    /// into the host build of the controller, --emulated): each chunk
+    /// acknowledged, the new plan checked in full (signature, sequence,
+    /// board, loader, rig) before the controller switches to it. Exit 0
+    /// when it runs the plan, 3 when the controller refused it (it runs
+    /// the old one).
+    #[command(after_help = EXIT_HELP)]
+    Upload(upload::Args),
     /// Write the strategy as Graphviz (like the paper's Figure 2).
     Dot(dot::Args),
     /// Run the plan on the controller firmware, emulated in QEMU (board
@@ -170,6 +179,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Dot(a) => dot::run(a, input),
         Command::Keygen(a) => keys::keygen(a),
+        Command::Upload(a) => upload::run(a, input),
         Command::Sign(a) => keys::sign(a, input),
         Command::Emulate(a) => emulate::run(a, input),
         #[cfg(feature = "can")]

@@ -122,8 +122,16 @@ impl Update {
             return Err(Code::Incomplete);
         }
         let record = store.record();
-        let running = record.map(|r| r.sequence);
-        let opened = store.open(self.slot, board, running)?;
+        // Without a record, slot 0 was flashed whole: its seal says.
+        let running = match record {
+            Some(r) => Some(r.sequence),
+            None => store
+                .open_len(0, None, board, None)
+                .ok()
+                .and_then(|o| o.seal)
+                .map(|s| s.sequence),
+        };
+        let opened = store.open_len(self.slot, Some(self.size as usize), board, running)?;
         if opened.len as u32 != self.size {
             // Bytes beyond the plan would not be covered by its checks.
             return Err(Code::TrailingBytes);

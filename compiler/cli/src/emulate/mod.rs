@@ -6,9 +6,10 @@
 //! a bad plan is the firmware's job, and the report says what it refused
 //! it with.
 
-mod host;
+pub mod host;
 mod qemu;
-mod session;
+pub mod session;
+pub mod transfer;
 
 use crate::image::Table;
 use crate::io::{json, outln, Failure, Input};

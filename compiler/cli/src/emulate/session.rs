@@ -160,6 +160,9 @@ pub struct Session<'a, S: Stream> {
     /// Gone silent (see [`Inject::silent_after`]): nothing more is sent.
     silent: bool,
     world: Option<Box<dyn World + 'a>>,
+    /// The controller's last boot message, when something else read it
+    /// (an update waits for its answers past it).
+    pub(super) booted: Option<Up>,
 }
 
 impl<'a, S: Stream> Session<'a, S> {
@@ -176,6 +179,7 @@ impl<'a, S: Stream> Session<'a, S> {
             sensed: 0,
             silent: false,
             world: None,
+            booted: None,
         }
     }
 
@@ -189,7 +193,22 @@ impl<'a, S: Stream> Session<'a, S> {
         self.stream.write_all(bytes).map_err(SessionError::Io)
     }
 
-    fn request(&mut self, body: Down) -> Result<u16, SessionError> {
+    /// Sends `body` with one byte of its frame flipped (`gwn upload
+    /// --fault corrupt=K`).
+    pub(super) fn send_corrupt(&mut self, body: Down) -> Result<(), SessionError> {
+        self.seq = self.seq.wrapping_add(1);
+        let mut out = [0u8; MAX_FRAME];
+        let frame = Frame { seq: self.seq, body };
+        let bytes = encode(&frame, &mut out)
+            .map_err(|c| SessionError::Protocol(format!("cannot encode a frame: {c}")))?;
+        let mut bad = bytes.to_vec();
+        let mid = bad.len() / 2;
+        // Not into a delimiter: the frame stays one frame, its CRC wrong.
+        bad[mid] = if bad[mid] == 0x55 { 0xAA } else { 0x55 };
+        self.stream.write_all(&bad).map_err(SessionError::Io)
+    }
+
+    pub(super) fn request(&mut self, body: Down) -> Result<u16, SessionError> {
         self.seq = self.seq.wrapping_add(1);
         let seq = self.seq;
         self.send(seq, body)?;
@@ -203,7 +222,7 @@ impl<'a, S: Stream> Session<'a, S> {
     }
 
     /// The next frame; log lines are shown (with `verbose`) and skipped.
-    fn next(&mut self) -> Result<Frame<Up>, SessionError> {
+    pub(super) fn next(&mut self) -> Result<Frame<Up>, SessionError> {
         let start = Instant::now();
         loop {
             while let Some(b) = self.buf.first().copied() {
@@ -256,7 +275,11 @@ impl<'a, S: Stream> Session<'a, S> {
         report: &mut EmulationReport,
     ) -> Result<(), SessionError> {
         report.safe_after_faults = true;
-        match self.next()?.body {
+        let boot = match self.booted.take() {
+            Some(b) => b,
+            None => self.next()?.body,
+        };
+        match boot {
             Up::Refused { code } => {
                 report.refused = Some(Refusal {
                     code,
@@ -470,6 +493,14 @@ impl<'a, S: Stream> Session<'a, S> {
             self.silent = true;
         }
         self.send(seq, body)
+    }
+
+    /// Stops the controller; its exit status.
+    pub fn shutdown(&mut self) -> Result<u8, SessionError> {
+        let seq = self.request(Down::Shutdown)?;
+        let mut report = EmulationReport::default();
+        self.bye(seq, &mut report)?;
+        Ok(report.exit_status.unwrap_or(0))
     }
 
     fn bye(&mut self, seq: u16, report: &mut EmulationReport) -> Result<(), SessionError> {

@@ -116,14 +116,36 @@ impl<'k, F: NorFlash + Mapped> Store<'k, F> {
 
     /// Opens `slot` as a controller must before it runs it: the envelope
     /// and signature, board and sequence, the loader, and the board's own
-    /// checks ([`crate::boot::check`]).
+    /// checks ([`crate::boot::check`]). Only the slot's first `len` bytes
+    /// count where a record or an update says how many the plan has.
     pub fn open<B: Board>(
         &self,
         slot: u8,
         board: &B,
         running: Option<u32>,
     ) -> Result<Opened<'_>, Code> {
-        let opened = envelope::open(self.slot(slot), &self.trust(board.signed_for(), running))?;
+        let len = self
+            .record()
+            .filter(|r| r.active == slot)
+            .map(|r| r.len as usize);
+        self.open_len(slot, len, board, running)
+    }
+
+    /// [`Store::open`] of the first `len` bytes of `slot` (all of it with
+    /// `None`).
+    pub fn open_len<B: Board>(
+        &self,
+        slot: u8,
+        len: Option<usize>,
+        board: &B,
+        running: Option<u32>,
+    ) -> Result<Opened<'_>, Code> {
+        let bytes = self.slot(slot);
+        let bytes = match len {
+            Some(n) => bytes.get(..n).ok_or(Code::Truncated)?,
+            None => bytes,
+        };
+        let opened = envelope::open(bytes, &self.trust(board.signed_for(), running))?;
         crate::boot::check(&opened.plan, board)?;
         Ok(opened)
     }
