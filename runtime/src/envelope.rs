@@ -15,8 +15,11 @@
 //!
 //! The signature covers every byte before it, so no field that decides
 //! what runs (key id, sequence, board, length, table) can change unseen.
-//! Verification is `ed25519-compact` without precomputed tables; the host
-//! signs with `ed25519-dalek`, so each checks the other.
+//! Verification is `salty` (made for Cortex-M: the least flash and stack
+//! of the verifiers measured, `docs/signing.md`), with the signature's
+//! scalar held to its canonical range so that no second encoding of a
+//! signature passes; the host signs with `ed25519-dalek`, so each checks
+//! the other.
 
 use crate::code::Code;
 use crate::table::Plan;
@@ -123,14 +126,37 @@ impl<'a> Envelope<'a> {
 
     /// Whether `key` made the signature over every byte before it.
     pub fn verify(&self, key: &PublicKey) -> bool {
-        let Ok(key) = ed25519_compact::PublicKey::from_slice(key) else {
+        let Ok(sig) = <&[u8; SIGNATURE_BYTES]>::try_from(self.signature) else {
             return false;
         };
-        let Ok(sig) = ed25519_compact::Signature::from_slice(self.signature) else {
+        let Some(s) = sig.get(32..) else {
             return false;
         };
-        key.verify(self.signed, &sig).is_ok()
+        if !canonical(s) {
+            return false;
+        }
+        let Ok(key) = salty::PublicKey::try_from(key) else {
+            return false;
+        };
+        key.verify(self.signed, &salty::Signature::from(sig)).is_ok()
     }
+}
+
+/// The order of the ed25519 group, little-endian.
+const ORDER: [u8; 32] = [
+    0xed, 0xd3, 0xf5, 0x5c, 0x1a, 0x63, 0x12, 0x58, 0xd6, 0x9c, 0xf7, 0xa2, 0xde, 0xf9, 0xde, 0x14,
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x10,
+];
+
+/// Whether a signature's scalar `s` (32 bytes, little-endian) is below
+/// the group order, as RFC 8032 requires.
+fn canonical(s: &[u8]) -> bool {
+    for (a, b) in s.iter().rev().zip(ORDER.iter().rev()) {
+        if a != b {
+            return a < b;
+        }
+    }
+    false
 }
 
 /// The header of an envelope for a table of `table_len` bytes; `None` for

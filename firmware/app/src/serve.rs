@@ -73,7 +73,11 @@ pub fn serve<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
     link: &mut Link<S, C>,
     timeouts: &Timeouts,
 ) -> u8 {
-    if store.keys.is_empty() {
+    if store.keys_broken {
+        log(link, |l| {
+            let _ = write!(l, "{}: the key region does not decode: no plan runs", board.name());
+        });
+    } else if store.keys.is_empty() {
         log(link, |l| {
             let _ = write!(l, "{}: no keys: unsigned plans run", board.name());
         });

@@ -55,10 +55,10 @@ fn a_plan_without_the_section_its_domain_needs_is_refused() {
     let separation = Sensor::Separation { bins: 2, first: 0 };
     let t = encode_threshold(20_000, 20.0);
     let plan = table(DomainKind::Squeeze, squeeze, separation, &t, &[]);
-    assert_eq!(boot(&plan, &Lax).unwrap_err(), Code::BadRigConfig);
+    assert_eq!(boot(&plan, &Lax, &[]).unwrap_err(), Code::BadRigConfig);
     let tilt = Action::Tilt { azimuth: 1.0 };
     let plan = table(DomainKind::Tray, tilt, Sensor::Beam { index: 0 }, &[], &[]);
-    assert_eq!(boot(&plan, &Lax).unwrap_err(), Code::BadRigConfig);
+    assert_eq!(boot(&plan, &Lax, &[]).unwrap_err(), Code::BadRigConfig);
     // A finite plan needs none.
     let finite = Action::Finite { index: 0 };
     let readings = Sensor::Finite {
@@ -66,7 +66,7 @@ fn a_plan_without_the_section_its_domain_needs_is_refused() {
         readings: 2,
     };
     let plan = table(DomainKind::Finite, finite, readings, &[], &[]);
-    assert!(boot(&plan, &Lax).is_ok());
+    assert!(boot(&plan, &Lax, &[]).is_ok());
 }
 
 /// The relabelled table: squeeze records under a finite header.
@@ -75,5 +75,5 @@ fn squeeze_records_under_a_finite_header_are_refused() {
     let squeeze = Action::Squeeze { angle: 0.5 };
     let separation = Sensor::Separation { bins: 2, first: 0 };
     let plan = table(DomainKind::Finite, squeeze, separation, &[], &[]);
-    assert_eq!(boot(&plan, &Lax).unwrap_err(), Code::ForeignRecord);
+    assert_eq!(boot(&plan, &Lax, &[]).unwrap_err(), Code::ForeignRecord);
 }

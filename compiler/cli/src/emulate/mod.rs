@@ -64,6 +64,16 @@ pub struct Args {
     /// of them. Without, it runs unsigned plans, as before signing.
     #[arg(long, value_name = "KEY.pub")]
     key: Vec<PathBuf>,
+    /// Start the controller with the plan not in its region but uploaded
+    /// over the link once it has booted (`gwn upload`), then play the
+    /// runs on it. The region is --flash, or blank.
+    #[arg(long)]
+    upload: bool,
+    /// The controller's PLAN region, as `gwn upload --emulated --flash`
+    /// leaves it (two slots and the journal): the controller boots the
+    /// plan in force there, which must be PLAN. Read only.
+    #[arg(long, value_name = "FILE")]
+    flash: Option<PathBuf>,
     /// Show the controller's log lines on stderr.
     #[arg(long)]
     verbose: bool,
@@ -123,13 +133,19 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         None => None,
     };
     let mut report = EmulationReport::default();
+    // The controller's PLAN region: the plan at its start, or a store
+    // (--flash), blank for --upload without one.
+    let region = match (a.upload, &a.flash) {
+        (false, None) => host::region_with(&table.image),
+        (_, flash) => crate::upload::read_flash(flash.as_deref(), input)?,
+    };
     let unplayed;
     let outcome = if a.host {
-        let (stream, thread) = host::start(host::region_with(&table.image), keys.clone())?;
+        let (stream, thread) = host::start(region, keys.clone())?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
-        let r = s.play(plan.as_ref(), world, runs, &mut report);
+        let r = drive(&a, &mut s, &table.image, (plan.as_ref(), world, runs), &mut report);
         unplayed = s.unplayed();
         drop(s);
         let (status, _) = thread
@@ -140,9 +156,9 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     } else {
         let elf = qemu::firmware(a.firmware.as_deref())?;
         let bin = qemu::qemu(a.qemu.as_deref())?;
-        // QEMU loads the image raw: a HEX image's data goes in a file, and
-        // so do the keys, in the key region's format.
-        let raw = raw_copy(&table.image)?;
+        // QEMU loads the region raw, from a file, and the keys in the key
+        // region's format.
+        let raw = raw_copy(&region)?;
         let key_file = match keys.is_empty() {
             true => None,
             false => Some(raw_copy(&crate::keys::region(&keys)?)?),
@@ -152,7 +168,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
-        let r = s.play(plan.as_ref(), world, runs, &mut report);
+        let r = drive(&a, &mut s, &table.image, (plan.as_ref(), world, runs), &mut report);
         unplayed = s.unplayed();
         drop(s);
         report.qemu_exit = Some(q.wait(Duration::from_secs(15))?);
@@ -173,6 +189,57 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         print(&a, &report)?;
     }
     judge(&report, unplayed)
+}
+
+type Play<'p, 'a> = (
+    Option<&'p Plan<'p>>,
+    Option<Box<dyn gwn_domains::simulate::World + 'a>>,
+    usize,
+);
+
+/// The session: the upload first (--upload), then the runs, unless the
+/// controller refused the upload.
+fn drive<'a, S: session::Stream>(
+    a: &Args,
+    s: &mut Session<'a, S>,
+    image: &[u8],
+    (plan, world, runs): Play<'_, 'a>,
+    report: &mut EmulationReport,
+) -> Result<(), session::SessionError> {
+    match upload_first(a, s, (image, plan.map(Plan::id)), report)? {
+        true => s.play(plan, world, runs, report),
+        false => s.shutdown().map(|_| ()),
+    }
+}
+
+/// With --upload, uploads the plan first; whether the controller then
+/// runs it (else the report says why not, and the runs are not played).
+fn upload_first<S: session::Stream>(
+    a: &Args,
+    s: &mut Session<'_, S>,
+    (image, plan_id): (&[u8], Option<u32>),
+    report: &mut EmulationReport,
+) -> Result<bool, session::SessionError> {
+    if !a.upload {
+        return Ok(true);
+    }
+    let mut up = transfer::UploadReport {
+        plan_id: plan_id.map_or(String::new(), |p| format!("{p:08x}")),
+        ..transfer::UploadReport::default()
+    };
+    let r = s.upload(
+        image,
+        rand::random(),
+        &transfer::Faults::default(),
+        Duration::from_millis(500),
+        &mut up,
+    );
+    let go = up.refused.is_none();
+    if let Some(refused) = &up.refused {
+        report.refused = Some(refused.clone());
+    }
+    report.upload = Some(up);
+    r.map(|()| go)
 }
 
 /// The plan file; a HEX image must be at the PLAN address QEMU loads.

@@ -59,6 +59,8 @@ pub struct EmulationReport {
     /// ended at against the true part and calibration).
     #[serde(flatten)]
     pub identified: gwn_domains::report::Identified,
+    /// With --upload: the upload's report (as `gwn upload --json`).
+    pub upload: Option<super::transfer::UploadReport>,
     #[serde(skip)]
     pub total_steps: u64,
     #[serde(skip)]

@@ -73,6 +73,9 @@ pub struct Store<'k, F> {
     pub flash: F,
     pub layout: Layout,
     pub keys: &'k [PublicKey],
+    /// The key region did not decode: trust nothing (every plan is
+    /// refused with [`Code::UnknownKey`]) rather than run unsigned plans.
+    pub keys_broken: bool,
 }
 
 impl<'k, F: NorFlash + Mapped> Store<'k, F> {
@@ -83,6 +86,7 @@ impl<'k, F: NorFlash + Mapped> Store<'k, F> {
             flash,
             layout,
             keys,
+            keys_broken: false,
         })
     }
 
@@ -140,6 +144,9 @@ impl<'k, F: NorFlash + Mapped> Store<'k, F> {
         board: &B,
         running: Option<u32>,
     ) -> Result<Opened<'_>, Code> {
+        if self.keys_broken {
+            return Err(Code::UnknownKey);
+        }
         let bytes = self.slot(slot);
         let bytes = match len {
             Some(n) => bytes.get(..n).ok_or(Code::Truncated)?,

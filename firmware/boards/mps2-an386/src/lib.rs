@@ -4,7 +4,7 @@
 //! is here, each block saying why it is sound.
 #![no_std]
 
-use core::sync::atomic::{AtomicU32, Ordering};
+use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::{NVIC, SYST};
 use cortex_m_rt::exception;
@@ -171,21 +171,45 @@ impl gwn_firmware::link::Clock for Clock {
 }
 
 extern "C" {
-    static __plan_start: u8;
+    static mut __plan_start: u8;
     static __plan_end: u8;
+    static __keys_start: u8;
+    static __keys_end: u8;
     static __bench_config: u32;
     static __sheap: u32;
     static _stack_start: u32;
 }
 
-/// The PLAN flash region, whatever it holds.
-pub fn plan_region() -> &'static [u8] {
-    // SAFETY: the linker script delimits PLAN; the firmware never writes
+static PLAN_TAKEN: AtomicBool = AtomicBool::new(false);
+
+/// The PLAN region (the plan store), once: QEMU's mps2-an386 has RAM
+/// where a chip has flash, so the store writes it through a flash model
+/// (`gwn_firmware::store::ram::RamFlash`) that keeps flash's rules.
+pub fn take_plan_region() -> Option<&'static mut [u8]> {
+    if PLAN_TAKEN.swap(true, Ordering::AcqRel) {
+        return None;
+    }
+    // SAFETY: the linker script delimits PLAN, which nothing else in the
+    // firmware names; the flag above hands it out once, so this is the
+    // only reference to it; any byte pattern is a valid `u8`.
+    #[allow(unsafe_code)]
+    unsafe {
+        let start = core::ptr::addr_of_mut!(__plan_start);
+        let end = core::ptr::addr_of!(__plan_end);
+        let len = (end as usize).saturating_sub(start as usize);
+        Some(core::slice::from_raw_parts_mut(start, len))
+    }
+}
+
+/// The KEYS region: the public keys the controller trusts, written once
+/// (`gwn_firmware::keyring`).
+pub fn key_region() -> &'static [u8] {
+    // SAFETY: the linker script delimits KEYS; the firmware never writes
     // it, and any byte pattern is a valid `u8`.
     #[allow(unsafe_code)]
     unsafe {
-        let start = core::ptr::addr_of!(__plan_start);
-        let end = core::ptr::addr_of!(__plan_end);
+        let start = core::ptr::addr_of!(__keys_start);
+        let end = core::ptr::addr_of!(__keys_end);
         core::slice::from_raw_parts(start, (end as usize).saturating_sub(start as usize))
     }
 }

@@ -19,7 +19,10 @@ use cycle::Cycle;
 
 #[entry]
 fn main() -> ! {
-    let plan = match Plan::from_region(board::plan_region()) {
+    let Some(region) = board::take_plan_region() else {
+        board::exit(255)
+    };
+    let plan = match Plan::from_region(region) {
         Ok(p) => p,
         Err(e) => board::exit(e.code().number()),
     };
