@@ -99,7 +99,8 @@ pub fn run() -> Result {
     s.step("scripts/firmware", &["stm32f407"]);
     s.step("scripts/qemu-setup", &[]);
     s.step("firmware/tools/selftest.py", &[]);
-    // The same emulation cases as `cargo test`, on the firmware in QEMU.
+    // The same emulation and update cases as `cargo test`, on the firmware
+    // in QEMU, and a power cut mid-update there.
     s.counted(
         "cargo",
         &[
@@ -108,6 +109,8 @@ pub fn run() -> Result {
             "gwn-cli",
             "--test",
             "emulate",
+            "--test",
+            "update",
             "--",
             "--ignored",
         ],

@@ -38,7 +38,10 @@ pub struct Args {
     /// Test the controller's recovery, on chunk K (from 0): lose=K (not
     /// sent; the host times out and sends it again), repeat=K (sent twice),
     /// corrupt=K (a byte of its frame flipped), reorder=K (sent after the
-    /// next), interleave=K (a second host begins its own update first).
+    /// next), interleave=K (a second host begins its own update first),
+    /// cut=K (the host stops once chunk K is answered, the update
+    /// unfinished: with --emulated the controller stops there too and
+    /// --flash keeps its memory, as after a power cut; exit 0).
     #[arg(long, value_name = "KIND=K")]
     fault: Vec<String>,
     /// Seconds to wait for a chunk's answer before sending it again.
@@ -59,7 +62,7 @@ fn faults(specs: &[String]) -> Result<Faults, Failure> {
     for spec in specs {
         let bad = || {
             Failure::input(format!(
-                "--fault {spec}: expected lose=K, repeat=K, corrupt=K, reorder=K or interleave=K, K a chunk number from 0"
+                "--fault {spec}: expected lose=K, repeat=K, corrupt=K, reorder=K, interleave=K or cut=K, K a chunk number from 0"
             ))
         };
         let (kind, k) = spec.split_once('=').ok_or_else(bad)?;
@@ -69,6 +72,7 @@ fn faults(specs: &[String]) -> Result<Faults, Failure> {
             "repeat" => &mut f.repeat,
             "corrupt" => &mut f.corrupt,
             "reorder" => &mut f.reorder,
+            "cut" => &mut f.cut,
             "interleave" => &mut f.interleave,
             _ => return Err(bad()),
         };
@@ -137,8 +141,18 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     }
     if a.json {
         json(&report)?;
+    } else if faults.cut.is_some() && report.running.is_none() {
+        outln!(
+            "cut after chunk {} as asked: {} of {} bytes sent, the update unfinished",
+            faults.cut.unwrap_or(0),
+            (report.chunks * gwn_firmware::protocol::CHUNK).min(report.bytes),
+            report.bytes
+        )?;
     } else {
         print(&a, &report)?;
+    }
+    if faults.cut.is_some() && report.refused.is_none() && report.running.is_none() {
+        return Ok(());
     }
     match (&report.refused, &report.running) {
         (Some(r), _) => Err(Failure::failed(format!(

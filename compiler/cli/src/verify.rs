@@ -26,6 +26,9 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         )),
         None => None,
     };
+    if let Some(Err(why)) = &signature {
+        return Err(Failure::failed(format!("{}: {why}", a.plan.display())));
+    }
     let bytes = table.bytes;
     let p = parse(&a.plan, &bytes)?;
     let t = input.task(&a.task)?;
@@ -34,9 +37,6 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         if !a.json {
             outln!("{}", crate::explain::seal_line(seal))?;
         }
-    }
-    if let Some(Err(why)) = &signature {
-        return Err(Failure::failed(format!("{}: {why}", a.plan.display())));
     }
     if let (Some(Ok(())), false) = (&signature, a.json) {
         outln!("signature: ok")?;

@@ -99,7 +99,10 @@ pub fn serve<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
         match next {
             Next::Stop(seq, status) => return bye(link, board, seq, status),
             Next::Update { seq, upload, size } => {
-                update(store, board, link, timeouts, (seq, upload, size));
+                if let Some(seq) = update(store, board, link, timeouts, (seq, upload, size)) {
+                    // Shut down mid-update: the old plan stays in force.
+                    return bye(link, board, seq, status);
+                }
             }
         }
     }
@@ -270,24 +273,30 @@ fn quiet<S: Read<u8> + Write<u8>, C: Clock>(link: &mut Link<S, C>, status: &mut 
 
 /// Update `upload` of `size` bytes, begun by request `seq`: chunks until a
 /// commit, a refusal, or silence. Any end but a commit leaves the plan in
-/// force as it was.
+/// force as it was. `Some(seq)` when the host asked to shut down.
 fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
     store: &mut Store<'_, F>,
     board: &B,
     link: &mut Link<S, C>,
     timeouts: &Timeouts,
     (seq, upload, size): (u16, u32, u32),
-) {
+) -> Option<u16> {
     let mut u = match Update::begin(store, upload, size) {
         Ok(u) => u,
-        Err(code) => return abandon(link, board, seq, upload, code),
+        Err(code) => {
+            abandon(link, board, seq, upload, code);
+            return None;
+        }
     };
     let _ = link.reply(seq, Up::Ack { upload, next: 0 });
     loop {
         let frame = match link.receive(timeouts.idle_ms) {
             Ok(Some(f)) => f,
             Err(Code::BadFrame) => continue,
-            Ok(None) | Err(_) => return abandon(link, board, 0, upload, Code::Timeout),
+            Ok(None) | Err(_) => {
+                abandon(link, board, 0, upload, Code::Timeout);
+                return None;
+            }
         };
         let seq = frame.seq;
         match frame.body {
@@ -299,7 +308,10 @@ fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
                 Ok(next) => {
                     let _ = link.reply(seq, Up::Ack { upload, next });
                 }
-                Err(code) => return abandon(link, board, seq, upload, code),
+                Err(code) => {
+                    abandon(link, board, seq, upload, code);
+                    return None;
+                }
             },
             Down::Commit { upload: id } if id == upload => {
                 match u.commit(store, board) {
@@ -316,13 +328,25 @@ fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
                         log(link, |l| {
                             let _ = write!(l, "{}: plan {:08x} in force in slot {}", board.name(), s.plan_id, s.slot);
                         });
-                        return;
+                        return None;
                     }
-                    Err(code) => return abandon(link, board, seq, upload, code),
+                    Err(code) => {
+                        abandon(link, board, seq, upload, code);
+                        return None;
+                    }
                 }
             }
-            Down::Shutdown => return abandon(link, board, seq, upload, Code::Aborted),
+            Down::Shutdown => {
+                log(link, |l| {
+                    let _ = write!(l, "{}: update {upload:08x} abandoned: shut down", board.name());
+                });
+                return Some(seq);
+            }
             // Another host, or a run asked for mid-update.
+            // The same begin again (its answer was lost): where to go on.
+            Down::Begin { upload: id, size: n } if id == upload && n == size => {
+                let _ = link.reply(seq, Up::Ack { upload, next: u.received });
+            }
             Down::Begin { upload: id, .. }
             | Down::Chunk { upload: id, .. }
             | Down::Commit { upload: id } => {

@@ -51,6 +51,9 @@ pub struct Faults {
     pub reorder: Option<usize>,
     /// Another host begins its own update before this chunk.
     pub interleave: Option<usize>,
+    /// The host stops once this chunk is answered, the update unfinished
+    /// (a power cut, with the controller's memory kept).
+    pub cut: Option<usize>,
 }
 
 /// A refusal as reports carry it.
@@ -149,6 +152,10 @@ impl<S: Stream> Session<'_, S> {
                 )));
             }
             let up = self.ask(&chunk(offset)?, ack_wait, report)?;
+            if faults.cut == Some(offset / CHUNK) {
+                report.seconds = start.elapsed().as_secs_f64();
+                return Ok(());
+            }
             match read(up, upload, report)? {
                 Answer::Ended => return self.state(report, start),
                 Answer::Next(n) => {
