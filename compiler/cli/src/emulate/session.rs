@@ -165,6 +165,9 @@ pub struct Session<'a, S: Stream> {
     /// The controller's last boot message, when something else read it
     /// (an update waits for its answers past it).
     pub(super) booted: Option<Up>,
+    /// Bytes put on the wire, and taken from it.
+    pub wire_sent: usize,
+    pub wire_received: usize,
 }
 
 impl<'a, S: Stream> Session<'a, S> {
@@ -182,6 +185,8 @@ impl<'a, S: Stream> Session<'a, S> {
             silent: false,
             world: None,
             booted: None,
+            wire_sent: 0,
+            wire_received: 0,
         }
     }
 
@@ -192,6 +197,7 @@ impl<'a, S: Stream> Session<'a, S> {
         let mut out = [0u8; MAX_FRAME];
         let bytes = encode(&Frame { seq, body }, &mut out)
             .map_err(|c| SessionError::Protocol(format!("cannot encode a frame: {c}")))?;
+        self.wire_sent += bytes.len();
         self.stream.write_all(bytes).map_err(SessionError::Io)
     }
 
@@ -207,6 +213,7 @@ impl<'a, S: Stream> Session<'a, S> {
         let mid = bad.len() / 2;
         // Not into a delimiter: the frame stays one frame, its CRC wrong.
         bad[mid] = if bad[mid] == 0x55 { 0xAA } else { 0x55 };
+        self.wire_sent += bad.len();
         self.stream.write_all(&bad).map_err(SessionError::Io)
     }
 
@@ -258,7 +265,10 @@ impl<'a, S: Stream> Session<'a, S> {
                         "the controller closed the link",
                     )))
                 }
-                Ok(n) => self.buf.extend_from_slice(&chunk[..n]),
+                Ok(n) => {
+                    self.wire_received += n;
+                    self.buf.extend_from_slice(&chunk[..n]);
+                }
                 Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {}
                 Err(e) => return Err(SessionError::Io(e)),
             }

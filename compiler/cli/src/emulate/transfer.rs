@@ -34,7 +34,19 @@ pub struct UploadReport {
     pub running: Option<String>,
     /// The slot the controller fell back from, and why, if it did.
     pub fell_back: Option<super::session::Refusal>,
+    /// Bytes on the wire both ways (frames, delimiters, the controller's
+    /// log lines and boot messages too).
+    pub wire_bytes: usize,
+    /// What those bytes take at 115,200 baud, 8N1 (10 bits a byte), one
+    /// way at a time as stop-and-wait sends them: the serial time without
+    /// the controller's flash and check time.
+    pub serial_seconds: f64,
 }
+
+/// Bits per byte on an 8N1 serial line.
+const BITS_PER_BYTE: f64 = 10.0;
+/// The serial link's rate, bits per second.
+pub const BAUD: f64 = 115_200.0;
 
 /// Faults the host puts into its own side of an update, to test the
 /// controller's recovery (`gwn upload --fault`): each names the chunk, by
@@ -154,6 +166,7 @@ impl<S: Stream> Session<'_, S> {
             let up = self.ask(&chunk(offset)?, ack_wait, report)?;
             if faults.cut == Some(offset / CHUNK) {
                 report.seconds = start.elapsed().as_secs_f64();
+                self.count_wire(report);
                 return Ok(());
             }
             match read(up, upload, report)? {
@@ -235,7 +248,13 @@ impl<S: Stream> Session<'_, S> {
             }
         }
         report.seconds = start.elapsed().as_secs_f64();
+        self.count_wire(report);
         Ok(())
+    }
+
+    fn count_wire(&self, report: &mut UploadReport) {
+        report.wire_bytes = self.wire_sent + self.wire_received;
+        report.serial_seconds = report.wire_bytes as f64 * BITS_PER_BYTE / BAUD;
     }
 }
 
