@@ -107,6 +107,12 @@ enum Command {
     /// the old one).
     #[command(after_help = EXIT_HELP)]
     Upload(upload::Args),
+    /// The controller application's update server, compiled for the host,
+    /// on a SocketCAN interface: it takes plans from `gwn upload --can`
+    /// into its store (--flash, a file) as a controller does, checking each
+    /// in full before it switches.
+    #[cfg(feature = "can")]
+    Controller(can::update::ControllerArgs),
     /// Write the strategy as Graphviz (like the paper's Figure 2).
     Dot(dot::Args),
     /// Run the plan on the controller firmware, emulated in QEMU (board
@@ -180,6 +186,8 @@ fn main() -> ExitCode {
         Command::Dot(a) => dot::run(a, input),
         Command::Keygen(a) => keys::keygen(a),
         Command::Upload(a) => upload::run(a, input),
+        #[cfg(feature = "can")]
+        Command::Controller(a) => can::update::controller(a, input),
         Command::Sign(a) => keys::sign(a, input),
         Command::Emulate(a) => emulate::run(a, input),
         #[cfg(feature = "can")]

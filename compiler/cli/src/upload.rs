@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("to").required(true).args(["serial", "emulated"])))]
+#[command(group(clap::ArgGroup::new("to").required(true).args(["serial", "emulated", "can"])))]
 pub struct Args {
     /// The plan: signed (`gwn sign`, `gwn plan --sign`) or, for a
     /// controller without keys, a bare table; bin or hex.
@@ -22,6 +22,13 @@ pub struct Args {
     /// stty) or a Unix socket (QEMU's `-chardev socket`).
     #[arg(long, value_name = "PATH")]
     serial: Option<PathBuf>,
+    /// A SocketCAN interface (vcan0, can0): the update as a CANopen-style
+    /// SDO block download to controller --node (docs/can-protocol.md).
+    #[arg(long, value_name = "IFACE")]
+    can: Option<String>,
+    /// With --can: the controller's node id.
+    #[arg(long, default_value_t = 1, requires = "can")]
+    node: u8,
     /// The controller application compiled for the host, run for this
     /// upload; its PLAN region is --flash.
     #[arg(long)]
@@ -117,7 +124,9 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     };
     let upload_id: u32 = rand::random();
     let failed = |e| Failure::input(format!("uploading {}: {e}", a.plan.display()));
-    if let Some(path) = &a.serial {
+    if let Some(iface) = &a.can {
+        can_upload(iface, a.node, &table.image, &faults, wait, &mut report)?;
+    } else if let Some(path) = &a.serial {
         let mut s = Session::new(open_serial(path)?);
         s.verbose = a.verbose;
         s.upload(&table.image, upload_id, &faults, wait, &mut report)
@@ -171,10 +180,39 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     }
 }
 
+#[cfg(feature = "can")]
+fn can_upload(
+    iface: &str,
+    node: u8,
+    image: &[u8],
+    faults: &Faults,
+    wait: Duration,
+    report: &mut UploadReport,
+) -> Result<(), Failure> {
+    crate::can::node(node, "--node")?;
+    crate::can::update::upload(iface, node, image, faults, wait, report)
+        .map_err(|e| Failure::input(format!("--can {iface}: {e}")))
+}
+
+#[cfg(not(feature = "can"))]
+fn can_upload(
+    iface: &str,
+    _: u8,
+    _: &[u8],
+    _: &Faults,
+    _: Duration,
+    _: &mut UploadReport,
+) -> Result<(), Failure> {
+    Err(Failure::input(format!(
+        "--can {iface}: this gwn was built without CAN (cargo feature can)"
+    )))
+}
+
 fn print(a: &Args, r: &UploadReport) -> Result<(), Failure> {
-    let to = match &a.serial {
-        Some(p) => p.display().to_string(),
-        None => "the emulated controller".into(),
+    let to = match (&a.serial, &a.can) {
+        (Some(p), _) => p.display().to_string(),
+        (None, Some(iface)) => format!("node {} on {iface}", a.node),
+        (None, None) => "the emulated controller".into(),
     };
     match (&r.refused, r.slot) {
         (Some(f), _) => outln!(

@@ -236,3 +236,118 @@ fn the_rig_drives_gwn_gripper_sim() {
     // The rig is gone, so the gripper misses its heartbeat.
     assert_eq!(summary["fault"], "heartbeat-lost", "{summary}");
 }
+
+/// Runs gwn with `args`; its exit code, stdout and stderr.
+fn gwn_out(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
+    let out = Process::new(gwn()).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Plan updates over the bus, while another node floods it: `gwn upload
+/// --can` into `gwn controller --can` (the controller application's
+/// update server), with segments lost, repeated and reordered on the
+/// way and a second host's initiate in the middle; then refusals, each
+/// leaving the plan in force. The store the controller leaves runs the
+/// last plan it took.
+#[test]
+fn plan_updates_cross_a_flooded_bus() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let os = |s: &str| std::ffi::OsString::from(s);
+    let key = d.join("k");
+    let other = d.join("other");
+    for k in [&key, &other] {
+        let (code, _, err) = gwn_out(&["keygen".as_ref(), "-o".as_ref(), k.as_os_str()]);
+        assert_eq!(code, 0, "{err}");
+    }
+    let sign = |plan: &str, k: &PathBuf, seq: u32| -> PathBuf {
+        let out = d.join(format!("{plan}-{}-{seq}", k.file_name().unwrap().to_string_lossy()));
+        let p = plans().join(format!("{plan}.gwn"));
+        let a = [os("sign"), p.into(), os("--key"), k.into(), os("-o"), out.clone().into(), os("--sequence"), os(&seq.to_string())];
+        let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
+        let (code, _, err) = gwn_out(&a);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    let flash = d.join("flash");
+    let public = d.join("k.pub");
+    let node = "45";
+    let mut controller = Process::new(gwn())
+        .args(["controller", "--can", &iface(), "--node", node, "--for", "90"])
+        .arg("--flash")
+        .arg(&flash)
+        .arg("--key")
+        .arg(&public)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    // Another node's traffic: a frame every 100 µs on 0x100.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flooding = stop.clone();
+    let flood = std::thread::spawn(move || {
+        let mut s = socket();
+        let f = CanFrame::new(StandardId::new(0x100).unwrap(), &[0xAA; 8]).unwrap();
+        let mut n = 0u64;
+        while !flooding.load(std::sync::atomic::Ordering::Relaxed) {
+            if s.transmit(&f).is_ok() {
+                n += 1;
+            }
+            std::thread::sleep(Duration::from_micros(100));
+        }
+        n
+    });
+    let upload = |plan: &PathBuf, extra: &[&str]| -> serde_json::Value {
+        let mut a = vec![os("upload"), plan.into(), os("--can"), os(&iface()), os("--node"), os(node), os("--json"), os("--ack-timeout"), os("0.3")];
+        a.extend(extra.iter().map(|s| os(s)));
+        let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
+        let (_, out, err) = gwn_out(&a);
+        serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}\n{err}"))
+    };
+    let mut seq = 10;
+    let mut last = String::new();
+    for faults in [vec![], vec!["--fault", "lose=5"], vec!["--fault", "repeat=40", "--fault", "reorder=70"], vec!["--fault", "interleave=1"]] {
+        seq += 1;
+        let plan = sign("tray-beam-calibrate", &key, seq);
+        let r = upload(&plan, &faults);
+        assert_eq!(r["refused"], serde_json::Value::Null, "{faults:?}: {r}");
+        assert_eq!(r["running"], r["plan_id"], "{faults:?}: {r}");
+        last = r["plan_id"].as_str().unwrap().to_string();
+    }
+    let small = sign("cam-dial", &key, seq + 1);
+    let r = upload(&small, &[]);
+    assert_eq!(r["running"], r["plan_id"], "{r}");
+    last = r["plan_id"].as_str().map_or(last, str::to_string);
+    for (plan, name) in [
+        (plans().join("cam-dial.gwn"), "unsigned"),
+        (sign("cam-dial", &other, 99), "unknown-key"),
+        (sign("tray-beam-calibrate", &key, 3), "rollback"),
+    ] {
+        let r = upload(&plan, &[]);
+        assert_eq!(r["refused"]["name"], name, "{r}");
+        assert_eq!(r["running"].as_str(), Some(last.as_str()), "{name}: the old plan runs on: {r}");
+    }
+    // A segment changed on the way (above the bus's own CRC): the end's
+    // CRC-32 catches it, and the old plan runs on.
+    let r = upload(&sign("tray-beam-calibrate", &key, 200), &["--fault", "corrupt=3"]);
+    assert_eq!(r["refused"]["name"], "crc-mismatch", "{r}");
+    assert_eq!(r["running"].as_str(), Some(last.as_str()), "{r}");
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let flooded = flood.join().unwrap();
+    assert!(flooded > 1000, "{flooded} flood frames");
+    let _ = controller.kill();
+    let out = controller.wait_with_output().unwrap();
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(log.contains(&format!("plan {last} in force")), "{log}");
+    // The store it kept runs that plan.
+    let task = plans().join("cam-dial.toml");
+    let a = [os("emulate"), small.into(), task.into(), os("--host"), os("--flash"), flash.into(), os("--key"), public.into()];
+    let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
+    let (code, out, err) = gwn_out(&a);
+    assert_eq!(code, 0, "{out}{err}");
+}

@@ -1,10 +1,12 @@
 //! The gripper over Linux SocketCAN: `gwn run --can` (the controller, with
 //! the runtime's `GripperRig`, the very code a firmware runs) and `gwn
 //! gripper-sim` (the gripper and the part, with the squeeze model as
-//! nature). Frames and timing: `docs/can-protocol.md`.
+//! nature); plan updates over CAN (`gwn upload --can`, `gwn controller
+//! --can`). Frames and timing: `docs/can-protocol.md`.
 
 pub mod run;
 pub mod sim;
+pub mod update;
 
 use crate::io::Failure;
 use gwn_runtime::gripper::frame::NodeId;

@@ -14,7 +14,7 @@ use std::os::unix::net::UnixStream;
 
 /// The host as a board: it runs what this build of the application
 /// accepts and checks rig sections as the co-simulation board does.
-struct HostBoard;
+pub struct HostBoard;
 
 impl gwn_firmware::Board for HostBoard {
     fn name(&self) -> &'static str {

@@ -34,13 +34,15 @@ pub struct UploadReport {
     pub running: Option<String>,
     /// The slot the controller fell back from, and why, if it did.
     pub fell_back: Option<super::session::Refusal>,
-    /// Bytes on the wire both ways (frames, delimiters, the controller's
-    /// log lines and boot messages too).
+    /// Serial: bytes on the wire both ways (frames, delimiters, the
+    /// controller's log lines and boot messages too); CAN: data bytes.
     pub wire_bytes: usize,
-    /// What those bytes take at 115,200 baud, 8N1 (10 bits a byte), one
-    /// way at a time as stop-and-wait sends them: the serial time without
-    /// the controller's flash and check time.
-    pub serial_seconds: f64,
+    /// CAN frames both ways (0 on serial).
+    pub frames: usize,
+    /// What the wire alone takes: serial at 115,200 baud 8N1 (10 bits a
+    /// byte); CAN at 500 kbit/s with every frame at its worst-case bit
+    /// stuffing. Without the controller's flash and check time.
+    pub link_seconds: f64,
 }
 
 /// Bits per byte on an 8N1 serial line.
@@ -254,7 +256,7 @@ impl<S: Stream> Session<'_, S> {
 
     fn count_wire(&self, report: &mut UploadReport) {
         report.wire_bytes = self.wire_sent + self.wire_received;
-        report.serial_seconds = report.wire_bytes as f64 * BITS_PER_BYTE / BAUD;
+        report.link_seconds = report.wire_bytes as f64 * BITS_PER_BYTE / BAUD;
     }
 }
 

@@ -1,8 +1,11 @@
 //! An update of the plan store, message by message, whatever carries the
-//! messages (the serial link's frames, [`crate::serve`]): begin, chunks in
-//! order, commit. Nothing here touches the slot in force, so a refusal or
+//! messages (the serial link's frames, [`crate::serve`]; CAN, [`can`]):
+//! begin, chunks in order, commit. Nothing here touches the slot in force, so a refusal or
 //! an abandoned update leaves the running plan as it was; only
 //! [`Update::commit`]'s last write switches.
+
+pub mod can;
+pub mod sdo;
 
 use crate::board::Board;
 use crate::store::journal::Record;

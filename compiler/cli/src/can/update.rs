@@ -1,0 +1,325 @@
+//! Plan updates over CAN (`docs/can-protocol.md`, "Plan updates"): `gwn
+//! upload --can IFACE` (the host, a CANopen-style SDO block download) and
+//! `gwn controller --can IFACE` (the controller application's update
+//! server compiled for the host, its flash in a file).
+
+use super::{node, open, CONTROLLER_NODE};
+use crate::emulate::transfer::{refusal, Faults, UploadReport};
+use crate::io::{note, outln, write, Failure, Input};
+use gwn_firmware::store::Mapped;
+use gwn_firmware::update::can::{serve_can, CanServer};
+use gwn_firmware::update::sdo::{self, Request, Response, BLOCK, SEGMENT};
+use gwn_runtime::clock::HostClock;
+use gwn_runtime::table::crc32;
+use socketcan::{CanFrame, CanSocket, EmbeddedFrame, Socket, StandardId};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Tries per message or block before the update is given up.
+const TRIES: u32 = 8;
+/// Bits of a classic frame with 8 data bytes and an 11-bit identifier,
+/// at its worst-case stuffing: 47 + 64 fixed, 24 stuff bits.
+const FRAME_BITS: f64 = 135.0;
+/// The bus rate the figures assume, bits per second.
+pub const CAN_RATE: f64 = 500_000.0;
+
+struct Bus {
+    sock: CanSocket,
+    node: u8,
+    frames: usize,
+}
+
+impl Bus {
+    fn send(&mut self, r: Request) -> Result<(), String> {
+        let id = StandardId::new(sdo::request_id(self.node)).ok_or("bad node id")?;
+        let f = CanFrame::new(id, &r.encode()).ok_or("bad frame")?;
+        let start = Instant::now();
+        loop {
+            match self.sock.write_frame(&f) {
+                Ok(()) => break,
+                // A full transmit queue (a busy bus): wait for room.
+                Err(e) if start.elapsed() < Duration::from_secs(2) && is_full(&e) => {
+                    std::thread::sleep(Duration::from_micros(200));
+                }
+                Err(e) => return Err(format!("cannot send: {e}")),
+            }
+        }
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// The next response of this controller within `wait` that `fits`.
+    fn answer(&mut self, wait: Duration, fits: &dyn Fn(&Response) -> bool) -> Result<Option<Response>, String> {
+        let start = Instant::now();
+        let want = sdo::response_id(self.node);
+        while start.elapsed() < wait {
+            match self.sock.read_frame() {
+                Ok(f) => {
+                    let ours = matches!(f.id(), socketcan::Id::Standard(s) if s.as_raw() == want);
+                    if !ours || f.is_remote_frame() {
+                        continue;
+                    }
+                    self.frames += 1;
+                    if let Some(r) = Response::decode(f.data()).filter(|r| fits(r)) {
+                        return Ok(Some(r));
+                    }
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                    std::thread::sleep(Duration::from_micros(200));
+                }
+                Err(e) => return Err(format!("cannot read: {e}")),
+            }
+        }
+        Ok(None)
+    }
+
+    /// Sends `r` until it is answered with a response that `fits`.
+    fn ask(
+        &mut self,
+        r: Request,
+        wait: Duration,
+        fits: &dyn Fn(&Response) -> bool,
+        report: &mut UploadReport,
+    ) -> Result<Response, String> {
+        for k in 0..TRIES {
+            if k > 0 {
+                report.retries += 1;
+            }
+            self.send(r)?;
+            if let Some(a) = self.answer(wait, fits)? {
+                return Ok(a);
+            }
+        }
+        Err(format!("no answer from node {} after {TRIES} tries", self.node))
+    }
+}
+
+fn is_full(e: &std::io::Error) -> bool {
+    // ENOBUFS: the interface's transmit queue is full.
+    e.kind() == std::io::ErrorKind::WouldBlock || e.raw_os_error() == Some(105)
+}
+
+/// The segment at byte `at`, padded with zeros.
+fn segment(image: &[u8], at: usize, seq: u8) -> Request {
+    let mut data = [0u8; SEGMENT];
+    for (i, d) in data.iter_mut().enumerate() {
+        *d = image.get(at + i).copied().unwrap_or(0);
+    }
+    Request::Segment { seq, data }
+}
+
+/// Uploads `image` to node `node` on `iface`.
+pub fn upload(
+    iface: &str,
+    node_id: u8,
+    image: &[u8],
+    faults: &Faults,
+    ack_wait: Duration,
+    report: &mut UploadReport,
+) -> Result<(), String> {
+    let start = Instant::now();
+    let sock = open(iface).map_err(|f| f.message)?;
+    let mut bus = Bus {
+        sock,
+        node: node_id,
+        frames: 0,
+    };
+    let token = rand::random::<u8>().max(1);
+    let size = u32::try_from(image.len()).ok().filter(|s| *s < 1 << 24).ok_or("a plan of 16 MiB or more")?;
+    report.bytes = image.len();
+    let r = transfer(&mut bus, image, (size, token), faults, ack_wait, report);
+    report.frames = bus.frames;
+    report.wire_bytes = bus.frames * 8;
+    report.link_seconds = bus.frames as f64 * FRAME_BITS / CAN_RATE;
+    report.seconds = start.elapsed().as_secs_f64();
+    r?;
+    if faults.cut.is_some() && report.slot.is_none() && report.refused.is_none() {
+        return Ok(());
+    }
+    let state = bus.ask(Request::Status, Duration::from_secs(1), &|r| matches!(r, Response::State { .. }), report)?;
+    if let Response::State {
+        plan_id, fell_back, ..
+    } = state
+    {
+        report.running = (plan_id != 0).then(|| format!("{plan_id:08x}"));
+        report.fell_back = (fell_back != 0).then(|| refusal(fell_back));
+    }
+    report.frames = bus.frames;
+    report.wire_bytes = bus.frames * 8;
+    report.link_seconds = bus.frames as f64 * FRAME_BITS / CAN_RATE;
+    Ok(())
+}
+
+fn transfer(
+    bus: &mut Bus,
+    image: &[u8],
+    (size, token): (u32, u8),
+    faults: &Faults,
+    ack_wait: Duration,
+    report: &mut UploadReport,
+) -> Result<(), String> {
+    let mine = move |r: &Response| match r {
+        Response::Ready { token: t, .. }
+        | Response::BlockAck { token: t, .. }
+        | Response::Done { token: t, .. }
+        | Response::Aborted { token: t, .. } => *t == token,
+        Response::State { .. } => false,
+    };
+    let ready = bus.ask(Request::Initiate { size, token }, ack_wait * 20, &mine, report)?;
+    if let Response::Aborted { code, .. } = ready {
+        report.refused = Some(refusal(code));
+        return Ok(());
+    }
+    let mut faults = faults.clone();
+    let mut offset = 0usize;
+    let mut sent_segments = 0usize;
+    let mut tries = 0;
+    while offset < image.len() {
+        let n = (image.len() - offset).div_ceil(SEGMENT).min(usize::from(BLOCK));
+        let block = offset / (SEGMENT * usize::from(BLOCK));
+        if faults.interleave.take_if(|k| *k == block).is_some() {
+            interleave(bus, size, token, report)?;
+        }
+        for seq in 1..=n {
+            let k = sent_segments;
+            sent_segments += 1;
+            report.chunks += 1;
+            let at = offset + (seq - 1) * SEGMENT;
+            let mut seg = segment(image, at, seq as u8);
+            if faults.lose.take_if(|f| *f == k).is_some() {
+                continue;
+            }
+            if faults.corrupt.take_if(|f| *f == k).is_some() {
+                if let Request::Segment { data, .. } = &mut seg {
+                    data[0] ^= 0x55;
+                }
+            }
+            if faults.reorder.take_if(|f| *f == k).is_some() && seq < n {
+                bus.send(segment(image, at + SEGMENT, seq as u8 + 1))?;
+            }
+            bus.send(seg)?;
+            if faults.repeat.take_if(|f| *f == k).is_some() {
+                bus.send(seg)?;
+            }
+            if faults.cut == Some(k) {
+                return Ok(());
+            }
+        }
+        match bus.answer(ack_wait, &mine)? {
+            Some(Response::BlockAck { next, .. }) => {
+                let next = next as usize;
+                if next < offset + n * SEGMENT && next < image.len() {
+                    report.retries += 1;
+                }
+                offset = next;
+                tries = 0;
+            }
+            Some(Response::Aborted { code, .. }) => {
+                report.refused = Some(refusal(code));
+                return Ok(());
+            }
+            Some(other) => return Err(format!("an answer out of place: {other:?}")),
+            None => {
+                // The block's answer lost, or its last segment: again.
+                report.retries += 1;
+                tries += 1;
+                if tries >= TRIES {
+                    return Err(format!("no block answer after {TRIES} tries"));
+                }
+            }
+        }
+    }
+    let end = Request::End {
+        crc: crc32(image),
+        token,
+    };
+    match bus.ask(end, ack_wait * 40, &mine, report)? {
+        Response::Done { .. } => {
+            report.slot = Some(0);
+            Ok(())
+        }
+        Response::Aborted { code, .. } => {
+            report.refused = Some(refusal(code));
+            Ok(())
+        }
+        other => Err(format!("the end was answered {other:?}")),
+    }
+}
+
+/// A second host's initiate: it must be refused as busy.
+fn interleave(bus: &mut Bus, size: u32, token: u8, report: &mut UploadReport) -> Result<(), String> {
+    let other = token.wrapping_add(1).max(1);
+    let theirs = move |r: &Response| matches!(r, Response::Aborted { token: t, .. } | Response::Ready { token: t, .. } if *t == other);
+    match bus.ask(Request::Initiate { size, token: other }, Duration::from_secs(1), &theirs, report)? {
+        Response::Aborted { code, .. } if code == gwn_runtime::Code::UpdateBusy.number() => Ok(()),
+        r => Err(format!("a second host's initiate was answered {r:?}, not update-busy")),
+    }
+}
+
+#[derive(clap::Args)]
+pub struct ControllerArgs {
+    /// The SocketCAN interface (vcan0, can0).
+    #[arg(long, value_name = "IFACE")]
+    can: String,
+    /// Its node id (updates on 0x600 + id, answers on 0x580 + id).
+    #[arg(long, default_value_t = CONTROLLER_NODE)]
+    node: u8,
+    /// Its PLAN region (`gwn upload --emulated --flash`'s format), read
+    /// first (blank if the file does not exist) and written after each
+    /// update put in force.
+    #[arg(long, value_name = "FILE")]
+    flash: PathBuf,
+    /// A public key it trusts (repeat for several); without, it takes
+    /// unsigned plans.
+    #[arg(long, value_name = "KEY.pub")]
+    key: Vec<PathBuf>,
+    /// Stop after this many seconds (default: on Ctrl-C only).
+    #[arg(long, value_name = "SECS")]
+    r#for: Option<f64>,
+    /// Stop after this many updates have ended (put in force or not).
+    #[arg(long, value_name = "N")]
+    updates: Option<usize>,
+}
+
+/// `gwn controller --can`: the controller's update server on a host.
+pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
+    let keys = crate::keys::read_public(&a.key, input)?;
+    let mut region = crate::upload::read_flash(Some(&a.flash), input)?;
+    let node_id = node(a.node, "--node")?.id();
+    let mut sock = open(&a.can)?;
+    let until = a.r#for.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+    let mut ended = 0usize;
+    let mut server = CanServer::new(node_id);
+    let mut clock = HostClock::start();
+    let mut saved = Ok(());
+    {
+        let mut store = gwn_firmware::store::Store::new(gwn_firmware::store::ram::RamFlash::new(&mut region), &keys)
+            .ok_or_else(|| Failure::input("the PLAN region is too small for a store".into()))?;
+        note!("controller: node {node_id} on {}, {} keys; serving updates", a.can, keys.len());
+        let board = crate::emulate::host::HostBoard;
+        let flash = &a.flash;
+        let busy = gwn_runtime::Code::UpdateBusy.number();
+        let served = serve_can(&mut sock, &mut server, &mut store, (&board, &mut clock), 5_000, |store, answer| {
+            match answer {
+                Some(Response::Done { plan_id, .. }) => {
+                    note!("controller: plan {plan_id:08x} in force");
+                    if saved.is_ok() {
+                        saved = write(flash, store.flash.mapped(), &[]);
+                    }
+                    ended += 1;
+                }
+                Some(Response::Aborted { code, .. }) if code != busy => {
+                    note!("controller: update refused: {}", refusal(code).name);
+                    ended += 1;
+                }
+                _ => {}
+            }
+            until.is_some_and(|t| Instant::now() >= t) || a.updates.is_some_and(|n| ended >= n)
+        });
+        served.map_err(|c| Failure::input(format!("--can {}: {c}", a.can)))?;
+    }
+    saved?;
+    write(&a.flash, &region, &[])?;
+    outln!("controller: {ended} updates ended")?;
+    Ok(())
+}
