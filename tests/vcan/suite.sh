@@ -2,7 +2,8 @@
 # The CAN suite, inside the VM of tests/vcan/run.sh (busybox sh, vcan0 up,
 # gwn, candump, cansend, cangen on PATH, plans at /plans). Each case runs
 # gwn run against gwn gripper-sim (or a gripper played with cansend) on
-# vcan0 and checks the outcome against docs/can-protocol.md. Every process
+# vcan0 and checks the outcome against docs/can-protocol.md; the last
+# uploads a 10 KiB plan (gwn upload --can into gwn controller). Every process
 # is bounded by timeout, so nothing hangs. Exits non-zero if a case failed.
 set -u
 bus=vcan0
@@ -260,6 +261,23 @@ if [ $rc -eq 3 ] && grep -q '"name": "wrong-domain"' run.json; then
   ok "a tray plan: wrong-domain"
 else
   bad "tray plan: exit $rc"; show run.json run.err
+fi
+
+# 9. A 10 KiB signed plan over CAN into the controller application's update
+#    server (gwn controller): the upload figures of the README.
+gwn keygen -o fig.key >/dev/null
+gwn plan /plans/chain-10k.toml -o chain.signed --sign fig.key --sequence 1 >/dev/null
+timeout 60 gwn controller --can $bus --node 50 --flash fig.flash --key fig.key.pub --updates 1 --for 50 2>ctl.err &
+ctl=$!
+sleep 0.5
+timeout 60 gwn upload chain.signed --can $bus --node 50 --json >up.json 2>up.err
+rc=$?
+wait $ctl
+if [ $rc -eq 0 ] && [ "$(field running up.json)" = "$(field plan_id up.json)" ]; then
+  ok "a 10 KiB signed plan over CAN: in force"
+  echo "vcan: figure: $(field bytes up.json) bytes, $(field chunks up.json) segments, $(field frames up.json) frames, $(field retries up.json) retries: $(field seconds up.json) s on vcan0, $(field link_seconds up.json) s of frames at 500 kbit/s"
+else
+  bad "a 10 KiB plan over CAN: exit $rc"; show up.json up.err ctl.err
 fi
 
 echo "vcan: suite: $passed passed, $failed failed"

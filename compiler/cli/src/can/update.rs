@@ -276,7 +276,8 @@ pub struct ControllerArgs {
     /// Stop after this many seconds (default: on Ctrl-C only).
     #[arg(long, value_name = "SECS")]
     r#for: Option<f64>,
-    /// Stop after this many updates have ended (put in force or not).
+    /// Stop once this many updates have ended (put in force or not) and
+    /// the bus has been quiet for a second.
     #[arg(long, value_name = "N")]
     updates: Option<usize>,
 }
@@ -299,7 +300,11 @@ pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
         let board = crate::emulate::host::HostBoard;
         let flash = &a.flash;
         let busy = gwn_runtime::Code::UpdateBusy.number();
+        let mut last = Instant::now();
         let served = serve_can(&mut sock, &mut server, &mut store, (&board, &mut clock), 5_000, |store, answer| {
+            if answer.is_some() {
+                last = Instant::now();
+            }
             match answer {
                 Some(Response::Done { plan_id, .. }) => {
                     note!("controller: plan {plan_id:08x} in force");
@@ -314,7 +319,9 @@ pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
                 }
                 _ => {}
             }
-            until.is_some_and(|t| Instant::now() >= t) || a.updates.is_some_and(|n| ended >= n)
+            // After the last update, a second for the host's status request.
+            let done = a.updates.is_some_and(|n| ended >= n) && last.elapsed() > Duration::from_secs(1);
+            until.is_some_and(|t| Instant::now() >= t) || done
         });
         served.map_err(|c| Failure::input(format!("--can {}: {c}", a.can)))?;
     }
