@@ -139,8 +139,11 @@ impl<S: Stream> Session<'_, S> {
         report.bytes = image.len();
         let size = u32::try_from(image.len())
             .map_err(|_| SessionError::Protocol("the plan is beyond 4 GiB".into()))?;
+        // First a status request, until one is answered: a controller just
+        // started may not hear the first bytes sent to it.
+        self.ask(&Down::Status, ack_wait, report)?;
         // Erasing a slot takes a while on real flash.
-        let begun = self.ask(&Down::Begin { upload, size }, ack_wait * 20, report)?;
+        let begun = self.ask(&Down::Begin { upload, size }, ack_wait * 4, report)?;
         let mut offset = match read(begun, upload, report)? {
             Answer::Ended => return self.state(report, start),
             Answer::Next(n) => n,
