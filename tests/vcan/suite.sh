@@ -266,7 +266,7 @@ fi
 # 9. A 10 KiB signed plan over CAN into the controller application's update
 #    server (gwn controller): the upload figures of the README.
 gwn keygen -o fig.key >/dev/null
-gwn plan /plans/chain-10k.toml -o chain.signed --sign fig.key --sequence 1 >/dev/null
+gwn plan /plans/figures/chain-10k.toml -o chain.signed --sign fig.key --sequence 1 >/dev/null
 timeout 60 gwn controller --can $bus --node 50 --flash fig.flash --key fig.key.pub --updates 1 --for 50 2>ctl.err &
 ctl=$!
 sleep 0.5

@@ -1,7 +1,8 @@
 //! The firmware footprint against firmware/sizes.txt: flash and static RAM
 //! of each board's firmware, gwn-runtime's share of it, and the mps2-an386
 //! firmware's measured stack high-water mark (the deepest any shipped plan
-//! takes it under `gwn emulate`). A figure more than 10% above the recorded
+//! takes it under `gwn emulate`, and a signed plan uploaded, checked and
+//! run). A figure more than 10% above the recorded
 //! one fails; smaller figures pass (record them with `--update`). Needs
 //! scripts/firmware for both boards and scripts/qemu-setup first.
 
@@ -11,7 +12,8 @@ use std::path::{Path, PathBuf};
 const RECORD: &str = "firmware/sizes.txt";
 const BOARDS: [&str; 2] = ["mps2-an386", "stm32f407"];
 
-/// One figure: board, what ("flash", "ram", "runtime", "stack"), bytes.
+/// One figure: board, what ("flash", "ram", "runtime", "stack": bytes;
+/// "verify": instructions per signature check of a 10 KiB plan), value.
 type Figure = (String, String, u64);
 
 pub fn run(update: bool) -> Result {
@@ -20,6 +22,7 @@ pub fn run(update: bool) -> Result {
         now.extend(build_sizes(board)?);
     }
     now.push(("mps2-an386".into(), "stack".into(), stack_high_water()?));
+    now.push(("mps2-an386".into(), "verify".into(), verify_instructions()?));
     if update {
         return write_record(&now);
     }
@@ -83,7 +86,50 @@ fn stack_high_water() -> Result<u64> {
             serde_json::from_str(&out).map_err(|e| format!("{}: {e}", run::shown(&c)))?;
         deepest = deepest.max(v["stack_used"].as_u64().unwrap_or(0));
     }
-    Ok(deepest)
+    Ok(deepest.max(signed_upload_stack(&gwn, &fw, &qemu)?))
+}
+
+/// Cortex-M4 instructions to check the signature of a 10 KiB plan
+/// (scripts/verify-bench on plans/figures/chain-10k.toml).
+fn verify_instructions() -> Result<u64> {
+    let gwn = gwn_binary()?;
+    let mut c = command("scripts/verify-bench", &["plans/figures/chain-10k.toml"]);
+    c.env("GWN", &gwn);
+    let out = run::stdout(&mut c)?;
+    out.split_whitespace()
+        .find_map(|w| w.parse::<u64>().ok())
+        .ok_or_else(|| format!("scripts/verify-bench printed no count: {out}"))
+}
+
+/// The stack a signed plan takes the QEMU firmware to: uploaded over the
+/// link, its signature checked, then run.
+fn signed_upload_stack(gwn: &Path, fw: &Path, qemu: &Path) -> Result<u64> {
+    let dir = std::env::temp_dir().join(format!("gwn-sizes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let key = dir.join("key");
+    let _ = std::fs::remove_file(&key);
+    let signed = dir.join("plan.signed");
+    let task = repo().join("plans/tray-beam-calibrate.toml");
+    run::stdout(std::process::Command::new(gwn).arg("keygen").arg("-o").arg(&key))?;
+    let mut sign = std::process::Command::new(gwn);
+    sign.arg("plan").arg(&task).arg("-o").arg(&signed).arg("--sign").arg(&key);
+    run::stdout(&mut sign)?;
+    let mut c = std::process::Command::new(gwn);
+    c.arg("emulate")
+        .args([&signed, &task])
+        .args(["--json", "--runs", "20", "--upload", "--key"])
+        .arg(dir.join("key.pub"))
+        .arg("--qemu")
+        .arg(qemu)
+        .arg("--firmware")
+        .arg(fw);
+    let out = run::stdout(&mut c)?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let v: serde_json::Value =
+        serde_json::from_str(&out).map_err(|e| format!("{}: {e}", run::shown(&c)))?;
+    v["stack_used"]
+        .as_u64()
+        .ok_or_else(|| format!("{}: no stack_used in {out}", run::shown(&c)))
 }
 
 /// `plans/*.toml`, sorted as the shell lists them.
@@ -141,7 +187,8 @@ fn read(path: &Path) -> Result<Vec<Figure>> {
 fn write_record(now: &[Figure]) -> Result {
     let mut text = String::from(
         "# Firmware footprint in bytes that CI holds to (cargo xtask sizes): a figure\n\
-         # more than 10% above its line here fails. Update with cargo xtask sizes --update.\n",
+         # more than 10% above its line here fails. Update with cargo xtask sizes --update.\n\
+         # verify: Cortex-M4 instructions to check a 10 KiB plan's signature.\n",
     );
     for (board, what, value) in now {
         text.push_str(&format!("{board} {what} {value}\n"));
@@ -166,11 +213,13 @@ fn compare(record: &[Figure], board: &str, what: &str, value: u64) -> bool {
     } else {
         "ok".into()
     };
-    println!("{board:<11} {what:<8} {value:>6} bytes (recorded {old:>6}) {verdict}");
+    let unit = if what == "verify" { "instructions" } else { "bytes" };
+    println!("{board:<11} {what:<8} {value:>7} {unit} (recorded {old:>7}) {verdict}");
     !over
 }
 
-/// The footprint targets of the QEMU firmware, judged from the figures.
+/// The footprint targets of the QEMU firmware, with its signature checks
+/// and its plan store, judged from the figures.
 fn targets(now: &[Figure]) {
     let get = |what: &str| {
         now.iter()
@@ -180,11 +229,11 @@ fn targets(now: &[Figure]) {
     let judge = |met: bool| if met { "met" } else { "MISSED" };
     let (flash, ram, stack, runtime) = (get("flash"), get("ram"), get("stack"), get("runtime"));
     println!(
-        "targets: QEMU firmware flash {flash} <= 32768: {}; static RAM + stack {} <= 4096: {}; \
+        "targets: QEMU firmware flash {flash} <= 65536: {}; static RAM + stack {} <= 8192: {}; \
          gwn-runtime symbols {runtime} <= 8192: {}",
-        judge(flash <= 32768),
+        judge(flash <= 65536),
         ram + stack,
-        judge(ram + stack <= 4096),
+        judge(ram + stack <= 8192),
         judge(runtime <= 8192)
     );
 }
