@@ -19,6 +19,8 @@ pub enum Kind {
     Fuzz,
     /// One number per line.
     Seconds,
+    /// The lines a script prints, as they are (blank ones left out).
+    Lines,
 }
 
 pub fn result(kind: Kind, text: &str) -> Result<Value> {
@@ -27,6 +29,13 @@ pub fn result(kind: Kind, text: &str) -> Result<Value> {
         Kind::PerStep => Ok(per_step(text)),
         Kind::Sizes => Ok(sizes(text)),
         Kind::Fuzz => fuzz(text),
+        Kind::Lines => Ok(Value::Array(
+            text.lines()
+                .map(str::trim_end)
+                .filter(|l| !l.is_empty())
+                .map(|l| json!(l))
+                .collect(),
+        )),
         Kind::Seconds => text
             .split_whitespace()
             .map(|w| {

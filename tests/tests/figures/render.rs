@@ -109,6 +109,7 @@ pub fn group(name: &str, all: &BTreeMap<String, Records>) -> Result<String> {
         "tray-batch" => super::render_tray::batch(r),
         "emulate" => emulate(r),
         "vcan" => vcan(r),
+        "update" => update(r),
         "fuzz" => fuzz(r),
         _ => Err(format!("no renderer for group {name}")),
     }
@@ -255,9 +256,9 @@ fn sizes(r: &Records, emulate: Option<&Records>) -> Result<String> {
     let ram = n("mps2-an386 ram")? + shi;
     let runtime = n("mps2-an386 crate.gwn_runtime")?;
     out.push_str(&format!(
-        "\nTargets: QEMU firmware ≤ 32 KiB of flash ({}); static RAM plus stack ≤ 4 KiB ({}: at most {} B); the runtime ≤ 8 KiB ({}: {} B of symbols named `gwn_runtime`, which leaves out what was inlined into the application). The runtime's rlib for `thumbv7em-none-eabihf` (features `tray`, `async`, `gripper`) holds {} bytes of text and read-only data.",
-        met(flash <= 32 * 1024),
-        met(ram <= 4096),
+        "\nTargets, for the firmware with signature checks and its two plan slots: QEMU firmware ≤ 64 KiB of flash ({}); static RAM plus stack ≤ 8 KiB ({}: at most {} B over the shipped plans; `cargo xtask sizes` also holds a signed plan uploaded and run); the runtime ≤ 8 KiB ({}: {} B of symbols named `gwn_runtime`, which leaves out what was inlined into the application). The runtime's rlib for `thumbv7em-none-eabihf` (features `tray`, `async`, `gripper`) holds {} bytes of text and read-only data.",
+        met(flash <= 64 * 1024),
+        met(ram <= 8192),
         thousands(ram),
         met(runtime <= 8192),
         thousands(runtime),
@@ -345,6 +346,53 @@ fn vcan(r: &Records) -> Result<String> {
         s.len(),
         met(worst < 180.0)
     ))
+}
+
+/// A record's lines.
+fn lines<'a>(r: &'a Records, name: &str) -> Result<Vec<&'a str>> {
+    Ok(get(r, name)?["result"]
+        .as_array()
+        .ok_or_else(|| format!("{name}: no lines"))?
+        .iter()
+        .filter_map(Value::as_str)
+        .collect())
+}
+
+fn update(r: &Records) -> Result<String> {
+    let mut out = source(
+        "update",
+        r,
+        "`scripts/verifier-choice`, `scripts/verify-bench`, `scripts/upload-times` and `scripts/can-upload-times` (the vcan suite's upload); a 10 KiB table `plans/figures/chain-10k.toml` and `plans/short-tall.toml`, each signed with a fresh key",
+    );
+    let block = |out: &mut String, head: &str, prefix: &str, rows: Vec<&str>| {
+        if !out.ends_with('\n') {
+            out.push('\n');
+        }
+        out.push_str(&format!("\n{head}\n\n"));
+        for l in rows {
+            out.push_str(&format!("    {prefix}{l}\n"));
+        }
+    };
+    block(
+        &mut out,
+        "The verifiers measured for the controller (each in a firmware that only checks signatures, `firmware/tools/verifier-choice`):",
+        "",
+        lines(r, "verifiers")?,
+    );
+    block(
+        &mut out,
+        "The firmware's own check (salty), Cortex-M4 instructions counted by a TCG plugin:",
+        "",
+        lines(r, "verify")?,
+    );
+    let mut uploads = lines(r, "upload")?;
+    let can: Vec<String> = lines(r, "can")?
+        .into_iter()
+        .map(|l| format!("CAN, vcan0 in the VM (gwn upload --can): {l}"))
+        .collect();
+    uploads.extend(can.iter().map(String::as_str));
+    block(&mut out, "Uploads of the 10 KiB plan:", "", uploads);
+    Ok(out.trim_end().to_string())
 }
 
 fn fuzz(r: &Records) -> Result<String> {

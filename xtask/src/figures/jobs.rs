@@ -4,7 +4,7 @@ use crate::record::Kind;
 use crate::run::Result;
 use std::path::Path;
 
-pub const GROUPS: [&str; 13] = [
+pub const GROUPS: [&str; 14] = [
     "planner",
     "executor",
     "firmware",
@@ -17,6 +17,7 @@ pub const GROUPS: [&str; 13] = [
     "tray-batch",
     "emulate",
     "vcan",
+    "update",
     "fuzz",
 ];
 
@@ -111,6 +112,12 @@ pub fn of(group: &str) -> Result<Vec<Job>> {
             let shown = "tests/vcan/run.sh (once, then three times timed)";
             vec![other("suite", Kind::Seconds, shown, Work::Vcan)]
         }
+        "update" => vec![
+            script("verifiers", Kind::Lines, "scripts/verifier-choice", &[]),
+            script("verify", Kind::Lines, "scripts/verify-bench", &[]),
+            script("upload", Kind::Lines, "scripts/upload-times", &[]),
+            script("can", Kind::Lines, "scripts/can-upload-times", &[]),
+        ],
         "fuzz" => vec![other(
             "clean-runs",
             Kind::Fuzz,
