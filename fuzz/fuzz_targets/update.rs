@@ -41,7 +41,11 @@ impl ErrorType for Host {
 
 impl Read<u8> for Host {
     fn read(&mut self) -> nb::Result<u8, Never> {
-        let b = self.wire.get(self.at).copied().ok_or(nb::Error::WouldBlock)?;
+        let b = self
+            .wire
+            .get(self.at)
+            .copied()
+            .ok_or(nb::Error::WouldBlock)?;
         self.at += 1;
         Ok(b)
     }
@@ -118,6 +122,9 @@ fuzz_target!(|data: &[u8]| {
     let mut store = Store::new(RamFlash::new(&mut region), &[]).expect("a store");
     let booted = store.boot(&Any);
     if mode & 1 == 0 {
-        assert!(booted.is_ok(), "no plan boots after the session: {booted:?}");
+        assert!(
+            booted.is_ok(),
+            "no plan boots after the session: {booted:?}"
+        );
     }
 });

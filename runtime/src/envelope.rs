@@ -138,7 +138,8 @@ impl<'a> Envelope<'a> {
         let Ok(key) = salty::PublicKey::try_from(key) else {
             return false;
         };
-        key.verify(self.signed, &salty::Signature::from(sig)).is_ok()
+        key.verify(self.signed, &salty::Signature::from(sig))
+            .is_ok()
     }
 }
 

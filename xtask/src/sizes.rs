@@ -110,9 +110,19 @@ fn signed_upload_stack(gwn: &Path, fw: &Path, qemu: &Path) -> Result<u64> {
     let _ = std::fs::remove_file(&key);
     let signed = dir.join("plan.signed");
     let task = repo().join("plans/tray-beam-calibrate.toml");
-    run::stdout(std::process::Command::new(gwn).arg("keygen").arg("-o").arg(&key))?;
+    run::stdout(
+        std::process::Command::new(gwn)
+            .arg("keygen")
+            .arg("-o")
+            .arg(&key),
+    )?;
     let mut sign = std::process::Command::new(gwn);
-    sign.arg("plan").arg(&task).arg("-o").arg(&signed).arg("--sign").arg(&key);
+    sign.arg("plan")
+        .arg(&task)
+        .arg("-o")
+        .arg(&signed)
+        .arg("--sign")
+        .arg(&key);
     run::stdout(&mut sign)?;
     let mut c = std::process::Command::new(gwn);
     c.arg("emulate")
@@ -213,7 +223,11 @@ fn compare(record: &[Figure], board: &str, what: &str, value: u64) -> bool {
     } else {
         "ok".into()
     };
-    let unit = if what == "verify" { "instructions" } else { "bytes" };
+    let unit = if what == "verify" {
+        "instructions"
+    } else {
+        "bytes"
+    };
     println!("{board:<11} {what:<8} {value:>7} {unit} (recorded {old:>7}) {verdict}");
     !over
 }

@@ -167,7 +167,9 @@ pub fn seal(table: &[u8], key: &SigningKey, a: &SealArgs) -> Result<Vec<u8>, Fai
             .duration_since(std::time::UNIX_EPOCH)
             .ok()
             .and_then(|d| u32::try_from(d.as_secs()).ok())
-            .ok_or_else(|| Failure::input("the clock is outside 1970-2106: give --sequence".into()))?,
+            .ok_or_else(|| {
+                Failure::input("the clock is outside 1970-2106: give --sequence".into())
+            })?,
     };
     let public = key.verifying_key().to_bytes();
     let header = envelope::header(&public, sequence, &a.board, table.len())

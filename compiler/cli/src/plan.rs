@@ -103,7 +103,11 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             }
             None => table,
         };
-        write(&a.output, &image::image(bytes, a.format, &base)?, &[&a.task])?;
+        write(
+            &a.output,
+            &image::image(bytes, a.format, &base)?,
+            &[&a.task],
+        )?;
     }
     if a.json {
         json(s)?;

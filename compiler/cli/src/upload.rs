@@ -237,7 +237,11 @@ fn print(a: &Args, r: &UploadReport) -> Result<(), Failure> {
         )?,
     }
     if let Some(f) = &r.fell_back {
-        outln!("the controller had fallen back from its other slot: {} ({})", f.name, f.code)?;
+        outln!(
+            "the controller had fallen back from its other slot: {} ({})",
+            f.name,
+            f.code
+        )?;
     }
     outln!("running: {}", r.running.as_deref().unwrap_or("no plan"))?;
     Ok(())
@@ -277,7 +281,10 @@ struct Tty(std::fs::File);
 impl Read for Tty {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         match self.0.read(buf)? {
-            0 => Err(std::io::Error::new(ErrorKind::TimedOut, "no byte within 0.1 s")),
+            0 => Err(std::io::Error::new(
+                ErrorKind::TimedOut,
+                "no byte within 0.1 s",
+            )),
             n => Ok(n),
         }
     }

@@ -77,7 +77,12 @@ enum On {
     Qemu,
 }
 
-fn emulate(on: On, plan: &Path, task: &str, extra: &[&std::ffi::OsStr]) -> (i32, serde_json::Value) {
+fn emulate(
+    on: On,
+    plan: &Path,
+    task: &str,
+    extra: &[&std::ffi::OsStr],
+) -> (i32, serde_json::Value) {
     let mut a: Vec<&std::ffi::OsStr> = vec!["emulate".as_ref(), plan.as_os_str()];
     let task = plans(task);
     a.push(task.as_os_str());
@@ -85,7 +90,12 @@ fn emulate(on: On, plan: &Path, task: &str, extra: &[&std::ffi::OsStr]) -> (i32,
     let (q, e) = (qemu_bin(), elf());
     match on {
         On::Host => a.push("--host".as_ref()),
-        On::Qemu => a.extend(["--qemu".as_ref(), q.as_os_str(), "--firmware".as_ref(), e.as_os_str()]),
+        On::Qemu => a.extend([
+            "--qemu".as_ref(),
+            q.as_os_str(),
+            "--firmware".as_ref(),
+            e.as_os_str(),
+        ]),
     }
     a.extend_from_slice(extra);
     let (code, out, err) = gwn(&a);
@@ -110,7 +120,10 @@ fn keygen_keeps_its_secret_and_never_replaces_it() {
     let out_file = dir.path().join("x");
     let (code, _, err) = gwn(args!["sign", plan, "--key", p, "-o", out_file]);
     assert_eq!(code, 1);
-    assert!(err.contains("k.pub:1: a gwn-ed25519-public-key, not a gwn-ed25519-secret-key"), "{err}");
+    assert!(
+        err.contains("k.pub:1: a gwn-ed25519-public-key, not a gwn-ed25519-secret-key"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -122,7 +135,10 @@ fn verify_and_explain_read_the_envelope_and_check_its_key() {
     let task = plans("cam-dial.toml");
     let (code, out, err) = gwn(args!["verify", signed, task, "--key", p]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("sequence 42, board mps2-an386") && out.contains("signature: ok"), "{out}");
+    assert!(
+        out.contains("sequence 42, board mps2-an386") && out.contains("signature: ok"),
+        "{out}"
+    );
     let (code, _, err) = gwn(args!["verify", signed, task, "--key", other]);
     assert_eq!(code, 3);
     assert!(err.contains("not by the key given"), "{err}");
@@ -142,7 +158,10 @@ fn verify_and_explain_read_the_envelope_and_check_its_key() {
     std::fs::write(&tampered, &bytes[..n - 10]).unwrap();
     let (code, _, err) = gwn(args!["explain", tampered]);
     assert_eq!(code, 1);
-    assert!(err.contains("bad-envelope") && err.contains("tampered"), "{err}");
+    assert!(
+        err.contains("bad-envelope") && err.contains("tampered"),
+        "{err}"
+    );
     let (code, out, _) = gwn(args!["explain", signed]);
     assert_eq!(code, 0);
     assert!(out.starts_with("signed: key "), "{out}");
@@ -157,7 +176,16 @@ fn plan_sign_writes_a_signed_plan() {
     let (k, p) = keygen(dir.path(), "k");
     let out = dir.path().join("p.gwn");
     let task = plans("short-tall.toml");
-    let (code, _, err) = gwn(args!["plan", task, "-o", out, "--sign", k, "--sequence", "7"]);
+    let (code, _, err) = gwn(args![
+        "plan",
+        task,
+        "-o",
+        out,
+        "--sign",
+        k,
+        "--sequence",
+        "7"
+    ]);
     assert_eq!(code, 0, "{err}");
     let (code, stdout, err) = gwn(args!["verify", out, task, "--key", p]);
     assert_eq!(code, 0, "{err}");
@@ -208,7 +236,12 @@ fn uploaded_plans_run(on: On) {
     let dir = tempfile::tempdir().unwrap();
     let (k, p) = keygen(dir.path(), "k");
     let signed = sign(dir.path(), "tray-beam-calibrate", &k, 3, "mps2-an386");
-    let (code, r) = emulate(on, &signed, "tray-beam-calibrate.toml", args!["--upload", "--key", p]);
+    let (code, r) = emulate(
+        on,
+        &signed,
+        "tray-beam-calibrate.toml",
+        args!["--upload", "--key", p],
+    );
     assert_eq!(code, 0, "{r}");
     assert_eq!(r["successes"], r["runs"], "{r}");
     let up = &r["upload"];
@@ -218,7 +251,12 @@ fn uploaded_plans_run(on: On) {
     // An unsigned plan uploaded to a controller with keys: refused, and
     // nothing runs (the store was blank).
     let unsigned = plans("tray-beam-calibrate.gwn");
-    let (code, r) = emulate(on, &unsigned, "tray-beam-calibrate.toml", args!["--upload", "--key", p]);
+    let (code, r) = emulate(
+        on,
+        &unsigned,
+        "tray-beam-calibrate.toml",
+        args!["--upload", "--key", p],
+    );
     assert_eq!(code, 3, "{r}");
     assert_eq!(r["upload"]["refused"]["name"], "unsigned", "{r}");
     assert_eq!(r["upload"]["running"], serde_json::Value::Null, "{r}");
@@ -235,7 +273,12 @@ fn qemu_uploaded_plans_run() {
     uploaded_plans_run(On::Qemu);
 }
 
-fn upload(plan: &Path, flash: &Path, key: &Path, extra: &[&std::ffi::OsStr]) -> (i32, serde_json::Value) {
+fn upload(
+    plan: &Path,
+    flash: &Path,
+    key: &Path,
+    extra: &[&std::ffi::OsStr],
+) -> (i32, serde_json::Value) {
     let mut a: Vec<&std::ffi::OsStr> = vec![
         "upload".as_ref(),
         plan.as_os_str(),
@@ -264,14 +307,22 @@ fn uploads_recover_from_the_wire_and_refusals_keep_the_old_plan() {
     let (code, r) = upload(&first, &flash, &p, &[]);
     assert_eq!(code, 0, "{r}");
     let fields = [
-        "plan_id", "sequence", "slot", "bytes", "chunks", "retries", "seconds", "refused", "running",
+        "plan_id", "sequence", "slot", "bytes", "chunks", "retries", "seconds", "refused",
+        "running",
     ];
     for f in fields {
         assert!(r.get(f).is_some(), "{f}: {r}");
     }
     let first_id = r["plan_id"].clone();
     let mut seq = 10;
-    for fault in ["lose=2", "repeat=3", "corrupt=4", "reorder=5", "interleave=6", "corrupt=0"] {
+    for fault in [
+        "lose=2",
+        "repeat=3",
+        "corrupt=4",
+        "reorder=5",
+        "interleave=6",
+        "corrupt=0",
+    ] {
         seq += 1;
         let plan = sign(dir.path(), "tray-beam-calibrate", &k, seq, "mps2-an386");
         let (code, r) = upload(&plan, &flash, &p, args!["--fault", fault]);
@@ -286,9 +337,18 @@ fn uploads_recover_from_the_wire_and_refusals_keep_the_old_plan() {
     assert_ne!(running, first_id, "a rollback is refused");
     let refusals = [
         (plans("cam-dial.gwn"), "unsigned"),
-        (sign(dir.path(), "cam-dial", &k2, 99, "mps2-an386"), "unknown-key"),
-        (sign(dir.path(), "cam-dial", &k, 99, "stm32f407"), "wrong-board"),
-        (sign(dir.path(), "cam-dial", &k, 3, "mps2-an386"), "rollback"),
+        (
+            sign(dir.path(), "cam-dial", &k2, 99, "mps2-an386"),
+            "unknown-key",
+        ),
+        (
+            sign(dir.path(), "cam-dial", &k, 99, "stm32f407"),
+            "wrong-board",
+        ),
+        (
+            sign(dir.path(), "cam-dial", &k, 3, "mps2-an386"),
+            "rollback",
+        ),
     ];
     for (plan, name) in &refusals {
         let (code, r) = upload(plan, &flash, &p, &[]);
@@ -319,15 +379,24 @@ impl Qemu {
         let child = std::process::Command::new(qemu_bin())
             .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
             .args(["-semihosting-config", "enable=on,target=native", "-chardev"])
-            .arg(format!("socket,id=u0,path={},server=on,wait=off", uart.display()))
+            .arg(format!(
+                "socket,id=u0,path={},server=on,wait=off",
+                uart.display()
+            ))
             .args(["-serial", "chardev:u0", "-monitor"])
             .arg(format!("unix:{},server=on,wait=off", monitor.display()))
             .arg("-kernel")
             .arg(elf())
             .arg("-device")
-            .arg(format!("loader,file={},addr=0x00030000,force-raw=on", region.display()))
+            .arg(format!(
+                "loader,file={},addr=0x00030000,force-raw=on",
+                region.display()
+            ))
             .arg("-device")
-            .arg(format!("loader,file={},addr=0x00041000,force-raw=on", keys.display()))
+            .arg(format!(
+                "loader,file={},addr=0x00041000,force-raw=on",
+                keys.display()
+            ))
             .stdin(std::process::Stdio::null())
             .stdout(std::process::Stdio::null())
             .spawn()
@@ -349,9 +418,14 @@ impl Qemu {
     /// a power cut with the memory kept.
     fn cut(mut self, to: &Path) {
         use std::io::{Read, Write};
-        let mut m = std::os::unix::net::UnixStream::connect(self.dir.path().join("monitor")).unwrap();
-        m.set_read_timeout(Some(Duration::from_millis(300))).unwrap();
-        let cmd = format!("stop\npmemsave 0x00030000 65536 \"{}\"\nquit\n", to.display());
+        let mut m =
+            std::os::unix::net::UnixStream::connect(self.dir.path().join("monitor")).unwrap();
+        m.set_read_timeout(Some(Duration::from_millis(300)))
+            .unwrap();
+        let cmd = format!(
+            "stop\npmemsave 0x00030000 65536 \"{}\"\nquit\n",
+            to.display()
+        );
         m.write_all(cmd.as_bytes()).unwrap();
         let mut sink = Vec::new();
         let _ = m.read_to_end(&mut sink);

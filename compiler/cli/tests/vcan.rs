@@ -265,9 +265,21 @@ fn plan_updates_cross_a_flooded_bus() {
         assert_eq!(code, 0, "{err}");
     }
     let sign = |plan: &str, k: &PathBuf, seq: u32| -> PathBuf {
-        let out = d.join(format!("{plan}-{}-{seq}", k.file_name().unwrap().to_string_lossy()));
+        let out = d.join(format!(
+            "{plan}-{}-{seq}",
+            k.file_name().unwrap().to_string_lossy()
+        ));
         let p = plans().join(format!("{plan}.gwn"));
-        let a = [os("sign"), p.into(), os("--key"), k.into(), os("-o"), out.clone().into(), os("--sequence"), os(&seq.to_string())];
+        let a = [
+            os("sign"),
+            p.into(),
+            os("--key"),
+            k.into(),
+            os("-o"),
+            out.clone().into(),
+            os("--sequence"),
+            os(&seq.to_string()),
+        ];
         let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
         let (code, _, err) = gwn_out(&a);
         assert_eq!(code, 0, "{err}");
@@ -277,7 +289,15 @@ fn plan_updates_cross_a_flooded_bus() {
     let public = d.join("k.pub");
     let node = "45";
     let mut controller = Process::new(gwn())
-        .args(["controller", "--can", &iface(), "--node", node, "--for", "90"])
+        .args([
+            "controller",
+            "--can",
+            &iface(),
+            "--node",
+            node,
+            "--for",
+            "90",
+        ])
         .arg("--flash")
         .arg(&flash)
         .arg("--key")
@@ -303,7 +323,17 @@ fn plan_updates_cross_a_flooded_bus() {
         n
     });
     let upload = |plan: &PathBuf, extra: &[&str]| -> serde_json::Value {
-        let mut a = vec![os("upload"), plan.into(), os("--can"), os(&iface()), os("--node"), os(node), os("--json"), os("--ack-timeout"), os("0.3")];
+        let mut a = vec![
+            os("upload"),
+            plan.into(),
+            os("--can"),
+            os(&iface()),
+            os("--node"),
+            os(node),
+            os("--json"),
+            os("--ack-timeout"),
+            os("0.3"),
+        ];
         a.extend(extra.iter().map(|s| os(s)));
         let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
         let (_, out, err) = gwn_out(&a);
@@ -311,7 +341,12 @@ fn plan_updates_cross_a_flooded_bus() {
     };
     let mut seq = 10;
     let mut last = String::new();
-    for faults in [vec![], vec!["--fault", "lose=5"], vec!["--fault", "repeat=40", "--fault", "reorder=70"], vec!["--fault", "interleave=1"]] {
+    for faults in [
+        vec![],
+        vec!["--fault", "lose=5"],
+        vec!["--fault", "repeat=40", "--fault", "reorder=70"],
+        vec!["--fault", "interleave=1"],
+    ] {
         seq += 1;
         let plan = sign("tray-beam-calibrate", &key, seq);
         let r = upload(&plan, &faults);
@@ -330,11 +365,18 @@ fn plan_updates_cross_a_flooded_bus() {
     ] {
         let r = upload(&plan, &[]);
         assert_eq!(r["refused"]["name"], name, "{r}");
-        assert_eq!(r["running"].as_str(), Some(last.as_str()), "{name}: the old plan runs on: {r}");
+        assert_eq!(
+            r["running"].as_str(),
+            Some(last.as_str()),
+            "{name}: the old plan runs on: {r}"
+        );
     }
     // A segment changed on the way (above the bus's own CRC): the end's
     // CRC-32 catches it, and the old plan runs on.
-    let r = upload(&sign("tray-beam-calibrate", &key, 200), &["--fault", "corrupt=3"]);
+    let r = upload(
+        &sign("tray-beam-calibrate", &key, 200),
+        &["--fault", "corrupt=3"],
+    );
     assert_eq!(r["refused"]["name"], "crc-mismatch", "{r}");
     assert_eq!(r["running"].as_str(), Some(last.as_str()), "{r}");
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
@@ -346,7 +388,16 @@ fn plan_updates_cross_a_flooded_bus() {
     assert!(log.contains(&format!("plan {last} in force")), "{log}");
     // The store it kept runs that plan.
     let task = plans().join("cam-dial.toml");
-    let a = [os("emulate"), small.into(), task.into(), os("--host"), os("--flash"), flash.into(), os("--key"), public.into()];
+    let a = [
+        os("emulate"),
+        small.into(),
+        task.into(),
+        os("--host"),
+        os("--flash"),
+        flash.into(),
+        os("--key"),
+        public.into(),
+    ];
     let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
     let (code, out, err) = gwn_out(&a);
     assert_eq!(code, 0, "{out}{err}");

@@ -33,7 +33,8 @@ pub fn decode(region: &[u8]) -> Result<Keys, Broken> {
         return Ok(Keys::new());
     }
     let k = usize::from(*head.get(4).ok_or(Broken)?);
-    if head.get(..4) != Some(&MAGIC) || head.get(5..8) != Some(&[0, 0, 0]) || k == 0 || k > MAX_KEYS {
+    if head.get(..4) != Some(&MAGIC) || head.get(5..8) != Some(&[0, 0, 0]) || k == 0 || k > MAX_KEYS
+    {
         return Err(Broken);
     }
     let end = 8 + 32 * k;
@@ -58,11 +59,13 @@ pub fn encode(keys: &[PublicKey], out: &mut [u8]) -> Option<usize> {
     }
     let end = 8 + 32 * keys.len();
     out.get_mut(..4)?.copy_from_slice(&MAGIC);
-    out.get_mut(4..8)?.copy_from_slice(&[keys.len() as u8, 0, 0, 0]);
+    out.get_mut(4..8)?
+        .copy_from_slice(&[keys.len() as u8, 0, 0, 0]);
     for (chunk, key) in out.get_mut(8..end)?.chunks_exact_mut(32).zip(keys) {
         chunk.copy_from_slice(key);
     }
     let crc = crc32(out.get(..end)?);
-    out.get_mut(end..end + 4)?.copy_from_slice(&crc.to_le_bytes());
+    out.get_mut(end..end + 4)?
+        .copy_from_slice(&crc.to_le_bytes());
     Some(end + 4)
 }

@@ -18,13 +18,13 @@
 
 use crate::board::Board;
 use crate::link::{Clock, Link, LinkRig};
-use crate::store::{Mapped, Store};
-use crate::update::Update;
-use embedded_storage::nor_flash::NorFlash;
 use crate::protocol::{Down, Up, LOG_LEN};
+use crate::store::{Mapped, Store};
 use crate::text;
+use crate::update::Update;
 use core::fmt::Write as _;
 use embedded_hal_nb::serial::{Read, Write};
+use embedded_storage::nor_flash::NorFlash;
 use gwn_runtime::{Code, Execution, Fault, Plan, Step};
 
 /// How long the controller waits for the host.
@@ -75,7 +75,11 @@ pub fn serve<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
 ) -> u8 {
     if store.keys_broken {
         log(link, |l| {
-            let _ = write!(l, "{}: the key region does not decode: no plan runs", board.name());
+            let _ = write!(
+                l,
+                "{}: the key region does not decode: no plan runs",
+                board.name()
+            );
         });
     } else if store.keys.is_empty() {
         log(link, |l| {
@@ -142,7 +146,12 @@ fn booted_plan<B: Board, S: Read<u8> + Write<u8>, C: Clock>(
     });
     if let Some(code) = booted.fell_back {
         log(link, |l| {
-            let _ = write!(l, "{}: the other slot's plan was refused: {code}; slot {} runs", board.name(), booted.slot);
+            let _ = write!(
+                l,
+                "{}: the other slot's plan was refused: {code}; slot {} runs",
+                board.name(),
+                booted.slot
+            );
         });
     }
     log(link, |l| {
@@ -313,39 +322,56 @@ fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
                     return None;
                 }
             },
-            Down::Commit { upload: id } if id == upload => {
-                match u.commit(store, board) {
-                    Ok(s) => {
-                        let _ = link.reply(
-                            seq,
-                            Up::Committed {
-                                upload,
-                                slot: s.slot,
-                                plan_id: s.plan_id,
-                                sequence: s.sequence,
-                            },
+            Down::Commit { upload: id } if id == upload => match u.commit(store, board) {
+                Ok(s) => {
+                    let _ = link.reply(
+                        seq,
+                        Up::Committed {
+                            upload,
+                            slot: s.slot,
+                            plan_id: s.plan_id,
+                            sequence: s.sequence,
+                        },
+                    );
+                    log(link, |l| {
+                        let _ = write!(
+                            l,
+                            "{}: plan {:08x} in force in slot {}",
+                            board.name(),
+                            s.plan_id,
+                            s.slot
                         );
-                        log(link, |l| {
-                            let _ = write!(l, "{}: plan {:08x} in force in slot {}", board.name(), s.plan_id, s.slot);
-                        });
-                        return None;
-                    }
-                    Err(code) => {
-                        abandon(link, board, seq, upload, code);
-                        return None;
-                    }
+                    });
+                    return None;
                 }
-            }
+                Err(code) => {
+                    abandon(link, board, seq, upload, code);
+                    return None;
+                }
+            },
             Down::Shutdown => {
                 log(link, |l| {
-                    let _ = write!(l, "{}: update {upload:08x} abandoned: shut down", board.name());
+                    let _ = write!(
+                        l,
+                        "{}: update {upload:08x} abandoned: shut down",
+                        board.name()
+                    );
                 });
                 return Some(seq);
             }
             // Another host, or a run asked for mid-update.
             // The same begin again (its answer was lost): where to go on.
-            Down::Begin { upload: id, size: n } if id == upload && n == size => {
-                let _ = link.reply(seq, Up::Ack { upload, next: u.received });
+            Down::Begin {
+                upload: id,
+                size: n,
+            } if id == upload && n == size => {
+                let _ = link.reply(
+                    seq,
+                    Up::Ack {
+                        upload,
+                        next: u.received,
+                    },
+                );
             }
             Down::Begin { upload: id, .. }
             | Down::Chunk { upload: id, .. }

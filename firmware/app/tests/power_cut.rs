@@ -93,7 +93,11 @@ fn a_power_cut_at_any_write_or_erase_leaves_the_old_plan_or_the_new() {
                 }
                 let now = running(&mut m, &keys);
                 let want = if budget >= n { &new_table } else { &old_table };
-                assert_eq!(now, id(want), "{name}: cut after {budget} of {n} (torn {torn})");
+                assert_eq!(
+                    now,
+                    id(want),
+                    "{name}: cut after {budget} of {n} (torn {torn})"
+                );
                 // Nothing is wedged: the next update goes through.
                 let mut s = Store::new(RamFlash::new(&mut m), &keys).unwrap();
                 upload(&mut s, &after, 78).unwrap();
@@ -101,7 +105,10 @@ fn a_power_cut_at_any_write_or_erase_leaves_the_old_plan_or_the_new() {
                 cases += 1;
             }
         }
-        println!("{name}: {n} writes and erases in the update, {} cut points", 2 * (n + 1));
+        println!(
+            "{name}: {n} writes and erases in the update, {} cut points",
+            2 * (n + 1)
+        );
     }
     println!("{cases} cut points in all");
     assert!(cases > 100, "{cases}");
@@ -119,7 +126,10 @@ fn a_slot_refused_at_boot_falls_back_and_says_so() {
         upload(&mut s, &new, 1).unwrap().slot
     };
     // The new slot's table loses a bit (its flash wore out, say).
-    let (at, _) = Store::new(RamFlash::new(&mut m), &keys).unwrap().layout.slots[usize::from(slot)];
+    let (at, _) = Store::new(RamFlash::new(&mut m), &keys)
+        .unwrap()
+        .layout
+        .slots[usize::from(slot)];
     m[at as usize + 60] ^= 0x10;
     let mut s = Store::new(RamFlash::new(&mut m), &keys).unwrap();
     let booted = s.boot(&Mps2).unwrap();
@@ -127,7 +137,10 @@ fn a_slot_refused_at_boot_falls_back_and_says_so() {
     assert_eq!(booted.fell_back, Some(Code::BadSignature));
     // The journal remembers, and the next boot goes straight there.
     let again = s.boot(&Mps2).unwrap();
-    assert_eq!((again.slot, again.fell_back), (1 - slot, Some(Code::BadSignature)));
+    assert_eq!(
+        (again.slot, again.fell_back),
+        (1 - slot, Some(Code::BadSignature))
+    );
     assert_eq!(running(&mut m, &keys), id(&plan("short-tall.gwn")));
 }
 
@@ -145,17 +158,27 @@ fn updates_refuse_bad_chunks_and_bad_plans_and_leave_the_old_plan() {
     let mut s = Store::new(RamFlash::new(&mut m), &keys).unwrap();
     let slot_len = s.layout.slot_len();
     // A size beyond the slot, or none.
-    assert_eq!(Update::begin(&mut s, 1, slot_len + 1).unwrap_err(), Code::Oversize);
+    assert_eq!(
+        Update::begin(&mut s, 1, slot_len + 1).unwrap_err(),
+        Code::Oversize
+    );
     assert_eq!(Update::begin(&mut s, 1, 0).unwrap_err(), Code::Oversize);
     // A chunk past the size begun, and one that breaks the write granule.
     let mut u = Update::begin(&mut s, 2, good.len() as u32).unwrap();
     assert_eq!(u.chunk(&mut s, 0, &good[..CHUNK]).unwrap(), CHUNK as u32);
     // A repeat is passed over; a chunk after a lost one says where to resume.
     assert_eq!(u.chunk(&mut s, 0, &good[..CHUNK]).unwrap(), CHUNK as u32);
-    assert_eq!(u.chunk(&mut s, 2 * CHUNK as u32, &good[..CHUNK]).unwrap(), CHUNK as u32);
-    assert_eq!(u.chunk(&mut s, CHUNK as u32, &good[..3]).unwrap_err(), Code::BadChunk);
     assert_eq!(
-        u.chunk(&mut s, good.len() as u32 - 4, &good[..8]).unwrap_err(),
+        u.chunk(&mut s, 2 * CHUNK as u32, &good[..CHUNK]).unwrap(),
+        CHUNK as u32
+    );
+    assert_eq!(
+        u.chunk(&mut s, CHUNK as u32, &good[..3]).unwrap_err(),
+        Code::BadChunk
+    );
+    assert_eq!(
+        u.chunk(&mut s, good.len() as u32 - 4, &good[..8])
+            .unwrap_err(),
         Code::BadChunk
     );
     // A commit without every chunk.
@@ -176,7 +199,11 @@ fn updates_refuse_bad_chunks_and_bad_plans_and_leave_the_old_plan() {
         ([good.clone(), vec![0; 8]].concat(), Code::TrailingBytes),
     ];
     for (n, (image, code)) in cases.iter().enumerate() {
-        assert_eq!(upload(&mut s, image, 10 + n as u32).unwrap_err(), *code, "case {n}");
+        assert_eq!(
+            upload(&mut s, image, 10 + n as u32).unwrap_err(),
+            *code,
+            "case {n}"
+        );
         assert_eq!(s.boot(&Mps2).unwrap().slot, 0);
     }
     drop(s);

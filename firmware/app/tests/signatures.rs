@@ -37,7 +37,12 @@ fn both_verifiers_agree_on_changed_envelopes() {
     for k in 0..40u8 {
         let signer = key(k + 10);
         let pk = public(&signer);
-        let good = sign(&table[..table.len() - (k as usize % 7)], &signer, u32::from(k), "mps2-an386");
+        let good = sign(
+            &table[..table.len() - (k as usize % 7)],
+            &signer,
+            u32::from(k),
+            "mps2-an386",
+        );
         assert!(ours(&good, &pk) && dalek(&good, &pk), "key {k}");
         accepted += 1;
         for _ in 0..25 {
@@ -48,7 +53,10 @@ fn both_verifiers_agree_on_changed_envelopes() {
             if Envelope::parse(&bad).is_ok_and(|e| e.len() == bad.len()) {
                 assert_eq!(ours(&bad, &pk), dalek(&bad, &pk), "key {k} byte {i}");
             }
-            assert!(!ours(&bad, &pk), "key {k}: byte {i} changed, still accepted");
+            assert!(
+                !ours(&bad, &pk),
+                "key {k}: byte {i} changed, still accepted"
+            );
             refused += 1;
         }
         // Another key's check of a good envelope.

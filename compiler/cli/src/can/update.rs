@@ -49,7 +49,11 @@ impl Bus {
     }
 
     /// The next response of this controller within `wait` that `fits`.
-    fn answer(&mut self, wait: Duration, fits: &dyn Fn(&Response) -> bool) -> Result<Option<Response>, String> {
+    fn answer(
+        &mut self,
+        wait: Duration,
+        fits: &dyn Fn(&Response) -> bool,
+    ) -> Result<Option<Response>, String> {
         let start = Instant::now();
         let want = sdo::response_id(self.node);
         while start.elapsed() < wait {
@@ -90,7 +94,10 @@ impl Bus {
                 return Ok(a);
             }
         }
-        Err(format!("no answer from node {} after {TRIES} tries", self.node))
+        Err(format!(
+            "no answer from node {} after {TRIES} tries",
+            self.node
+        ))
     }
 }
 
@@ -125,7 +132,10 @@ pub fn upload(
         frames: 0,
     };
     let token = rand::random::<u8>().max(1);
-    let size = u32::try_from(image.len()).ok().filter(|s| *s < 1 << 24).ok_or("a plan of 16 MiB or more")?;
+    let size = u32::try_from(image.len())
+        .ok()
+        .filter(|s| *s < 1 << 24)
+        .ok_or("a plan of 16 MiB or more")?;
     report.bytes = image.len();
     let r = transfer(&mut bus, image, (size, token), faults, ack_wait, report);
     report.frames = bus.frames;
@@ -136,7 +146,12 @@ pub fn upload(
     if faults.cut.is_some() && report.slot.is_none() && report.refused.is_none() {
         return Ok(());
     }
-    let state = bus.ask(Request::Status, Duration::from_secs(1), &|r| matches!(r, Response::State { .. }), report)?;
+    let state = bus.ask(
+        Request::Status,
+        Duration::from_secs(1),
+        &|r| matches!(r, Response::State { .. }),
+        report,
+    )?;
     if let Response::State {
         plan_id, fell_back, ..
     } = state
@@ -165,7 +180,12 @@ fn transfer(
         | Response::Aborted { token: t, .. } => *t == token,
         Response::State { .. } => false,
     };
-    let ready = bus.ask(Request::Initiate { size, token }, ack_wait * 20, &mine, report)?;
+    let ready = bus.ask(
+        Request::Initiate { size, token },
+        ack_wait * 20,
+        &mine,
+        report,
+    )?;
     if let Response::Aborted { code, .. } = ready {
         report.refused = Some(refusal(code));
         return Ok(());
@@ -175,7 +195,9 @@ fn transfer(
     let mut sent_segments = 0usize;
     let mut tries = 0;
     while offset < image.len() {
-        let n = (image.len() - offset).div_ceil(SEGMENT).min(usize::from(BLOCK));
+        let n = (image.len() - offset)
+            .div_ceil(SEGMENT)
+            .min(usize::from(BLOCK));
         let block = offset / (SEGMENT * usize::from(BLOCK));
         if faults.interleave.take_if(|k| *k == block).is_some() {
             interleave(bus, size, token, report)?;
@@ -247,12 +269,24 @@ fn transfer(
 }
 
 /// A second host's initiate: it must be refused as busy.
-fn interleave(bus: &mut Bus, size: u32, token: u8, report: &mut UploadReport) -> Result<(), String> {
+fn interleave(
+    bus: &mut Bus,
+    size: u32,
+    token: u8,
+    report: &mut UploadReport,
+) -> Result<(), String> {
     let other = token.wrapping_add(1).max(1);
     let theirs = move |r: &Response| matches!(r, Response::Aborted { token: t, .. } | Response::Ready { token: t, .. } if *t == other);
-    match bus.ask(Request::Initiate { size, token: other }, Duration::from_secs(1), &theirs, report)? {
+    match bus.ask(
+        Request::Initiate { size, token: other },
+        Duration::from_secs(1),
+        &theirs,
+        report,
+    )? {
         Response::Aborted { code, .. } if code == gwn_runtime::Code::UpdateBusy.number() => Ok(()),
-        r => Err(format!("a second host's initiate was answered {r:?}, not update-busy")),
+        r => Err(format!(
+            "a second host's initiate was answered {r:?}, not update-busy"
+        )),
     }
 }
 
@@ -288,41 +322,58 @@ pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
     let mut region = crate::upload::read_flash(Some(&a.flash), input)?;
     let node_id = node(a.node, "--node")?.id();
     let mut sock = open(&a.can)?;
-    let until = a.r#for.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+    let until = a
+        .r#for
+        .map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
     let mut ended = 0usize;
     let mut server = CanServer::new(node_id);
     let mut clock = HostClock::start();
     let mut saved = Ok(());
     {
-        let mut store = gwn_firmware::store::Store::new(gwn_firmware::store::ram::RamFlash::new(&mut region), &keys)
-            .ok_or_else(|| Failure::input("the PLAN region is too small for a store".into()))?;
-        note!("controller: node {node_id} on {}, {} keys; serving updates", a.can, keys.len());
+        let mut store = gwn_firmware::store::Store::new(
+            gwn_firmware::store::ram::RamFlash::new(&mut region),
+            &keys,
+        )
+        .ok_or_else(|| Failure::input("the PLAN region is too small for a store".into()))?;
+        note!(
+            "controller: node {node_id} on {}, {} keys; serving updates",
+            a.can,
+            keys.len()
+        );
         let board = crate::emulate::host::HostBoard;
         let flash = &a.flash;
         let busy = gwn_runtime::Code::UpdateBusy.number();
         let mut last = Instant::now();
-        let served = serve_can(&mut sock, &mut server, &mut store, (&board, &mut clock), 5_000, |store, answer| {
-            if answer.is_some() {
-                last = Instant::now();
-            }
-            match answer {
-                Some(Response::Done { plan_id, .. }) => {
-                    note!("controller: plan {plan_id:08x} in force");
-                    if saved.is_ok() {
-                        saved = write(flash, store.flash.mapped(), &[]);
+        let served = serve_can(
+            &mut sock,
+            &mut server,
+            &mut store,
+            (&board, &mut clock),
+            5_000,
+            |store, answer| {
+                if answer.is_some() {
+                    last = Instant::now();
+                }
+                match answer {
+                    Some(Response::Done { plan_id, .. }) => {
+                        note!("controller: plan {plan_id:08x} in force");
+                        if saved.is_ok() {
+                            saved = write(flash, store.flash.mapped(), &[]);
+                        }
+                        ended += 1;
                     }
-                    ended += 1;
+                    Some(Response::Aborted { code, .. }) if code != busy => {
+                        note!("controller: update refused: {}", refusal(code).name);
+                        ended += 1;
+                    }
+                    _ => {}
                 }
-                Some(Response::Aborted { code, .. }) if code != busy => {
-                    note!("controller: update refused: {}", refusal(code).name);
-                    ended += 1;
-                }
-                _ => {}
-            }
-            // After the last update, a second for the host's status request.
-            let done = a.updates.is_some_and(|n| ended >= n) && last.elapsed() > Duration::from_secs(1);
-            until.is_some_and(|t| Instant::now() >= t) || done
-        });
+                // After the last update, a second for the host's status request.
+                let done = a.updates.is_some_and(|n| ended >= n)
+                    && last.elapsed() > Duration::from_secs(1);
+                until.is_some_and(|t| Instant::now() >= t) || done
+            },
+        );
         served.map_err(|c| Failure::input(format!("--can {}: {c}", a.can)))?;
     }
     saved?;

@@ -145,7 +145,13 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
-        let r = drive(&a, &mut s, &table.image, (plan.as_ref(), world, runs), &mut report);
+        let r = drive(
+            &a,
+            &mut s,
+            &table.image,
+            (plan.as_ref(), world, runs),
+            &mut report,
+        );
         unplayed = s.unplayed();
         drop(s);
         let (status, _) = thread
@@ -168,7 +174,13 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         let mut s = Session::new(stream);
         s.verbose = a.verbose;
         s.inject = inject;
-        let r = drive(&a, &mut s, &table.image, (plan.as_ref(), world, runs), &mut report);
+        let r = drive(
+            &a,
+            &mut s,
+            &table.image,
+            (plan.as_ref(), world, runs),
+            &mut report,
+        );
         unplayed = s.unplayed();
         drop(s);
         report.qemu_exit = Some(q.wait(Duration::from_secs(15))?);

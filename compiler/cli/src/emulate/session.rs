@@ -206,7 +206,10 @@ impl<'a, S: Stream> Session<'a, S> {
     pub(super) fn send_corrupt(&mut self, body: Down) -> Result<(), SessionError> {
         self.seq = self.seq.wrapping_add(1);
         let mut out = [0u8; MAX_FRAME];
-        let frame = Frame { seq: self.seq, body };
+        let frame = Frame {
+            seq: self.seq,
+            body,
+        };
         let bytes = encode(&frame, &mut out)
             .map_err(|c| SessionError::Protocol(format!("cannot encode a frame: {c}")))?;
         let mut bad = bytes.to_vec();

@@ -161,7 +161,14 @@ impl<S: Stream> Session<'_, S> {
                     data,
                 })
             };
-            self.inject(&mut faults, offset, upload, size, &chunk, (ack_wait, report))?;
+            self.inject(
+                &mut faults,
+                offset,
+                upload,
+                size,
+                &chunk,
+                (ack_wait, report),
+            )?;
             report.chunks += 1;
             if report.chunks > bound {
                 return Err(SessionError::Protocol(format!(
@@ -206,8 +213,16 @@ impl<S: Stream> Session<'_, S> {
         let k = at / CHUNK;
         if faults.interleave.take_if(|f| *f == k).is_some() {
             let other = upload.wrapping_add(1);
-            match self.ask(&Down::Begin { upload: other, size }, Duration::from_secs(5), report)? {
-                Up::Abandoned { upload: u, code } if u == other && code == Code::UpdateBusy.number() => {}
+            match self.ask(
+                &Down::Begin {
+                    upload: other,
+                    size,
+                },
+                Duration::from_secs(5),
+                report,
+            )? {
+                Up::Abandoned { upload: u, code }
+                    if u == other && code == Code::UpdateBusy.number() => {}
                 up => {
                     return Err(SessionError::Protocol(format!(
                         "a second host's begin was answered {up:?}, not update-busy"

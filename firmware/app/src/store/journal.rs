@@ -60,7 +60,9 @@ impl Record {
     pub fn decode(bytes: &[u8]) -> Option<Record> {
         let b: &[u8; RECORD_BYTES] = bytes.get(..RECORD_BYTES)?.try_into().ok()?;
         let word = |i: usize| -> Option<u32> {
-            Some(u32::from_le_bytes(b.get(4 * i..4 * i + 4)?.try_into().ok()?))
+            Some(u32::from_le_bytes(
+                b.get(4 * i..4 * i + 4)?.try_into().ok()?,
+            ))
         };
         if b.get(..4) != Some(&MAGIC) || word(7)? != crc32(b.get(..RECORD_BYTES - 4)?) {
             return None;
@@ -119,11 +121,7 @@ pub fn next_place(flash: &[u8], units: &Units) -> (usize, u32, bool) {
         }
     }
     let other = 1 - u;
-    (
-        other,
-        units.at.get(other).copied().unwrap_or(0),
-        true,
-    )
+    (other, units.at.get(other).copied().unwrap_or(0), true)
 }
 
 fn blank(flash: &[u8], at: u32, len: u32) -> bool {

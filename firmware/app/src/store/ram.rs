@@ -46,7 +46,12 @@ impl ErrorType for RamFlash<'_> {
 }
 
 impl RamFlash<'_> {
-    fn range(&self, at: u32, len: usize, align: usize) -> Result<core::ops::Range<usize>, FlashError> {
+    fn range(
+        &self,
+        at: u32,
+        len: usize,
+        align: usize,
+    ) -> Result<core::ops::Range<usize>, FlashError> {
         let start = at as usize;
         if start % align != 0 || len % align != 0 {
             return Err(FlashError::NotAligned);
@@ -78,9 +83,14 @@ impl NorFlash for RamFlash<'_> {
     const ERASE_SIZE: usize = ERASE_BYTES;
 
     fn erase(&mut self, from: u32, to: u32) -> Result<(), FlashError> {
-        let len = (to as usize).checked_sub(from as usize).ok_or(FlashError::OutOfBounds)?;
+        let len = (to as usize)
+            .checked_sub(from as usize)
+            .ok_or(FlashError::OutOfBounds)?;
         let r = self.range(from, len, ERASE_BYTES)?;
-        self.memory.get_mut(r).ok_or(FlashError::OutOfBounds)?.fill(0xFF);
+        self.memory
+            .get_mut(r)
+            .ok_or(FlashError::OutOfBounds)?
+            .fill(0xFF);
         Ok(())
     }
 

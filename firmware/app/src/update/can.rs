@@ -9,8 +9,8 @@ use super::Update;
 use crate::board::Board;
 use crate::store::{Mapped, Store};
 use embedded_can::nb::Can;
-use embedded_hal_nb::nb;
 use embedded_can::{Frame, Id, StandardId};
+use embedded_hal_nb::nb;
 use embedded_storage::nor_flash::NorFlash;
 use gwn_runtime::table::crc32;
 use gwn_runtime::{Clock, Code};
@@ -150,7 +150,8 @@ impl CanServer {
         let token = rx.token;
         let ackseq = rx.seq;
         if start as usize + rx.block.len() < rx.update.size as usize {
-            rx.block.truncate(rx.block.len() / F::WRITE_SIZE * F::WRITE_SIZE);
+            rx.block
+                .truncate(rx.block.len() / F::WRITE_SIZE * F::WRITE_SIZE);
         }
         if !rx.block.is_empty() {
             if let Err(code) = rx.update.chunk(store, start, &rx.block) {
@@ -240,7 +241,11 @@ pub fn serve_can<C: Can, F: NorFlash + Mapped, B: Board, K: Clock>(
     let response = StandardId::new(sdo::response_id(server.node)).ok_or(Code::BadRigConfig)?;
     loop {
         let answer = match can.receive() {
-            Ok(f) if !f.is_remote_frame() && f.id() == Id::Standard(StandardId::new(request).ok_or(Code::BadRigConfig)?) => {
+            Ok(f)
+                if !f.is_remote_frame()
+                    && f.id()
+                        == Id::Standard(StandardId::new(request).ok_or(Code::BadRigConfig)?) =>
+            {
                 server.request(store, board, f.data(), clock.now_ms())
             }
             Ok(_) => None,

@@ -106,7 +106,10 @@ impl Update {
                 .ok_or(Code::BadChunk)?
                 .copy_from_slice(tail);
             let padded = pad.get(..granule).ok_or(Code::BadChunk)?;
-            store.flash.write(at + whole as u32, padded).map_err(failed)?;
+            store
+                .flash
+                .write(at + whole as u32, padded)
+                .map_err(failed)?;
         }
         self.received = end;
         Ok(end)

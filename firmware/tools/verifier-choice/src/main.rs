@@ -24,20 +24,29 @@ fn exit(status: u32) -> ! {
 
 #[cfg(feature = "compact")]
 fn verify(pk: &[u8; 32], msg: &[u8], sig: &[u8; 64]) -> bool {
-    let Ok(pk) = ed25519_compact::PublicKey::from_slice(pk) else { return false };
-    let Ok(sig) = ed25519_compact::Signature::from_slice(sig) else { return false };
+    let Ok(pk) = ed25519_compact::PublicKey::from_slice(pk) else {
+        return false;
+    };
+    let Ok(sig) = ed25519_compact::Signature::from_slice(sig) else {
+        return false;
+    };
     pk.verify(msg, &sig).is_ok()
 }
 
 #[cfg(feature = "dalek")]
 fn verify(pk: &[u8; 32], msg: &[u8], sig: &[u8; 64]) -> bool {
-    let Ok(pk) = ed25519_dalek::VerifyingKey::from_bytes(pk) else { return false };
-    pk.verify_strict(msg, &ed25519_dalek::Signature::from_bytes(sig)).is_ok()
+    let Ok(pk) = ed25519_dalek::VerifyingKey::from_bytes(pk) else {
+        return false;
+    };
+    pk.verify_strict(msg, &ed25519_dalek::Signature::from_bytes(sig))
+        .is_ok()
 }
 
 #[cfg(feature = "salty")]
 fn verify(pk: &[u8; 32], msg: &[u8], sig: &[u8; 64]) -> bool {
-    let Ok(pk) = salty::PublicKey::try_from(pk) else { return false };
+    let Ok(pk) = salty::PublicKey::try_from(pk) else {
+        return false;
+    };
     pk.verify(msg, &salty::Signature::from(sig)).is_ok()
 }
 
