@@ -238,13 +238,101 @@ fn the_rig_drives_gwn_gripper_sim() {
 }
 
 /// Runs gwn with `args`; its exit code, stdout and stderr.
-fn gwn_out(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
+fn gwn_out<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (i32, String, String) {
     let out = Process::new(gwn()).args(args).output().unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// `plans/PLAN.gwn` signed by `key` with sequence `seq`, in `dir`.
+fn signed(dir: &std::path::Path, plan: &str, key: &std::path::Path, seq: u32) -> PathBuf {
+    let name = key.file_name().unwrap().to_string_lossy();
+    let out = dir.join(format!("{plan}-{name}-{seq}"));
+    let p = plans().join(format!("{plan}.gwn"));
+    let seq = seq.to_string();
+    let a: [&std::ffi::OsStr; 8] = [
+        "sign".as_ref(),
+        p.as_ref(),
+        "--key".as_ref(),
+        key.as_ref(),
+        "-o".as_ref(),
+        out.as_ref(),
+        "--sequence".as_ref(),
+        seq.as_ref(),
+    ];
+    let (code, _, err) = gwn_out(&a);
+    assert_eq!(code, 0, "{err}");
+    out
+}
+
+/// `gwn upload PLAN --can` to node `node`, with `extra`: its report.
+fn can_upload(plan: &std::path::Path, node: &str, extra: &[&str]) -> serde_json::Value {
+    let mut a: Vec<std::ffi::OsString> = vec!["upload".into(), plan.into(), "--can".into()];
+    a.extend([iface(), "--node".into(), node.into(), "--json".into()].map(Into::into));
+    a.extend(["--ack-timeout", "0.3"].map(Into::into));
+    a.extend(extra.iter().map(Into::into));
+    let (_, out, err) = gwn_out(&a);
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}\n{err}"))
+}
+
+/// Another node's traffic, a frame every 100 µs on 0x100, until dropped;
+/// `stop` says how many frames it sent.
+struct Flood(
+    std::sync::Arc<std::sync::atomic::AtomicBool>,
+    std::thread::JoinHandle<u64>,
+);
+
+impl Flood {
+    fn start() -> Flood {
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = stop.clone();
+        let thread = std::thread::spawn(move || {
+            let mut s = socket();
+            let f = CanFrame::new(StandardId::new(0x100).unwrap(), &[0xAA; 8]).unwrap();
+            let mut n = 0u64;
+            while !flag.load(std::sync::atomic::Ordering::Relaxed) {
+                n += u64::from(s.transmit(&f).is_ok());
+                std::thread::sleep(Duration::from_micros(100));
+            }
+            n
+        });
+        Flood(stop, thread)
+    }
+
+    fn stop(self) -> u64 {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+        self.1.join().unwrap()
+    }
+}
+
+/// `gwn controller --can` as node `node`, its store in `flash`, trusting
+/// `public`, for at most 90 s.
+fn spawn_controller(
+    flash: &std::path::Path,
+    public: &std::path::Path,
+    node: &str,
+) -> std::process::Child {
+    Process::new(gwn())
+        .args([
+            "controller",
+            "--can",
+            &iface(),
+            "--node",
+            node,
+            "--for",
+            "90",
+        ])
+        .arg("--flash")
+        .arg(flash)
+        .arg("--key")
+        .arg(public)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
 }
 
 /// Plan updates over the bus, while another node floods it: `gwn upload
@@ -257,148 +345,70 @@ fn gwn_out(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
 fn plan_updates_cross_a_flooded_bus() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let os = |s: &str| std::ffi::OsString::from(s);
-    let key = d.join("k");
-    let other = d.join("other");
+    let (key, other) = (d.join("k"), d.join("other"));
     for k in [&key, &other] {
         let (code, _, err) = gwn_out(&["keygen".as_ref(), "-o".as_ref(), k.as_os_str()]);
         assert_eq!(code, 0, "{err}");
     }
-    let sign = |plan: &str, k: &PathBuf, seq: u32| -> PathBuf {
-        let out = d.join(format!(
-            "{plan}-{}-{seq}",
-            k.file_name().unwrap().to_string_lossy()
-        ));
-        let p = plans().join(format!("{plan}.gwn"));
-        let a = [
-            os("sign"),
-            p.into(),
-            os("--key"),
-            k.into(),
-            os("-o"),
-            out.clone().into(),
-            os("--sequence"),
-            os(&seq.to_string()),
-        ];
-        let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
-        let (code, _, err) = gwn_out(&a);
-        assert_eq!(code, 0, "{err}");
-        out
-    };
-    let flash = d.join("flash");
-    let public = d.join("k.pub");
-    let node = "45";
-    let mut controller = Process::new(gwn())
-        .args([
-            "controller",
-            "--can",
-            &iface(),
-            "--node",
-            node,
-            "--for",
-            "90",
-        ])
-        .arg("--flash")
-        .arg(&flash)
-        .arg("--key")
-        .arg(&public)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let (flash, public, node) = (d.join("flash"), d.join("k.pub"), "45");
+    let mut controller = spawn_controller(&flash, &public, node);
     std::thread::sleep(Duration::from_millis(300));
-    // Another node's traffic: a frame every 100 µs on 0x100.
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let flooding = stop.clone();
-    let flood = std::thread::spawn(move || {
-        let mut s = socket();
-        let f = CanFrame::new(StandardId::new(0x100).unwrap(), &[0xAA; 8]).unwrap();
-        let mut n = 0u64;
-        while !flooding.load(std::sync::atomic::Ordering::Relaxed) {
-            if s.transmit(&f).is_ok() {
-                n += 1;
-            }
-            std::thread::sleep(Duration::from_micros(100));
-        }
-        n
-    });
-    let upload = |plan: &PathBuf, extra: &[&str]| -> serde_json::Value {
-        let mut a = vec![
-            os("upload"),
-            plan.into(),
-            os("--can"),
-            os(&iface()),
-            os("--node"),
-            os(node),
-            os("--json"),
-            os("--ack-timeout"),
-            os("0.3"),
-        ];
-        a.extend(extra.iter().map(|s| os(s)));
-        let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
-        let (_, out, err) = gwn_out(&a);
-        serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}\n{err}"))
-    };
-    let mut seq = 10;
-    let mut last = String::new();
-    for faults in [
-        vec![],
-        vec!["--fault", "lose=5"],
-        vec!["--fault", "repeat=40", "--fault", "reorder=70"],
-        vec!["--fault", "interleave=1"],
-    ] {
-        seq += 1;
-        let plan = sign("tray-beam-calibrate", &key, seq);
-        let r = upload(&plan, &faults);
-        assert_eq!(r["refused"], serde_json::Value::Null, "{faults:?}: {r}");
-        assert_eq!(r["running"], r["plan_id"], "{faults:?}: {r}");
-        last = r["plan_id"].as_str().unwrap().to_string();
-    }
-    let small = sign("cam-dial", &key, seq + 1);
-    let r = upload(&small, &[]);
-    assert_eq!(r["running"], r["plan_id"], "{r}");
-    last = r["plan_id"].as_str().map_or(last, str::to_string);
-    for (plan, name) in [
-        (plans().join("cam-dial.gwn"), "unsigned"),
-        (sign("cam-dial", &other, 99), "unknown-key"),
-        (sign("tray-beam-calibrate", &key, 3), "rollback"),
-    ] {
-        let r = upload(&plan, &[]);
-        assert_eq!(r["refused"]["name"], name, "{r}");
-        assert_eq!(
-            r["running"].as_str(),
-            Some(last.as_str()),
-            "{name}: the old plan runs on: {r}"
+    let flood = Flood::start();
+    let faults: [&[&str]; 4] = [
+        &[],
+        &["--fault", "lose=5"],
+        &["--fault", "repeat=40", "--fault", "reorder=70"],
+        &["--fault", "interleave=1"],
+    ];
+    for (k, f) in faults.iter().enumerate() {
+        let r = can_upload(
+            &signed(d, "tray-beam-calibrate", &key, 11 + k as u32),
+            node,
+            f,
         );
+        assert_eq!(r["refused"], serde_json::Value::Null, "{f:?}: {r}");
+        assert_eq!(r["running"], r["plan_id"], "{f:?}: {r}");
     }
-    // A segment changed on the way (above the bus's own CRC): the end's
-    // CRC-32 catches it, and the old plan runs on.
-    let r = upload(
-        &sign("tray-beam-calibrate", &key, 200),
-        &["--fault", "corrupt=3"],
-    );
-    assert_eq!(r["refused"]["name"], "crc-mismatch", "{r}");
-    assert_eq!(r["running"].as_str(), Some(last.as_str()), "{r}");
-    stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    let flooded = flood.join().unwrap();
+    let small = signed(d, "cam-dial", &key, 20);
+    let r = can_upload(&small, node, &[]);
+    assert_eq!(r["running"], r["plan_id"], "{r}");
+    let last = r["plan_id"].clone();
+    for (plan, name, extra) in [
+        (plans().join("cam-dial.gwn"), "unsigned", &[][..]),
+        (signed(d, "cam-dial", &other, 99), "unknown-key", &[]),
+        (signed(d, "tray-beam-calibrate", &key, 3), "rollback", &[]),
+        // A segment changed above the bus's own CRC: the end's CRC-32.
+        (
+            signed(d, "tray-beam-calibrate", &key, 200),
+            "crc-mismatch",
+            &["--fault", "corrupt=3"],
+        ),
+    ] {
+        let r = can_upload(&plan, node, extra);
+        assert_eq!(r["refused"]["name"], name, "{r}");
+        assert_eq!(r["running"], last, "{name}: the old plan runs on: {r}");
+    }
+    let flooded = flood.stop();
     assert!(flooded > 1000, "{flooded} flood frames");
     let _ = controller.kill();
     let out = controller.wait_with_output().unwrap();
     let log = String::from_utf8_lossy(&out.stderr);
-    assert!(log.contains(&format!("plan {last} in force")), "{log}");
+    assert!(
+        log.contains(&format!("plan {} in force", last.as_str().unwrap())),
+        "{log}"
+    );
     // The store it kept runs that plan.
     let task = plans().join("cam-dial.toml");
-    let a = [
-        os("emulate"),
-        small.into(),
-        task.into(),
-        os("--host"),
-        os("--flash"),
-        flash.into(),
-        os("--key"),
-        public.into(),
+    let a: [&std::ffi::OsStr; 8] = [
+        "emulate".as_ref(),
+        small.as_ref(),
+        task.as_ref(),
+        "--host".as_ref(),
+        "--flash".as_ref(),
+        flash.as_ref(),
+        "--key".as_ref(),
+        public.as_ref(),
     ];
-    let a: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
     let (code, out, err) = gwn_out(&a);
     assert_eq!(code, 0, "{out}{err}");
 }

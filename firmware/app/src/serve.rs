@@ -322,33 +322,11 @@ fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
                     return None;
                 }
             },
-            Down::Commit { upload: id } if id == upload => match u.commit(store, board) {
-                Ok(s) => {
-                    let _ = link.reply(
-                        seq,
-                        Up::Committed {
-                            upload,
-                            slot: s.slot,
-                            plan_id: s.plan_id,
-                            sequence: s.sequence,
-                        },
-                    );
-                    log(link, |l| {
-                        let _ = write!(
-                            l,
-                            "{}: plan {:08x} in force in slot {}",
-                            board.name(),
-                            s.plan_id,
-                            s.slot
-                        );
-                    });
-                    return None;
-                }
-                Err(code) => {
-                    abandon(link, board, seq, upload, code);
-                    return None;
-                }
-            },
+            Down::Commit { upload: id } if id == upload => {
+                let result = u.commit(store, board);
+                committed(link, board, (seq, upload), result);
+                return None;
+            }
             Down::Shutdown => {
                 log(link, |l| {
                     let _ = write!(
@@ -359,7 +337,6 @@ fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
                 });
                 return Some(seq);
             }
-            // Another host, or a run asked for mid-update.
             // The same begin again (its answer was lost): where to go on.
             Down::Begin {
                 upload: id,
@@ -373,6 +350,7 @@ fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
                     },
                 );
             }
+            // Another host, or a run asked for mid-update.
             Down::Begin { upload: id, .. }
             | Down::Chunk { upload: id, .. }
             | Down::Commit { upload: id } => {
@@ -385,6 +363,31 @@ fn update<B: Board, S: Read<u8> + Write<u8>, C: Clock, F: NorFlash + Mapped>(
             }
             Down::Acted | Down::Reading { .. } => {}
         }
+    }
+}
+
+/// Tells the host how commit `(seq, upload)` went.
+fn committed<B: Board, S: Read<u8> + Write<u8>, C: Clock>(
+    link: &mut Link<S, C>,
+    board: &B,
+    (seq, upload): (u16, u32),
+    result: Result<crate::update::Switched, Code>,
+) {
+    match result {
+        Ok(s) => {
+            let body = Up::Committed {
+                upload,
+                slot: s.slot,
+                plan_id: s.plan_id,
+                sequence: s.sequence,
+            };
+            let _ = link.reply(seq, body);
+            log(link, |l| {
+                let (name, id, slot) = (board.name(), s.plan_id, s.slot);
+                let _ = write!(l, "{name}: plan {id:08x} in force in slot {slot}");
+            });
+        }
+        Err(code) => abandon(link, board, seq, upload, code),
     }
 }
 

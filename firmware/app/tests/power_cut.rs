@@ -3,7 +3,12 @@
 //! and never a mix; and the new one exactly when the switching record was
 //! written whole. Checked at every cut point, whole and torn, from three
 //! starting states.
-#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::expect_used)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::indexing_slicing,
+    clippy::expect_used,
+    clippy::panic
+)]
 
 mod common;
 
@@ -206,12 +211,10 @@ fn updates_refuse_bad_chunks_and_bad_plans_and_leave_the_old_plan() {
         );
         assert_eq!(s.boot(&Mps2).unwrap().slot, 0);
     }
-    drop(s);
     assert_eq!(running(&mut m, &keys), old_id);
     // And the good one goes through.
     let mut s = Store::new(RamFlash::new(&mut m), &keys).unwrap();
     upload(&mut s, &good, 99).unwrap();
-    drop(s);
     assert_eq!(running(&mut m, &keys), id(&table));
 }
 

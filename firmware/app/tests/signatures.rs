@@ -1,7 +1,7 @@
 //! The controller's verifier (salty, in `gwn_runtime::envelope`) against
 //! the host's (ed25519-dalek's strict verification), on envelopes signed
 //! by the host and then changed: they must agree on every one.
-#![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;
 

@@ -202,30 +202,15 @@ fn transfer(
         if faults.interleave.take_if(|k| *k == block).is_some() {
             interleave(bus, size, token, report)?;
         }
-        for seq in 1..=n {
-            let k = sent_segments;
-            sent_segments += 1;
-            report.chunks += 1;
-            let at = offset + (seq - 1) * SEGMENT;
-            let mut seg = segment(image, at, seq as u8);
-            if faults.lose.take_if(|f| *f == k).is_some() {
-                continue;
-            }
-            if faults.corrupt.take_if(|f| *f == k).is_some() {
-                if let Request::Segment { data, .. } = &mut seg {
-                    data[0] ^= 0x55;
-                }
-            }
-            if faults.reorder.take_if(|f| *f == k).is_some() && seq < n {
-                bus.send(segment(image, at + SEGMENT, seq as u8 + 1))?;
-            }
-            bus.send(seg)?;
-            if faults.repeat.take_if(|f| *f == k).is_some() {
-                bus.send(seg)?;
-            }
-            if faults.cut == Some(k) {
-                return Ok(());
-            }
+        if send_block(
+            bus,
+            image,
+            (offset, n),
+            &mut faults,
+            &mut sent_segments,
+            report,
+        )? {
+            return Ok(());
         }
         match bus.answer(ack_wait, &mine)? {
             Some(Response::BlockAck { next, .. }) => {
@@ -266,6 +251,44 @@ fn transfer(
         }
         other => Err(format!("the end was answered {other:?}")),
     }
+}
+
+/// Sends the `n` segments of the block at `offset`, with the faults asked
+/// for; true when `cut` stopped it.
+fn send_block(
+    bus: &mut Bus,
+    image: &[u8],
+    (offset, n): (usize, usize),
+    faults: &mut Faults,
+    sent: &mut usize,
+    report: &mut UploadReport,
+) -> Result<bool, String> {
+    for seq in 1..=n {
+        let k = *sent;
+        *sent += 1;
+        report.chunks += 1;
+        let at = offset + (seq - 1) * SEGMENT;
+        let mut seg = segment(image, at, seq as u8);
+        if faults.lose.take_if(|f| *f == k).is_some() {
+            continue;
+        }
+        if faults.corrupt.take_if(|f| *f == k).is_some() {
+            if let Request::Segment { data, .. } = &mut seg {
+                data[0] ^= 0x55;
+            }
+        }
+        if faults.reorder.take_if(|f| *f == k).is_some() && seq < n {
+            bus.send(segment(image, at + SEGMENT, seq as u8 + 1))?;
+        }
+        bus.send(seg)?;
+        if faults.repeat.take_if(|f| *f == k).is_some() {
+            bus.send(seg)?;
+        }
+        if faults.cut == Some(k) {
+            return Ok(true);
+        }
+    }
+    Ok(false)
 }
 
 /// A second host's initiate: it must be refused as busy.

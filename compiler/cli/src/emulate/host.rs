@@ -77,6 +77,9 @@ impl embedded_hal_nb::serial::Write<u8> for Port {
     }
 }
 
+/// The controller's thread: its exit status and its PLAN region at the end.
+pub type Controller = std::thread::JoinHandle<(u8, Vec<u8>)>;
+
 /// The emulated board's PLAN region holding `plan` (the file's bytes),
 /// erased to 0xFF beyond them as real flash is.
 pub fn region_with(plan: &[u8]) -> Vec<u8> {
@@ -94,7 +97,7 @@ pub fn region_with(plan: &[u8]) -> Vec<u8> {
 pub fn start(
     mut region: Vec<u8>,
     keys: Vec<PublicKey>,
-) -> std::io::Result<(UnixStream, std::thread::JoinHandle<(u8, Vec<u8>)>)> {
+) -> std::io::Result<(UnixStream, Controller)> {
     let (host, controller) = UnixStream::pair()?;
     controller.set_nonblocking(true)?;
     let thread = std::thread::spawn(move || {

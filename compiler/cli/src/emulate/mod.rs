@@ -139,53 +139,23 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         (false, None) => host::region_with(&table.image),
         (_, flash) => crate::upload::read_flash(flash.as_deref(), input)?,
     };
-    let unplayed;
-    let outcome = if a.host {
-        let (stream, thread) = host::start(region, keys.clone())?;
-        let mut s = Session::new(stream);
-        s.verbose = a.verbose;
-        s.inject = inject;
-        let r = drive(
-            &a,
-            &mut s,
-            &table.image,
-            (plan.as_ref(), world, runs),
-            &mut report,
-        );
-        unplayed = s.unplayed();
-        drop(s);
-        let (status, _) = thread
-            .join()
-            .map_err(|_| Failure::input("the host controller thread panicked".into()))?;
-        report.exit_status = Some(status);
-        r
-    } else {
-        let elf = qemu::firmware(a.firmware.as_deref())?;
-        let bin = qemu::qemu(a.qemu.as_deref())?;
-        // QEMU loads the region raw, from a file, and the keys in the key
-        // region's format.
-        let raw = raw_copy(&region)?;
-        let key_file = match keys.is_empty() {
-            true => None,
-            false => Some(raw_copy(&crate::keys::region(&keys)?)?),
-        };
-        let (q, stream) =
-            qemu::Qemu::start(&bin, &elf, raw.path(), key_file.as_ref().map(|f| f.path()))?;
-        let mut s = Session::new(stream);
-        s.verbose = a.verbose;
-        s.inject = inject;
-        let r = drive(
-            &a,
-            &mut s,
-            &table.image,
-            (plan.as_ref(), world, runs),
-            &mut report,
-        );
-        unplayed = s.unplayed();
-        drop(s);
-        report.qemu_exit = Some(q.wait(Duration::from_secs(15))?);
-        r
-    };
+    let (stream, controller) = start_controller(&a, region, &keys)?;
+    let mut s = Session::new(stream);
+    s.verbose = a.verbose;
+    s.inject = inject;
+    let play = (plan.as_ref(), world, runs);
+    let outcome = drive(&a, &mut s, &table.image, play, &mut report);
+    let unplayed = s.unplayed();
+    drop(s);
+    match controller {
+        Controller::Host(thread) => {
+            let (status, _) = thread
+                .join()
+                .map_err(|_| Failure::input("the host controller thread panicked".into()))?;
+            report.exit_status = Some(status);
+        }
+        Controller::Qemu(q, _files) => report.qemu_exit = Some(q.wait(Duration::from_secs(15))?),
+    }
     report.seconds = start.elapsed().as_secs_f64();
     report.finish(matches!(nature, Nature::Random));
     if let Err(e) = outcome {
@@ -201,6 +171,41 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
         print(&a, &report)?;
     }
     judge(&report, unplayed)
+}
+
+/// The emulated controller, to wait for once the session ends.
+enum Controller {
+    Host(host::Controller),
+    /// QEMU, and the files it loaded (kept until it stops).
+    Qemu(qemu::Qemu, Vec<tempfile::NamedTempFile>),
+}
+
+/// Starts the controller (`--host`: in a thread; else the firmware in
+/// QEMU) on `region`, trusting `keys`; the host's end of its link.
+fn start_controller(
+    a: &Args,
+    region: Vec<u8>,
+    keys: &[gwn_runtime::envelope::PublicKey],
+) -> Result<(std::os::unix::net::UnixStream, Controller), Failure> {
+    if a.host {
+        let (stream, thread) = host::start(region, keys.to_vec())?;
+        return Ok((stream, Controller::Host(thread)));
+    }
+    let elf = qemu::firmware(a.firmware.as_deref())?;
+    let bin = qemu::qemu(a.qemu.as_deref())?;
+    // QEMU loads the region raw, from a file, and the keys in the key
+    // region's format.
+    let raw = raw_copy(&region)?;
+    let key_file = match keys.is_empty() {
+        true => None,
+        false => Some(raw_copy(&crate::keys::region(keys)?)?),
+    };
+    let (q, stream) =
+        qemu::Qemu::start(&bin, &elf, raw.path(), key_file.as_ref().map(|f| f.path()))?;
+    Ok((
+        stream,
+        Controller::Qemu(q, [Some(raw), key_file].into_iter().flatten().collect()),
+    ))
 }
 
 type Play<'p, 'a> = (

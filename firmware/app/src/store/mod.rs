@@ -56,6 +56,15 @@ impl Layout {
     pub fn slot_len(&self) -> u32 {
         self.slots[0].1
     }
+
+    /// Where slot `slot` (0 or 1; odd numbers are 1) starts, and its length.
+    pub fn slot_at(&self, slot: u8) -> (u32, u32) {
+        if slot & 1 == 0 {
+            self.slots[0]
+        } else {
+            self.slots[1]
+        }
+    }
 }
 
 /// How a boot went.
@@ -101,7 +110,7 @@ impl<'k, F: NorFlash + Mapped> Store<'k, F> {
 
     /// The bytes of `slot`.
     pub fn slot(&self, slot: u8) -> &[u8] {
-        let (at, len) = self.layout.slots[usize::from(slot & 1)];
+        let (at, len) = self.layout.slot_at(slot);
         self.flash
             .mapped()
             .get(at as usize..(at + len) as usize)

@@ -53,7 +53,7 @@ impl RamFlash<'_> {
         align: usize,
     ) -> Result<core::ops::Range<usize>, FlashError> {
         let start = at as usize;
-        if start % align != 0 || len % align != 0 {
+        if !start.is_multiple_of(align) || !len.is_multiple_of(align) {
             return Err(FlashError::NotAligned);
         }
         let end = start.checked_add(len).ok_or(FlashError::OutOfBounds)?;

@@ -46,7 +46,7 @@ impl Update {
         size: u32,
     ) -> Result<Update, Code> {
         let slot = 1 - store.active();
-        let (at, len) = store.layout.slots[usize::from(slot)];
+        let (at, len) = store.layout.slot_at(slot);
         if size == 0 || size > len {
             return Err(Code::Oversize);
         }
@@ -89,10 +89,10 @@ impl Update {
         }
         let granule = F::WRITE_SIZE;
         let last = end == self.size;
-        if !last && data.len() % granule != 0 {
+        if !last && !data.len().is_multiple_of(granule) {
             return Err(Code::BadChunk);
         }
-        let at = store.layout.slots[usize::from(self.slot)].0 + offset;
+        let at = store.layout.slot_at(self.slot).0 + offset;
         let whole = data.len() / granule * granule;
         let (body, tail) = data.split_at(whole);
         let failed = |_| Code::FlashFailed;

@@ -1,6 +1,11 @@
 //! Shared by the store and update tests: a board, signing as the host
 //! does it, shipped plans, and a flash that loses power.
-#![allow(dead_code, clippy::unwrap_used, clippy::indexing_slicing)]
+#![allow(
+    dead_code,
+    clippy::unwrap_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 
 use ed25519_dalek::{Signer, SigningKey};
 use embedded_storage::nor_flash::{ErrorType, NorFlash, ReadNorFlash};
