@@ -7,7 +7,6 @@ use crate::emulate::host;
 use crate::emulate::session::{Session, Stream};
 use crate::emulate::transfer::{Faults, UploadReport};
 use crate::io::{json, outln, write, Failure, Input};
-use gwn_firmware::board::PLAN_REGIONS;
 use std::io::{ErrorKind, Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -88,25 +87,6 @@ fn faults(specs: &[String]) -> Result<Faults, Failure> {
     Ok(f)
 }
 
-/// The PLAN region in `path`, or a blank one where there is no file.
-pub fn read_flash(path: Option<&Path>, input: Input) -> Result<Vec<u8>, Failure> {
-    let len = PLAN_REGIONS[0].len as usize;
-    let Some(path) = path.filter(|p| p.exists()) else {
-        return Ok(vec![0xFF; len]);
-    };
-    let bytes = input.read(path)?;
-    if bytes.len() != len {
-        return Err(Failure::input(format!(
-            "{}: {} bytes, not a {} PLAN region ({len} bytes, from gwn upload --flash)",
-            path.display(),
-            bytes.len(),
-            PLAN_REGIONS[0].board
-        ))
-        .in_file(path));
-    }
-    Ok(bytes)
-}
-
 pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     let table = crate::image::read_plan(input, &a.plan)?;
     let plan = crate::io::parse(&a.plan, &table.bytes)?;
@@ -133,7 +113,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
             .map_err(failed)?;
     } else {
         let keys = crate::keys::read_public(&a.key, input)?;
-        let region = read_flash(a.flash.as_deref(), input)?;
+        let region = host::read_flash(a.flash.as_deref(), input)?;
         let (stream, thread) = host::start(region, keys)?;
         let mut s = Session::new(stream);
         s.verbose = a.verbose;

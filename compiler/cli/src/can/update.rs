@@ -4,7 +4,7 @@
 //! server compiled for the host, its flash in a file).
 
 use super::{node, open, CONTROLLER_NODE};
-use crate::emulate::transfer::{refusal, Faults, UploadReport};
+use crate::emulate::report::{refusal, Faults, UploadReport};
 use crate::io::{note, outln, write, Failure, Input};
 use gwn_firmware::store::Mapped;
 use gwn_firmware::update::can::{serve_can, CanServer};
@@ -342,7 +342,7 @@ pub struct ControllerArgs {
 /// `gwn controller --can`: the controller's update server on a host.
 pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
     let keys = crate::keys::read_public(&a.key, input)?;
-    let mut region = crate::upload::read_flash(Some(&a.flash), input)?;
+    let mut region = crate::emulate::host::read_flash(Some(&a.flash), input)?;
     let node_id = node(a.node, "--node")?.id();
     let mut sock = open(&a.can)?;
     let until = a

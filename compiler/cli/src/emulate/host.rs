@@ -1,6 +1,7 @@
 //! `gwn emulate --host`: the controller application itself, compiled for
 //! the host, in a thread; its serial port is one end of a socket pair.
 
+use crate::io::{Failure, Input};
 use gwn_firmware::board::{built_for, check_rig_section, PLAN_REGIONS};
 use gwn_firmware::link::Link;
 use gwn_firmware::store::ram::RamFlash;
@@ -11,6 +12,7 @@ use gwn_runtime::envelope::PublicKey;
 use gwn_runtime::{Code, DomainKind};
 use std::io::{ErrorKind, Read, Write};
 use std::os::unix::net::UnixStream;
+use std::path::Path;
 
 /// The host as a board: it runs what this build of the application
 /// accepts and checks rig sections as the co-simulation board does.
@@ -111,4 +113,23 @@ pub fn start(
         (status, region)
     });
     Ok((host, thread))
+}
+
+/// The PLAN region in `path`, or a blank one where there is no file.
+pub fn read_flash(path: Option<&Path>, input: Input) -> Result<Vec<u8>, Failure> {
+    let len = PLAN_REGIONS[0].len as usize;
+    let Some(path) = path.filter(|p| p.exists()) else {
+        return Ok(vec![0xFF; len]);
+    };
+    let bytes = input.read(path)?;
+    if bytes.len() != len {
+        return Err(Failure::input(format!(
+            "{}: {} bytes, not a {} PLAN region ({len} bytes, from gwn upload --flash)",
+            path.display(),
+            bytes.len(),
+            PLAN_REGIONS[0].board
+        ))
+        .in_file(path));
+    }
+    Ok(bytes)
 }

@@ -8,6 +8,7 @@
 
 pub mod host;
 mod qemu;
+pub mod report;
 pub mod session;
 pub mod transfer;
 
@@ -137,7 +138,7 @@ pub fn run(a: Args, input: Input) -> Result<(), Failure> {
     // (--flash), blank for --upload without one.
     let region = match (a.upload, &a.flash) {
         (false, None) => host::region_with(&table.image),
-        (_, flash) => crate::upload::read_flash(flash.as_deref(), input)?,
+        (_, flash) => host::read_flash(flash.as_deref(), input)?,
     };
     let (stream, controller) = start_controller(&a, region, &keys)?;
     let mut s = Session::new(stream);

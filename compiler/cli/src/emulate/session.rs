@@ -2,6 +2,7 @@
 //! answers each act and sense from the task's nature (a `World`, as `gwn
 //! simulate` uses), starts the runs, and gathers the report.
 
+pub use super::report::Refusal;
 use crate::io::note;
 use gwn_domains::simulate::World;
 use gwn_firmware::protocol::{encode, end_of, Down, Frame, Reader, Up, MAX_FRAME};
@@ -60,7 +61,7 @@ pub struct EmulationReport {
     #[serde(flatten)]
     pub identified: gwn_domains::report::Identified,
     /// With --upload: the upload's report (as `gwn upload --json`).
-    pub upload: Option<super::transfer::UploadReport>,
+    pub upload: Option<super::report::UploadReport>,
     #[serde(skip)]
     pub total_steps: u64,
     #[serde(skip)]
@@ -92,12 +93,6 @@ enum RunEnd {
     Unmet,
     /// A fault or a wrong goal, described.
     Failure(String),
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct Refusal {
-    pub code: u8,
-    pub name: String,
 }
 
 /// Faults the host plays, to test the controller.
@@ -296,10 +291,7 @@ impl<'a, S: Stream> Session<'a, S> {
         };
         match boot {
             Up::Refused { code } => {
-                report.refused = Some(Refusal {
-                    code,
-                    name: Code::from_number(code).map_or("unknown", Code::name).into(),
-                });
+                report.refused = Some(Refusal::of(code));
                 // A refusing controller waits for updates: stop it.
                 let seq = self.request(Down::Shutdown)?;
                 return self.bye(seq, report);
