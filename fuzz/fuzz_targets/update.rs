@@ -11,12 +11,12 @@
 
 use embedded_hal_nb::nb;
 use embedded_hal_nb::serial::{ErrorType, Read, Write};
+use gwn_firmware::board::CoSim;
 use gwn_firmware::link::{Clock, Link};
 use gwn_firmware::protocol::{encode, Down, Frame, MAX_FRAME};
 use gwn_firmware::store::ram::RamFlash;
 use gwn_firmware::store::Store;
-use gwn_firmware::{Board, Timeouts};
-use gwn_runtime::{Code, DomainKind};
+use gwn_firmware::Timeouts;
 use libfuzzer_sys::fuzz_target;
 
 const PLAN: &[u8] = include_bytes!("../../plans/cam-dial.gwn");
@@ -72,22 +72,10 @@ impl Clock for Jumps {
     }
 }
 
-struct Any;
-
-impl Board for Any {
-    fn name(&self) -> &'static str {
-        "fuzz"
-    }
-    fn signed_for(&self) -> &'static str {
-        "mps2-an386"
-    }
-    fn runs(&self, kind: DomainKind) -> bool {
-        gwn_firmware::board::built_for(kind)
-    }
-    fn check_rig(&self, kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
-        gwn_firmware::board::check_rig_section(kind, rig)
-    }
-}
+const ANY: CoSim = CoSim {
+    name: "fuzz",
+    signed_for: "mps2-an386",
+};
 
 fuzz_target!(|data: &[u8]| {
     let Some((&mode, rest)) = data.split_first() else {
@@ -117,10 +105,10 @@ fuzz_target!(|data: &[u8]| {
             reply_ms: 1_000,
             idle_ms: 1_000,
         };
-        gwn_firmware::serve(&mut store, &Any, &mut link, &t);
+        gwn_firmware::serve(&mut store, &ANY, &mut link, &t);
     }
     let mut store = Store::new(RamFlash::new(&mut region), &[]).expect("a store");
-    let booted = store.boot(&Any);
+    let booted = store.boot(&ANY);
     if mode & 1 == 0 {
         assert!(
             booted.is_ok(),

@@ -54,6 +54,30 @@ pub fn check_rig_section(kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
     }
 }
 
+/// A co-simulation board (the host build, tests, the fuzzer): it runs
+/// every domain this build includes and takes any rig section that
+/// decodes ([`check_rig_section`]). It stands in for board `signed_for`.
+#[derive(Clone, Copy, Debug)]
+pub struct CoSim {
+    pub name: &'static str,
+    pub signed_for: &'static str,
+}
+
+impl Board for CoSim {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn signed_for(&self) -> &'static str {
+        self.signed_for
+    }
+    fn runs(&self, kind: DomainKind) -> bool {
+        built_for(kind)
+    }
+    fn check_rig(&self, kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
+        check_rig_section(kind, rig)
+    }
+}
+
 /// Where a board keeps its plan, for the host's flashing and emulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PlanRegion {

@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{id, key, plan, public, sign, CutFlash, Mps2, REGION};
+use common::{id, key, plan, public, sign, CutFlash, MPS2, REGION};
 use embedded_storage::nor_flash::NorFlash;
 use gwn_firmware::store::ram::RamFlash;
 use gwn_firmware::store::{Mapped, Store};
@@ -30,14 +30,14 @@ fn upload<F: NorFlash + Mapped>(
         let next = u.chunk(store, (k * CHUNK) as u32, chunk)?;
         assert_eq!(next as usize, (k * CHUNK + chunk.len()).min(image.len()));
     }
-    u.commit(store, &Mps2)
+    u.commit(store, &MPS2)
 }
 
 /// The id of the plan the controller boots from `memory`.
 fn running(memory: &mut [u8], keys: &[[u8; 32]]) -> u32 {
     let mut store = Store::new(RamFlash::new(memory), keys).unwrap();
-    let booted = store.boot(&Mps2).expect("a plan boots");
-    store.open(booted.slot, &Mps2, None).unwrap().plan.id()
+    let booted = store.boot(&MPS2).expect("a plan boots");
+    store.open(booted.slot, &MPS2, None).unwrap().plan.id()
 }
 
 /// A region as a probe flashes it: one image at its start, erased beyond.
@@ -137,11 +137,11 @@ fn a_slot_refused_at_boot_falls_back_and_says_so() {
         .slots[usize::from(slot)];
     m[at as usize + 60] ^= 0x10;
     let mut s = Store::new(RamFlash::new(&mut m), &keys).unwrap();
-    let booted = s.boot(&Mps2).unwrap();
+    let booted = s.boot(&MPS2).unwrap();
     assert_eq!(booted.slot, 1 - slot);
     assert_eq!(booted.fell_back, Some(Code::BadSignature));
     // The journal remembers, and the next boot goes straight there.
-    let again = s.boot(&Mps2).unwrap();
+    let again = s.boot(&MPS2).unwrap();
     assert_eq!(
         (again.slot, again.fell_back),
         (1 - slot, Some(Code::BadSignature))
@@ -187,7 +187,7 @@ fn updates_refuse_bad_chunks_and_bad_plans_and_leave_the_old_plan() {
         Code::BadChunk
     );
     // A commit without every chunk.
-    assert_eq!(u.commit(&mut s, &Mps2).unwrap_err(), Code::Incomplete);
+    assert_eq!(u.commit(&mut s, &MPS2).unwrap_err(), Code::Incomplete);
     // Whole uploads the controller refuses, each with its code.
     let mut forged = sign(&table, &stranger, 70, board);
     forged[8..16].copy_from_slice(&public(&k)[..8]);
@@ -209,7 +209,7 @@ fn updates_refuse_bad_chunks_and_bad_plans_and_leave_the_old_plan() {
             *code,
             "case {n}"
         );
-        assert_eq!(s.boot(&Mps2).unwrap().slot, 0);
+        assert_eq!(s.boot(&MPS2).unwrap().slot, 0);
     }
     assert_eq!(running(&mut m, &keys), old_id);
     // And the good one goes through.

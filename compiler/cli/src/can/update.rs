@@ -363,7 +363,7 @@ pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
             a.can,
             keys.len()
         );
-        let board = crate::emulate::host::HostBoard;
+        let board = crate::emulate::host::HOST_BOARD;
         let flash = &a.flash;
         let busy = gwn_runtime::Code::UpdateBusy.number();
         let mut last = Instant::now();

@@ -2,38 +2,26 @@
 //! the host, in a thread; its serial port is one end of a socket pair.
 
 use crate::io::{Failure, Input};
-use gwn_firmware::board::{built_for, check_rig_section, PLAN_REGIONS};
+use gwn_firmware::board::{CoSim, PLAN_REGIONS};
 use gwn_firmware::link::Link;
 use gwn_firmware::store::ram::RamFlash;
 use gwn_firmware::store::Store;
 use gwn_firmware::Timeouts;
 use gwn_runtime::clock::HostClock;
 use gwn_runtime::envelope::PublicKey;
-use gwn_runtime::{Code, DomainKind};
+use gwn_runtime::Code;
 use std::io::{ErrorKind, Read, Write};
 use std::os::unix::net::UnixStream;
 use std::path::Path;
 
 /// The host as a board: it runs what this build of the application
-/// accepts and checks rig sections as the co-simulation board does.
-pub struct HostBoard;
-
-impl gwn_firmware::Board for HostBoard {
-    fn name(&self) -> &'static str {
-        "host"
-    }
-    /// It stands in for the board whose memory map it emulates, so that a
-    /// plan signed for that board runs here first.
-    fn signed_for(&self) -> &'static str {
-        PLAN_REGIONS[0].board
-    }
-    fn runs(&self, kind: DomainKind) -> bool {
-        built_for(kind)
-    }
-    fn check_rig(&self, kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
-        check_rig_section(kind, rig)
-    }
-}
+/// accepts and checks rig sections as the co-simulation board does; it
+/// stands in for the board whose memory map it emulates, so that a plan
+/// signed for that board runs here first.
+pub const HOST_BOARD: CoSim = CoSim {
+    name: "host",
+    signed_for: PLAN_REGIONS[0].board,
+};
 
 struct Port(UnixStream);
 
@@ -106,7 +94,7 @@ pub fn start(
         let mut link = Link::new(Port(controller), HostClock::start());
         let status = match Store::new(RamFlash::new(&mut region), &keys) {
             Some(mut store) => {
-                gwn_firmware::serve(&mut store, &HostBoard, &mut link, &Timeouts::default())
+                gwn_firmware::serve(&mut store, &HOST_BOARD, &mut link, &Timeouts::default())
             }
             None => Code::Oversize.number(),
         };

@@ -9,26 +9,16 @@
 
 use ed25519_dalek::{Signer, SigningKey};
 use embedded_storage::nor_flash::{ErrorType, NorFlash, ReadNorFlash};
+use gwn_firmware::board::CoSim;
 use gwn_firmware::store::ram::{FlashError, RamFlash, ERASE_BYTES, WRITE_BYTES};
 use gwn_firmware::store::Mapped;
-use gwn_firmware::Board;
 use gwn_runtime::envelope::{self, PublicKey};
-use gwn_runtime::{Code, DomainKind};
 
 /// The emulated board, as the host build of the application is.
-pub struct Mps2;
-
-impl Board for Mps2 {
-    fn name(&self) -> &'static str {
-        "mps2-an386"
-    }
-    fn runs(&self, kind: DomainKind) -> bool {
-        gwn_firmware::board::built_for(kind)
-    }
-    fn check_rig(&self, kind: DomainKind, rig: &[u8]) -> Result<(), Code> {
-        gwn_firmware::board::check_rig_section(kind, rig)
-    }
-}
+pub const MPS2: CoSim = CoSim {
+    name: "mps2-an386",
+    signed_for: "mps2-an386",
+};
 
 /// The PLAN region's size on mps2-an386.
 pub const REGION: usize = 64 * 1024;
