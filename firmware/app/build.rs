@@ -36,13 +36,19 @@ fn main() -> Result<(), String> {
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let (start, len) = memory_x::region(&script, "PLAN")
             .ok_or_else(|| format!("{}: no PLAN region", path.display()))?;
+        let erase = memory_x::symbol(&script, "__plan_erase").ok_or_else(|| {
+            format!(
+                "{}: no __plan_erase (the store's erase unit)",
+                path.display()
+            )
+        })?;
         let keys = match memory_x::region(&script, "KEYS") {
             Some((at, len)) => format!("Some(({at:#010x}, {len}))"),
             None => "None".into(),
         };
         let _ = writeln!(
             out,
-            "    PlanRegion {{ board: {name:?}, start: {start:#010x}, len: {len}, keys: {keys} }},"
+            "    PlanRegion {{ board: {name:?}, start: {start:#010x}, len: {len}, erase: {erase}, keys: {keys} }},"
         );
     }
     out.push_str("];\n");

@@ -59,12 +59,12 @@ pub fn base(text: Option<&str>) -> Result<Base, Failure> {
 /// and as HEX records from `base` if asked.
 pub fn image(table: &[u8], format: Format, base: &Base) -> Result<Vec<u8>, Failure> {
     if let Some(r) = &base.region {
-        if table.len() > r.len as usize {
+        if table.len() > r.slot_len() as usize {
             // The board's region is a limit, like the format's (exit 4).
             return Err(Failure::limit(format!(
-                    "the plan is {} bytes, more than the {} bytes of {}'s PLAN region (--base ADDR places it elsewhere; nothing was written)",
+                    "the plan is {} bytes, more than the {} bytes of a plan slot in {}'s PLAN region (--base ADDR places it elsewhere; nothing was written)",
                     table.len(),
-                    r.len,
+                    r.slot_len(),
                     r.board
                 ),
             ));

@@ -23,8 +23,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Format::Bin)]
     format: Format,
     /// The PLAN address: a board (mps2-an386, stm32f407) or an address
-    /// (0x080E0000). Default: mps2-an386's, 0x00030000. The plan must fit
-    /// the board's region.
+    /// (0x08080000). Default: mps2-an386's, 0x00030000. The plan must fit
+    /// a plan slot of the board's region (docs/updates.md).
     #[arg(long, value_name = "ADDR|BOARD")]
     base: Option<String>,
     /// Print a machine-readable summary on stdout.

@@ -90,7 +90,7 @@ fn plans_are_written_as_intel_hex_at_the_plan_address() {
         .arg(&bin)
         .assert()
         .success();
-    for (base, address) in [("stm32f407", 0x080E_0000u32), ("0x00030000", 0x0003_0000)] {
+    for (base, address) in [("stm32f407", 0x0808_0000u32), ("0x00030000", 0x0003_0000)] {
         gwn()
             .args(["plan", &plan_path("tray-rectangle.toml"), "--format", "hex"])
             .args(["--base", base, "-o"])

@@ -1,4 +1,4 @@
-//! Reads a region of a board's `memory.x` (shared by build.rs, which makes
+//! Reads a region or a symbol of a board's `memory.x` (shared by build.rs, which makes
 //! `board::PLAN_REGIONS` from the boards' scripts, and its test).
 
 /// `ORIGIN` and `LENGTH` of region `name` in a linker script: hexadecimal
@@ -14,6 +14,16 @@ pub fn region(script: &str, name: &str) -> Option<(u32, u32)> {
         number(v.split([',', ' ']).next()?)
     };
     Some((field("ORIGIN")?, field("LENGTH")?))
+}
+
+/// The value of symbol `name` assigned in a linker script (`name = 4K;`).
+pub fn symbol(script: &str, name: &str) -> Option<u32> {
+    let line = script.lines().find_map(|l| {
+        l.trim_start()
+            .strip_prefix(name)
+            .and_then(|rest| rest.trim_start().strip_prefix('='))
+    })?;
+    number(line.trim().trim_end_matches(';').trim())
 }
 
 fn number(v: &str) -> Option<u32> {

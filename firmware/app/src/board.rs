@@ -86,9 +86,19 @@ pub struct PlanRegion {
     pub start: u32,
     /// Its length in bytes.
     pub len: u32,
+    /// The erase unit of its flash, as the plan store uses it (its
+    /// memory.x's `__plan_erase`).
+    pub erase: u32,
     /// The key region (start, length), on a board that reads its keys
     /// from one ([`crate::keyring`]).
     pub keys: Option<(u32, u32)>,
+}
+
+impl PlanRegion {
+    /// The largest plan (signed or not) the region's store holds: one slot.
+    pub fn slot_len(&self) -> u32 {
+        crate::layout::Layout::split(self.len, self.erase).map_or(0, |l| l.slot_len())
+    }
 }
 
 // Each board's memory.x is the owner of its PLAN region: build.rs reads them.

@@ -26,6 +26,7 @@
 pub mod board;
 pub mod boot;
 pub mod keyring;
+pub mod layout;
 pub mod link;
 pub mod local;
 pub mod protocol;

@@ -14,6 +14,8 @@ MEMORY
 }
 
 __plan_start = ORIGIN(PLAN);
+/* The store's erase unit: that of its flash model (store::ram). */
+__plan_erase = 4K;
 __plan_end = ORIGIN(PLAN) + LENGTH(PLAN);
 __bench_config = ORIGIN(BENCH);
 __keys_start = ORIGIN(KEYS);

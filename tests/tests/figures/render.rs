@@ -185,9 +185,9 @@ fn planner(r: &Records) -> Result<String> {
         met(ihi <= 8.0)
     ));
     out.push_str(&format!(
-        "- At the {llo:.1} to {lhi:.1} bytes per node of the tables of 100 nodes or more, mps2-an386's 64 KiB PLAN region holds plans of about {} to {} nodes and the STM32F407's 128 KiB about {} to {} (the format's limit is 65,534 nodes).",
-        holds(65536.0, lhi),
-        holds(65536.0, llo),
+        "- At the {llo:.1} to {lhi:.1} bytes per node of the tables of 100 nodes or more, a plan slot of mps2-an386 (28 KiB: its 64 KiB PLAN region holds two and the journal) holds plans of about {} to {} nodes and one of the STM32F407 (128 KiB) about {} to {} (the format's limit is 65,534 nodes).",
+        holds(28672.0, lhi),
+        holds(28672.0, llo),
         holds(131072.0, lhi),
         holds(131072.0, llo)
     ));

@@ -8,6 +8,7 @@
 //! record fails its CRC and is passed over; an interrupted erase touches
 //! only the unit that does not hold the record in force.
 
+pub use crate::layout::Units;
 use gwn_runtime::table::crc32;
 
 pub const RECORD_BYTES: usize = 32;
@@ -78,13 +79,6 @@ impl Record {
             len: word(5)?,
         })
     }
-}
-
-/// Where the journal's units are in the flash, and each unit's size.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Units {
-    pub at: [u32; 2],
-    pub len: u32,
 }
 
 /// The record in force, and where it is: `(unit, index)`.

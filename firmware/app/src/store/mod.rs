@@ -20,51 +20,16 @@ pub mod journal;
 pub mod ram;
 
 use crate::board::Board;
+pub use crate::layout::Layout;
 use embedded_storage::nor_flash::NorFlash;
 use gwn_runtime::envelope::{self, Opened, PublicKey, Trust};
 use gwn_runtime::Code;
-use journal::{Record, Units};
+use journal::Record;
 
 /// A flash whose contents can also be read in place (memory-mapped), as
 /// the loader needs one contiguous slice.
 pub trait Mapped {
     fn mapped(&self) -> &[u8];
-}
-
-/// Where the slots and the journal are, in bytes from the flash's start.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Layout {
-    pub slots: [(u32, u32); 2],
-    pub units: Units,
-}
-
-impl Layout {
-    /// Two slots and two journal units of `erase` bytes in `len` bytes;
-    /// `None` if that leaves a slot under one erase unit.
-    pub fn split(len: u32, erase: u32) -> Option<Layout> {
-        let units = Units {
-            at: [len.checked_sub(2 * erase)?, len.checked_sub(erase)?],
-            len: erase,
-        };
-        let slot = units.at[0] / 2 / erase * erase;
-        (slot >= erase).then_some(Layout {
-            slots: [(0, slot), (slot, slot)],
-            units,
-        })
-    }
-
-    pub fn slot_len(&self) -> u32 {
-        self.slots[0].1
-    }
-
-    /// Where slot `slot` (0 or 1; odd numbers are 1) starts, and its length.
-    pub fn slot_at(&self, slot: u8) -> (u32, u32) {
-        if slot & 1 == 0 {
-            self.slots[0]
-        } else {
-            self.slots[1]
-        }
-    }
 }
 
 /// How a boot went.

@@ -1,6 +1,8 @@
 //! The controller firmware for an STM32F407 (STM32F4DISCOVERY, 8 MHz
-//! crystal, 168 MHz core): it runs the plan flashed to its own sector
-//! (PLAN, sector 11), a tray plan on two hobby servos and four
+//! crystal, 168 MHz core): it runs the plan in force in its plan store
+//! (PLAN, sectors 8 to 11: two slots and the journal, `gwn_firmware::store`,
+//! through the HAL's sector flash; signed by one of the keys built into
+//! the image, `GWN_STM32_KEYS`, if any), a tray plan on two hobby servos and four
 //! optical-interrupt beams, a squeeze plan on a parallel-jaw gripper over
 //! CAN1 (the runtime's `GripperRig` on bxcan, `docs/can-protocol.md`), and
 //! logs each step on USART2. Pins and flashing: `docs/firmware.md`.
@@ -9,10 +11,12 @@
 
 use core::cell::Cell;
 use cortex_m_rt::entry;
+use gwn_firmware::store::Store;
 use gwn_runtime::gripper::frame::NodeId;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
 use gwn_runtime::tray::{TrayConfig, TrayRig};
 use gwn_runtime::{Clock, Code, DomainKind, Either};
+use stm32f4xx_hal::flash::LockedFlash;
 use stm32f4xx_hal::rcc::Config;
 use stm32f4xx_hal::timer::Counter;
 use stm32f4xx_hal::{pac, prelude::*};
@@ -79,21 +83,21 @@ impl Clock for Ticks {
     }
 }
 
+mod plan_flash;
+
+// The public keys built into the image (build.rs, from GWN_STM32_KEYS).
+include!(concat!(env!("OUT_DIR"), "/keys.rs"));
+
 extern "C" {
     static __plan_start: u8;
     static __plan_end: u8;
 }
 
-/// The PLAN flash sector, whatever it holds.
-fn plan_region() -> &'static [u8] {
-    let start = core::ptr::addr_of!(__plan_start);
-    let end = core::ptr::addr_of!(__plan_end);
-    // SAFETY: the linker script delimits PLAN (flash sector 11); the
-    // firmware never writes it, and any byte pattern is a valid `u8`.
-    #[allow(unsafe_code)]
-    unsafe {
-        core::slice::from_raw_parts(start, (end as usize).saturating_sub(start as usize))
-    }
+/// The PLAN region's start and length, from the linker script.
+fn plan_region() -> (u32, u32) {
+    let start = core::ptr::addr_of!(__plan_start) as u32;
+    let end = core::ptr::addr_of!(__plan_end) as u32;
+    (start, end.saturating_sub(start))
 }
 
 /// CAN1 on PD0 (RX) and PD1 (TX) at 500 kbit/s, accepting every frame:
@@ -182,13 +186,27 @@ fn main() -> ! {
         ))),
         DomainKind::Finite => Err(Code::WrongDomain),
     };
+    let (start, len) = plan_region();
+    let Some(flash) = plan_flash::PlanFlash::new(LockedFlash::new(dp.FLASH), start, len) else {
+        park()
+    };
+    let Some(mut store) = Store::new(flash, &KEYS) else {
+        park()
+    };
+    // The slot in force, or the other if it is refused (the journal then
+    // records the switch back); run_local opens it as boot does.
+    let slot = store.boot(&Stm32f407).map_or(store.active(), |b| b.slot);
+    let region = store.slot(slot);
     match dp.USART2.tx(gpioa.pa2, 115_200.bps(), &mut rcc) {
         Ok(mut log) => {
-            let s = gwn_firmware::run_local(plan_region(), &Stm32f407, &[], rig, &mut log);
+            if KEYS.is_empty() {
+                let _ = core::fmt::Write::write_str(&mut log, "no keys: unsigned plans run\r\n");
+            }
+            let s = gwn_firmware::run_local(region, &Stm32f407, &KEYS, rig, &mut log);
             let _ = core::fmt::Write::write_fmt(&mut log, format_args!("exit status {s}\r\n"));
         }
         Err(_) => {
-            gwn_firmware::run_local(plan_region(), &Stm32f407, &[], rig, &mut NoLog);
+            gwn_firmware::run_local(region, &Stm32f407, &KEYS, rig, &mut NoLog);
         }
     }
     park()
