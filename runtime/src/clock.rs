@@ -8,6 +8,14 @@ pub trait Clock {
     fn idle(&mut self) {}
 }
 
+/// A clock shared by reference (a rig lent the controller's clock for one
+/// run); idling through a shared reference does not wait.
+impl<K: Clock + ?Sized> Clock for &K {
+    fn now_ms(&self) -> u32 {
+        (**self).now_ms()
+    }
+}
+
 /// A host's clock (feature `std`): milliseconds since it was started;
 /// idling sleeps 200 µs.
 #[cfg(feature = "std")]

@@ -364,25 +364,29 @@ fn uploads_recover_from_the_wire_and_refusals_keep_the_old_plan() {
     assert_eq!((code, &r["running"]), (3, &running), "{r}");
 }
 
-/// QEMU with its UART and monitor on Unix sockets, the region and keys
-/// loaded.
+/// QEMU with its UART on a Unix socket (or a pseudo-terminal, as a USB
+/// serial adapter's tty would be) and its monitor on a Unix socket, the
+/// region and keys loaded.
 struct Qemu {
     child: std::process::Child,
     dir: tempfile::TempDir,
+    uart: PathBuf,
 }
 
 impl Qemu {
-    fn start(region: &Path, keys: &Path) -> Qemu {
+    fn with_uart(region: &Path, keys: &Path, pty: bool) -> Qemu {
         let dir = tempfile::tempdir().unwrap();
         let uart = dir.path().join("uart");
         let monitor = dir.path().join("monitor");
-        let child = std::process::Command::new(qemu_bin())
+        let chardev = if pty {
+            "pty,id=u0".to_string()
+        } else {
+            format!("socket,id=u0,path={},server=on,wait=off", uart.display())
+        };
+        let mut child = std::process::Command::new(qemu_bin())
             .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
             .args(["-semihosting-config", "enable=on,target=native", "-chardev"])
-            .arg(format!(
-                "socket,id=u0,path={},server=on,wait=off",
-                uart.display()
-            ))
+            .arg(chardev)
             .args(["-serial", "chardev:u0", "-monitor"])
             .arg(format!("unix:{},server=on,wait=off", monitor.display()))
             .arg("-kernel")
@@ -398,20 +402,49 @@ impl Qemu {
                 keys.display()
             ))
             .stdin(std::process::Stdio::null())
-            .stdout(std::process::Stdio::null())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
+        // QEMU's output, read to its end (never closed under it); a pty's
+        // name comes on it: "char device redirected to /dev/pts/N (label u0)".
+        let (tx, rx) = std::sync::mpsc::channel();
+        let out: [Box<dyn std::io::Read + Send>; 2] = [
+            Box::new(child.stdout.take().unwrap()),
+            Box::new(child.stderr.take().unwrap()),
+        ];
+        for stream in out {
+            let tx = tx.clone();
+            std::thread::spawn(move || {
+                use std::io::BufRead;
+                for line in std::io::BufReader::new(stream)
+                    .lines()
+                    .map_while(Result::ok)
+                {
+                    if let Some(at) = line.find("/dev/pts/") {
+                        let name = line[at..].split_whitespace().next().unwrap_or("");
+                        let _ = tx.send(PathBuf::from(name));
+                    }
+                }
+            });
+        }
+        let uart = if pty {
+            rx.recv_timeout(Duration::from_secs(10))
+                .expect("QEMU names its pty")
+        } else {
+            uart
+        };
         for _ in 0..100 {
             if uart.exists() && monitor.exists() {
                 break;
             }
             std::thread::sleep(Duration::from_millis(50));
         }
-        Qemu { child, dir }
+        Qemu { child, dir, uart }
     }
 
     fn uart(&self) -> PathBuf {
-        self.dir.path().join("uart")
+        self.uart.clone()
     }
 
     /// Stops the machine, saves the PLAN region to `to` and kills QEMU:
@@ -438,6 +471,7 @@ impl Qemu {
 /// An update into the firmware in QEMU, the machine cut off mid-update
 /// (after some chunks) and after the commit, restarted from its memory:
 /// the old plan runs after the first cut, the new one after the second.
+/// The first goes over a Unix socket, the second over a pseudo-terminal.
 #[test]
 #[ignore = "needs the firmware and QEMU: scripts/test runs it"]
 fn qemu_power_cut_mid_update_leaves_the_old_plan() {
@@ -459,8 +493,9 @@ fn qemu_power_cut_mid_update_leaves_the_old_plan() {
     let crc = gwn_runtime::table::crc32(&key_region);
     key_region.extend_from_slice(&crc.to_le_bytes());
     std::fs::write(&keys, &key_region).unwrap();
+    // The second upload over a tty: `gwn upload --serial` sets it raw.
     for (cut, want) in [(Some("cut=9"), "cam-dial"), (None, "tray-beam-calibrate")] {
-        let q = Qemu::start(&region, &keys);
+        let q = Qemu::with_uart(&region, &keys, cut.is_none());
         let mut a = vec![
             "upload".to_string(),
             new.display().to_string(),

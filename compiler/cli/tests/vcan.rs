@@ -412,3 +412,94 @@ fn plan_updates_cross_a_flooded_bus() {
     let (code, out, err) = gwn_out(&a);
     assert_eq!(code, 0, "{out}{err}");
 }
+
+/// A cell's controller on the host (`gwn controller --run`: the loop the
+/// STM32F407 firmware runs, `gwn_firmware::cell`). Blank at first, it
+/// takes a squeeze plan over the bus and runs it on `gwn gripper-sim` over
+/// that same bus, then takes a second (the same task planned without its
+/// sensor) and runs that. Its heartbeat between the runs keeps the
+/// gripper from taking it for lost.
+#[test]
+fn a_cell_runs_each_plan_it_takes_on_the_bus_it_shares() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let key = d.join("k");
+    let (code, _, err) = gwn_out(&["keygen".as_ref(), "-o".as_ref(), key.as_os_str()]);
+    assert_eq!(code, 0, "{err}");
+    let task = plans().join("squeeze-sensing.toml");
+    let blind = d.join("blind.gwn");
+    let a: [&std::ffi::OsStr; 5] = [
+        "plan".as_ref(),
+        task.as_ref(),
+        "--no-sensing".as_ref(),
+        "-o".as_ref(),
+        blind.as_ref(),
+    ];
+    let (code, _, err) = gwn_out(&a);
+    assert_eq!(code, 0, "{err}");
+    let first = signed(d, "squeeze-sensing", &key, 1);
+    let second = d.join("blind.signed");
+    let a: [&std::ffi::OsStr; 8] = [
+        "sign".as_ref(),
+        blind.as_ref(),
+        "--key".as_ref(),
+        key.as_ref(),
+        "-o".as_ref(),
+        second.as_ref(),
+        "--sequence".as_ref(),
+        "2".as_ref(),
+    ];
+    let (code, _, err) = gwn_out(&a);
+    assert_eq!(code, 0, "{err}");
+    let sim = Process::new(gwn())
+        .args(["gripper-sim", "--can", &iface(), "--node", "51"])
+        .args(["--controller", "52", "--orientation", "40"])
+        .args(["--idle-secs", "8", "--json"])
+        .arg(&task)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .unwrap();
+    let flash = d.join("flash");
+    let controller = Process::new(gwn())
+        .args(["controller", "--can", &iface(), "--node", "52", "--run"])
+        .args(["--gripper", "51", "--updates", "2", "--for", "90"])
+        .arg("--flash")
+        .arg(&flash)
+        .arg("--key")
+        .arg(d.join("k.pub"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let reports = [&first, &second].map(|plan| {
+        let r = can_upload(plan, "52", &[]);
+        // Longer than the gripper's 500 ms watch between the runs.
+        std::thread::sleep(Duration::from_millis(1500));
+        r
+    });
+    let out = controller.wait_with_output().unwrap();
+    let log = String::from_utf8_lossy(&out.stderr);
+    let mut ids = Vec::new();
+    for r in &reports {
+        assert_eq!(r["refused"], serde_json::Value::Null, "{r}\n{log}");
+        assert_eq!(r["running"], r["plan_id"], "{r}\n{log}");
+        let id = r["running"].as_str();
+        ids.push(id.unwrap_or_else(|| panic!("{r}\n{log}")).to_string());
+    }
+    assert_ne!(ids[0], ids[1]);
+    assert!(out.status.success(), "{log}");
+    // Blank: refused; then each plan put in force and run to its end.
+    assert!(log.contains("host: plan refused"), "{log}");
+    for id in &ids {
+        let runs = format!("host: plan {id}, domain Squeeze");
+        assert!(log.contains(&runs), "{id} did not run: {log}");
+    }
+    assert_eq!(log.matches("exit status 0").count(), 2, "{log}");
+    // Every squeeze of both runs was taken: the gripper had not latched
+    // a lost heartbeat between them (it does once the controller exits).
+    let summary: serde_json::Value =
+        serde_json::from_slice(&sim.wait_with_output().unwrap().stdout).unwrap();
+    assert_eq!(summary["squeezes"], 6, "{summary}\n{log}");
+}

@@ -17,7 +17,8 @@
 //!
 //! A board drives its rig over a serial link to a host that plays nature
 //! (co-simulation: [`link`], [`serve`]), or drives real actuators
-//! ([`run_local`]). The link's frames ([`protocol`]) are postcard, CRC-32 and
+//! ([`run_local`]), and then takes updates over CAN between runs
+//! ([`cell`]). The link's frames ([`protocol`]) are postcard, CRC-32 and
 //! COBS. All buffers are `heapless`, nothing allocates, and plan data
 //! cannot reach a panic (the lints deny every panicking construct).
 //! Compiled for the host, the same code is `gwn emulate --host`.
@@ -25,6 +26,7 @@
 
 pub mod board;
 pub mod boot;
+pub mod cell;
 pub mod keyring;
 pub mod layout;
 pub mod link;

@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{id, key, plan, public, sign, CutFlash, MPS2, REGION};
+use common::{id, key, plan, public, sign, CutFlash, Tear, MPS2, REGION};
 use embedded_storage::nor_flash::NorFlash;
 use gwn_firmware::store::ram::RamFlash;
 use gwn_firmware::store::{Mapped, Store};
@@ -84,11 +84,12 @@ fn a_power_cut_at_any_write_or_erase_leaves_the_old_plan_or_the_new() {
     for (name, base) in [("probe", &probe), ("updated", &updated), ("full", &full)] {
         assert_eq!(running(&mut base.clone(), &keys), id(&old_table), "{name}");
         let mut m = base.clone();
-        let mut clean = Store::new(CutFlash::new(&mut m, usize::MAX, false), &keys).unwrap();
+        let mut clean = Store::new(CutFlash::new(&mut m, usize::MAX, Tear::None), &keys).unwrap();
         upload(&mut clean, &new, 77).unwrap();
         let n = clean.flash.ops;
         for budget in 0..=n {
-            for torn in [false, true] {
+            let seed = budget as u64 + 1;
+            for torn in [Tear::None, Tear::Half, Tear::Bits(seed)] {
                 let mut m = base.clone();
                 {
                     let f = CutFlash::new(&mut m, budget, torn);
@@ -101,7 +102,7 @@ fn a_power_cut_at_any_write_or_erase_leaves_the_old_plan_or_the_new() {
                 assert_eq!(
                     now,
                     id(want),
-                    "{name}: cut after {budget} of {n} (torn {torn})"
+                    "{name}: cut after {budget} of {n} ({torn:?})"
                 );
                 // Nothing is wedged: the next update goes through.
                 let mut s = Store::new(RamFlash::new(&mut m), &keys).unwrap();
@@ -112,7 +113,7 @@ fn a_power_cut_at_any_write_or_erase_leaves_the_old_plan_or_the_new() {
         }
         println!(
             "{name}: {n} writes and erases in the update, {} cut points",
-            2 * (n + 1)
+            3 * (n + 1)
         );
     }
     println!("{cases} cut points in all");

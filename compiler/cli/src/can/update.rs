@@ -3,13 +3,15 @@
 //! `gwn controller --can IFACE` (the controller application's update
 //! server compiled for the host, its flash in a file).
 
-use super::{node, open, CONTROLLER_NODE};
+use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
 use crate::emulate::report::{refusal, Faults, UploadReport};
 use crate::io::{note, outln, write, Failure, Input};
+use gwn_firmware::cell::Lent;
 use gwn_firmware::store::Mapped;
-use gwn_firmware::update::can::{serve_can, CanServer};
+use gwn_firmware::update::can::CanServer;
 use gwn_firmware::update::sdo::{self, Request, Response, BLOCK, SEGMENT};
 use gwn_runtime::clock::HostClock;
+use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
 use gwn_runtime::table::crc32;
 use socketcan::{CanFrame, CanSocket, EmbeddedFrame, Socket, StandardId};
 use std::path::PathBuf;
@@ -151,13 +153,21 @@ pub fn upload(
         Duration::from_secs(1),
         &|r| matches!(r, Response::State { .. }),
         report,
-    )?;
-    if let Response::State {
-        plan_id, fell_back, ..
-    } = state
-    {
-        report.running = (plan_id != 0).then(|| format!("{plan_id:08x}"));
-        report.fell_back = (fell_back != 0).then(|| refusal(fell_back));
+    );
+    match state {
+        Ok(Response::State {
+            plan_id, fell_back, ..
+        }) => {
+            report.running = (plan_id != 0).then(|| format!("{plan_id:08x}"));
+            report.fell_back = (fell_back != 0).then(|| refusal(fell_back));
+        }
+        // A cell's controller runs the new plan at once and answers only
+        // after the run: DONE has said which plan is in force.
+        Err(e) if report.running.is_some() => {
+            note!("gwn upload: {e} to STATUS (running a plan?); DONE named the plan in force");
+        }
+        Err(e) => return Err(e),
+        Ok(_) => {}
     }
     report.frames = bus.frames;
     report.wire_bytes = bus.frames * 8;
@@ -241,8 +251,9 @@ fn transfer(
         token,
     };
     match bus.ask(end, ack_wait * 40, &mine, report)? {
-        Response::Done { .. } => {
+        Response::Done { plan_id, .. } => {
             report.slot = Some(0);
+            report.running = Some(format!("{plan_id:08x}"));
             Ok(())
         }
         Response::Aborted { code, .. } => {
@@ -318,7 +329,8 @@ pub struct ControllerArgs {
     /// The SocketCAN interface (vcan0, can0).
     #[arg(long, value_name = "IFACE")]
     can: String,
-    /// Its node id (updates on 0x600 + id, answers on 0x580 + id).
+    /// Its node id (updates on 0x600 + id, answers on 0x580 + id; its
+    /// heartbeat, with --run, on 0x700 + id).
     #[arg(long, default_value_t = CONTROLLER_NODE)]
     node: u8,
     /// Its PLAN region (`gwn upload --emulated --flash`'s format), read
@@ -330,6 +342,22 @@ pub struct ControllerArgs {
     /// unsigned plans.
     #[arg(long, value_name = "KEY.pub")]
     key: Vec<PathBuf>,
+    /// Run the plan in force at start and after each update put in force,
+    /// as a cell's controller does (the STM32F407 firmware's loop): a
+    /// squeeze plan on the gripper at --gripper over the same bus (`gwn
+    /// gripper-sim`, say). Without, it only logs the plan it would run.
+    #[arg(long)]
+    run: bool,
+    /// With --run: the gripper's node id.
+    #[arg(long, default_value_t = GRIPPER_NODE)]
+    gripper: u8,
+    /// With --run: the gripper's encoder calibration (a plan made for
+    /// another is refused).
+    #[arg(long, default_value_t = 1000.0)]
+    counts_per_mm: f32,
+    /// With --run: the widest the jaws open (mm).
+    #[arg(long, default_value_t = 200.0)]
+    max_width_mm: f32,
     /// Stop after this many seconds (default: on Ctrl-C only).
     #[arg(long, value_name = "SECS")]
     r#for: Option<f64>,
@@ -339,18 +367,80 @@ pub struct ControllerArgs {
     updates: Option<usize>,
 }
 
-/// `gwn controller --can`: the controller's update server on a host.
+/// The controller's log lines (the firmware's, ending in CR LF) on stderr.
+struct Log;
+
+impl std::fmt::Write for Log {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        use std::io::Write as _;
+        let _ = std::io::stderr().write_all(s.replace('\r', "").as_bytes());
+        Ok(())
+    }
+}
+
+/// What the controller does with the plan in force: runs it on the
+/// gripper (--run) or names it.
+struct Runner<'k> {
+    run: bool,
+    keys: &'k [gwn_runtime::envelope::PublicKey],
+    calibration: Calibration,
+    gripper: gwn_runtime::gripper::frame::NodeId,
+    controller: gwn_runtime::gripper::frame::NodeId,
+}
+
+impl Runner<'_> {
+    fn run(&self, region: &[u8], can: &mut CanSocket, clock: &HostClock, log: &mut Log) -> u8 {
+        let board = crate::emulate::host::HOST_BOARD;
+        if !self.run {
+            return name_plan(region, &board, self.keys, log);
+        }
+        // The bus lent to the gripper rig for this run only.
+        let rig = |plan: &gwn_runtime::Plan<'_>| {
+            if plan.domain() != gwn_runtime::DomainKind::Squeeze {
+                return Err(gwn_runtime::Code::WrongDomain);
+            }
+            self.calibration.check(plan.rig_config())?;
+            let (timing, can) = (Timing::default(), can);
+            Ok(GripperRig::new(
+                Lent(can),
+                clock,
+                self.gripper,
+                self.controller,
+                self.calibration,
+                timing,
+            ))
+        };
+        gwn_firmware::run_local(region, &board, self.keys, rig, log)
+    }
+}
+
+/// `gwn controller --can`: the controller application's cell loop on a
+/// host ([`gwn_firmware::cell`]): the plan in force run (with --run) or
+/// named, then updates served, and again after each one put in force.
 pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
     let keys = crate::keys::read_public(&a.key, input)?;
     let mut region = crate::emulate::host::read_flash(Some(&a.flash), input)?;
-    let node_id = node(a.node, "--node")?.id();
+    let node_id = node(a.node, "--node")?;
+    let runner = Runner {
+        run: a.run,
+        keys: &keys,
+        calibration: Calibration {
+            counts_per_mm: a.counts_per_mm,
+            max_width_mm: a.max_width_mm,
+            wrist_min_deg: 0.0,
+            wrist_max_deg: 180.0,
+        },
+        gripper: node(a.gripper, "--gripper")?,
+        controller: node_id,
+    };
     let mut sock = open(&a.can)?;
     let until = a
         .r#for
         .map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
     let mut ended = 0usize;
-    let mut server = CanServer::new(node_id);
-    let mut clock = HostClock::start();
+    let mut server = CanServer::new(node_id.id());
+    // With a gripper on the bus, the controller beats between runs too.
+    server.heartbeat_ms = a.run.then_some(Timing::default().heartbeat_ms);
     let mut saved = Ok(());
     {
         let mut store = gwn_firmware::store::Store::new(
@@ -359,41 +449,43 @@ pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
         )
         .ok_or_else(|| Failure::input("the PLAN region is too small for a store".into()))?;
         note!(
-            "controller: node {node_id} on {}, {} keys; serving updates",
+            "controller: node {} on {}, {} keys; serving updates",
+            node_id.id(),
             a.can,
             keys.len()
         );
-        let board = crate::emulate::host::HOST_BOARD;
         let flash = &a.flash;
         let busy = gwn_runtime::Code::UpdateBusy.number();
-        let mut last = Instant::now();
-        let served = serve_can(
-            &mut sock,
-            &mut server,
+        // The last answer or run: the quiet second is counted from it.
+        let last = std::cell::Cell::new(Instant::now());
+        let served = gwn_firmware::cell::cell(
             &mut store,
-            (&board, &mut clock),
-            5_000,
+            &crate::emulate::host::HOST_BOARD,
+            (&mut sock, &mut server),
+            &mut HostClock::start(),
+            &mut Log,
+            |region, can, clock, log| {
+                let status = runner.run(region, can, clock, log);
+                last.set(Instant::now());
+                status
+            },
             |store, answer| {
                 if answer.is_some() {
-                    last = Instant::now();
+                    last.set(Instant::now());
                 }
                 match answer {
-                    Some(Response::Done { plan_id, .. }) => {
-                        note!("controller: plan {plan_id:08x} in force");
+                    Some(Response::Done { .. }) => {
                         if saved.is_ok() {
                             saved = write(flash, store.flash.mapped(), &[]);
                         }
                         ended += 1;
                     }
-                    Some(Response::Aborted { code, .. }) if code != busy => {
-                        note!("controller: update refused: {}", refusal(code).name);
-                        ended += 1;
-                    }
+                    Some(Response::Aborted { code, .. }) if code != busy => ended += 1,
                     _ => {}
                 }
                 // After the last update, a second for the host's status request.
                 let done = a.updates.is_some_and(|n| ended >= n)
-                    && last.elapsed() > Duration::from_secs(1);
+                    && last.get().elapsed() > Duration::from_secs(1);
                 until.is_some_and(|t| Instant::now() >= t) || done
             },
         );
@@ -403,4 +495,32 @@ pub fn controller(a: ControllerArgs, input: Input) -> Result<(), Failure> {
     write(&a.flash, &region, &[])?;
     outln!("controller: {ended} updates ended")?;
     Ok(())
+}
+
+/// Without --run: the plan the controller would run, or its refusal; the
+/// status a run would start from.
+fn name_plan(
+    region: &[u8],
+    board: &gwn_firmware::board::CoSim,
+    keys: &[gwn_runtime::envelope::PublicKey],
+    log: &mut Log,
+) -> u8 {
+    use std::fmt::Write as _;
+    match gwn_firmware::boot(region, board, keys) {
+        Ok(o) => {
+            let p = o.plan;
+            let _ = write!(
+                log,
+                "host: plan {:08x}, domain {:?}, {} nodes (not run: no --run)\r\n",
+                p.id(),
+                p.domain(),
+                p.node_count()
+            );
+            0
+        }
+        Err(code) => {
+            let _ = write!(log, "host: plan refused: {code}\r\n");
+            code.number()
+        }
+    }
 }

@@ -32,12 +32,36 @@ struct Rx {
 /// The update server of a controller with node id `node`.
 pub struct CanServer {
     pub node: u8,
+    /// Send the node's heartbeat this often (ms) while serving, so that a
+    /// device watching it (the gripper) does not take the controller for
+    /// lost between runs.
+    pub heartbeat_ms: Option<u32>,
+    last_beat: Option<u32>,
     rx: Option<Rx>,
 }
 
 impl CanServer {
     pub fn new(node: u8) -> CanServer {
-        CanServer { node, rx: None }
+        CanServer {
+            node,
+            heartbeat_ms: None,
+            last_beat: None,
+            rx: None,
+        }
+    }
+
+    /// Whether the heartbeat is due at `now_ms` (and from then, sent).
+    fn beat(&mut self, now_ms: u32) -> bool {
+        let Some(period) = self.heartbeat_ms else {
+            return false;
+        };
+        let due = self
+            .last_beat
+            .is_none_or(|t| now_ms.wrapping_sub(t) >= period);
+        if due {
+            self.last_beat = Some(now_ms);
+        }
+        due
     }
 
     /// Whether a transfer is in progress.
@@ -98,7 +122,20 @@ impl CanServer {
             let code = Code::UpdateBusy.number();
             return Response::Aborted { token, code };
         }
-        // A first initiate, or this host's again (its answer lost): begin.
+        // This host's again before any segment (its answer lost, or sent
+        // again while a slow erase ran): the slot is erased, ready again.
+        if let Some(rx) = self
+            .rx
+            .as_mut()
+            .filter(|r| r.update.size == size && r.update.received == 0 && r.seq == 0)
+        {
+            rx.heard_ms = now_ms;
+            return Response::Ready {
+                block: BLOCK,
+                token,
+            };
+        }
+        // A first initiate, or this host's again mid-transfer: begin.
         self.rx = None;
         match Update::begin(store, u32::from(token), size) {
             Ok(update) => {
@@ -227,7 +264,8 @@ pub fn state<F: NorFlash + Mapped, B: Board>(store: &Store<'_, F>, board: &B) ->
 
 /// Serves updates on `can` as node `server.node` until `stop` says so:
 /// other identifiers, extended and remote frames are passed over; a
-/// transfer whose host is silent for `idle_ms` is abandoned. `committed`
+/// transfer whose host is silent for `idle_ms` is abandoned; the node's
+/// heartbeat goes out every [`CanServer::heartbeat_ms`], if set. `committed`
 /// is told of every plan put in force (a host build saves its flash then).
 pub fn serve_can<C: Can, F: NorFlash + Mapped, B: Board, K: Clock>(
     can: &mut C,
@@ -239,6 +277,7 @@ pub fn serve_can<C: Can, F: NorFlash + Mapped, B: Board, K: Clock>(
 ) -> Result<(), Code> {
     let request = sdo::request_id(server.node);
     let response = StandardId::new(sdo::response_id(server.node)).ok_or(Code::BadRigConfig)?;
+    let heartbeat = StandardId::new(sdo::heartbeat_id(server.node)).ok_or(Code::BadRigConfig)?;
     loop {
         let answer = match can.receive() {
             Ok(f)
@@ -260,17 +299,25 @@ pub fn serve_can<C: Can, F: NorFlash + Mapped, B: Board, K: Clock>(
         };
         if let Some(a) = answer {
             let frame = C::Frame::new(response, &a.encode()).ok_or(Code::BadFrame)?;
-            // A full transmit queue: wait for room rather than lose it.
-            loop {
-                match can.transmit(&frame) {
-                    Ok(_) => break,
-                    Err(nb::Error::WouldBlock) => clock.idle(),
-                    Err(nb::Error::Other(_)) => return Err(Code::IoError),
-                }
-            }
+            send(can, clock, &frame)?;
+        }
+        if server.beat(clock.now_ms()) {
+            let frame = C::Frame::new(heartbeat, &[sdo::PRE_OPERATIONAL]).ok_or(Code::BadFrame)?;
+            send(can, clock, &frame)?;
         }
         if stop(store, answer) {
             return Ok(());
+        }
+    }
+}
+
+/// Sends `frame`; a full transmit queue: waits for room rather than lose it.
+fn send<C: Can, K: Clock>(can: &mut C, clock: &mut K, frame: &C::Frame) -> Result<(), Code> {
+    loop {
+        match can.transmit(frame) {
+            Ok(_) => return Ok(()),
+            Err(nb::Error::WouldBlock) => clock.idle(),
+            Err(nb::Error::Other(_)) => return Err(Code::IoError),
         }
     }
 }

@@ -24,6 +24,13 @@ pub fn response_id(node: u8) -> u16 {
     0x580 + u16::from(node)
 }
 
+/// CANopen's heartbeat (NMT error control): `0x700 + c`, one byte, the
+/// node's state; pre-operational while it serves updates between runs.
+pub fn heartbeat_id(node: u8) -> u16 {
+    0x700 + u16::from(node)
+}
+pub const PRE_OPERATIONAL: u8 = 0x7F;
+
 const INITIATE: u8 = 0xC6;
 const END: u8 = 0xC1;
 const STATUS: u8 = 0x90;

@@ -56,38 +56,61 @@ pub fn id(table: &[u8]) -> u32 {
     gwn_runtime::Plan::parse(table).unwrap().id()
 }
 
+/// How the operation the power is cut in leaves the flash.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tear {
+    /// Not begun.
+    None,
+    /// The first half of its bytes written or erased, the rest untouched.
+    Half,
+    /// Every byte of it half done, bit by bit: a write has cleared some of
+    /// the bits it clears, an erase has set some of the bits it sets (a
+    /// pseudo-random choice from `seed`), as NOR flash cut mid-operation.
+    Bits(u64),
+}
+
 /// A flash that loses power after `budget` erases and writes: the one
-/// after is cut short (`torn`: the first half of its bytes written or
-/// erased) or not done at all, and every later one fails. Otherwise it is
-/// [`RamFlash`], with its rules.
+/// after is cut short as `tear` says, and every later one fails.
+/// Otherwise it is [`RamFlash`], with its rules.
 pub struct CutFlash<'m> {
     pub memory: &'m mut [u8],
     pub budget: usize,
-    pub torn: bool,
+    pub tear: Tear,
     pub ops: usize,
 }
 
 impl<'m> CutFlash<'m> {
-    pub fn new(memory: &'m mut [u8], budget: usize, torn: bool) -> Self {
+    pub fn new(memory: &'m mut [u8], budget: usize, tear: Tear) -> Self {
         CutFlash {
             memory,
             budget,
-            torn,
+            tear,
             ops: 0,
         }
     }
 
-    /// Whether this operation may go on: `Ok(true)` whole, `Ok(false)`
-    /// torn, `Err` not at all.
-    fn spend(&mut self) -> Result<bool, FlashError> {
+    /// Whether this operation may go on: `Ok(None)` whole, `Ok(Some(tear))`
+    /// cut short, `Err` not at all.
+    fn spend(&mut self) -> Result<Option<Tear>, FlashError> {
         self.ops += 1;
         if self.ops <= self.budget {
-            Ok(true)
-        } else if self.ops == self.budget + 1 && self.torn {
-            Ok(false)
+            Ok(None)
+        } else if self.ops == self.budget + 1 && self.tear != Tear::None {
+            Ok(Some(self.tear))
         } else {
             Err(FlashError::OutOfBounds)
         }
+    }
+}
+
+/// A pseudo-random byte stream (xorshift64*).
+fn noise(seed: u64) -> impl FnMut() -> u8 {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    move || {
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 56) as u8
     }
 }
 
@@ -110,25 +133,43 @@ impl NorFlash for CutFlash<'_> {
     const ERASE_SIZE: usize = ERASE_BYTES;
 
     fn erase(&mut self, from: u32, to: u32) -> Result<(), FlashError> {
-        let whole = self.spend()?;
+        let tear = self.spend()?;
         // The rules first: a torn erase is still a valid one.
         let mut check = vec![0u8; self.memory.len()];
         RamFlash::new(&mut check).erase(from, to)?;
-        if whole {
-            return RamFlash::new(self.memory).erase(from, to);
-        }
         let (from, to) = (from as usize, to as usize);
-        self.memory[from..from + (to - from) / 2].fill(0xFF);
+        match tear {
+            None => return RamFlash::new(self.memory).erase(from as u32, to as u32),
+            Some(Tear::Half) => self.memory[from..from + (to - from) / 2].fill(0xFF),
+            Some(Tear::Bits(seed)) => {
+                let mut r = noise(seed);
+                self.memory[from..to].iter_mut().for_each(|b| *b |= r());
+            }
+            Some(Tear::None) => {}
+        }
         Err(FlashError::OutOfBounds)
     }
 
     fn write(&mut self, offset: u32, bytes: &[u8]) -> Result<(), FlashError> {
-        if self.spend()? {
+        let Some(tear) = self.spend()? else {
             return RamFlash::new(self.memory).write(offset, bytes);
-        }
-        let half = bytes.len() / 2 / WRITE_BYTES * WRITE_BYTES;
-        if half > 0 {
-            RamFlash::new(self.memory).write(offset, &bytes[..half])?;
+        };
+        // The rules first, on a copy: a torn write is still a valid one.
+        let mut check = self.memory.to_vec();
+        RamFlash::new(&mut check).write(offset, bytes)?;
+        let at = offset as usize;
+        match tear {
+            Tear::Half => {
+                let half = bytes.len() / 2 / WRITE_BYTES * WRITE_BYTES;
+                self.memory[at..at + half].copy_from_slice(&bytes[..half]);
+            }
+            Tear::Bits(seed) => {
+                let mut r = noise(seed);
+                for (m, b) in self.memory[at..at + bytes.len()].iter_mut().zip(bytes) {
+                    *m &= *b | r();
+                }
+            }
+            Tear::None => {}
         }
         Err(FlashError::OutOfBounds)
     }

@@ -5,19 +5,24 @@
 //! the image, `GWN_STM32_KEYS`, if any), a tray plan on two hobby servos and four
 //! optical-interrupt beams, a squeeze plan on a parallel-jaw gripper over
 //! CAN1 (the runtime's `GripperRig` on bxcan, `docs/can-protocol.md`), and
-//! logs each step on USART2. Pins and flashing: `docs/firmware.md`.
+//! logs each step on USART2. After the run it takes plan updates on CAN1
+//! as node 0x01 (`gwn upload --can`; `gwn_firmware::cell`) and runs each
+//! plan put in force. Pins and flashing: `docs/firmware.md`.
 #![no_std]
 #![no_main]
 
 use core::cell::Cell;
 use cortex_m_rt::entry;
+use gwn_firmware::cell::Lent;
 use gwn_firmware::store::Store;
+use gwn_firmware::update::can::CanServer;
 use gwn_runtime::gripper::frame::NodeId;
 use gwn_runtime::gripper::{Calibration, GripperRig, Timing};
 use gwn_runtime::tray::{TrayConfig, TrayRig};
 use gwn_runtime::{Clock, Code, DomainKind, Either};
 use stm32f4xx_hal::flash::LockedFlash;
 use stm32f4xx_hal::rcc::Config;
+use stm32f4xx_hal::serial::Tx;
 use stm32f4xx_hal::timer::Counter;
 use stm32f4xx_hal::{pac, prelude::*};
 
@@ -71,6 +76,21 @@ struct Ticks {
     rest: Cell<u32>,
 }
 
+impl Ticks {
+    fn start(tim2: pac::TIM2, rcc: &mut stm32f4xx_hal::rcc::Rcc) -> Option<Ticks> {
+        let mut counter = tim2.counter::<10_000>(rcc);
+        counter
+            .start(fugit::TimerDurationU32::from_ticks(u32::MAX))
+            .ok()?;
+        Some(Ticks {
+            counter,
+            last: Cell::new(0),
+            ms: Cell::new(0),
+            rest: Cell::new(0),
+        })
+    }
+}
+
 impl Clock for Ticks {
     fn now_ms(&self) -> u32 {
         let t = self.counter.now().ticks();
@@ -117,12 +137,15 @@ fn gripper_bus(
     can
 }
 
-/// Writes nowhere, when USART2 cannot be set up.
-struct NoLog;
+/// The log on USART2, or nowhere when it cannot be set up.
+struct Log(Option<Tx<pac::USART2>>);
 
-impl core::fmt::Write for NoLog {
-    fn write_str(&mut self, _: &str) -> core::fmt::Result {
-        Ok(())
+impl core::fmt::Write for Log {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        match &mut self.0 {
+            Some(tx) => tx.write_str(s),
+            None => Ok(()),
+        }
     }
 }
 
@@ -142,49 +165,21 @@ fn main() -> ! {
     let mut inner = inner.with(gpiob.pb5);
     outer.enable();
     inner.enable();
-    let beams = [
+    let mut beams = [
         gpioe.pe7.into_pull_up_input().erase(),
         gpioe.pe8.into_pull_up_input().erase(),
         gpioe.pe9.into_pull_up_input().erase(),
         gpioe.pe10.into_pull_up_input().erase(),
     ];
-    let delay = cp.SYST.delay(&rcc.clocks);
-    let can = gripper_bus(dp.CAN1, gpiod.pd1, gpiod.pd0, &mut rcc);
-    let mut counter = dp.TIM2.counter::<10_000>(&mut rcc);
-    if counter
-        .start(fugit::TimerDurationU32::from_ticks(u32::MAX))
-        .is_err()
-    {
+    let mut delay = cp.SYST.delay(&rcc.clocks);
+    let mut can = gripper_bus(dp.CAN1, gpiod.pd1, gpiod.pd0, &mut rcc);
+    let Some(mut clock) = Ticks::start(dp.TIM2, &mut rcc) else {
         park()
-    }
-    let clock = Ticks {
-        counter,
-        last: Cell::new(0),
-        ms: Cell::new(0),
-        rest: Cell::new(0),
     };
     let (Some(gripper), Some(controller)) =
         (NodeId::new(GRIPPER_NODE), NodeId::new(CONTROLLER_NODE))
     else {
         park()
-    };
-    // The boot checks have accepted the plan's domain and rig section.
-    let rig = |plan: &gwn_runtime::Plan<'_>| match plan.domain() {
-        DomainKind::Tray => match TrayConfig::decode(plan.rig_config()) {
-            Some(config) => Ok(Either::Left(TrayRig::new(
-                outer, inner, beams, delay, config,
-            ))),
-            None => Err(Code::BadRigConfig),
-        },
-        DomainKind::Squeeze => Ok(Either::Right(GripperRig::new(
-            can,
-            clock,
-            gripper,
-            controller,
-            GRIPPER,
-            Timing::default(),
-        ))),
-        DomainKind::Finite => Err(Code::WrongDomain),
     };
     let (start, len) = plan_region();
     let Some(flash) = plan_flash::PlanFlash::new(LockedFlash::new(dp.FLASH), start, len) else {
@@ -193,22 +188,49 @@ fn main() -> ! {
     let Some(mut store) = Store::new(flash, &KEYS) else {
         park()
     };
-    // The slot in force, or the other if it is refused (the journal then
-    // records the switch back); run_local opens it as boot does.
-    let slot = store.boot(&Stm32f407).map_or(store.active(), |b| b.slot);
-    let region = store.slot(slot);
-    match dp.USART2.tx(gpioa.pa2, 115_200.bps(), &mut rcc) {
-        Ok(mut log) => {
-            if KEYS.is_empty() {
-                let _ = core::fmt::Write::write_str(&mut log, "no keys: unsigned plans run\r\n");
+    let mut log = Log(dp.USART2.tx(gpioa.pa2, 115_200.bps(), &mut rcc).ok());
+    // One run of the plan in force on the rig its domain needs, the rig
+    // made of borrowed parts (the bus lent), so that the next plan has
+    // them again. The boot checks have accepted its domain and rig section.
+    let run = |region: &[u8], can: &mut _, clock: &Ticks, log: &mut Log| {
+        let (outer, inner, delay) = (&mut outer, &mut inner, &mut delay);
+        let beams = beams.each_mut();
+        let rig = |plan: &gwn_runtime::Plan<'_>| match plan.domain() {
+            DomainKind::Tray => match TrayConfig::decode(plan.rig_config()) {
+                Some(config) => Ok(Either::Left(TrayRig::new(
+                    outer, inner, beams, delay, config,
+                ))),
+                None => Err(Code::BadRigConfig),
+            },
+            DomainKind::Squeeze => {
+                let can = can;
+                Ok(Either::Right(GripperRig::new(
+                    Lent(can),
+                    clock,
+                    gripper,
+                    controller,
+                    GRIPPER,
+                    Timing::default(),
+                )))
             }
-            let s = gwn_firmware::run_local(region, &Stm32f407, &KEYS, rig, &mut log);
-            let _ = core::fmt::Write::write_fmt(&mut log, format_args!("exit status {s}\r\n"));
-        }
-        Err(_) => {
-            gwn_firmware::run_local(region, &Stm32f407, &KEYS, rig, &mut NoLog);
-        }
-    }
+            DomainKind::Finite => Err(Code::WrongDomain),
+        };
+        gwn_firmware::run_local(region, &Stm32f407, &KEYS, rig, log)
+    };
+    let mut server = CanServer::new(CONTROLLER_NODE);
+    // The gripper watches this node's heartbeat between runs too.
+    server.heartbeat_ms = Some(Timing::default().heartbeat_ms);
+    let bus = (&mut can, &mut server);
+    // Never stops: only a failed bus ends the loop.
+    let _ = gwn_firmware::cell::cell(
+        &mut store,
+        &Stm32f407,
+        bus,
+        &mut clock,
+        &mut log,
+        run,
+        |_, _| false,
+    );
     park()
 }
 
