@@ -63,6 +63,8 @@ impl Frame for TestFrame {
 struct Bus {
     incoming: VecDeque<TestFrame>,
     sent: Vec<TestFrame>,
+    /// Receives before an overrun is reported (the frame at it is lost).
+    overrun_in: Option<usize>,
 }
 
 impl embedded_can::nb::Can for Bus {
@@ -73,6 +75,15 @@ impl embedded_can::nb::Can for Bus {
         Ok(None)
     }
     fn receive(&mut self) -> nb::Result<TestFrame, Self::Error> {
+        match self.overrun_in {
+            Some(0) => {
+                self.overrun_in = None;
+                self.incoming.pop_front();
+                return Err(nb::Error::Other(embedded_can::ErrorKind::Overrun));
+            }
+            Some(n) => self.overrun_in = Some(n - 1),
+            None => {}
+        }
         self.incoming.pop_front().ok_or(nb::Error::WouldBlock)
     }
 }
@@ -276,4 +287,23 @@ fn an_initiate_sent_again_before_any_segment_erases_nothing_more() {
     let ops = store.flash.ops;
     server.request(&mut store, &MPS2, &init, 3).unwrap();
     assert!(store.flash.ops > ops, "erased again");
+}
+
+#[test]
+fn a_receive_overrun_loses_frames_not_the_server() {
+    let k = key(1);
+    let keys = [public(&k)];
+    let (a, b) = (plan("short-tall.gwn"), plan("cam-dial.gwn"));
+    let mut memory = region_with(&sign(&a, &k, 1, "mps2-an386"));
+    let mut bus = Bus::default();
+    let image = sign(&b, &k, 2, "mps2-an386");
+    // The initiate lost to the overrun; the host sends it again.
+    bus.request(Request::Initiate {
+        size: image.len() as u32,
+        token: 4,
+    });
+    bus.upload(&image, 4);
+    bus.overrun_in = Some(0);
+    let (ran, log) = run_cell(&mut memory, &keys, &mut bus, 2);
+    assert_eq!(ran, [id(&a), id(&b)], "{log}");
 }

@@ -9,7 +9,7 @@ use super::Update;
 use crate::board::Board;
 use crate::store::{Mapped, Store};
 use embedded_can::nb::Can;
-use embedded_can::{Frame, Id, StandardId};
+use embedded_can::{ErrorKind, Frame, Id, StandardId};
 use embedded_hal_nb::nb;
 use embedded_storage::nor_flash::NorFlash;
 use gwn_runtime::table::crc32;
@@ -265,7 +265,9 @@ pub fn state<F: NorFlash + Mapped, B: Board>(store: &Store<'_, F>, board: &B) ->
 /// Serves updates on `can` as node `server.node` until `stop` says so:
 /// other identifiers, extended and remote frames are passed over; a
 /// transfer whose host is silent for `idle_ms` is abandoned; the node's
-/// heartbeat goes out every [`CanServer::heartbeat_ms`], if set. `committed`
+/// heartbeat goes out every [`CanServer::heartbeat_ms`], if set. A
+/// receive overrun (frames lost) is passed over; any other bus error ends
+/// it with [`Code::IoError`]. `committed`
 /// is told of every plan put in force (a host build saves its flash then).
 pub fn serve_can<C: Can, F: NorFlash + Mapped, B: Board, K: Clock>(
     can: &mut C,
@@ -295,6 +297,9 @@ pub fn serve_can<C: Can, F: NorFlash + Mapped, B: Board, K: Clock>(
                 }
                 a
             }
+            // A receive FIFO that overran (bxcan's, while the CPU stalled
+            // on a flash erase): frames were lost, which retries mend.
+            Err(nb::Error::Other(e)) if embedded_can::Error::kind(&e) == ErrorKind::Overrun => None,
             Err(nb::Error::Other(_)) => return Err(Code::IoError),
         };
         if let Some(a) = answer {
