@@ -7,9 +7,9 @@
 
 mod common;
 
-use common::{id, key, plan, public, sign, CutFlash, Tear, MPS2, REGION};
+use common::{flashed, id, key, plan, public, sign, CutFlash, Tear, MPS2};
 use core::cell::{Cell, RefCell};
-use embedded_can::{Frame, Id, StandardId};
+use embedded_can::{Frame, StandardId};
 use embedded_hal_nb::nb;
 use gwn_firmware::cell::{cell, Lent};
 use gwn_firmware::store::Store;
@@ -21,41 +21,11 @@ use std::collections::VecDeque;
 
 const NODE: u8 = 5;
 
-#[derive(Clone, Debug)]
-struct TestFrame {
-    id: u16,
-    data: heapless::Vec<u8, 8>,
-}
-
-impl Frame for TestFrame {
-    fn new(id: impl Into<Id>, data: &[u8]) -> Option<Self> {
-        match id.into() {
-            Id::Standard(s) => Some(TestFrame {
-                id: s.as_raw(),
-                data: heapless::Vec::from_slice(data).ok()?,
-            }),
-            Id::Extended(_) => None,
-        }
-    }
-    fn new_remote(_: impl Into<Id>, _: usize) -> Option<Self> {
-        None
-    }
-    fn is_extended(&self) -> bool {
-        false
-    }
-    fn is_remote_frame(&self) -> bool {
-        false
-    }
-    fn id(&self) -> Id {
-        Id::Standard(StandardId::new(self.id).unwrap())
-    }
-    fn dlc(&self) -> usize {
-        self.data.len()
-    }
-    fn data(&self) -> &[u8] {
-        &self.data
-    }
-}
+// The runtime's in-memory CAN frame, shared with its gripper tests.
+#[path = "../../../runtime/tests/common/can.rs"]
+#[allow(dead_code, clippy::unwrap_used)]
+mod can;
+use can::TestFrame;
 
 /// A bus whose frames to the controller are queued beforehand; what it
 /// sends is kept.
@@ -180,18 +150,12 @@ fn run_cell(
     (ran.into_inner(), log)
 }
 
-fn region_with(image: &[u8]) -> Vec<u8> {
-    let mut m = vec![0xFF; REGION];
-    m[..image.len()].copy_from_slice(image);
-    m
-}
-
 #[test]
 fn the_cell_runs_its_plan_takes_an_update_and_runs_that() {
     let k = key(1);
     let keys = [public(&k)];
     let (a, b) = (plan("short-tall.gwn"), plan("cam-dial.gwn"));
-    let mut memory = region_with(&sign(&a, &k, 1, "mps2-an386"));
+    let mut memory = flashed(&sign(&a, &k, 1, "mps2-an386"));
     let mut bus = Bus::default();
     bus.upload(&sign(&b, &k, 2, "mps2-an386"), 7);
     let (ran, log) = run_cell(&mut memory, &keys, &mut bus, 2);
@@ -230,7 +194,7 @@ fn a_refused_update_runs_nothing_and_the_old_plan_stays() {
     let (k, other) = (key(1), key(2));
     let keys = [public(&k)];
     let a = plan("short-tall.gwn");
-    let mut memory = region_with(&sign(&a, &k, 1, "mps2-an386"));
+    let mut memory = flashed(&sign(&a, &k, 1, "mps2-an386"));
     let mut bus = Bus::default();
     bus.upload(&sign(&plan("cam-dial.gwn"), &other, 2, "mps2-an386"), 9);
     let (ran, log) = run_cell(&mut memory, &keys, &mut bus, 1);
@@ -253,7 +217,7 @@ fn an_initiate_sent_again_before_any_segment_erases_nothing_more() {
     let k = key(1);
     let keys = [public(&k)];
     let b = sign(&plan("tray-beam-calibrate.gwn"), &k, 2, "mps2-an386");
-    let mut memory = region_with(&sign(&plan("short-tall.gwn"), &k, 1, "mps2-an386"));
+    let mut memory = flashed(&sign(&plan("short-tall.gwn"), &k, 1, "mps2-an386"));
     let mut store = Store::new(CutFlash::new(&mut memory, usize::MAX, Tear::None), &keys).unwrap();
     let mut server = CanServer::new(NODE);
     let size = b.len() as u32;
@@ -294,7 +258,7 @@ fn a_receive_overrun_loses_frames_not_the_server() {
     let k = key(1);
     let keys = [public(&k)];
     let (a, b) = (plan("short-tall.gwn"), plan("cam-dial.gwn"));
-    let mut memory = region_with(&sign(&a, &k, 1, "mps2-an386"));
+    let mut memory = flashed(&sign(&a, &k, 1, "mps2-an386"));
     let mut bus = Bus::default();
     let image = sign(&b, &k, 2, "mps2-an386");
     // The initiate lost to the overrun; the host sends it again.

@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{id, key, plan, public, sign, CutFlash, Tear, MPS2, REGION};
+use common::{flashed, id, key, plan, public, sign, CutFlash, Tear, MPS2};
 use embedded_storage::nor_flash::NorFlash;
 use gwn_firmware::store::ram::RamFlash;
 use gwn_firmware::store::{Mapped, Store};
@@ -38,13 +38,6 @@ fn running(memory: &mut [u8], keys: &[[u8; 32]]) -> u32 {
     let mut store = Store::new(RamFlash::new(memory), keys).unwrap();
     let booted = store.boot(&MPS2).expect("a plan boots");
     store.open(booted.slot, &MPS2, None).unwrap().plan.id()
-}
-
-/// A region as a probe flashes it: one image at its start, erased beyond.
-fn flashed(image: &[u8]) -> Vec<u8> {
-    let mut m = vec![0xFF; REGION];
-    m[..image.len()].copy_from_slice(image);
-    m
 }
 
 #[test]

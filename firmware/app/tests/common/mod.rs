@@ -43,6 +43,13 @@ pub fn sign(table: &[u8], key: &SigningKey, sequence: u32, board: &str) -> Vec<u
     out
 }
 
+/// A region as a probe flashes it: one image at its start, erased beyond.
+pub fn flashed(image: &[u8]) -> Vec<u8> {
+    let mut m = vec![0xFF; REGION];
+    m[..image.len()].copy_from_slice(image);
+    m
+}
+
 /// A shipped plan's table.
 pub fn plan(name: &str) -> Vec<u8> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
