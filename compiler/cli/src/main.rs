@@ -99,18 +99,20 @@ enum Command {
     /// number (anti-rollback), the board, the table and the signature over
     /// all of them (`gwn_runtime::envelope`).
     Sign(keys::SignArgs),
-    /// Upload a plan into a running controller's store (over --serial, or
-    /// into the host build of the controller, --emulated): each chunk
+    /// Upload a plan into a running controller's store (over --serial or
+    /// --can, or into the host build of the controller, --emulated): each chunk
     /// acknowledged, the new plan checked in full (signature, sequence,
     /// board, loader, rig) before the controller switches to it. Exit 0
     /// when it runs the plan, 3 when the controller refused it (it runs
     /// the old one).
     #[command(after_help = EXIT_HELP)]
     Upload(upload::Args),
-    /// The controller application's update server, compiled for the host,
-    /// on a SocketCAN interface: it takes plans from `gwn upload --can`
-    /// into its store (--flash, a file) as a controller does, checking each
-    /// in full before it switches.
+    /// A cell's controller application (the STM32F407's loop), compiled
+    /// for the host, on a SocketCAN interface: it names the plan in force
+    /// (with --run, runs it on the gripper over the same bus), then takes
+    /// plans from `gwn upload --can` into its store (--flash, a file) as a
+    /// controller does, checking each in full before it switches, and
+    /// after each one put in force, does so again.
     #[cfg(feature = "can")]
     Controller(can::update::ControllerArgs),
     /// Write the strategy as Graphviz (like the paper's Figure 2).
