@@ -171,6 +171,16 @@ fn what_cannot_be_read_is_refused_with_the_reason() {
         "<image> is not read",
     );
     refused("<defs><rect width=\"9\" height=\"9\"/></defs>", "no shape");
+    // Arcs usvg would turn into more pieces than memory holds (the fuzzer
+    // found the first: it took over 8 GB before).
+    refused(
+        "<path d=\"M 0 0 A 1e100 1e100 0 0 1 9 0 Z\"/>",
+        "arcs would become more than",
+    );
+    refused(
+        "<defs><path d=\"M 0 0 A 1e-4 1 0 0 1 1e40 0 Z\"/></defs>",
+        "too large to read",
+    );
     let e = read("<svg").unwrap_err();
     assert!(e.message.contains("not valid SVG") && e.line == 1, "{e}");
     // The second shape is located on its line.

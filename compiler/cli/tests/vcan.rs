@@ -489,6 +489,12 @@ fn a_cell_runs_each_plan_it_takes_on_the_bus_it_shares() {
         ids.push(id.unwrap_or_else(|| panic!("{r}\n{log}")).to_string());
     }
     assert_ne!(ids[0], ids[1]);
+    // Blank, slot 0 is in force: the first goes to slot 1, the next to 0.
+    assert_eq!(
+        [&reports[0]["slot"], &reports[1]["slot"]],
+        [1, 0],
+        "{reports:?}"
+    );
     assert!(out.status.success(), "{log}");
     // Blank: refused; then each plan put in force and run to its end.
     assert!(log.contains("host: plan refused"), "{log}");

@@ -1,7 +1,7 @@
 //! Plan updates over CAN (`docs/can-protocol.md`, "Plan updates"): `gwn
 //! upload --can IFACE` (the host, a CANopen-style SDO block download) and
-//! `gwn controller --can IFACE` (the controller application's update
-//! server compiled for the host, its flash in a file).
+//! `gwn controller --can IFACE` (a cell's controller application compiled
+//! for the host, `gwn_firmware::cell`, its flash in a file).
 
 use super::{node, open, CONTROLLER_NODE, GRIPPER_NODE};
 use crate::emulate::report::{refusal, Faults, UploadReport};
@@ -156,8 +156,15 @@ pub fn upload(
     );
     match state {
         Ok(Response::State {
-            plan_id, fell_back, ..
+            slot,
+            plan_id,
+            fell_back,
+            ..
         }) => {
+            // DONE does not say which slot: STATUS does.
+            if report.slot.is_some() {
+                report.slot = Some(slot);
+            }
             report.running = (plan_id != 0).then(|| format!("{plan_id:08x}"));
             report.fell_back = (fell_back != 0).then(|| refusal(fell_back));
         }

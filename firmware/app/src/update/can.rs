@@ -267,8 +267,8 @@ pub fn state<F: NorFlash + Mapped, B: Board>(store: &Store<'_, F>, board: &B) ->
 /// transfer whose host is silent for `idle_ms` is abandoned; the node's
 /// heartbeat goes out every [`CanServer::heartbeat_ms`], if set. A
 /// receive overrun (frames lost) is passed over; any other bus error ends
-/// it with [`Code::IoError`]. `committed`
-/// is told of every plan put in force (a host build saves its flash then).
+/// it with [`Code::IoError`]. `stop` sees every answer sent (a host build
+/// saves its flash on DONE).
 pub fn serve_can<C: Can, F: NorFlash + Mapped, B: Board, K: Clock>(
     can: &mut C,
     server: &mut CanServer,

@@ -14,7 +14,10 @@
 //!   extent); each coordinate is then rounded to a grid of a power of ten
 //!   mm, about 1e-6 of the extent ([`GRID`]), so that round numbers are
 //!   read exactly.
-//! - `<text>`, `<image>` and `<foreignObject>` are refused, not ignored.
+//! - `<text>`, `<image>` and `<foreignObject>` are refused, not ignored;
+//!   so are arcs `usvg` would make too many pieces of ([`arcs`]).
+
+mod arcs;
 
 use super::geometry::Vec2;
 use crate::source::{Source, TaskError};
@@ -83,6 +86,17 @@ pub fn polygon(src: &Source) -> Result<(Vec<Vec2>, Range<usize>), TaskError> {
         }
         Ok(())
     })?;
+    // Before usvg: arcs it would turn into more pieces than memory holds.
+    let mut pieces = 0.0;
+    for path in doc.descendants().filter(|n| n.has_tag_name("path")) {
+        pieces += path.attribute("d").map_or(0.0, arcs::pieces);
+        if pieces > MAX_VERTICES as f64 {
+            return Err(src.error(
+                path.range(),
+                format!("the <path>'s arcs would become more than {MAX_VERTICES} curve pieces: an arc's radius (or its radii's ratio, on a long chord) is too large to read"),
+            ));
+        }
+    }
     let options = usvg::Options {
         // Nothing outside the file is read.
         image_href_resolver: usvg::ImageHrefResolver {
