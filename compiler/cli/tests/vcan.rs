@@ -427,30 +427,7 @@ fn a_cell_runs_each_plan_it_takes_on_the_bus_it_shares() {
     let (code, _, err) = gwn_out(&["keygen".as_ref(), "-o".as_ref(), key.as_os_str()]);
     assert_eq!(code, 0, "{err}");
     let task = plans().join("squeeze-sensing.toml");
-    let blind = d.join("blind.gwn");
-    let a: [&std::ffi::OsStr; 5] = [
-        "plan".as_ref(),
-        task.as_ref(),
-        "--no-sensing".as_ref(),
-        "-o".as_ref(),
-        blind.as_ref(),
-    ];
-    let (code, _, err) = gwn_out(&a);
-    assert_eq!(code, 0, "{err}");
-    let first = signed(d, "squeeze-sensing", &key, 1);
-    let second = d.join("blind.signed");
-    let a: [&std::ffi::OsStr; 8] = [
-        "sign".as_ref(),
-        blind.as_ref(),
-        "--key".as_ref(),
-        key.as_ref(),
-        "-o".as_ref(),
-        second.as_ref(),
-        "--sequence".as_ref(),
-        "2".as_ref(),
-    ];
-    let (code, _, err) = gwn_out(&a);
-    assert_eq!(code, 0, "{err}");
+    let (first, second) = two_squeeze_plans(d, &key);
     let sim = Process::new(gwn())
         .args(["gripper-sim", "--can", &iface(), "--node", "51"])
         .args(["--controller", "52", "--orientation", "40"])
@@ -508,4 +485,35 @@ fn a_cell_runs_each_plan_it_takes_on_the_bus_it_shares() {
     let summary: serde_json::Value =
         serde_json::from_slice(&sim.wait_with_output().unwrap().stdout).unwrap();
     assert_eq!(summary["squeezes"], 6, "{summary}\n{log}");
+}
+
+/// squeeze-sensing's plan and the same task planned without its sensor,
+/// signed by `key` with sequences 1 and 2.
+fn two_squeeze_plans(d: &std::path::Path, key: &std::path::Path) -> (PathBuf, PathBuf) {
+    let task = plans().join("squeeze-sensing.toml");
+    let blind = d.join("blind.gwn");
+    let a: [&std::ffi::OsStr; 5] = [
+        "plan".as_ref(),
+        task.as_ref(),
+        "--no-sensing".as_ref(),
+        "-o".as_ref(),
+        blind.as_ref(),
+    ];
+    let (code, _, err) = gwn_out(&a);
+    assert_eq!(code, 0, "{err}");
+    let first = signed(d, "squeeze-sensing", key, 1);
+    let second = d.join("blind.signed");
+    let a: [&std::ffi::OsStr; 8] = [
+        "sign".as_ref(),
+        blind.as_ref(),
+        "--key".as_ref(),
+        key.as_ref(),
+        "-o".as_ref(),
+        second.as_ref(),
+        "--sequence".as_ref(),
+        "2".as_ref(),
+    ];
+    let (code, _, err) = gwn_out(&a);
+    assert_eq!(code, 0, "{err}");
+    (first, second)
 }
